@@ -1,0 +1,577 @@
+// orc-render: render a volume file to a PNG with vtkOctreeRayCaster.
+//
+// The reading, writing and camera work are VTK's; this file only turns options into a pipeline
+// (reader -> vtkOctreeRayCaster -> vtkPNGWriter) and reports what the render did.
+
+#include "orcTransferFunctionPresets.h"
+#include "vtkOctreeRayCaster.h"
+
+#include "vtkCallbackCommand.h"
+#include "vtkCamera.h"
+#include "vtkCommand.h"
+#include "vtkDICOMImageReader.h"
+#include "vtkDataArray.h"
+#include "vtkFieldData.h"
+#include "vtkImageData.h"
+#include "vtkImageExtractComponents.h"
+#include "vtkMetaImageReader.h"
+#include "vtkNIFTIImageReader.h"
+#include "vtkNew.h"
+#include "vtkPNGWriter.h"
+#include "vtkPointData.h"
+#include "vtkSmartPointer.h"
+#include "vtkStructuredPointsReader.h"
+#include "vtkVolumeProperty.h"
+#include "vtkXMLImageDataReader.h"
+#include "vtkXMLImageDataWriter.h"
+#include "vtk_jsoncpp.h"
+#include "vtksys/SystemTools.hxx"
+
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace
+{
+
+const char* Usage = R"(usage: orc-render INPUT OUTPUT.png [options]
+
+Render a volume by octree-classified ray casting (Yu, Li and Liu) and write a PNG.
+INPUT is a .vti, .mha/.mhd, .nii/.nii.gz or legacy .vtk image, or a folder of DICOM files.
+
+image and view (by default the volume is framed as vtkRenderer::ResetCamera frames it,
+seen from +y with +z up: the front of a head whose +y is anterior; --azimuth 180 for the back):
+  --size W H                  image size in pixels (512 512)
+  --camera-position X Y Z     camera position, world units
+  --focal-point X Y Z         focal point
+  --view-up X Y Z             view up (0 0 1 when framing a volume)
+  --view-angle DEG            vertical view angle (30)
+  --parallel-scale S          parallel projection with this half height, world units
+  --azimuth DEG               rotate the camera about the view up, around the focal point
+  --elevation DEG             rotate the camera up, around the focal point
+  --zoom F                    zoom in by F (divides the view angle or parallel scale)
+  --background R G B          background colour, 0..1 (0 0 0)
+  --png-alpha                 keep the alpha channel in the PNG (default: RGB over background)
+
+transfer function:
+  --preset NAME               ct-bone, ct-skin-bone, mri, ramp (default: ct-bone for data in
+                              Hounsfield units, i.e. minimum below -500, else mri)
+  --transfer-function FILE    a ParaView colour-map preset JSON (RGBPoints, opacity Points)
+  --unit-distance U           scalar opacity unit distance, world units (1)
+  --array NAME                point array to render (default: the active scalars)
+
+ray casting:
+  --sample-distance S         world distance between samples (half the smallest spacing)
+  --leaf K                    octree leaf size in cells; 0 turns the octree off (8)
+  --no-early-termination      march every ray to its end
+  --termination-opacity A     stop a ray once its opacity reaches A (0.998046875)
+  --threads N                 worker threads (vtkSMPTools default)
+  --segment-length N          pixels per task (256)
+  --traversal hilbert|scanline  pixel order (hilbert)
+
+output:
+  --float-output FILE.vti     also write the float RGBA result of compositing
+  --stats FILE.json           write what the render did (rays, samples, render_seconds, ...)
+  --help                      this text
+)";
+
+/// Records VTK errors raised by the pipeline and prints them.
+struct ErrorObserver
+{
+  bool Failed = false;
+  static void Callback(vtkObject* caller, unsigned long, void* clientData, void* callData)
+  {
+    auto* self = static_cast<ErrorObserver*>(clientData);
+    self->Failed = true;
+    std::cerr << "orc-render: error in " << caller->GetClassName() << ": "
+              << static_cast<const char*>(callData) << "\n";
+  }
+  void Watch(vtkObject* object)
+  {
+    vtkNew<vtkCallbackCommand> command;
+    command->SetCallback(&ErrorObserver::Callback);
+    command->SetClientData(this);
+    object->AddObserver(vtkCommand::ErrorEvent, command);
+  }
+};
+
+int Fail(const std::string& message)
+{
+  std::cerr << "orc-render: " << message << "\n";
+  return 2;
+}
+
+/// Parsed command line: option name -> its values.
+class Options
+{
+public:
+  bool Parse(int argc, char* argv[], std::string& error)
+  {
+    static const std::map<std::string, int> arity = { { "--size", 2 }, { "--camera-position", 3 },
+      { "--focal-point", 3 }, { "--view-up", 3 }, { "--view-angle", 1 }, { "--parallel-scale", 1 },
+      { "--azimuth", 1 }, { "--elevation", 1 }, { "--zoom", 1 }, { "--background", 3 },
+      { "--png-alpha", 0 }, { "--preset", 1 }, { "--transfer-function", 1 },
+      { "--unit-distance", 1 }, { "--array", 1 }, { "--sample-distance", 1 }, { "--leaf", 1 },
+      { "--no-early-termination", 0 }, { "--termination-opacity", 1 }, { "--threads", 1 },
+      { "--segment-length", 1 }, { "--traversal", 1 }, { "--float-output", 1 }, { "--stats", 1 },
+      { "--help", 0 } };
+    for (int i = 1; i < argc; ++i)
+    {
+      const std::string arg = argv[i];
+      if (arg.size() > 2 && arg.compare(0, 2, "--") == 0)
+      {
+        auto it = arity.find(arg);
+        if (it == arity.end())
+        {
+          error = "unknown option " + arg;
+          return false;
+        }
+        if (i + it->second >= argc)
+        {
+          error = arg + " needs " + std::to_string(it->second) + " value(s)";
+          return false;
+        }
+        std::vector<std::string>& values = this->Values[arg];
+        values.assign(argv + i + 1, argv + i + 1 + it->second);
+        i += it->second;
+      }
+      else
+      {
+        this->Positional.push_back(arg);
+      }
+    }
+    return true;
+  }
+
+  bool Has(const std::string& name) const { return this->Values.count(name) != 0; }
+  std::string Text(const std::string& name) const { return this->Values.at(name)[0]; }
+
+  /// The option's values as numbers; false (with `error`) if one is not a finite number.
+  bool Numbers(const std::string& name, double* out, std::string& error) const
+  {
+    const std::vector<std::string>& values = this->Values.at(name);
+    for (size_t i = 0; i < values.size(); ++i)
+    {
+      char* end = nullptr;
+      out[i] = std::strtod(values[i].c_str(), &end);
+      if (end == values[i].c_str() || *end != '\0' || !std::isfinite(out[i]))
+      {
+        error = name + ": '" + values[i] + "' is not a number";
+        return false;
+      }
+    }
+    return true;
+  }
+
+  std::vector<std::string> Positional;
+
+private:
+  std::map<std::string, std::vector<std::string>> Values;
+};
+
+vtkSmartPointer<vtkAlgorithm> MakeReader(const std::string& path, std::string& error)
+{
+  if (!vtksys::SystemTools::FileExists(path))
+  {
+    error = "no such file or folder: " + path;
+    return nullptr;
+  }
+  if (vtksys::SystemTools::FileIsDirectory(path))
+  {
+    auto reader = vtkSmartPointer<vtkDICOMImageReader>::New();
+    reader->SetDirectoryName(path.c_str());
+    return reader;
+  }
+  const std::string lower = vtksys::SystemTools::LowerCase(path);
+  auto endsWith = [&](const std::string& suffix) {
+    return lower.size() >= suffix.size() &&
+      lower.compare(lower.size() - suffix.size(), suffix.size(), suffix) == 0;
+  };
+  if (endsWith(".vti"))
+  {
+    auto reader = vtkSmartPointer<vtkXMLImageDataReader>::New();
+    reader->SetFileName(path.c_str());
+    return reader;
+  }
+  if (endsWith(".mha") || endsWith(".mhd"))
+  {
+    auto reader = vtkSmartPointer<vtkMetaImageReader>::New();
+    reader->SetFileName(path.c_str());
+    return reader;
+  }
+  if (endsWith(".nii") || endsWith(".nii.gz"))
+  {
+    auto reader = vtkSmartPointer<vtkNIFTIImageReader>::New();
+    reader->SetFileName(path.c_str());
+    return reader;
+  }
+  if (endsWith(".vtk"))
+  {
+    auto reader = vtkSmartPointer<vtkStructuredPointsReader>::New();
+    reader->SetFileName(path.c_str());
+    return reader;
+  }
+  error = "unknown input format (expected .vti, .mha, .mhd, .nii, .nii.gz, .vtk or a DICOM folder): " + path;
+  return nullptr;
+}
+
+double FieldValue(vtkImageData* image, const char* name)
+{
+  vtkDataArray* a = image->GetFieldData()->GetArray(name);
+  return a ? a->GetTuple1(0) : 0.0;
+}
+
+} // namespace
+
+int main(int argc, char* argv[])
+{
+  Options options;
+  std::string error;
+  if (!options.Parse(argc, argv, error))
+  {
+    std::cerr << Usage;
+    return Fail(error);
+  }
+  if (options.Has("--help"))
+  {
+    std::cout << Usage;
+    return 0;
+  }
+  if (options.Positional.size() != 2)
+  {
+    std::cerr << Usage;
+    return Fail("expected INPUT and OUTPUT.png");
+  }
+  const std::string inputPath = options.Positional[0], outputPath = options.Positional[1];
+  ErrorObserver errors;
+
+  // Read.
+  vtkSmartPointer<vtkAlgorithm> reader = MakeReader(inputPath, error);
+  if (!reader)
+  {
+    return Fail(error);
+  }
+  errors.Watch(reader);
+  reader->Update();
+  vtkImageData* volume = vtkImageData::SafeDownCast(reader->GetOutputDataObject(0));
+  if (errors.Failed || !volume || volume->GetNumberOfPoints() == 0)
+  {
+    return Fail("could not read a volume from " + inputPath);
+  }
+  vtkDataArray* scalars = options.Has("--array")
+    ? volume->GetPointData()->GetArray(options.Text("--array").c_str())
+    : volume->GetPointData()->GetScalars();
+  if (!scalars)
+  {
+    return Fail(options.Has("--array") ? "no point array named '" + options.Text("--array") + "'"
+                                       : std::string("the volume has no point scalars"));
+  }
+  double range[2];
+  scalars->GetRange(range, 0);
+
+  // Transfer function.
+  vtkNew<vtkVolumeProperty> property;
+  property->SetInterpolationTypeToLinear();
+  if (options.Has("--transfer-function"))
+  {
+    if (!orc::LoadTransferFunctionFile(options.Text("--transfer-function"), property, error))
+    {
+      return Fail(error);
+    }
+  }
+  else
+  {
+    const std::string preset =
+      options.Has("--preset") ? options.Text("--preset") : (range[0] < -500 ? "ct-bone" : "mri");
+    if (!orc::LoadPreset(preset, range, property, error))
+    {
+      return Fail(error);
+    }
+  }
+  double value[3];
+  if (options.Has("--unit-distance"))
+  {
+    if (!options.Numbers("--unit-distance", value, error) || !(value[0] > 0))
+    {
+      return Fail(error.empty() ? "--unit-distance must be positive" : error);
+    }
+    property->SetScalarOpacityUnitDistance(value[0]);
+  }
+
+  // The caster.
+  vtkNew<vtkOctreeRayCaster> caster;
+  errors.Watch(caster);
+  caster->SetInputConnection(reader->GetOutputPort());
+  caster->SetVolumeProperty(property);
+  if (options.Has("--array"))
+  {
+    caster->SetInputArrayToProcess(
+      0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, options.Text("--array").c_str());
+  }
+  int size[2] = { 512, 512 };
+  if (options.Has("--size"))
+  {
+    if (!options.Numbers("--size", value, error))
+    {
+      return Fail(error);
+    }
+    if (value[0] < 1 || value[1] < 1 || value[0] > 65536 || value[1] > 65536 ||
+      value[0] != std::floor(value[0]) || value[1] != std::floor(value[1]))
+    {
+      return Fail("--size needs two whole numbers from 1 to 65536");
+    }
+    size[0] = static_cast<int>(value[0]);
+    size[1] = static_cast<int>(value[1]);
+  }
+  caster->SetImageSize(size);
+  struct IntegerOption
+  {
+    const char* Name;
+    double Min;
+    void (vtkOctreeRayCaster::*Set)(int);
+  };
+  for (const IntegerOption& o : { IntegerOption{ "--leaf", 0, &vtkOctreeRayCaster::SetLeafSize },
+         IntegerOption{ "--threads", 1, &vtkOctreeRayCaster::SetNumberOfThreads },
+         IntegerOption{ "--segment-length", 1, &vtkOctreeRayCaster::SetSegmentLength } })
+  {
+    if (options.Has(o.Name))
+    {
+      if (!options.Numbers(o.Name, value, error))
+      {
+        return Fail(error);
+      }
+      if (value[0] < o.Min || value[0] > 1e9 || value[0] != std::floor(value[0]))
+      {
+        return Fail(std::string(o.Name) + " needs a whole number of at least " +
+          std::to_string(static_cast<int>(o.Min)));
+      }
+      (caster.Get()->*o.Set)(static_cast<int>(value[0]));
+    }
+  }
+  if (options.Has("--sample-distance"))
+  {
+    if (!options.Numbers("--sample-distance", value, error) || !(value[0] > 0))
+    {
+      return Fail(error.empty() ? "--sample-distance must be positive" : error);
+    }
+    caster->SetSampleDistance(value[0]);
+  }
+  if (options.Has("--no-early-termination"))
+  {
+    caster->EarlyRayTerminationOff();
+  }
+  if (options.Has("--termination-opacity"))
+  {
+    if (!options.Numbers("--termination-opacity", value, error) || !(value[0] > 0 && value[0] <= 1))
+    {
+      return Fail(error.empty() ? "--termination-opacity must be in (0, 1]" : error);
+    }
+    caster->SetEarlyRayTerminationThreshold(value[0]);
+  }
+  if (options.Has("--traversal"))
+  {
+    const std::string t = options.Text("--traversal");
+    if (t != "hilbert" && t != "scanline")
+    {
+      return Fail("--traversal must be hilbert or scanline");
+    }
+    caster->SetPixelOrder(t == "hilbert" ? vtkOctreeRayCaster::HILBERT : vtkOctreeRayCaster::SCANLINE);
+  }
+  if (options.Has("--background"))
+  {
+    if (!options.Numbers("--background", value, error))
+    {
+      return Fail(error);
+    }
+    caster->SetBackground(value);
+  }
+
+  // The camera: framed like vtkRenderer::ResetCamera, then moved as asked.
+  vtkNew<vtkCamera> camera;
+  const bool placed = options.Has("--camera-position") || options.Has("--focal-point");
+  if (options.Has("--view-angle"))
+  {
+    if (!options.Numbers("--view-angle", value, error) || !(value[0] > 0 && value[0] < 180))
+    {
+      return Fail(error.empty() ? "--view-angle must be in (0, 180)" : error);
+    }
+    camera->SetViewAngle(value[0]);
+  }
+  if (!placed)
+  {
+    // Look from +y, +z up: the front of a head whose +y is anterior (RAS, and the bundled CT).
+    camera->SetPosition(0, 1, 0);
+    camera->SetFocalPoint(0, 0, 0);
+    camera->SetViewUp(0, 0, 1);
+  }
+  if (options.Has("--view-up"))
+  {
+    if (!options.Numbers("--view-up", value, error))
+    {
+      return Fail(error);
+    }
+    camera->SetViewUp(value);
+  }
+  if (placed)
+  {
+    if (!options.Has("--camera-position") || !options.Has("--focal-point"))
+    {
+      return Fail("--camera-position and --focal-point go together");
+    }
+    options.Numbers("--camera-position", value, error) || (std::exit(Fail(error)), false);
+    camera->SetPosition(value);
+    options.Numbers("--focal-point", value, error) || (std::exit(Fail(error)), false);
+    camera->SetFocalPoint(value);
+  }
+  else
+  {
+    double bounds[6];
+    vtkOctreeRayCaster::ComputeWorldBounds(volume, bounds);
+    vtkOctreeRayCaster::ResetCamera(camera, bounds, static_cast<double>(size[0]) / size[1]);
+  }
+  if (options.Has("--parallel-scale"))
+  {
+    if (!options.Numbers("--parallel-scale", value, error) || !(value[0] > 0))
+    {
+      return Fail(error.empty() ? "--parallel-scale must be positive" : error);
+    }
+    camera->ParallelProjectionOn();
+    camera->SetParallelScale(value[0]);
+  }
+  for (const char* name : { "--azimuth", "--elevation", "--zoom" })
+  {
+    if (!options.Has(name))
+    {
+      continue;
+    }
+    if (!options.Numbers(name, value, error))
+    {
+      return Fail(error);
+    }
+    const std::string n = name;
+    if (n == "--azimuth")
+    {
+      camera->Azimuth(value[0]);
+    }
+    else if (n == "--elevation")
+    {
+      camera->Elevation(value[0]);
+      camera->OrthogonalizeViewUp();
+    }
+    else if (!(value[0] > 0))
+    {
+      return Fail("--zoom must be positive");
+    }
+    else
+    {
+      camera->Zoom(value[0]);
+    }
+  }
+  caster->SetCamera(camera);
+  caster->SetFloatOutput(options.Has("--float-output"));
+
+  caster->Update();
+  vtkImageData* image = caster->GetOutput();
+  if (errors.Failed || !image || image->GetNumberOfPoints() == 0)
+  {
+    return Fail("rendering failed");
+  }
+
+  // Write.
+  vtkNew<vtkImageExtractComponents> rgb;
+  rgb->SetInputData(image);
+  rgb->SetComponents(0, 1, 2);
+  vtkNew<vtkPNGWriter> png;
+  errors.Watch(png);
+  png->SetFileName(outputPath.c_str());
+  if (options.Has("--png-alpha"))
+  {
+    png->SetInputData(image);
+  }
+  else
+  {
+    png->SetInputConnection(rgb->GetOutputPort());
+  }
+  png->Write();
+  if (errors.Failed || png->GetErrorCode() != 0)
+  {
+    return Fail("could not write " + outputPath);
+  }
+  if (options.Has("--float-output"))
+  {
+    vtkNew<vtkXMLImageDataWriter> writer;
+    errors.Watch(writer);
+    writer->SetFileName(options.Text("--float-output").c_str());
+    writer->SetInputData(image);
+    if (!writer->Write() || errors.Failed)
+    {
+      return Fail("could not write " + options.Text("--float-output"));
+    }
+  }
+
+  // Report.
+  Json::Value stats;
+  stats["input"] = inputPath;
+  stats["output"] = outputPath;
+  int dims[3];
+  volume->GetDimensions(dims);
+  for (int k = 0; k < 3; ++k)
+  {
+    stats["volume_dimensions"].append(dims[k]);
+  }
+  stats["scalar_type"] = scalars->GetDataTypeAsString();
+  stats["image_size"].append(size[0]);
+  stats["image_size"].append(size[1]);
+  stats["leaf_size"] = caster->GetLeafSize();
+  stats["early_termination"] = caster->GetEarlyRayTermination();
+  stats["ranks"] = 1;
+  static const std::pair<const char*, const char*> keys[] = { { "rays", "Rays" },
+    { "samples", "Samples" }, { "segments", "Segments" },
+    { "transparent_nodes_skipped", "TransparentNodesSkipped" },
+    { "early_terminations", "EarlyTerminations" }, { "octree_nodes", "OctreeNodes" },
+    { "tasks", "Tasks" }, { "threads", "Threads" } };
+  for (const auto& k : keys)
+  {
+    stats[k.first] = static_cast<Json::Int64>(FieldValue(image, k.second));
+  }
+  stats["sample_distance"] = FieldValue(image, "SampleDistance");
+  stats["octree_build_seconds"] = FieldValue(image, "OctreeBuildSeconds");
+  stats["classification_seconds"] = FieldValue(image, "ClassificationSeconds");
+  stats["march_seconds"] = FieldValue(image, "MarchSeconds");
+  stats["render_seconds"] = FieldValue(image, "RenderSeconds");
+  vtkCamera* used = caster->GetLastCamera();
+  for (int k = 0; k < 3; ++k)
+  {
+    stats["camera"]["position"].append(used->GetPosition()[k]);
+    stats["camera"]["focal_point"].append(used->GetFocalPoint()[k]);
+    stats["camera"]["view_up"].append(used->GetViewUp()[k]);
+  }
+  stats["camera"]["view_angle"] = used->GetViewAngle();
+  stats["camera"]["parallel_projection"] = used->GetParallelProjection() != 0;
+  stats["camera"]["parallel_scale"] = used->GetParallelScale();
+  if (options.Has("--stats"))
+  {
+    std::ofstream out(options.Text("--stats"));
+    out << stats.toStyledString();
+    if (!out)
+    {
+      return Fail("could not write " + options.Text("--stats"));
+    }
+  }
+  std::cout << "wrote " << outputPath << " (" << size[0] << "x" << size[1] << ") from "
+            << inputPath << " (" << dims[0] << "x" << dims[1] << "x" << dims[2] << " "
+            << scalars->GetDataTypeAsString() << ")\n"
+            << "  rays " << stats["rays"].asInt64() << ", samples " << stats["samples"].asInt64()
+            << ", transparent nodes skipped " << stats["transparent_nodes_skipped"].asInt64()
+            << ", early terminations " << stats["early_terminations"].asInt64() << "\n"
+            << "  octree " << stats["octree_build_seconds"].asDouble() << " s, classification "
+            << stats["classification_seconds"].asDouble() << " s, marching "
+            << stats["march_seconds"].asDouble() << " s, total "
+            << stats["render_seconds"].asDouble() << " s on " << stats["threads"].asInt64()
+            << " threads\n";
+  return 0;
+}

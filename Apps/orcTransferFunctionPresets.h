@@ -1,0 +1,33 @@
+/**
+ * @brief   transfer functions for orc-render: ParaView colour-map JSON files and named presets
+ *
+ * A file is read in the format ParaView saves colour maps in (a list of presets, the first used, or a
+ * single object): "RGBPoints" = [x, r, g, b, ...], the opacity "Points" = [x, alpha, midpoint,
+ * sharpness, ...], and optionally "ColorSpace" (RGB, HSV, Lab, Diverging).
+ */
+#ifndef orcTransferFunctionPresets_h
+#define orcTransferFunctionPresets_h
+
+#include <string>
+#include <vector>
+
+class vtkVolumeProperty;
+
+namespace orc
+{
+
+/// Names accepted by LoadPreset().
+std::vector<std::string> PresetNames();
+
+/// Fill the property's colour and opacity from a named preset; `range` is the data's scalar range,
+/// which relative presets scale to. False with a message in `error` for an unknown name.
+bool LoadPreset(const std::string& name, const double range[2], vtkVolumeProperty* property,
+  std::string& error);
+
+/// Fill the property from a ParaView colour-map JSON file. False with a message in `error`.
+bool LoadTransferFunctionFile(
+  const std::string& path, vtkVolumeProperty* property, std::string& error);
+
+} // namespace orc
+
+#endif

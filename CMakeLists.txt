@@ -1,0 +1,72 @@
+cmake_minimum_required(VERSION 3.16)
+project(OctreeRayCast VERSION 0.1.0 LANGUAGES C CXX)
+
+# One project, two kinds of build tree from the same Filters/ sources:
+#  - standalone (default): against Debian's VTK 9.1, with Python wrapping, the command line and tests;
+#  - ParaView plugin (-DOCTREERAYCAST_BUILD_PARAVIEW_PLUGIN=ON): against ParaView's own VTK.
+option(OCTREERAYCAST_BUILD_PARAVIEW_PLUGIN "Build the ParaView plugin instead of the standalone module" OFF)
+option(OCTREERAYCAST_WRAP_PYTHON "Wrap the module for Python (package octreeraycast)" ON)
+option(BUILD_TESTING "Build the tests" ON)
+option(BUILD_SHARED_LIBS "Build shared libraries" ON)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if (NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif ()
+
+include(GNUInstallDirs)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_BINDIR}")
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}")
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}")
+
+# MPI first: VTK::ParallelMPI's imported targets need MPI::MPI_C to exist.
+find_package(MPI REQUIRED COMPONENTS C CXX)
+
+if (OCTREERAYCAST_BUILD_PARAVIEW_PLUGIN)
+  message(FATAL_ERROR "The ParaView plugin build is not written yet (see the issue tracker).")
+endif ()
+
+find_package(VTK 9.1 REQUIRED COMPONENTS
+  CommonCore CommonDataModel CommonExecutionModel CommonSystem RenderingCore
+  ParallelCore ParallelMPI IOImage IOXML IOLegacy jsoncpp
+  OPTIONAL_COMPONENTS Python WrappingPythonCore)
+
+vtk_module_scan(
+  MODULE_FILES        "${CMAKE_CURRENT_SOURCE_DIR}/Filters/vtk.module"
+  REQUEST_MODULES     OctreeRayCast::Filters
+  PROVIDES_MODULES    octreeraycast_modules
+  ENABLE_TESTS        OFF)
+
+vtk_module_build(
+  MODULES             ${octreeraycast_modules}
+  INSTALL_EXPORT      OctreeRayCast
+  CMAKE_DESTINATION   "${CMAKE_INSTALL_LIBDIR}/cmake/OctreeRayCast"
+  HEADERS_DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/OctreeRayCast"
+  VERSION             "${PROJECT_VERSION}")
+
+if (OCTREERAYCAST_WRAP_PYTHON)
+  find_package(Python3 REQUIRED COMPONENTS Interpreter Development)
+  vtk_module_python_default_destination(OCTREERAYCAST_PYTHON_DESTINATION)
+  vtk_module_wrap_python(
+    MODULES             ${octreeraycast_modules}
+    TARGET              OctreeRayCast::Python
+    PYTHON_PACKAGE      octreeraycast
+    MODULE_DESTINATION  "${OCTREERAYCAST_PYTHON_DESTINATION}"
+    CMAKE_DESTINATION   "${CMAKE_INSTALL_LIBDIR}/cmake/OctreeRayCast"
+    INSTALL_HEADERS     OFF
+    INSTALL_EXPORT      OctreeRayCastPython
+    BUILD_STATIC        OFF)
+  # The package's __init__.py puts the wrapped classes under `octreeraycast`.
+  configure_file(Wrapping/Python/__init__.py
+    "${CMAKE_BINARY_DIR}/${OCTREERAYCAST_PYTHON_DESTINATION}/octreeraycast/__init__.py" COPYONLY)
+  install(FILES Wrapping/Python/__init__.py
+    DESTINATION "${OCTREERAYCAST_PYTHON_DESTINATION}/octreeraycast")
+endif ()
+
+add_subdirectory(Apps)
+
+if (BUILD_TESTING)
+  enable_testing()
+  add_subdirectory(Testing)
+endif ()

@@ -1,0 +1,65 @@
+/**
+ * @class   orc::RayCamera
+ * @brief   primary rays of a vtkCamera-like view, expressed in the volume's index space
+ *
+ * The view follows vtkCamera: a position, a focal point, a view up (made orthogonal to the view
+ * direction), a view angle (vertical unless `horizontalAngle`), or for a parallel projection a
+ * parallel scale (half the image height in world units). Pixel (i, j) of a W x H image is sampled
+ * through its centre, ((i + 1/2) / W, (j + 1/2) / H), with row 0 at the bottom.
+ *
+ * Rays are returned in the volume's continuous index coordinates: world = origin + M ijk, with M the
+ * direction matrix times the spacing. The ray's parameter stays world distance from the eye (or from
+ * the image plane for parallel projection), so sample steps and opacity units keep their world
+ * meaning whatever the spacing or orientation.
+ */
+#ifndef orcRayCamera_h
+#define orcRayCamera_h
+
+#include "OctreeRayCastFiltersModule.h" // for export macro
+
+namespace orc
+{
+
+struct Ray
+{
+  double Origin[3];    // index space
+  double Direction[3]; // index space, per unit of world distance
+};
+
+class OCTREERAYCASTFILTERS_EXPORT RayCamera
+{
+public:
+  struct View
+  {
+    double Position[3] = { 0, 0, 1 };
+    double FocalPoint[3] = { 0, 0, 0 };
+    double ViewUp[3] = { 0, 1, 0 };
+    double ViewAngle = 30.0; // degrees
+    bool HorizontalViewAngle = false;
+    bool ParallelProjection = false;
+    double ParallelScale = 1.0;
+  };
+
+  /**
+   * Set the view, the image size and the volume's index-to-world map. Returns false (and leaves the
+   * camera unusable) for a degenerate view: position on the focal point, view up along the view
+   * direction, non-positive angle or scale, or a singular index-to-world matrix.
+   */
+  bool Configure(const View& view, int width, int height, const double worldOrigin[3],
+    const double indexToWorld[9]);
+
+  /// The primary ray through the centre of pixel (i, j).
+  Ray PixelRay(int i, int j) const;
+
+private:
+  double Eye[3], Forward[3], Right[3], Up[3];
+  double HalfWidth = 0, HalfHeight = 0; // tangents for perspective, world lengths for parallel
+  bool Parallel = false;
+  int Width = 0, Height = 0;
+  double WorldOrigin[3];
+  double WorldToIndex[9];
+};
+
+} // namespace orc
+
+#endif

@@ -1,0 +1,228 @@
+/**
+ * @class   vtkOctreeRayCaster
+ * @brief   render a volume to an RGBA image by octree-classified ray casting
+ *
+ * vtkOctreeRayCaster takes vtkImageData with point scalars of any numeric type and produces a 2-D
+ * vtkImageData of ImageSize[0] x ImageSize[1] pixels: unsigned char RGBA point scalars named
+ * "Image" (row 0 at the bottom) and, on request (FloatOutput), a float 4-component array "RGBA" with
+ * the raw result of front-to-back compositing (premultiplied colour, opacity 1 - transmittance).
+ *
+ * It follows the serial part of Yu, Li and Liu, "Parallel volume rendering algorithm for distributed
+ * computing environment" (Journal of Software, 1997), sections 1.1-1.3 and 2.2:
+ *  1. a min-max octree over the volume with leaves of LeafSize^3 cells, built once per input;
+ *  2. a summed-area table over the transfer function that classifies every octree node in O(1) as
+ *     transparent, opaque or translucent, rebuilt only when the transfer function changes;
+ *  3. rays that skip transparent nodes, split translucent ones, march the segments left, composite
+ *     them with "over" and stop early once opaque;
+ *  4. the image visited along a Hilbert curve, cut into tasks of SegmentLength pixels that worker
+ *     threads (vtkSMPTools) take in turn.
+ *
+ * The conventions are those of a vtkVolume with the same vtkVolumeProperty: the vtkCamera's position,
+ * focal point, view up, view angle, parallel projection and parallel scale; the property's
+ * vtkColorTransferFunction, scalar opacity vtkPiecewiseFunction and ScalarOpacityUnitDistance u,
+ * with opacity corrected for the sample distance Δs as α' = 1 − (1 − α)^(Δs/u); trilinear
+ * interpolation; the input's origin, spacing and direction matrix. Pixel (i, j) is sampled through its
+ * centre. Without a camera the volume is framed as vtkRenderer::ResetCamera frames it.
+ *
+ * The image does not depend on the octree, the leaf size, the number of threads or the task order:
+ * skipped space is exactly empty under the transfer function, and each pixel is computed whole, by one
+ * thread, with the same arithmetic.
+ *
+ * What the last render did is in the output's field data (one-tuple arrays): Rays, Samples,
+ * Segments, TransparentNodesSkipped, EarlyTerminations, OctreeNodes, OctreeBuildSeconds,
+ * ClassificationSeconds, MarchSeconds, RenderSeconds, Threads.
+ *
+ * @warning Only the first component of the scalars is rendered, with a single (non-independent)
+ * transfer function; shading, gradient opacity, clipping planes, cropping and the camera's window
+ * centre and clipping range are not applied. Rays start at the camera position (t >= 0).
+ *
+ * @warning NaN voxels are treated as empty: a sample whose trilinear stencil touches one contributes
+ * nothing. Infinite scalars are rejected.
+ *
+ * @warning NumberOfThreads > 0 calls vtkSMPTools::Initialize, which is process wide.
+ *
+ * @sa vtkFixedPointVolumeRayCastMapper vtkGPUVolumeRayCastMapper vtkVolumeProperty vtkCamera
+ */
+#ifndef vtkOctreeRayCaster_h
+#define vtkOctreeRayCaster_h
+
+#include "OctreeRayCastFiltersModule.h" // for export macro
+#include "vtkImageAlgorithm.h"
+
+#include <memory> // for std::unique_ptr
+
+class vtkCamera;
+class vtkImageData;
+class vtkVolumeProperty;
+
+class OCTREERAYCASTFILTERS_EXPORT vtkOctreeRayCaster : public vtkImageAlgorithm
+{
+public:
+  static vtkOctreeRayCaster* New();
+  vtkTypeMacro(vtkOctreeRayCaster, vtkImageAlgorithm);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  /// Pixel orders of the image, for the comparison the paper makes.
+  enum PixelOrders
+  {
+    HILBERT = 0,
+    SCANLINE = 1
+  };
+
+  ///@{
+  /**
+   * Size of the output image in pixels. Default 512 x 512.
+   */
+  vtkSetVector2Macro(ImageSize, int);
+  vtkGetVector2Macro(ImageSize, int);
+  ///@}
+
+  ///@{
+  /**
+   * The view, with vtkCamera's meaning. If none is set, the volume is framed as
+   * vtkRenderer::ResetCamera would frame it from a default camera.
+   */
+  virtual void SetCamera(vtkCamera*);
+  vtkGetObjectMacro(Camera, vtkCamera);
+  ///@}
+
+  ///@{
+  /**
+   * The transfer function: colour, scalar opacity and ScalarOpacityUnitDistance of the property's
+   * first component. Required.
+   */
+  virtual void SetVolumeProperty(vtkVolumeProperty*);
+  vtkGetObjectMacro(VolumeProperty, vtkVolumeProperty);
+  ///@}
+
+  ///@{
+  /**
+   * Distance between samples along a ray, in world units. 0 (the default) takes half the smallest
+   * voxel spacing.
+   */
+  vtkSetClampMacro(SampleDistance, double, 0.0, VTK_DOUBLE_MAX);
+  vtkGetMacro(SampleDistance, double);
+  ///@}
+
+  ///@{
+  /**
+   * Edge of an octree leaf in cells (the paper's K); 0 turns the octree off. Default 8, the paper's
+   * best.
+   */
+  vtkSetClampMacro(LeafSize, int, 0, VTK_INT_MAX);
+  vtkGetMacro(LeafSize, int);
+  ///@}
+
+  ///@{
+  /**
+   * Early ray termination: a ray stops once its opacity reaches the threshold. Default on, at
+   * 1 - 1/512, where what is left of a ray can change a pixel by less than half a level of 255.
+   */
+  vtkSetMacro(EarlyRayTermination, bool);
+  vtkGetMacro(EarlyRayTermination, bool);
+  vtkBooleanMacro(EarlyRayTermination, bool);
+  vtkSetClampMacro(EarlyRayTerminationThreshold, double, 0.0, 1.0);
+  vtkGetMacro(EarlyRayTerminationThreshold, double);
+  ///@}
+
+  ///@{
+  /**
+   * Colour behind the volume, composited into the unsigned char image (not into "RGBA").
+   * Default black.
+   */
+  vtkSetVector3Macro(Background, double);
+  vtkGetVector3Macro(Background, double);
+  ///@}
+
+  ///@{
+  /**
+   * Also output the float array "RGBA" of raw compositing results. Default off.
+   */
+  vtkSetMacro(FloatOutput, bool);
+  vtkGetMacro(FloatOutput, bool);
+  vtkBooleanMacro(FloatOutput, bool);
+  ///@}
+
+  ///@{
+  /**
+   * Entries of the tabulated transfer function over the scalar range. Default 4096.
+   */
+  vtkSetClampMacro(TransferFunctionTableSize, int, 2, 1 << 24);
+  vtkGetMacro(TransferFunctionTableSize, int);
+  ///@}
+
+  ///@{
+  /**
+   * Worker threads; 0 (the default) leaves vtkSMPTools' setting as it is.
+   */
+  vtkSetClampMacro(NumberOfThreads, int, 0, 4096);
+  vtkGetMacro(NumberOfThreads, int);
+  ///@}
+
+  ///@{
+  /**
+   * Pixels per task: the length of the pieces the pixel order is cut into. Default 256.
+   */
+  vtkSetClampMacro(SegmentLength, int, 1, VTK_INT_MAX);
+  vtkGetMacro(SegmentLength, int);
+  ///@}
+
+  ///@{
+  /**
+   * Order in which pixels are visited: HILBERT (default) or SCANLINE.
+   */
+  vtkSetClampMacro(PixelOrder, int, HILBERT, SCANLINE);
+  vtkGetMacro(PixelOrder, int);
+  void SetPixelOrderToHilbert() { this->SetPixelOrder(HILBERT); }
+  void SetPixelOrderToScanline() { this->SetPixelOrder(SCANLINE); }
+  ///@}
+
+  /**
+   * Frame the bounds (xmin, xmax, ymin, ymax, zmin, zmax) for an image of the given aspect
+   * (width / height) as vtkRenderer::ResetCamera does: focal point at the centre, the bounding
+   * sphere filling the view along the camera's current view-plane normal.
+   */
+  static void ResetCamera(vtkCamera* camera, const double bounds[6], double aspect);
+
+  /**
+   * World bounds of an image: the box around its eight corners, direction matrix included.
+   */
+  static void ComputeWorldBounds(vtkImageData* image, double bounds[6]);
+
+  /// The camera the last render used (the set one, or the framed default).
+  vtkCamera* GetLastCamera();
+
+  vtkMTimeType GetMTime() override;
+
+protected:
+  vtkOctreeRayCaster();
+  ~vtkOctreeRayCaster() override;
+
+  int FillInputPortInformation(int port, vtkInformation* info) override;
+  int RequestInformation(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+  int RequestUpdateExtent(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+  int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+
+  int ImageSize[2];
+  vtkCamera* Camera;
+  vtkVolumeProperty* VolumeProperty;
+  double SampleDistance;
+  int LeafSize;
+  bool EarlyRayTermination;
+  double EarlyRayTerminationThreshold;
+  double Background[3];
+  bool FloatOutput;
+  int TransferFunctionTableSize;
+  int NumberOfThreads;
+  int SegmentLength;
+  int PixelOrder;
+
+private:
+  vtkOctreeRayCaster(const vtkOctreeRayCaster&) = delete;
+  void operator=(const vtkOctreeRayCaster&) = delete;
+
+  struct Internals;
+  std::unique_ptr<Internals> Internal;
+};
+
+#endif
