@@ -29,7 +29,7 @@ endif ()
 
 find_package(VTK 9.1 REQUIRED COMPONENTS
   CommonCore CommonDataModel CommonExecutionModel CommonSystem RenderingCore
-  ParallelCore ParallelMPI IOImage IOXML IOLegacy jsoncpp
+  CommonTransforms ImagingCore ParallelCore ParallelMPI IOImage IOXML IOLegacy jsoncpp
   OPTIONAL_COMPONENTS Python WrappingPythonCore)
 
 vtk_module_scan(

@@ -1,0 +1,159 @@
+// Accuracy against references that share no code with the caster.
+#include "orcReferenceRenderer.h"
+#include "orcTestHelpers.h"
+
+#include "vtkMatrix3x3.h"
+#include "vtkTransform.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace
+{
+
+/// A volume with anisotropic spacing, an offset origin, an extent not starting at 0, and a
+/// direction matrix rotated about an oblique axis: every part of the index-to-world map matters.
+vtkSmartPointer<vtkImageData> MakeOrientedVolume(
+  const int dims[3], const std::function<double(int, int, int)>& f)
+{
+  vtkSmartPointer<vtkImageData> volume = orctest::MakeVolume(dims, f);
+  volume->SetExtent(2, 2 + dims[0] - 1, -3, -3 + dims[1] - 1, 5, 5 + dims[2] - 1);
+  volume->SetSpacing(0.7, 1.1, 1.6);
+  volume->SetOrigin(3.0, -2.0, 1.0);
+  vtkNew<vtkTransform> rotation;
+  rotation->RotateWXYZ(30.0, 1.0, 2.0, 0.5);
+  double m[9];
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c)
+      m[3 * r + c] = rotation->GetMatrix()->GetElement(r, c);
+  volume->SetDirectionMatrix(m);
+  return volume;
+}
+
+vtkSmartPointer<vtkCamera> ObliqueCamera(vtkImageData* volume, bool parallel, double aspect)
+{
+  auto camera = vtkSmartPointer<vtkCamera>::New();
+  double bounds[6];
+  vtkOctreeRayCaster::ComputeWorldBounds(volume, bounds);
+  vtkOctreeRayCaster::ResetCamera(camera, bounds, aspect);
+  camera->Azimuth(35.0);
+  camera->Elevation(25.0);
+  camera->OrthogonalizeViewUp();
+  camera->Roll(10.0);
+  camera->SetParallelProjection(parallel);
+  camera->Zoom(1.3); // the silhouette crosses the image: rays that miss, graze and cross
+  camera->SetClippingRange(1e-3, 1e3);
+  return camera;
+}
+
+} // namespace
+
+TEST(Accuracy, ConstantVolumeMatchesTheClosedFormChordIntegral)
+{
+  const int dims[3] = { 20, 14, 9 };
+  vtkSmartPointer<vtkImageData> volume = MakeOrientedVolume(dims, [](int, int, int) { return 5.0; });
+  const double rgb[3] = { 0.2, 0.6, 0.9 }, alpha = 0.3, unit = 2.3;
+  vtkNew<vtkColorTransferFunction> color;
+  color->AddRGBPoint(0.0, rgb[0], rgb[1], rgb[2]);
+  color->AddRGBPoint(10.0, rgb[0], rgb[1], rgb[2]);
+  vtkNew<vtkPiecewiseFunction> opacity;
+  opacity->AddPoint(0.0, alpha);
+  opacity->AddPoint(10.0, alpha);
+  vtkNew<vtkVolumeProperty> property;
+  property->SetColor(color);
+  property->SetScalarOpacity(opacity);
+  property->SetScalarOpacityUnitDistance(unit);
+
+  const int w = 61, h = 47;
+  for (bool parallel : { false, true })
+  {
+    for (double step : { 0.37, 1.0, 2.9 })
+    {
+      SCOPED_TRACE(testing::Message() << (parallel ? "parallel" : "perspective") << ", step " << step);
+      vtkSmartPointer<vtkCamera> camera = ObliqueCamera(volume, parallel, double(w) / h);
+      vtkNew<vtkOctreeRayCaster> caster;
+      caster->SetInputData(volume);
+      caster->SetVolumeProperty(property);
+      caster->SetCamera(camera);
+      caster->SetImageSize(w, h);
+      caster->SetSampleDistance(step);
+      caster->EarlyRayTerminationOff();
+      const std::vector<float> image = orctest::RenderRGBA(caster);
+      ASSERT_EQ(image.size(), 4u * w * h);
+
+      std::vector<double> exact(image.size(), 0.0);
+      int hits = 0;
+      for (int j = 0; j < h; ++j)
+        for (int i = 0; i < w; ++i)
+        {
+          const orctest::WorldRay ray = orctest::CameraRay(camera, i, j, w, h);
+          double t0, t1, o[3], d[3];
+          if (!orctest::Chord(volume, ray, t0, t1, o, d))
+            continue;
+          ++hits;
+          const double a = 1.0 - std::pow(1.0 - alpha, (t1 - t0) / unit);
+          double* px = &exact[4 * (static_cast<size_t>(j) * w + i)];
+          px[0] = rgb[0] * a;
+          px[1] = rgb[1] * a;
+          px[2] = rgb[2] * a;
+          px[3] = a;
+        }
+      EXPECT_GT(hits, w * h / 4);
+      EXPECT_LT(hits, w * h); // some rays miss
+      const orctest::ImageError e = orctest::Compare(image, exact);
+      std::cout << (parallel ? "parallel" : "perspective") << " step " << step
+                << ": max error " << e.Max << " / 255, RMSE " << e.RMSE << "\n";
+      EXPECT_LE(e.Max, 1.0);
+    }
+  }
+}
+
+TEST(Accuracy, SmoothFieldConvergesToFloat64QuadratureAtFirstOrderOrBetter)
+{
+  const int dims[3] = { 24, 20, 16 };
+  vtkSmartPointer<vtkImageData> volume = MakeOrientedVolume(dims, [](int i, int j, int k) {
+    return 0.5 + 0.25 * std::sin(0.31 * i + 0.2 * j) + 0.25 * std::cos(0.27 * k - 0.15 * i);
+  });
+  vtkNew<vtkColorTransferFunction> color;
+  color->AddRGBPoint(0.0, 0.1, 0.2, 0.9);
+  color->AddRGBPoint(0.5, 0.9, 0.4, 0.1);
+  color->AddRGBPoint(1.0, 1.0, 1.0, 0.8);
+  vtkNew<vtkPiecewiseFunction> opacity;
+  opacity->AddPoint(0.0, 0.0);
+  opacity->AddPoint(0.35, 0.0);
+  opacity->AddPoint(0.7, 0.25);
+  opacity->AddPoint(1.0, 0.6);
+  vtkNew<vtkVolumeProperty> property;
+  property->SetColor(color);
+  property->SetScalarOpacity(opacity);
+  property->SetScalarOpacityUnitDistance(1.5);
+
+  const int w = 40, h = 32;
+  vtkSmartPointer<vtkCamera> camera = ObliqueCamera(volume, false, double(w) / h);
+  const double voxel = 0.7; // smallest spacing
+  const std::vector<double> reference =
+    orctest::RenderReference(volume, property, camera, w, h, voxel / 64.0);
+
+  std::vector<double> errors;
+  for (double fraction : { 1.0, 0.5, 0.25, 0.125 })
+  {
+    vtkNew<vtkOctreeRayCaster> caster;
+    caster->SetInputData(volume);
+    caster->SetVolumeProperty(property);
+    caster->SetCamera(camera);
+    caster->SetImageSize(w, h);
+    caster->SetSampleDistance(fraction * voxel);
+    caster->EarlyRayTerminationOff();
+    const orctest::ImageError e = orctest::Compare(orctest::RenderRGBA(caster), reference);
+    std::cout << "step " << fraction << " voxel: RMSE " << e.RMSE << ", max " << e.Max << " / 255\n";
+    errors.push_back(e.RMSE);
+  }
+  for (size_t k = 1; k < errors.size(); ++k)
+  {
+    const double order = std::log2(errors[k - 1] / errors[k]);
+    std::cout << "observed order " << order << "\n";
+    EXPECT_GT(order, 0.8) << "error must fall about linearly (or faster) with the step";
+  }
+  EXPECT_LT(errors.back(), 0.25);
+}

@@ -1,0 +1,133 @@
+// The min-max octree against brute force: every node's range over the voxels it covers.
+#include "orcMinMaxOctree.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+namespace
+{
+
+void CheckAgainstBruteForce(const int dims[3], int leafSize, const std::vector<float>& voxels)
+{
+  orc::MinMaxOctree tree;
+  tree.Initialize(dims, leafSize);
+  const int layers = tree.GetLevel(0).Dims[2];
+  // Two disjoint calls, as two threads would make them.
+  tree.ComputeLeaves(voxels.data(), 0, layers / 2);
+  tree.ComputeLeaves(voxels.data(), layers / 2, layers);
+  tree.ComputeUpperLevels();
+
+  const orc::MinMaxOctree::Level& root = tree.GetLevel(tree.GetNumberOfLevels() - 1);
+  ASSERT_EQ(root.Dims[0] * root.Dims[1] * root.Dims[2], 1);
+  for (int l = 0; l < tree.GetNumberOfLevels(); ++l)
+  {
+    const orc::MinMaxOctree::Level& level = tree.GetLevel(l);
+    for (int c = 0; c < level.Dims[2]; ++c)
+      for (int b = 0; b < level.Dims[1]; ++b)
+        for (int a = 0; a < level.Dims[0]; ++a)
+        {
+          int lo[3], hi[3];
+          const int node[3] = { a, b, c };
+          for (int k = 0; k < 3; ++k)
+          {
+            tree.NodeBounds(l, node[k], k, lo[k], hi[k]);
+            ASSERT_LT(lo[k], hi[k]) << "empty node at level " << l;
+          }
+          double mn = std::numeric_limits<double>::infinity(), mx = -mn;
+          for (int z = lo[2]; z <= hi[2]; ++z)
+            for (int y = lo[1]; y <= hi[1]; ++y)
+              for (int x = lo[0]; x <= hi[0]; ++x)
+              {
+                const double v = voxels[(static_cast<size_t>(z) * dims[1] + y) * dims[0] + x];
+                if (!std::isnan(v))
+                {
+                  mn = std::min(mn, v);
+                  mx = std::max(mx, v);
+                }
+              }
+          const size_t i = level.Index(a, b, c);
+          ASSERT_EQ(level.Min[i], mn) << "level " << l << " node " << a << "," << b << "," << c;
+          ASSERT_EQ(level.Max[i], mx) << "level " << l << " node " << a << "," << b << "," << c;
+        }
+  }
+  // The root covers the whole volume.
+  int lo, hi;
+  for (int k = 0; k < 3; ++k)
+  {
+    tree.NodeBounds(tree.GetNumberOfLevels() - 1, 0, k, lo, hi);
+    EXPECT_EQ(lo, 0);
+    EXPECT_EQ(hi, dims[k] - 1);
+  }
+}
+
+} // namespace
+
+TEST(MinMaxOctree, MatchesBruteForceOnRandomVolumesOfOddSizes)
+{
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> value(-1000.0f, 3000.0f);
+  const int sizes[][3] = { { 2, 2, 2 }, { 3, 5, 7 }, { 17, 9, 33 }, { 31, 2, 13 }, { 40, 41, 19 } };
+  for (const auto& dims : sizes)
+  {
+    std::vector<float> voxels(static_cast<size_t>(dims[0]) * dims[1] * dims[2]);
+    for (float& v : voxels)
+    {
+      v = value(rng);
+    }
+    for (int leaf : { 1, 2, 3, 4, 8, 16, 64 })
+    {
+      SCOPED_TRACE(testing::Message() << dims[0] << "x" << dims[1] << "x" << dims[2] << " leaf " << leaf);
+      CheckAgainstBruteForce(dims, leaf, voxels);
+    }
+  }
+}
+
+TEST(MinMaxOctree, LeavesNaNOut)
+{
+  const int dims[3] = { 9, 6, 5 };
+  std::vector<float> voxels(9 * 6 * 5, 1.0f);
+  voxels[3] = std::numeric_limits<float>::quiet_NaN();
+  voxels[100] = 5.0f;
+  for (int z = 0; z < 5; ++z) // one whole leaf column of NaN
+    for (int y = 0; y < 6; ++y)
+      voxels[(z * 6 + y) * 9 + 8] = std::numeric_limits<float>::quiet_NaN();
+  CheckAgainstBruteForce(dims, 2, voxels);
+}
+
+TEST(MinMaxOctree, ClassifiesEveryNodeWithTheTable)
+{
+  const int dims[3] = { 12, 12, 12 };
+  std::vector<float> voxels(12 * 12 * 12);
+  for (int z = 0; z < 12; ++z)
+    for (int y = 0; y < 12; ++y)
+      for (int x = 0; x < 12; ++x)
+        voxels[(z * 12 + y) * 12 + x] = x < 6 ? 0.0f : 100.0f; // empty half, dense half
+  orc::MinMaxOctree tree;
+  tree.Initialize(dims, 4);
+  tree.ComputeLeaves(voxels.data(), 0, tree.GetLevel(0).Dims[2]);
+  tree.ComputeUpperLevels();
+  // Opacity 0 up to 50, then 1 up to 100.
+  const int n = 101;
+  std::vector<float> rgb(3 * n, 1.0f), alpha(n);
+  for (int i = 0; i < n; ++i)
+  {
+    alpha[i] = i <= 50 ? 0.0f : 1.0f;
+  }
+  orc::TransferFunctionTable table;
+  table.Build(rgb.data(), alpha.data(), n, 0.0, 100.0, 1.0, 1.0);
+  tree.Classify(table);
+  const orc::MinMaxOctree::Level& leaves = tree.GetLevel(0);
+  ASSERT_EQ(leaves.Dims[0], 3); // 11 cells / 4 -> 3 leaves: [0,4] [4,8] [8,11]
+  for (int c = 0; c < 3; ++c)
+    for (int b = 0; b < 3; ++b)
+    {
+      EXPECT_EQ(leaves.State[leaves.Index(0, b, c)], orc::NodeState::Transparent);
+      EXPECT_EQ(leaves.State[leaves.Index(1, b, c)], orc::NodeState::Translucent);
+      EXPECT_EQ(leaves.State[leaves.Index(2, b, c)], orc::NodeState::Opaque);
+    }
+  const orc::MinMaxOctree::Level& root = tree.GetLevel(tree.GetNumberOfLevels() - 1);
+  EXPECT_EQ(root.State[0], orc::NodeState::Translucent);
+}

@@ -1,0 +1,112 @@
+// Shared helpers of the C++ tests: volumes, transfer functions, rendering to float RGBA.
+#ifndef orcTestHelpers_h
+#define orcTestHelpers_h
+
+#include "vtkOctreeRayCaster.h"
+
+#include "vtkCamera.h"
+#include "vtkColorTransferFunction.h"
+#include "vtkDataArray.h"
+#include "vtkFieldData.h"
+#include "vtkFloatArray.h"
+#include "vtkImageData.h"
+#include "vtkNew.h"
+#include "vtkPiecewiseFunction.h"
+#include "vtkPointData.h"
+#include "vtkSmartPointer.h"
+#include "vtkVolumeProperty.h"
+#include "vtkXMLImageDataReader.h"
+
+#include <cstdlib>
+#include <functional>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace orctest
+{
+
+/// Folder of the real volumes made by Data/fetch_data.py.
+inline std::string DataDirectory()
+{
+  const char* env = std::getenv("OCTREERAYCAST_DATA_DIR");
+  return env ? env : ORC_DEFAULT_DATA_DIR;
+}
+
+/// A real volume by name (cthead, ctchest, headsq, mrihead); null if it has not been fetched.
+inline vtkSmartPointer<vtkImageData> ReadDataset(const std::string& name)
+{
+  const std::string path = DataDirectory() + "/" + name + ".vti";
+  FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f)
+  {
+    return nullptr;
+  }
+  std::fclose(f);
+  vtkNew<vtkXMLImageDataReader> reader;
+  reader->SetFileName(path.c_str());
+  reader->Update();
+  vtkSmartPointer<vtkImageData> image = reader->GetOutput();
+  return image;
+}
+
+/// A volume of dims[0] x dims[1] x dims[2] float points with values f(i, j, k).
+inline vtkSmartPointer<vtkImageData> MakeVolume(
+  const int dims[3], const std::function<double(int, int, int)>& f, int type = VTK_FLOAT)
+{
+  auto image = vtkSmartPointer<vtkImageData>::New();
+  image->SetDimensions(dims[0], dims[1], dims[2]);
+  image->AllocateScalars(type, 1);
+  vtkDataArray* s = image->GetPointData()->GetScalars();
+  s->SetName("scalars");
+  vtkIdType id = 0;
+  for (int k = 0; k < dims[2]; ++k)
+    for (int j = 0; j < dims[1]; ++j)
+      for (int i = 0; i < dims[0]; ++i)
+        s->SetTuple1(id++, f(i, j, k));
+  return image;
+}
+
+/// A random piecewise-linear transfer function over [lo, hi], with stretches of zero opacity.
+inline vtkSmartPointer<vtkVolumeProperty> RandomProperty(std::mt19937& rng, double lo, double hi)
+{
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  vtkNew<vtkColorTransferFunction> color;
+  vtkNew<vtkPiecewiseFunction> opacity;
+  const int points = 2 + static_cast<int>(u(rng) * 6);
+  for (int p = 0; p < points; ++p)
+  {
+    const double x = lo + (hi - lo) * p / (points - 1);
+    color->AddRGBPoint(x, u(rng), u(rng), u(rng));
+    opacity->AddPoint(x, u(rng) < 0.5 ? 0.0 : 0.3 * u(rng));
+  }
+  auto property = vtkSmartPointer<vtkVolumeProperty>::New();
+  property->SetColor(color);
+  property->SetScalarOpacity(opacity);
+  property->SetInterpolationTypeToLinear();
+  return property;
+}
+
+/// Render and return the float RGBA result (4 floats per pixel, row 0 at the bottom).
+inline std::vector<float> RenderRGBA(vtkOctreeRayCaster* caster)
+{
+  caster->FloatOutputOn();
+  caster->Update();
+  vtkFloatArray* a =
+    vtkFloatArray::SafeDownCast(caster->GetOutput()->GetPointData()->GetArray("RGBA"));
+  if (!a)
+  {
+    return {};
+  }
+  return std::vector<float>(a->GetPointer(0), a->GetPointer(0) + 4 * a->GetNumberOfTuples());
+}
+
+inline double Statistic(vtkOctreeRayCaster* caster, const char* name)
+{
+  vtkDataArray* a = caster->GetOutput()->GetFieldData()->GetArray(name);
+  return a ? a->GetTuple1(0) : -1.0;
+}
+
+} // namespace orctest
+
+#endif
