@@ -331,6 +331,18 @@ void vtkOctreeRayCaster::ResetCamera(vtkCamera* camera, const double bounds[6], 
 int vtkOctreeRayCaster::RequestData(
   vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
+  if (this->NumberOfThreads <= 0)
+  {
+    return this->Render(inputVector, outputVector);
+  }
+  int result = 0;
+  vtkSMPTools::LocalScope(vtkSMPTools::Config{ this->NumberOfThreads },
+    [&]() { result = this->Render(inputVector, outputVector); });
+  return result;
+}
+
+int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
   vtkNew<vtkTimerLog> renderTimer;
   renderTimer->StartTimer();
   vtkImageData* input = vtkImageData::GetData(inputVector[0]);
@@ -409,10 +421,6 @@ int vtkOctreeRayCaster::RequestData(
     return 0;
   }
   void* voxels = scalars->GetVoidPointer(0);
-  if (this->NumberOfThreads > 0)
-  {
-    vtkSMPTools::Initialize(this->NumberOfThreads);
-  }
 
   // 1. The min-max octree (section 1.1), once per volume and leaf size.
   OctreeKey octreeKey;

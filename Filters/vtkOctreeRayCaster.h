@@ -39,8 +39,6 @@
  * @warning NaN voxels are treated as empty: a sample whose trilinear stencil touches one contributes
  * nothing. Infinite scalars are rejected.
  *
- * @warning NumberOfThreads > 0 calls vtkSMPTools::Initialize, which is process wide.
- *
  * @sa vtkFixedPointVolumeRayCastMapper vtkGPUVolumeRayCastMapper vtkVolumeProperty vtkCamera
  */
 #ifndef vtkOctreeRayCaster_h
@@ -153,7 +151,8 @@ public:
 
   ///@{
   /**
-   * Worker threads; 0 (the default) leaves vtkSMPTools' setting as it is.
+   * Worker threads of this filter's renders (a vtkSMPTools::LocalScope); 0 (the default) uses
+   * vtkSMPTools' own setting.
    */
   vtkSetClampMacro(NumberOfThreads, int, 0, 4096);
   vtkGetMacro(NumberOfThreads, int);
@@ -220,6 +219,9 @@ protected:
 private:
   vtkOctreeRayCaster(const vtkOctreeRayCaster&) = delete;
   void operator=(const vtkOctreeRayCaster&) = delete;
+
+  /// The render itself, in the thread scope RequestData sets up.
+  int Render(vtkInformationVector** inputVector, vtkInformationVector* outputVector);
 
   struct Internals;
   std::unique_ptr<Internals> Internal;

@@ -6,8 +6,10 @@ set(OCTREERAYCAST_DATA_DIR "$ENV{HOME}/.cache/octreeraycast" CACHE PATH
 
 add_executable(OctreeRayCastTests
   Cxx/TestAccuracy.cxx
+  Cxx/TestBadInput.cxx
   Cxx/TestHilbertCurve.cxx
   Cxx/TestMinMaxOctree.cxx
+  Cxx/TestOctreeEquivalence.cxx
   Cxx/TestTransferFunctionTable.cxx)
 target_link_libraries(OctreeRayCastTests PRIVATE
   OctreeRayCast::Filters

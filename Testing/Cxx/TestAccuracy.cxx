@@ -104,7 +104,8 @@ TEST(Accuracy, ConstantVolumeMatchesTheClosedFormChordIntegral)
       const orctest::ImageError e = orctest::Compare(image, exact);
       std::cout << (parallel ? "parallel" : "perspective") << " step " << step
                 << ": max error " << e.Max << " / 255, RMSE " << e.RMSE << "\n";
-      EXPECT_LE(e.Max, 1.0);
+      EXPECT_LE(e.Max, 1.0);  // the bar: within 1/255
+      EXPECT_LE(e.Max, 0.01); // what float32 output allows; seen: 1.6e-5
     }
   }
 }

@@ -1,0 +1,144 @@
+// Bad input gets a clear error through VTK's error mechanism: no crash, no hang, no silent image.
+#include "orcTestHelpers.h"
+
+#include "vtkCallbackCommand.h"
+#include "vtkCellData.h"
+#include "vtkExecutive.h"
+#include "vtkCommand.h"
+#include "vtkDoubleArray.h"
+
+#include <gtest/gtest.h>
+
+#include <limits>
+
+namespace
+{
+
+/// Renders with an error observer; returns the first error message ("" if none).
+std::string RenderError(vtkOctreeRayCaster* caster)
+{
+  std::string message;
+  vtkNew<vtkCallbackCommand> observer;
+  observer->SetClientData(&message);
+  observer->SetCallback([](vtkObject*, unsigned long, void* client, void* call) {
+    auto* m = static_cast<std::string*>(client);
+    if (m->empty())
+      *m = static_cast<const char*>(call);
+  });
+  caster->AddObserver(vtkCommand::ErrorEvent, observer);
+  caster->GetExecutive()->AddObserver(vtkCommand::ErrorEvent, observer);
+  caster->Update();
+  return message;
+}
+
+vtkSmartPointer<vtkVolumeProperty> SimpleProperty()
+{
+  std::mt19937 rng(1);
+  return orctest::RandomProperty(rng, 0, 10);
+}
+
+vtkSmartPointer<vtkImageData> SmallVolume()
+{
+  const int dims[3] = { 5, 6, 7 };
+  return orctest::MakeVolume(dims, [](int i, int j, int k) { return double(i + j + k); });
+}
+
+} // namespace
+
+TEST(BadInput, MissingVolumeProperty)
+{
+  vtkNew<vtkOctreeRayCaster> caster;
+  caster->SetInputData(SmallVolume());
+  EXPECT_NE(RenderError(caster).find("VolumeProperty"), std::string::npos);
+}
+
+TEST(BadInput, FlatOrEmptyVolume)
+{
+  const int dims[3] = { 5, 6, 1 };
+  vtkNew<vtkOctreeRayCaster> caster;
+  caster->SetInputData(orctest::MakeVolume(dims, [](int, int, int) { return 1.0; }));
+  caster->SetVolumeProperty(SimpleProperty());
+  EXPECT_NE(RenderError(caster).find("at least 2 points"), std::string::npos);
+  vtkNew<vtkImageData> empty;
+  caster->SetInputData(empty);
+  EXPECT_FALSE(RenderError(caster).empty());
+}
+
+TEST(BadInput, CellScalarsAndMultiComponentScalars)
+{
+  vtkSmartPointer<vtkImageData> volume = SmallVolume();
+  vtkNew<vtkDoubleArray> cells;
+  cells->SetName("cells");
+  cells->SetNumberOfTuples(volume->GetNumberOfCells());
+  cells->Fill(1.0);
+  volume->GetCellData()->AddArray(cells);
+  vtkNew<vtkOctreeRayCaster> caster;
+  caster->SetInputData(volume);
+  caster->SetVolumeProperty(SimpleProperty());
+  caster->SetInputArrayToProcess(0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_CELLS, "cells");
+  EXPECT_NE(RenderError(caster).find("not point data"), std::string::npos);
+
+  vtkSmartPointer<vtkImageData> vectors = SmallVolume();
+  vtkNew<vtkDoubleArray> v;
+  v->SetName("v");
+  v->SetNumberOfComponents(3);
+  v->SetNumberOfTuples(vectors->GetNumberOfPoints());
+  v->Fill(0.0);
+  vectors->GetPointData()->SetScalars(v);
+  vtkNew<vtkOctreeRayCaster> caster3;
+  caster3->SetInputData(vectors);
+  caster3->SetVolumeProperty(SimpleProperty());
+  EXPECT_NE(RenderError(caster3).find("components"), std::string::npos);
+}
+
+TEST(BadInput, InfiniteScalarsAreRejectedNaNIsEmpty)
+{
+  vtkSmartPointer<vtkImageData> volume = SmallVolume();
+  volume->GetPointData()->GetScalars()->SetTuple1(7, std::numeric_limits<double>::infinity());
+  vtkNew<vtkOctreeRayCaster> caster;
+  caster->SetInputData(volume);
+  caster->SetVolumeProperty(SimpleProperty());
+  EXPECT_NE(RenderError(caster).find("not finite"), std::string::npos);
+
+  // NaN voxels: a clean image, no error, the same with and without the octree.
+  vtkSmartPointer<vtkImageData> holes = SmallVolume();
+  for (vtkIdType i = 0; i < holes->GetNumberOfPoints(); i += 3)
+    holes->GetPointData()->GetScalars()->SetTuple1(i, std::numeric_limits<double>::quiet_NaN());
+  vtkNew<vtkOctreeRayCaster> a, b;
+  for (vtkOctreeRayCaster* c : { a.Get(), b.Get() })
+  {
+    c->SetInputData(holes);
+    c->SetVolumeProperty(SimpleProperty());
+    c->SetImageSize(24, 24);
+    c->FloatOutputOn();
+  }
+  b->SetLeafSize(0);
+  EXPECT_EQ(RenderError(a), "");
+  EXPECT_EQ(RenderError(b), "");
+  const std::vector<float> ia = orctest::RenderRGBA(a), ib = orctest::RenderRGBA(b);
+  ASSERT_EQ(ia.size(), ib.size());
+  for (size_t k = 0; k < ia.size(); ++k)
+  {
+    ASSERT_TRUE(std::isfinite(ia[k]));
+    ASSERT_EQ(ia[k], ib[k]);
+  }
+}
+
+TEST(BadInput, DegenerateCameraAndUnitDistance)
+{
+  vtkNew<vtkCamera> camera;
+  camera->SetPosition(1, 2, 3);
+  camera->SetFocalPoint(1, 2, 3);
+  vtkNew<vtkOctreeRayCaster> caster;
+  caster->SetInputData(SmallVolume());
+  caster->SetVolumeProperty(SimpleProperty());
+  caster->SetCamera(camera);
+  EXPECT_NE(RenderError(caster).find("Degenerate view"), std::string::npos);
+
+  vtkNew<vtkOctreeRayCaster> second;
+  vtkSmartPointer<vtkVolumeProperty> property = SimpleProperty();
+  property->SetScalarOpacityUnitDistance(0.0);
+  second->SetInputData(SmallVolume());
+  second->SetVolumeProperty(property);
+  EXPECT_NE(RenderError(second).find("ScalarOpacityUnitDistance"), std::string::npos);
+}

@@ -1,0 +1,209 @@
+// The image does not depend on the octree, the leaf size, the threads or the task order: bit for bit.
+#include "orcTestHelpers.h"
+
+#include "vtkSMPTools.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <random>
+
+namespace
+{
+
+/// Blobs of dense material in empty space, so that the octree has much to skip.
+vtkSmartPointer<vtkImageData> RandomBlobVolume(std::mt19937& rng, const int dims[3], int type)
+{
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  struct Blob
+  {
+    double c[3], r, v;
+  };
+  std::vector<Blob> blobs(6);
+  for (Blob& b : blobs)
+  {
+    for (int k = 0; k < 3; ++k)
+      b.c[k] = u(rng) * (dims[k] - 1);
+    b.r = 2.0 + 0.25 * u(rng) * dims[0];
+    b.v = 40.0 + 200.0 * u(rng);
+  }
+  return orctest::MakeVolume(
+    dims,
+    [&](int i, int j, int k) {
+      double v = 5.0 * u(rng); // noise floor
+      for (const Blob& b : blobs)
+      {
+        const double d2 = (i - b.c[0]) * (i - b.c[0]) + (j - b.c[1]) * (j - b.c[1]) +
+          (k - b.c[2]) * (k - b.c[2]);
+        if (d2 < b.r * b.r)
+          v = std::max(v, b.v * (1.0 - d2 / (b.r * b.r)));
+      }
+      return v;
+    },
+    type);
+}
+
+std::vector<float> Render(vtkImageData* volume, vtkVolumeProperty* property, int leaf, bool early,
+  vtkCamera* camera = nullptr, int threads = 0, int order = vtkOctreeRayCaster::HILBERT,
+  int segment = 256)
+{
+  vtkNew<vtkOctreeRayCaster> caster;
+  caster->SetInputData(volume);
+  caster->SetVolumeProperty(property);
+  caster->SetImageSize(67, 53);
+  caster->SetLeafSize(leaf);
+  caster->SetEarlyRayTermination(early);
+  caster->SetCamera(camera);
+  caster->SetNumberOfThreads(threads);
+  caster->SetPixelOrder(order);
+  caster->SetSegmentLength(segment);
+  return orctest::RenderRGBA(caster);
+}
+
+void ExpectBitIdentical(const std::vector<float>& a, const std::vector<float>& b, const char* what)
+{
+  ASSERT_EQ(a.size(), b.size()) << what;
+  ASSERT_FALSE(a.empty()) << what;
+  size_t differing = 0;
+  for (size_t k = 0; k < a.size(); ++k)
+  {
+    differing += std::memcmp(&a[k], &b[k], sizeof(float)) != 0 ? 1 : 0;
+  }
+  EXPECT_EQ(differing, 0u) << what << ": " << differing << " of " << a.size() << " values differ";
+}
+
+} // namespace
+
+TEST(OctreeEquivalence, OctreeOnEqualsOffOnRandomVolumes)
+{
+  std::mt19937 rng(2024);
+  const int sizes[][3] = { { 33, 29, 21 }, { 17, 40, 9 } };
+  const int types[] = { VTK_FLOAT, VTK_UNSIGNED_CHAR, VTK_SHORT, VTK_DOUBLE };
+  int trial = 0;
+  for (const auto& dims : sizes)
+    for (int type : types)
+    {
+      vtkSmartPointer<vtkImageData> volume = RandomBlobVolume(rng, dims, type);
+      double range[2];
+      volume->GetScalarRange(range);
+      vtkSmartPointer<vtkVolumeProperty> property = orctest::RandomProperty(rng, range[0], range[1]);
+      for (bool early : { false, true })
+      {
+        const std::vector<float> plain = Render(volume, property, 0, early);
+        for (int leaf : { 1, 2, 3, 8, 64 })
+        {
+          SCOPED_TRACE(testing::Message() << "trial " << trial << " leaf " << leaf << " early " << early);
+          ExpectBitIdentical(plain, Render(volume, property, leaf, early), "octree vs none");
+        }
+      }
+      ++trial;
+    }
+}
+
+TEST(OctreeEquivalence, OctreeSkipsSpaceOnTheRealCTHead)
+{
+  vtkSmartPointer<vtkImageData> head = orctest::ReadDataset("cthead");
+  ASSERT_TRUE(head) << "run Data/fetch_data.py first (data folder " << orctest::DataDirectory() << ")";
+  vtkNew<vtkColorTransferFunction> color; // ct-bone
+  color->AddRGBPoint(-3024, 0, 0, 0);
+  color->AddRGBPoint(-16.4458, 0.729412, 0.254902, 0.301961);
+  color->AddRGBPoint(641.385, 0.905882, 0.815686, 0.552941);
+  color->AddRGBPoint(3071, 1, 1, 1);
+  vtkNew<vtkPiecewiseFunction> opacity;
+  opacity->AddPoint(-3024, 0);
+  opacity->AddPoint(-16.4458, 0);
+  opacity->AddPoint(641.385, 0.715686);
+  opacity->AddPoint(3071, 0.705882);
+  vtkNew<vtkVolumeProperty> property;
+  property->SetColor(color);
+  property->SetScalarOpacity(opacity);
+
+  for (bool early : { false, true })
+  {
+    vtkNew<vtkOctreeRayCaster> plain, octree;
+    for (vtkOctreeRayCaster* c : { plain.Get(), octree.Get() })
+    {
+      c->SetInputData(head);
+      c->SetVolumeProperty(property);
+      c->SetImageSize(160, 160);
+      c->SetEarlyRayTermination(early);
+    }
+    plain->SetLeafSize(0);
+    octree->SetLeafSize(8);
+    SCOPED_TRACE(testing::Message() << "early termination " << early);
+    ExpectBitIdentical(orctest::RenderRGBA(plain), orctest::RenderRGBA(octree), "CT head");
+    // And the octree earns its keep: fewer samples for the same image.
+    const double withTree = orctest::Statistic(octree, "Samples");
+    const double without = orctest::Statistic(plain, "Samples");
+    std::cout << "CT head, early termination " << early << ": samples " << without
+              << " without octree, " << withTree << " with, transparent nodes skipped "
+              << orctest::Statistic(octree, "TransparentNodesSkipped") << "\n";
+    EXPECT_LT(withTree, 0.8 * without);
+    EXPECT_GT(orctest::Statistic(octree, "TransparentNodesSkipped"), 0);
+  }
+}
+
+TEST(OctreeEquivalence, ImageIndependentOfThreadsOrderAndTasks)
+{
+  std::mt19937 rng(99);
+  const int dims[3] = { 30, 26, 22 };
+  vtkSmartPointer<vtkImageData> volume = RandomBlobVolume(rng, dims, VTK_FLOAT);
+  double range[2];
+  volume->GetScalarRange(range);
+  vtkSmartPointer<vtkVolumeProperty> property = orctest::RandomProperty(rng, range[0], range[1]);
+  const std::vector<float> reference = Render(volume, property, 8, true, nullptr, 2);
+  const std::string backend = vtkSMPTools::GetBackend();
+  for (const char* name : { "Sequential", "STDThread", backend.c_str() })
+  {
+    ASSERT_TRUE(vtkSMPTools::SetBackend(name)) << name;
+    SCOPED_TRACE(name);
+    for (int threads : { 1, 2, 3, 4 })
+    {
+      ExpectBitIdentical(reference, Render(volume, property, 8, true, nullptr, threads), "threads");
+    }
+  }
+  ExpectBitIdentical(reference,
+    Render(volume, property, 8, true, nullptr, 2, vtkOctreeRayCaster::SCANLINE), "scan lines");
+  ExpectBitIdentical(reference,
+    Render(volume, property, 8, true, nullptr, 2, vtkOctreeRayCaster::HILBERT, 1), "tasks of 1");
+  ExpectBitIdentical(reference,
+    Render(volume, property, 8, true, nullptr, 2, vtkOctreeRayCaster::HILBERT, 100000), "one task");
+}
+
+TEST(OctreeEquivalence, ReusesTheOctreeWhenOnlyViewOrTransferFunctionChange)
+{
+  std::mt19937 rng(5);
+  const int dims[3] = { 20, 20, 20 };
+  vtkSmartPointer<vtkImageData> volume = RandomBlobVolume(rng, dims, VTK_FLOAT);
+  vtkSmartPointer<vtkVolumeProperty> property = orctest::RandomProperty(rng, 0, 240);
+  vtkNew<vtkCamera> camera;
+  vtkNew<vtkOctreeRayCaster> caster;
+  caster->SetInputData(volume);
+  caster->SetVolumeProperty(property);
+  caster->SetImageSize(32, 32);
+  caster->Update();
+  caster->GetLastCamera()->GetPosition();
+  camera->DeepCopy(caster->GetLastCamera());
+  caster->SetCamera(camera);
+  caster->Update(); // same view, explicitly set: no octree rebuild
+  EXPECT_EQ(orctest::Statistic(caster, "OctreeBuildSeconds"), 0.0);
+  camera->Azimuth(40);
+  caster->Update();
+  EXPECT_EQ(orctest::Statistic(caster, "OctreeBuildSeconds"), 0.0);
+  property->GetScalarOpacity()->AddPoint(120, 0.9);
+  caster->Update();
+  EXPECT_EQ(orctest::Statistic(caster, "OctreeBuildSeconds"), 0.0);
+  // ... and the new transfer function is used: compare with a fresh filter.
+  vtkNew<vtkOctreeRayCaster> fresh;
+  fresh->SetInputData(volume);
+  fresh->SetVolumeProperty(property);
+  fresh->SetImageSize(32, 32);
+  fresh->SetCamera(camera);
+  ExpectBitIdentical(orctest::RenderRGBA(fresh), orctest::RenderRGBA(caster), "reused octree");
+  // A changed volume rebuilds it.
+  volume->GetPointData()->GetScalars()->SetTuple1(0, 200.0);
+  volume->GetPointData()->GetScalars()->Modified();
+  volume->Modified();
+  caster->Update();
+  EXPECT_GT(orctest::Statistic(caster, "OctreeBuildSeconds"), 0.0);
+}
