@@ -19,3 +19,17 @@ target_compile_definitions(OctreeRayCastTests PRIVATE
   ORC_DEFAULT_DATA_DIR="${OCTREERAYCAST_DATA_DIR}")
 vtk_module_autoinit(TARGETS OctreeRayCastTests MODULES VTK::RenderingCore)
 gtest_discover_tests(OctreeRayCastTests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# Python: the wrapped module in an ordinary VTK pipeline, and the command line on the real CT head.
+if (OCTREERAYCAST_WRAP_PYTHON)
+  set(_orc_python_env
+    "PYTHONPATH=${CMAKE_BINARY_DIR}/${OCTREERAYCAST_PYTHON_DESTINATION}"
+    "OCTREERAYCAST_DATA_DIR=${OCTREERAYCAST_DATA_DIR}")
+  add_test(NAME python.pipeline
+    COMMAND "${Python3_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/Python/test_python_pipeline.py")
+  add_test(NAME orc-render.cthead
+    COMMAND "${Python3_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/Python/test_orc_render.py"
+      "$<TARGET_FILE:orc-render>" "${OCTREERAYCAST_DATA_DIR}" "${CMAKE_CURRENT_SOURCE_DIR}/Data")
+  set_tests_properties(python.pipeline orc-render.cthead PROPERTIES
+    ENVIRONMENT "${_orc_python_env}" TIMEOUT 300)
+endif ()

@@ -1,0 +1,138 @@
+"""orc-render on the real CT head: the baseline image, the statistics, and clear errors.
+
+usage: test_orc_render.py ORC_RENDER DATA_DIR BASELINE_DIR [--update-baseline]
+"""
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import unittest
+
+import numpy as np
+from vtkmodules.vtkIOImage import vtkPNGReader
+from vtkmodules.util import numpy_support
+
+ORC_RENDER, DATA_DIR, BASELINE_DIR = sys.argv[1:4]
+UPDATE = "--update-baseline" in sys.argv
+CT_HEAD = os.path.join(DATA_DIR, "cthead.vti")
+
+# Stated tolerance against the baseline: the render is deterministic, so on the machine that made
+# the baseline it is exact; another compiler or CPU may round the last bits differently.
+MAX_LEVELS = 8           # no channel of any pixel off by more than this (0..255)
+MAX_SHARE_OFF_BY_2 = 0.002  # and at most 0.2 % of the values off by more than 2
+
+
+def read_png(path):
+    reader = vtkPNGReader()
+    reader.SetFileName(path)
+    reader.Update()
+    image = reader.GetOutput()
+    w, h, _ = image.GetDimensions()
+    return numpy_support.vtk_to_numpy(image.GetPointData().GetScalars()).reshape(h, w, -1)
+
+
+def run(*args):
+    return subprocess.run([ORC_RENDER, *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+class OrcRender(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        if not os.path.exists(CT_HEAD):
+            raise RuntimeError(f"{CT_HEAD} is missing: run Data/fetch_data.py first")
+        cls.tmp = tempfile.TemporaryDirectory()
+
+    def path(self, name):
+        return os.path.join(self.tmp.name, name)
+
+    def test_ct_head_matches_baseline(self):
+        for preset in ("ct-bone", "ct-skin-bone"):
+            with self.subTest(preset=preset):
+                out, stats = self.path(f"{preset}.png"), self.path(f"{preset}.json")
+                result = run(CT_HEAD, out, "--preset", preset, "--size", "256", "256", "--stats", stats)
+                self.assertEqual(result.returncode, 0, result.stderr)
+                self.assertIn("wrote", result.stdout)
+                baseline = os.path.join(BASELINE_DIR, f"cthead-{preset}-256.png")
+                if UPDATE:
+                    os.replace(out, baseline)
+                    continue
+                image, expected = read_png(out).astype(int), read_png(baseline).astype(int)
+                self.assertEqual(image.shape, (256, 256, 3))
+                diff = np.abs(image - expected)
+                print(f"{preset}: max difference {diff.max()} levels, "
+                      f"{(diff > 2).mean():.5f} of values off by more than 2", file=sys.stderr)
+                self.assertLessEqual(diff.max(), MAX_LEVELS)
+                self.assertLessEqual((diff > 2).mean(), MAX_SHARE_OFF_BY_2)
+                # The picture has a skull in it: bright bone in the middle, black corners.
+                self.assertGreater(image[96:160, 96:160].mean(), 60)
+                self.assertEqual(image[:8, :8].max(), 0)
+
+    def test_statistics_json(self):
+        stats_path = self.path("stats.json")
+        result = run(CT_HEAD, self.path("s.png"), "--size", "64", "48", "--stats", stats_path,
+                     "--leaf", "4", "--threads", "2", "--no-early-termination")
+        self.assertEqual(result.returncode, 0, result.stderr)
+        with open(stats_path) as f:
+            stats = json.load(f)
+        for key in ("rays", "samples", "render_seconds", "transparent_nodes_skipped",
+                    "octree_build_seconds", "classification_seconds", "march_seconds", "threads"):
+            self.assertIn(key, stats)
+        self.assertEqual(stats["image_size"], [64, 48])
+        self.assertEqual(stats["leaf_size"], 4)
+        self.assertEqual(stats["threads"], 2)
+        self.assertEqual(stats["early_terminations"], 0)
+        self.assertGreater(stats["rays"], 0)
+        self.assertLessEqual(stats["rays"], 64 * 48)
+        self.assertGreater(stats["samples"], stats["rays"])
+
+    def test_transfer_function_file_and_float_output(self):
+        tf = self.path("tf.json")
+        with open(tf, "w") as f:
+            json.dump([{"Name": "bone", "ColorSpace": "RGB",
+                        "RGBPoints": [-1024, 0, 0, 0, 300, 1, 0.9, 0.8, 3000, 1, 1, 1],
+                        "Points": [-1024, 0, 0.5, 0, 250, 0, 0.5, 0, 1000, 0.8, 0.5, 0]}], f)
+        vti = self.path("float.vti")
+        result = run(CT_HEAD, self.path("tf.png"), "--transfer-function", tf, "--size", "40", "40",
+                     "--float-output", vti, "--azimuth", "90", "--elevation", "10", "--zoom", "1.5")
+        self.assertEqual(result.returncode, 0, result.stderr)
+        self.assertTrue(os.path.getsize(vti) > 0)
+
+    def test_errors_exit_non_zero_with_a_message(self):
+        out = self.path("bad.png")
+        cases = [
+            ([], "expected INPUT"),
+            (["/nonexistent.vti", out], "no such file"),
+            ([CT_HEAD, out, "--size", "0", "5"], "--size"),
+            ([CT_HEAD, out, "--leaf", "-1"], "--leaf"),
+            ([CT_HEAD, out, "--sample-distance", "abc"], "not a number"),
+            ([CT_HEAD, out, "--preset", "nope"], "unknown preset"),
+            ([CT_HEAD, out, "--transfer-function", "/nonexistent.json"], "cannot open"),
+            ([CT_HEAD, out, "--bogus"], "unknown option"),
+            ([CT_HEAD, out, "--traversal", "zigzag"], "--traversal"),
+            ([CT_HEAD, out, "--camera-position", "0", "0", "0", "--focal-point", "0", "0", "0"],
+             "Degenerate view"),
+            ([CT_HEAD, "/nonexistent-dir/x.png"], "could not write"),
+        ]
+        bad_json = self.path("bad.json")
+        with open(bad_json, "w") as f:
+            f.write('{"RGBPoints": [0, 1, 1]}')
+        cases.append(([CT_HEAD, out, "--transfer-function", bad_json], "RGBPoints"))
+        not_volume = self.path("not-a-volume.vti")
+        with open(not_volume, "w") as f:
+            f.write("this is not XML")
+        cases.append(([not_volume, out], "could not read"))
+        for args, message in cases:
+            with self.subTest(args=args):
+                result = run(*args)
+                self.assertNotEqual(result.returncode, 0)
+                self.assertIn(message, result.stderr)
+
+    def test_help(self):
+        result = run("--help")
+        self.assertEqual(result.returncode, 0)
+        self.assertIn("--transfer-function", result.stdout)
+
+
+if __name__ == "__main__":
+    unittest.main(argv=sys.argv[:1], verbosity=2)

@@ -1,0 +1,88 @@
+"""vtkOctreeRayCaster from /usr/bin/python3: an ordinary VTK pipeline, errors and statistics."""
+import sys
+import unittest
+
+from vtkmodules.vtkCommonCore import vtkCommand
+from vtkmodules.vtkCommonDataModel import vtkPiecewiseFunction
+from vtkmodules.vtkImagingCore import vtkRTAnalyticSource
+from vtkmodules.vtkRenderingCore import vtkCamera, vtkColorTransferFunction, vtkVolumeProperty
+from vtkmodules.util import numpy_support
+
+from octreeraycast import vtkOctreeRayCaster
+
+
+def wavelet_property():
+    color = vtkColorTransferFunction()
+    color.AddRGBPoint(40, 0.1, 0.2, 0.8)
+    color.AddRGBPoint(280, 1.0, 0.9, 0.3)
+    opacity = vtkPiecewiseFunction()
+    opacity.AddPoint(40, 0.0)
+    opacity.AddPoint(150, 0.0)
+    opacity.AddPoint(280, 0.4)
+    prop = vtkVolumeProperty()
+    prop.SetColor(color)
+    prop.SetScalarOpacity(opacity)
+    prop.SetScalarOpacityUnitDistance(2.0)
+    return prop
+
+
+class PythonPipeline(unittest.TestCase):
+    def setUp(self):
+        self.source = vtkRTAnalyticSource()  # kept referenced: see platform notes
+        self.source.SetWholeExtent(-15, 15, -12, 12, -10, 10)
+        self.prop = wavelet_property()
+
+    def render(self, **settings):
+        caster = vtkOctreeRayCaster()
+        caster.SetInputConnection(self.source.GetOutputPort())
+        caster.SetVolumeProperty(self.prop)
+        caster.SetImageSize(90, 70)
+        caster.FloatOutputOn()
+        for name, value in settings.items():
+            getattr(caster, "Set" + name)(value)
+        caster.Update()
+        return caster
+
+    def test_pipeline_output(self):
+        caster = self.render()
+        image = caster.GetOutput()
+        self.assertEqual(image.GetDimensions(), (90, 70, 1))
+        rgba8 = numpy_support.vtk_to_numpy(image.GetPointData().GetScalars())
+        self.assertEqual(rgba8.shape, (90 * 70, 4))
+        self.assertGreater(rgba8[:, 3].max(), 100)  # the wavelet is visible
+        self.assertEqual(rgba8[0, 3], 0)  # the corner ray misses the volume
+        fd = image.GetFieldData()
+        for name in ("Rays", "Samples", "TransparentNodesSkipped", "OctreeBuildSeconds",
+                     "ClassificationSeconds", "MarchSeconds", "RenderSeconds", "Threads"):
+            self.assertIsNotNone(fd.GetArray(name), name)
+        self.assertGreater(fd.GetArray("Samples").GetTuple1(0), 0)
+
+    def test_octree_on_off_and_camera(self):
+        with_tree = self.render(LeafSize=4)
+        camera = vtkCamera()
+        camera.DeepCopy(with_tree.GetLastCamera())
+        camera.Azimuth(20)
+        moved = self.render(LeafSize=4, Camera=camera)
+        plain = self.render(LeafSize=0, Camera=camera)
+        a = numpy_support.vtk_to_numpy(moved.GetOutput().GetPointData().GetArray("RGBA"))
+        b = numpy_support.vtk_to_numpy(plain.GetOutput().GetPointData().GetArray("RGBA"))
+        self.assertTrue((a == b).all())
+        c = numpy_support.vtk_to_numpy(with_tree.GetOutput().GetPointData().GetArray("RGBA"))
+        self.assertFalse((a == c).all())  # the camera did move
+
+    def test_error_reaches_python(self):
+        caster = vtkOctreeRayCaster()
+        caster.SetInputConnection(self.source.GetOutputPort())
+        errors = []
+        caster.AddObserver(vtkCommand.ErrorEvent, lambda obj, event: errors.append(event))
+        caster.Update()  # no volume property
+        self.assertTrue(errors)
+
+    def test_print_self(self):
+        text = str(self.render())
+        self.assertIn("LeafSize: 8", text)
+        self.assertIn("PixelOrder: Hilbert", text)
+
+
+if __name__ == "__main__":
+    unittest.main(argv=sys.argv[:1], verbosity=2)
