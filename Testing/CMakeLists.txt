@@ -33,3 +33,11 @@ if (OCTREERAYCAST_WRAP_PYTHON)
   set_tests_properties(python.pipeline orc-render.cthead PROPERTIES
     ENVIRONMENT "${_orc_python_env}" TIMEOUT 300)
 endif ()
+
+if (OCTREERAYCAST_WRAP_PYTHON)
+  add_test(NAME example.python.render_volume
+    COMMAND "${Python3_EXECUTABLE}" "${PROJECT_SOURCE_DIR}/Examples/Python/render_volume.py"
+      "${OCTREERAYCAST_DATA_DIR}/cthead.vti" "${CMAKE_CURRENT_BINARY_DIR}/example-cthead.png")
+  set_tests_properties(example.python.render_volume PROPERTIES
+    ENVIRONMENT "${_orc_python_env}" TIMEOUT 120 PASS_REGULAR_EXPRESSION "wrote .* samples")
+endif ()

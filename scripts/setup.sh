@@ -21,7 +21,7 @@ if ((${#missing[@]})); then
   sudo=; [ "$(id -u)" -eq 0 ] || sudo=sudo
   echo "[setup] installing: ${missing[*]}" >&2
   $sudo apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${missing[@]}" >/dev/null
 fi
 
 if [ ! -f "$build_dir/build.ninja" ]; then
