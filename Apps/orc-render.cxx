@@ -3,6 +3,7 @@
 // The reading, writing and camera work are VTK's; this file only turns options into a pipeline
 // (reader -> vtkOctreeRayCaster -> vtkPNGWriter) and reports what the render did.
 
+#include "orcBrickExchange.h" // for orc::RankStatistics::Names
 #include "orcTransferFunctionPresets.h"
 #include "vtkOctreeRayCaster.h"
 
@@ -14,6 +15,7 @@
 #include "vtkFieldData.h"
 #include "vtkImageData.h"
 #include "vtkImageExtractComponents.h"
+#include "vtkMPIController.h"
 #include "vtkMetaImageReader.h"
 #include "vtkNIFTIImageReader.h"
 #include "vtkNew.h"
@@ -73,6 +75,11 @@ ray casting:
   --segment-length N          pixels per task (256)
   --traversal hilbert|scanline  pixel order (hilbert)
 
+several ranks (mpirun -np N orc-render ...):
+  --schedule S                contiguous, interleaved, stealing, interleaved-stealing (default)
+  --brick B                   brick edge in cells for the distributed shared buffer (32)
+  --cache-fraction F          each rank's cache of remote bricks, fraction of the volume (0.2)
+
 output:
   --float-output FILE.vti     also write the float RGBA result of compositing
   --stats FILE.json           write what the render did (rays, samples, render_seconds, ...)
@@ -118,6 +125,7 @@ public:
       { "--unit-distance", 1 }, { "--array", 1 }, { "--sample-distance", 1 }, { "--leaf", 1 },
       { "--no-early-termination", 0 }, { "--termination-opacity", 1 }, { "--threads", 1 },
       { "--segment-length", 1 }, { "--traversal", 1 }, { "--float-output", 1 }, { "--stats", 1 },
+      { "--schedule", 1 }, { "--brick", 1 }, { "--cache-fraction", 1 },
       { "--help", 0 } };
     for (int i = 1; i < argc; ++i)
     {
@@ -225,9 +233,41 @@ double FieldValue(vtkImageData* image, const char* name)
   return a ? a->GetTuple1(0) : 0.0;
 }
 
+/// MPI for the whole run: with mpirun -np N, the N ranks render together.
+class MPISession
+{
+public:
+  MPISession(int* argc, char*** argv)
+  {
+    this->Controller->Initialize(argc, argv);
+    vtkMultiProcessController::SetGlobalController(this->Controller);
+  }
+  ~MPISession()
+  {
+    vtkMultiProcessController::SetGlobalController(nullptr);
+    this->Controller->Finalize();
+  }
+  int Rank() { return this->Controller->GetLocalProcessId(); }
+  int Ranks() { return this->Controller->GetNumberOfProcesses(); }
+
+private:
+  vtkNew<vtkMPIController> Controller;
+};
+
+int Run(int argc, char* argv[], MPISession& mpi);
+
 } // namespace
 
 int main(int argc, char* argv[])
+{
+  MPISession mpi(&argc, &argv);
+  return Run(argc, argv, mpi);
+}
+
+namespace
+{
+
+int Run(int argc, char* argv[], MPISession& mpi)
 {
   Options options;
   std::string error;
@@ -336,7 +376,8 @@ int main(int argc, char* argv[])
   };
   for (const IntegerOption& o : { IntegerOption{ "--leaf", 0, &vtkOctreeRayCaster::SetLeafSize },
          IntegerOption{ "--threads", 1, &vtkOctreeRayCaster::SetNumberOfThreads },
-         IntegerOption{ "--segment-length", 1, &vtkOctreeRayCaster::SetSegmentLength } })
+         IntegerOption{ "--segment-length", 1, &vtkOctreeRayCaster::SetSegmentLength },
+         IntegerOption{ "--brick", 1, &vtkOctreeRayCaster::SetBrickSize } })
   {
     if (options.Has(o.Name))
     {
@@ -380,6 +421,28 @@ int main(int argc, char* argv[])
       return Fail("--traversal must be hilbert or scanline");
     }
     caster->SetPixelOrder(t == "hilbert" ? vtkOctreeRayCaster::HILBERT : vtkOctreeRayCaster::SCANLINE);
+  }
+  if (options.Has("--schedule"))
+  {
+    static const std::map<std::string, int> schedules = {
+      { "contiguous", vtkOctreeRayCaster::CONTIGUOUS },
+      { "interleaved", vtkOctreeRayCaster::INTERLEAVED },
+      { "stealing", vtkOctreeRayCaster::STEALING },
+      { "interleaved-stealing", vtkOctreeRayCaster::INTERLEAVED_STEALING } };
+    auto it = schedules.find(options.Text("--schedule"));
+    if (it == schedules.end())
+    {
+      return Fail("--schedule must be contiguous, interleaved, stealing or interleaved-stealing");
+    }
+    caster->SetSchedule(it->second);
+  }
+  if (options.Has("--cache-fraction"))
+  {
+    if (!options.Numbers("--cache-fraction", value, error) || !(value[0] > 0 && value[0] <= 1))
+    {
+      return Fail(error.empty() ? "--cache-fraction must be in (0, 1]" : error);
+    }
+    caster->SetCacheFraction(value[0]);
   }
   if (options.Has("--background"))
   {
@@ -476,7 +539,15 @@ int main(int argc, char* argv[])
 
   caster->Update();
   vtkImageData* image = caster->GetOutput();
-  if (errors.Failed || !image || image->GetNumberOfPoints() == 0)
+  if (errors.Failed || !image)
+  {
+    return Fail("rendering failed");
+  }
+  if (mpi.Rank() != 0)
+  {
+    return 0; // the image and the report are rank 0's
+  }
+  if (image->GetNumberOfPoints() == 0)
   {
     return Fail("rendering failed");
   }
@@ -528,7 +599,43 @@ int main(int argc, char* argv[])
   stats["image_size"].append(size[1]);
   stats["leaf_size"] = caster->GetLeafSize();
   stats["early_termination"] = caster->GetEarlyRayTermination();
-  stats["ranks"] = 1;
+  stats["ranks"] = mpi.Ranks();
+  if (mpi.Ranks() > 1)
+  {
+    stats["schedule"] = caster->GetSchedule();
+    stats["brick_size"] = caster->GetBrickSize();
+    stats["cache_fraction"] = caster->GetCacheFraction();
+    stats["bricks"] = static_cast<Json::Int64>(FieldValue(image, "Bricks"));
+    stats["cache_budget_bytes"] = FieldValue(image, "CacheBudgetBytes");
+  }
+  // Per rank, and their totals (zero on one rank, which has no shared buffer).
+  const char* const* rankKeys = orc::RankStatistics::Names();
+  for (int r = 0; r < mpi.Ranks(); ++r)
+  {
+    Json::Value row;
+    row["rank"] = r;
+    for (int k = 0; k < orc::RankStatistics::Count; ++k)
+    {
+      vtkDataArray* a = image->GetFieldData()->GetArray((std::string("PerRank_") + rankKeys[k]).c_str());
+      row[rankKeys[k]] = a && a->GetNumberOfTuples() > r ? a->GetTuple1(r) : 0.0;
+    }
+    stats["per_rank"].append(row);
+  }
+  for (int k = 0; k < orc::RankStatistics::Count; ++k)
+  {
+    const std::string key = rankKeys[k];
+    if (key == "rays" || key == "samples")
+    {
+      continue; // totals come from the field data below
+    }
+    double sum = 0, peak = 0;
+    for (const Json::Value& row : stats["per_rank"])
+    {
+      sum += row[key].asDouble();
+      peak = std::max(peak, row[key].asDouble());
+    }
+    stats[key] = key.compare(0, 5, "peak_") == 0 ? peak : sum;
+  }
   static const std::pair<const char*, const char*> keys[] = { { "rays", "Rays" },
     { "samples", "Samples" }, { "segments", "Segments" },
     { "transparent_nodes_skipped", "TransparentNodesSkipped" },
@@ -572,6 +679,7 @@ int main(int argc, char* argv[])
             << stats["classification_seconds"].asDouble() << " s, marching "
             << stats["march_seconds"].asDouble() << " s, total "
             << stats["render_seconds"].asDouble() << " s on " << stats["threads"].asInt64()
-            << " threads\n";
+            << " threads x " << mpi.Ranks() << " ranks\n";
   return 0;
 }
+} // namespace

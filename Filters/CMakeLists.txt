@@ -4,12 +4,16 @@ set(classes
   vtkOctreeRayCaster)
 
 set(nowrap_classes
+  orcBrickExchange
+  orcBrickStore
   orcHilbertCurve
   orcMinMaxOctree
   orcRayCamera
+  orcTaskQueue
   orcTransferFunctionTable)
 
 set(nowrap_headers
+  orcRankLoop.h
   orcRayMarcher.h)
 
 vtk_module_add_module(OctreeRayCast::Filters

@@ -37,6 +37,16 @@ void MinMaxOctree::Initialize(const int pointDims[3], int leafSize)
   }
 }
 
+void MinMaxOctree::ResetLeaves(int leafZBegin, int leafZEnd)
+{
+  Level& leaves = this->Levels[0];
+  const size_t layer = static_cast<size_t>(leaves.Dims[0]) * leaves.Dims[1];
+  std::fill(leaves.Min.begin() + leafZBegin * layer, leaves.Min.begin() + leafZEnd * layer,
+    std::numeric_limits<double>::infinity());
+  std::fill(leaves.Max.begin() + leafZBegin * layer, leaves.Max.begin() + leafZEnd * layer,
+    -std::numeric_limits<double>::infinity());
+}
+
 void MinMaxOctree::ComputeUpperLevels()
 {
   for (size_t l = 1; l < this->Levels.size(); ++l)

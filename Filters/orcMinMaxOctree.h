@@ -52,7 +52,29 @@ public:
 
   /// Fill the ranges of leaves with z index in [leafZBegin, leafZEnd). Disjoint calls may run at once.
   template <typename T>
-  void ComputeLeaves(const T* voxels, int leafZBegin, int leafZEnd);
+  void ComputeLeaves(const T* voxels, int leafZBegin, int leafZEnd)
+  {
+    const int whole[6] = { 0, this->PointDims[0] - 1, 0, this->PointDims[1] - 1, 0,
+      this->PointDims[2] - 1 };
+    this->ResetLeaves(leafZBegin, leafZEnd);
+    this->AccumulateLeaves(voxels, whole, leafZBegin, leafZEnd);
+  }
+
+  /// Set the ranges of leaves with z index in [leafZBegin, leafZEnd) to empty (min > max).
+  void ResetLeaves(int leafZBegin, int leafZEnd);
+
+  /**
+   * Widen the ranges of the leaves with z index in [leafZBegin, leafZEnd) by the voxels of a box
+   * (inclusive voxel bounds `box` = x0, x1, y0, y1, z0, z1, stored x fastest from `voxels`). The
+   * union of boxes that cover the volume, as a rank's bricks and the other ranks' do, gives every
+   * leaf its range; ranges from different ranks combine by min and max.
+   */
+  template <typename T>
+  void AccumulateLeaves(const T* voxels, const int box[6], int leafZBegin, int leafZEnd);
+
+  /// The leaves' minima and maxima, for combining across ranks.
+  std::vector<double>& GetLeafMinima() { return this->Levels[0].Min; }
+  std::vector<double>& GetLeafMaxima() { return this->Levels[0].Max; }
 
   /// Fill every level above the leaves from the one below.
   void ComputeUpperLevels();
@@ -81,28 +103,37 @@ private:
 };
 
 template <typename T>
-void MinMaxOctree::ComputeLeaves(const T* voxels, int leafZBegin, int leafZEnd)
+void MinMaxOctree::AccumulateLeaves(const T* voxels, const int box[6], int leafZBegin, int leafZEnd)
 {
   Level& leaves = this->Levels[0];
-  const size_t nx = this->PointDims[0];
-  const size_t nxy = nx * this->PointDims[1];
   const int K = this->LeafSize;
-  for (int c = leafZBegin; c < leafZEnd; ++c)
+  const size_t nx = box[1] - box[0] + 1;
+  const size_t nxy = nx * (box[3] - box[2] + 1);
+  // Leaf a holds voxels [aK, aK + K]: those of the box lie in leaves floor((x0 - 1) / K) ...
+  int first[3], last[3];
+  for (int k = 0; k < 3; ++k)
   {
-    const int z0 = c * K, z1 = std::min(z0 + K, this->PointDims[2] - 1);
-    for (int b = 0; b < leaves.Dims[1]; ++b)
+    first[k] = std::max(0, (box[2 * k] - 1) / K);
+    last[k] = std::min(leaves.Dims[k] - 1, box[2 * k + 1] / K);
+  }
+  first[2] = std::max(first[2], leafZBegin);
+  last[2] = std::min(last[2], leafZEnd - 1);
+  for (int c = first[2]; c <= last[2]; ++c)
+  {
+    const int z0 = std::max(c * K, box[4]), z1 = std::min({ c * K + K, this->PointDims[2] - 1, box[5] });
+    for (int b = first[1]; b <= last[1]; ++b)
     {
-      const int y0 = b * K, y1 = std::min(y0 + K, this->PointDims[1] - 1);
-      for (int a = 0; a < leaves.Dims[0]; ++a)
+      const int y0 = std::max(b * K, box[2]), y1 = std::min({ b * K + K, this->PointDims[1] - 1, box[3] });
+      for (int a = first[0]; a <= last[0]; ++a)
       {
-        const int x0 = a * K, x1 = std::min(x0 + K, this->PointDims[0] - 1);
-        double lo = std::numeric_limits<double>::infinity();
-        double hi = -lo;
+        const int x0 = std::max(a * K, box[0]), x1 = std::min({ a * K + K, this->PointDims[0] - 1, box[1] });
+        const size_t i = leaves.Index(a, b, c);
+        double lo = leaves.Min[i], hi = leaves.Max[i];
         for (int z = z0; z <= z1; ++z)
         {
           for (int y = y0; y <= y1; ++y)
           {
-            const T* row = voxels + z * nxy + y * nx;
+            const T* row = voxels + (z - box[4]) * nxy + (y - box[2]) * nx - box[0];
             for (int x = x0; x <= x1; ++x)
             {
               const double v = static_cast<double>(row[x]);
@@ -111,7 +142,6 @@ void MinMaxOctree::ComputeLeaves(const T* voxels, int leafZBegin, int leafZEnd)
             }
           }
         }
-        const size_t i = leaves.Index(a, b, c);
         leaves.Min[i] = lo;
         leaves.Max[i] = hi;
       }

@@ -67,14 +67,42 @@ struct MarchCounters
   }
 };
 
+/**
+ * Where the voxels come from: one flat array (a volume held whole). A source finds the trilinear
+ * stencil of cell (i, j, k): a pointer to its corner voxel and the strides to the next row and slice,
+ * or false when the cell is known to be empty (the sample is then skipped).
+ */
 template <typename T>
+class FlatVolume
+{
+public:
+  FlatVolume(const T* voxels, const int dims[3])
+    : Voxels(voxels)
+    , RowStride(dims[0])
+    , SliceStride(static_cast<std::ptrdiff_t>(dims[0]) * dims[1])
+  {
+  }
+  bool Stencil(const int cell[3], const T*& corner, std::ptrdiff_t& row, std::ptrdiff_t& slice) const
+  {
+    corner = this->Voxels + cell[0] + cell[1] * this->RowStride + cell[2] * this->SliceStride;
+    row = this->RowStride;
+    slice = this->SliceStride;
+    return true;
+  }
+
+private:
+  const T* Voxels;
+  std::ptrdiff_t RowStride, SliceStride;
+};
+
+template <typename T, typename Source = FlatVolume<T>>
 class RayMarcher
 {
 public:
   /// `octree` may be null: then every ray is one segment from entry to exit.
-  RayMarcher(const T* voxels, const int dims[3], const TransferFunctionTable& table,
+  RayMarcher(const Source& source, const int dims[3], const TransferFunctionTable& table,
     const MinMaxOctree* octree, const MarchSettings& settings)
-    : Voxels(voxels)
+    : Voxels(source)
     , Table(table)
     , Entries(table.GetEntries())
     , TopEntry(table.GetSize() - 2)
@@ -85,9 +113,6 @@ public:
     {
       this->Dims[k] = dims[k];
     }
-    this->Stride[0] = 1;
-    this->Stride[1] = dims[0];
-    this->Stride[2] = static_cast<std::ptrdiff_t>(dims[0]) * dims[1];
   }
 
   /// Cast one ray; writes premultiplied (r, g, b) and opacity.
@@ -251,16 +276,22 @@ private:
     const double t = lastSample ? s.LastStart + 0.5 * s.LastFraction * this->Settings.Step
                                 : s.Enter + (k + 0.5) * this->Settings.Step;
     double p[3];
-    std::ptrdiff_t offset = 0;
+    int cell[3];
     for (int a = 0; a < 3; ++a)
     {
       const double x = s.Path->Origin[a] + t * s.Path->Direction[a];
       int i = static_cast<int>(x);
       i = i < 0 ? 0 : (i > this->Dims[a] - 2 ? this->Dims[a] - 2 : i);
       p[a] = x - i;
-      offset += i * this->Stride[a];
+      cell[a] = i;
     }
-    const double value = this->Trilinear(this->Voxels + offset, p);
+    const T* corner;
+    std::ptrdiff_t sy, sz;
+    if (!this->Voxels.Stencil(cell, corner, sy, sz))
+    {
+      return false; // known empty
+    }
+    const double value = Trilinear(corner, sy, sz, p);
     if (value != value)
     {
       return false; // NaN stencil: empty
@@ -288,9 +319,8 @@ private:
     return 1.0 - s.Transmittance >= this->Settings.TerminationOpacity || !(s.Transmittance > 0.0);
   }
 
-  double Trilinear(const T* v, const double p[3]) const
+  static double Trilinear(const T* v, std::ptrdiff_t sy, std::ptrdiff_t sz, const double p[3])
   {
-    const std::ptrdiff_t sy = this->Stride[1], sz = this->Stride[2];
     const double c00 = Lerp(v[0], v[1], p[0]);
     const double c10 = Lerp(v[sy], v[sy + 1], p[0]);
     const double c01 = Lerp(v[sz], v[sz + 1], p[0]);
@@ -300,9 +330,8 @@ private:
 
   static double Lerp(double a, double b, double f) { return a + f * (b - a); }
 
-  const T* Voxels;
+  const Source& Voxels;
   int Dims[3];
-  std::ptrdiff_t Stride[3];
   const TransferFunctionTable& Table;
   const float* Entries;
   int TopEntry;

@@ -5,6 +5,10 @@
 #include "orcRayCamera.h"
 #include "orcRayMarcher.h"
 #include "orcTransferFunctionTable.h"
+#include "orcBrickExchange.h"
+#include "orcBrickStore.h"
+#include "orcRankLoop.h"
+#include "orcTaskQueue.h"
 
 #include "vtkCamera.h"
 #include "vtkColorTransferFunction.h"
@@ -15,7 +19,9 @@
 #include "vtkImageData.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
+#include "vtkMPIController.h"
 #include "vtkMatrix3x3.h"
+#include "vtkMultiProcessController.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
 #include "vtkPiecewiseFunction.h"
@@ -30,11 +36,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <limits>
+#include <sstream>
+#include <string>
 #include <vector>
 
 vtkStandardNewMacro(vtkOctreeRayCaster);
 vtkCxxSetObjectMacro(vtkOctreeRayCaster, Camera, vtkCamera);
 vtkCxxSetObjectMacro(vtkOctreeRayCaster, VolumeProperty, vtkVolumeProperty);
+vtkCxxSetObjectMacro(vtkOctreeRayCaster, Controller, vtkMultiProcessController);
 
 namespace
 {
@@ -46,10 +57,12 @@ struct OctreeKey
   vtkMTimeType ArrayTime = 0;
   int Dims[3] = { 0, 0, 0 };
   int LeafSize = -1;
+  int BrickSize = 0;         // 0: no shared buffer (one rank)
+  double CacheFraction = 0;
   bool operator==(const OctreeKey& o) const
   {
     return Array == o.Array && ArrayTime == o.ArrayTime && std::equal(Dims, Dims + 3, o.Dims) &&
-      LeafSize == o.LeafSize;
+      LeafSize == o.LeafSize && BrickSize == o.BrickSize && CacheFraction == o.CacheFraction;
   }
 };
 
@@ -127,7 +140,8 @@ bool MarchAllTasks(vtkAlgorithm* self, const T* voxels, const int dims[3],
   const orc::TransferFunctionTable& table, const orc::MinMaxOctree* octree,
   const orc::MarchSettings& settings, const MarchJob& job)
 {
-  const orc::RayMarcher<T> marcher(voxels, dims, table, octree, settings);
+  const orc::FlatVolume<T> volume(voxels, dims);
+  const orc::RayMarcher<T> marcher(volume, dims, table, octree, settings);
   const MarchTasks<T> work{ &marcher, &job };
   const vtkIdType tasks = job.NumberOfTasks();
   const vtkIdType batches = std::min<vtkIdType>(tasks, 20);
@@ -183,7 +197,279 @@ struct vtkOctreeRayCaster::Internals
   int OrderKey[3] = { -1, -1, -1 }; // width, height, pixel order
   vtkNew<vtkCamera> LastCamera;
   double OctreeSeconds = 0, ClassificationSeconds = 0;
+
+  // The distributed shared buffer (several ranks only).
+  vtkSmartPointer<vtkMultiProcessController> Ranks; // private, split from RanksOf
+  vtkMultiProcessController* RanksOf = nullptr;
+  orc::BrickLayout Layout;
+  orc::BrickStore Store;
+  std::vector<double> BrickMin, BrickMax; // every brick's range, combined over the ranks
+  std::vector<orc::NodeState> BrickStates;
 };
+
+/// What CheckInput() found: the checked input and settings of one render.
+struct vtkOctreeRayCaster::Setup
+{
+  vtkDataArray* Scalars = nullptr;
+  void* Voxels = nullptr;
+  int DataType = 0;
+  int Dims[3] = { 0, 0, 0 };
+  double Range[2] = { 0, 0 };
+  double Step = 0, UnitDistance = 0;
+};
+
+namespace
+{
+
+/// The serial octree: leaves in parallel over z, from the whole volume.
+template <typename T>
+bool BuildOctree(vtkOctreeRayCaster::Internals& in, const T* voxels, const int dims[3], int leafSize)
+{
+  in.BrickMin.clear();
+  in.BrickMax.clear();
+  if (leafSize > 0)
+  {
+    in.Octree.Initialize(dims, leafSize);
+    ComputeOctreeLeaves(in.Octree, voxels);
+    in.Octree.ComputeUpperLevels();
+  }
+  return true;
+}
+
+/**
+ * The distributed shared buffer (section 2.4): keep this rank's round-robin share of the bricks,
+ * range every brick and octree leaf from the bricks each rank owns, and combine the ranges over the
+ * ranks by min and max, so classification is global while no voxel moves.
+ */
+template <typename T>
+bool BuildSharedBuffer(vtkOctreeRayCaster::Internals& in, vtkMPIController* ranks, const T* voxels,
+  const int dims[3], int leafSize, int brickSize, double cacheFraction, std::string& problem)
+{
+  const int rank = ranks->GetLocalProcessId(), count = ranks->GetNumberOfProcesses();
+  in.Layout.Initialize(dims, brickSize);
+  const int bricks = in.Layout.GetNumberOfBricks();
+  const double volumeBytes = static_cast<double>(dims[0]) * dims[1] * dims[2] * sizeof(T);
+  in.Store.Initialize(in.Layout, rank, count, sizeof(T),
+    static_cast<std::size_t>(std::floor(cacheFraction * volumeBytes)));
+  if (in.Store.GetCacheBudget() < in.Store.GetLargestBrickBytes())
+  {
+    std::ostringstream message;
+    message << "CacheFraction " << cacheFraction << " gives a cache of " << in.Store.GetCacheBudget()
+            << " bytes, smaller than one brick (" << in.Store.GetLargestBrickBytes()
+            << " bytes): raise CacheFraction or lower BrickSize.";
+    problem = message.str();
+    return false;
+  }
+  if (leafSize > 0)
+  {
+    in.Octree.Initialize(dims, leafSize);
+    in.Octree.ResetLeaves(0, in.Octree.GetLevel(0).Dims[2]);
+  }
+  std::vector<double> lo(bricks, std::numeric_limits<double>::infinity()),
+    hi(bricks, -std::numeric_limits<double>::infinity());
+  const std::size_t nx = dims[0], nxy = nx * dims[1];
+  for (int b = rank; b < bricks; b += count)
+  {
+    int box[6];
+    in.Layout.VoxelBox(b, box);
+    std::vector<char> bytes(in.Store.BrickBytes(b));
+    T* out = reinterpret_cast<T*>(bytes.data());
+    for (int z = box[4]; z <= box[5]; ++z)
+      for (int y = box[2]; y <= box[3]; ++y)
+        for (int x = box[0]; x <= box[1]; ++x)
+        {
+          const T v = voxels[z * nxy + y * nx + x];
+          *out++ = v;
+          const double d = static_cast<double>(v);
+          lo[b] = d < lo[b] ? d : lo[b]; // NaN left out, as in the octree
+          hi[b] = d > hi[b] ? d : hi[b];
+        }
+    if (leafSize > 0)
+    {
+      in.Octree.AccumulateLeaves(reinterpret_cast<const T*>(bytes.data()), box, 0,
+        in.Octree.GetLevel(0).Dims[2]);
+    }
+    in.Store.StoreOwn(b, std::move(bytes));
+  }
+  in.BrickMin.resize(bricks);
+  in.BrickMax.resize(bricks);
+  ranks->AllReduce(lo.data(), in.BrickMin.data(), bricks, vtkCommunicator::MIN_OP);
+  ranks->AllReduce(hi.data(), in.BrickMax.data(), bricks, vtkCommunicator::MAX_OP);
+  if (leafSize > 0)
+  {
+    std::vector<double> mine = in.Octree.GetLeafMinima();
+    ranks->AllReduce(mine.data(), in.Octree.GetLeafMinima().data(), mine.size(), vtkCommunicator::MIN_OP);
+    mine = in.Octree.GetLeafMaxima();
+    ranks->AllReduce(mine.data(), in.Octree.GetLeafMaxima().data(), mine.size(), vtkCommunicator::MAX_OP);
+    in.Octree.ComputeUpperLevels();
+  }
+  return true;
+}
+
+/**
+ * Every rank checked its own input; now all agree: same volume size and type everywhere, and no
+ * rank failed. The scalar range becomes the range over all ranks.
+ */
+bool AgreeAcrossRanks(vtkMPIController* ranks, vtkOctreeRayCaster::Setup& setup, std::string& problem)
+{
+  const double failed = problem.empty() ? 0.0 : 1.0;
+  double mine[7] = { failed, double(setup.Dims[0]), double(setup.Dims[1]), double(setup.Dims[2]),
+    double(setup.DataType), -setup.Range[0], setup.Range[1] };
+  double most[7], least[7];
+  ranks->AllReduce(mine, most, 7, vtkCommunicator::MAX_OP);
+  ranks->AllReduce(mine, least, 7, vtkCommunicator::MIN_OP);
+  if (most[0] > 0.0)
+  {
+    if (problem.empty())
+    {
+      problem = "Another rank could not render (see its error); no rank renders.";
+    }
+    return false;
+  }
+  for (int k = 1; k < 5; ++k)
+  {
+    if (most[k] != least[k])
+    {
+      problem = "The ranks were given different volumes (dimensions or scalar type differ).";
+      return false;
+    }
+  }
+  setup.Range[0] = -most[5];
+  setup.Range[1] = most[6];
+  return true;
+}
+
+/// March the pixels [first, last) of the pixel order (positions along it) from a voxel source.
+template <typename T, typename Source>
+void MarchPixels(const orc::RayMarcher<T, Source>& marcher, const MarchJob& job, std::size_t first,
+  std::size_t last, orc::MarchCounters& counters)
+{
+  for (std::size_t p = first; p < last; ++p)
+  {
+    const std::int32_t pixel = job.Order[p];
+    const orc::Ray ray = job.Camera->PixelRay(pixel % job.Width, pixel / job.Width);
+    marcher.March(ray, job.Result + 4 * static_cast<std::size_t>(pixel), counters);
+  }
+}
+
+/**
+ * The paper's per-rank loop (section 2.5) over the distributed shared buffer; see orcRankLoop.h.
+ * Returns a problem, or an empty string.
+ */
+template <typename T>
+std::string RunRankLoop(vtkMPIController* ranks, vtkOctreeRayCaster::Internals& in,
+  const int dims[3], const orc::MinMaxOctree* octree, const orc::MarchSettings& settings,
+  const MarchJob& job, orc::Schedule schedule, orc::RankStatistics& statistics)
+{
+  orc::TaskQueue queue;
+  queue.Assign(schedule, job.NumberOfTasks(), ranks->GetLocalProcessId(), ranks->GetNumberOfProcesses());
+  in.Store.ResetPeak();
+  orc::BrickExchange exchange(ranks, in.Store, queue, statistics);
+  const int bricks = in.Layout.GetNumberOfBricks();
+  std::vector<std::uint8_t> needed(bricks);
+  vtkSMPThreadLocal<std::vector<std::uint8_t>> localMarks;
+  vtkNew<vtkTimerLog> timer;
+  bool missing = false;
+
+  const std::function<const char*(int)> fault = [&](int brick) -> const char* {
+    ++statistics.CacheMisses;
+    exchange.FetchBricks({ brick }, nullptr);
+    return in.Store.Find(brick);
+  };
+  const orc::BrickedVolume<T> prefetched(in.Layout, in.Store.Table(), in.BrickStates, nullptr);
+  const orc::BrickedVolume<T> faulting(in.Layout, in.Store.Table(), in.BrickStates, &fault);
+  const orc::RayMarcher<T, orc::BrickedVolume<T>> marcher(prefetched, dims, in.Table, octree, settings);
+  const orc::RayMarcher<T, orc::BrickedVolume<T>> faultMarcher(faulting, dims, in.Table, octree, settings);
+
+  for (;;)
+  {
+    exchange.Poll();
+    if (queue.Empty())
+    {
+      if (orc::TaskQueue::Steals(schedule) && exchange.Steal())
+      {
+        continue;
+      }
+      break;
+    }
+    const std::int64_t task = queue.Take();
+    const std::size_t first = static_cast<std::size_t>(task) * job.SegmentLength;
+    const std::size_t last = std::min(job.Pixels, first + job.SegmentLength);
+    timer->StartTimer();
+
+    // Which bricks will this task's rays read? A dry run over the same samples says.
+    vtkSMPTools::For(static_cast<vtkIdType>(first), static_cast<vtkIdType>(last), 16,
+      [&](vtkIdType b, vtkIdType e) {
+        std::vector<std::uint8_t>& marks = localMarks.Local();
+        marks.resize(bricks);
+        const orc::BrickRecorder<T> recorder(in.Layout, in.BrickStates, marks);
+        const orc::RayMarcher<T, orc::BrickRecorder<T>> dryRun(recorder, dims, in.Table, octree, settings);
+        orc::MarchCounters ignored;
+        MarchPixels(dryRun, job, static_cast<std::size_t>(b), static_cast<std::size_t>(e), ignored);
+      });
+    std::fill(needed.begin(), needed.end(), 0);
+    for (std::vector<std::uint8_t>& marks : localMarks)
+    {
+      for (int b = 0; b < static_cast<int>(marks.size()); ++b)
+      {
+        needed[b] |= marks[b];
+        marks[b] = 0;
+      }
+    }
+    std::vector<int> fetch;
+    std::size_t remoteBytes = 0;
+    for (int b = 0; b < bricks; ++b)
+    {
+      if (!needed[b] || in.Store.IsOwn(b))
+      {
+        continue;
+      }
+      remoteBytes += in.Store.BrickBytes(b);
+      if (in.Store.Find(b))
+      {
+        ++statistics.CacheHits;
+      }
+      else
+      {
+        fetch.push_back(b);
+      }
+    }
+    timer->StopTimer();
+    statistics.BusySeconds += timer->GetElapsedTime();
+
+    if (remoteBytes <= in.Store.GetCacheBudget())
+    {
+      // Fetch the missing bricks together, then march on every thread.
+      statistics.CacheMisses += fetch.size();
+      exchange.FetchBricks(fetch, &needed);
+      timer->StartTimer();
+      vtkSMPTools::For(static_cast<vtkIdType>(first), static_cast<vtkIdType>(last), 16,
+        [&](vtkIdType b, vtkIdType e) {
+          MarchPixels(marcher, job, static_cast<std::size_t>(b), static_cast<std::size_t>(e),
+            job.Counters->Local());
+        });
+      missing = missing || prefetched.HadMissingBrick();
+    }
+    else
+    {
+      // Too many bricks for the cache at once: march here, fetching each brick on its first miss.
+      ++statistics.FaultedTasks;
+      timer->StartTimer();
+      MarchPixels(faultMarcher, job, first, last, job.Counters->Local());
+    }
+    timer->StopTimer();
+    statistics.BusySeconds += timer->GetElapsedTime();
+    ++statistics.TasksDone;
+  }
+  exchange.Finish();
+  statistics.Evictions = static_cast<double>(in.Store.GetEvictions());
+  statistics.OwnBrickBytes = static_cast<double>(in.Store.GetOwnBytes());
+  statistics.PeakCacheBytes = static_cast<double>(in.Store.GetPeakCacheBytes());
+  statistics.PeakBrickBytes = statistics.OwnBrickBytes + statistics.PeakCacheBytes;
+  return missing ? "Internal error: a brick was missing during a prefetched march." : "";
+}
+
+} // namespace
 
 //------------------------------------------------------------------------------
 vtkOctreeRayCaster::vtkOctreeRayCaster()
@@ -198,8 +484,14 @@ vtkOctreeRayCaster::vtkOctreeRayCaster()
   , NumberOfThreads(0)
   , SegmentLength(256)
   , PixelOrder(HILBERT)
+  , Controller(nullptr)
+  , BrickSize(32)
+  , CacheFraction(0.2)
+  , Schedule(INTERLEAVED_STEALING)
+  , GatherToAll(false)
   , Internal(new Internals)
 {
+  this->SetController(vtkMultiProcessController::GetGlobalController());
   this->ImageSize[0] = this->ImageSize[1] = 512;
   this->Background[0] = this->Background[1] = this->Background[2] = 0.0;
   this->SetInputArrayToProcess(
@@ -210,6 +502,7 @@ vtkOctreeRayCaster::~vtkOctreeRayCaster()
 {
   this->SetCamera(nullptr);
   this->SetVolumeProperty(nullptr);
+  this->SetController(nullptr);
 }
 
 //------------------------------------------------------------------------------
@@ -349,103 +642,57 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
   vtkImageData* output = vtkImageData::GetData(outputVector);
   Internals& in = *this->Internal;
 
-  // 0. Check what we were given.
+  // 0. The ranks, and what we were given. Every rank checks, then all agree, so that a problem on
+  //    one rank stops them all instead of leaving the others waiting.
+  vtkMPIController* ranks = this->RankController();
+  if (!ranks && this->Controller && this->Controller->GetNumberOfProcesses() > 1)
+  {
+    vtkErrorMacro("Rendering on " << this->Controller->GetNumberOfProcesses()
+                                  << " processes needs a vtkMPIController, not a "
+                                  << this->Controller->GetClassName() << ".");
+    return 0;
+  }
+  Setup setup;
+  std::string problem = this->CheckInput(input, inputVector, setup);
+  if (ranks && !AgreeAcrossRanks(ranks, setup, problem))
+  {
+    vtkErrorMacro(<< problem);
+    return 0;
+  }
+  if (!problem.empty())
+  {
+    vtkErrorMacro(<< problem);
+    return 0;
+  }
+  const int* dims = setup.Dims;
   const int width = this->ImageSize[0], height = this->ImageSize[1];
-  if (width < 1 || height < 1)
-  {
-    vtkErrorMacro("ImageSize must be at least 1 x 1, not " << width << " x " << height << ".");
-    return 0;
-  }
-  if (!this->VolumeProperty)
-  {
-    vtkErrorMacro("No VolumeProperty set: a transfer function is required.");
-    return 0;
-  }
-  int association = -1;
-  vtkDataArray* scalars = this->GetInputArrayToProcess(0, inputVector, association);
-  int dims[3];
-  input->GetDimensions(dims);
-  if (!scalars)
-  {
-    vtkErrorMacro("The input has no scalars to render.");
-    return 0;
-  }
-  if (association != vtkDataObject::FIELD_ASSOCIATION_POINTS)
-  {
-    vtkErrorMacro("Array " << (scalars->GetName() ? scalars->GetName() : "(unnamed)")
-                           << " is not point data; only point scalars can be rendered.");
-    return 0;
-  }
-  if (dims[0] < 2 || dims[1] < 2 || dims[2] < 2)
-  {
-    vtkErrorMacro("The volume must have at least 2 points along each axis, not "
-      << dims[0] << " x " << dims[1] << " x " << dims[2] << ".");
-    return 0;
-  }
-  if (scalars->GetNumberOfTuples() != input->GetNumberOfPoints())
-  {
-    vtkErrorMacro("The scalars have " << scalars->GetNumberOfTuples() << " tuples for "
-                                      << input->GetNumberOfPoints() << " points.");
-    return 0;
-  }
-  if (scalars->GetNumberOfComponents() != 1)
-  {
-    vtkErrorMacro("The scalars have " << scalars->GetNumberOfComponents()
-                                      << " components; only single-component scalars are rendered.");
-    return 0;
-  }
-  double range[2];
-  scalars->GetRange(range, 0);
-  if (!std::isfinite(range[0]) || !std::isfinite(range[1]))
-  {
-    vtkErrorMacro("The scalar range [" << range[0] << ", " << range[1] << "] is not finite.");
-    return 0;
-  }
-  if (range[0] > range[1]) // every value NaN
-  {
-    range[0] = range[1] = 0.0;
-  }
-  const double unitDistance = this->VolumeProperty->GetScalarOpacityUnitDistance(0);
-  if (!(unitDistance > 0.0))
-  {
-    vtkErrorMacro("ScalarOpacityUnitDistance must be positive, not " << unitDistance << ".");
-    return 0;
-  }
-  const double* spacing = input->GetSpacing();
-  const double step = this->SampleDistance > 0.0
-    ? this->SampleDistance
-    : 0.5 * std::min({ std::fabs(spacing[0]), std::fabs(spacing[1]), std::fabs(spacing[2]) });
-  if (!(step > 0.0))
-  {
-    vtkErrorMacro("The sample distance is 0: the input spacing is degenerate.");
-    return 0;
-  }
-  void* voxels = scalars->GetVoidPointer(0);
 
-  // 1. The min-max octree (section 1.1), once per volume and leaf size.
+  // 1. The min-max octree (section 1.1), once per volume and leaf size; with several ranks, with the
+  //    bricks of the shared buffer, each rank's leaves from its own bricks, combined.
   OctreeKey octreeKey;
-  octreeKey.Array = scalars;
-  octreeKey.ArrayTime = scalars->GetMTime();
+  octreeKey.Array = setup.Scalars;
+  octreeKey.ArrayTime = setup.Scalars->GetMTime();
   std::copy(dims, dims + 3, octreeKey.Dims);
   octreeKey.LeafSize = this->LeafSize;
+  octreeKey.BrickSize = ranks ? this->BrickSize : 0;
+  octreeKey.CacheFraction = ranks ? this->CacheFraction : 0.0;
   if (!(octreeKey == in.BuiltOctree))
   {
     vtkNew<vtkTimerLog> timer;
     timer->StartTimer();
     in.BuiltOctree = OctreeKey();
-    if (this->LeafSize > 0)
+    bool built = false;
+    switch (setup.Scalars->GetDataType())
     {
-      in.Octree.Initialize(dims, this->LeafSize);
-      const int leafLayers = in.Octree.GetLevel(0).Dims[2];
-      switch (scalars->GetDataType())
-      {
-        vtkTemplateMacro(ComputeOctreeLeaves(in.Octree, static_cast<const VTK_TT*>(voxels)));
-        default:
-          vtkErrorMacro("Scalars of type " << scalars->GetDataTypeAsString()
-                                           << " cannot be rendered.");
-          return 0;
-      }
-      in.Octree.ComputeUpperLevels();
+      vtkTemplateMacro(built = ranks
+          ? BuildSharedBuffer(in, ranks, static_cast<const VTK_TT*>(setup.Voxels), dims,
+              this->LeafSize, this->BrickSize, this->CacheFraction, problem)
+          : BuildOctree(in, static_cast<const VTK_TT*>(setup.Voxels), dims, this->LeafSize));
+    }
+    if (!built)
+    {
+      vtkErrorMacro(<< problem);
+      return 0;
     }
     timer->StopTimer();
     in.OctreeSeconds = timer->GetElapsedTime();
@@ -454,51 +701,311 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
   }
 
   // 2. The tabulated transfer function and its summed-area table (section 1.2).
-  TableKey tableKey;
-  tableKey.PropertyTime = TransferFunctionTime(this->VolumeProperty);
-  tableKey.Range[0] = range[0];
-  tableKey.Range[1] = range[1] > range[0] ? range[1] : range[0] + 1.0;
-  tableKey.Step = step;
-  tableKey.Size = this->TransferFunctionTableSize;
   vtkNew<vtkTimerLog> classifyTimer;
   classifyTimer->StartTimer();
+  TableKey tableKey;
+  tableKey.PropertyTime = TransferFunctionTime(this->VolumeProperty);
+  tableKey.Range[0] = setup.Range[0];
+  tableKey.Range[1] = setup.Range[1] > setup.Range[0] ? setup.Range[1] : setup.Range[0] + 1.0;
+  tableKey.Step = setup.Step;
+  tableKey.Size = this->TransferFunctionTableSize;
   if (!(tableKey == in.BuiltTable))
   {
-    const int n = this->TransferFunctionTableSize;
-    std::vector<float> rgb(3 * static_cast<size_t>(n)), opacity(n);
-    if (this->VolumeProperty->GetColorChannels(0) == 1)
-    {
-      std::vector<float> gray(n);
-      this->VolumeProperty->GetGrayTransferFunction(0)->GetTable(
-        tableKey.Range[0], tableKey.Range[1], n, gray.data());
-      for (int i = 0; i < n; ++i)
-      {
-        rgb[3 * i] = rgb[3 * i + 1] = rgb[3 * i + 2] = gray[i];
-      }
-    }
-    else
-    {
-      this->VolumeProperty->GetRGBTransferFunction(0)->GetTable(
-        tableKey.Range[0], tableKey.Range[1], n, rgb.data());
-    }
-    this->VolumeProperty->GetScalarOpacity(0)->GetTable(
-      tableKey.Range[0], tableKey.Range[1], n, opacity.data());
-    in.Table.Build(rgb.data(), opacity.data(), n, tableKey.Range[0], tableKey.Range[1], step,
-      unitDistance);
+    this->TabulateTransferFunction(tableKey.Range, tableKey.Step, setup.UnitDistance);
     in.BuiltTable = tableKey;
     in.Classified = false;
   }
-  // 3. Every node classified once per transfer function (section 1.3).
-  if (!in.Classified && this->LeafSize > 0)
+  // 3. Every node (and brick) classified once per transfer function (section 1.3).
+  if (!in.Classified)
   {
-    in.Octree.Classify(in.Table);
+    if (this->LeafSize > 0)
+    {
+      in.Octree.Classify(in.Table);
+    }
+    in.BrickStates.resize(in.BrickMin.size());
+    for (size_t b = 0; b < in.BrickMin.size(); ++b)
+    {
+      in.BrickStates[b] = in.BrickMin[b] > in.BrickMax[b]
+        ? orc::NodeState::Transparent
+        : in.Table.Classify(in.BrickMin[b], in.BrickMax[b]);
+    }
+    in.Classified = true;
   }
-  in.Classified = true;
   classifyTimer->StopTimer();
   in.ClassificationSeconds = classifyTimer->GetElapsedTime();
 
   // 4. The view.
-  vtkCamera* camera = in.LastCamera;
+  orc::RayCamera rays;
+  if (!this->SetUpRays(input, rays))
+  {
+    vtkErrorMacro("Degenerate view or volume: check the camera (position, focal point, view up, "
+                  "view angle, parallel scale) and the input's spacing and direction.");
+    return 0;
+  }
+
+  // 5. Pixels along the Hilbert curve (section 2.2), cut into tasks.
+  if (in.OrderKey[0] != width || in.OrderKey[1] != height || in.OrderKey[2] != this->PixelOrder)
+  {
+    in.Order = this->PixelOrder == HILBERT ? orc::HilbertOrder(width, height)
+                                           : orc::ScanlineOrder(width, height);
+    in.OrderKey[0] = width;
+    in.OrderKey[1] = height;
+    in.OrderKey[2] = this->PixelOrder;
+  }
+  const std::size_t pixels = in.Order.size();
+
+  // 6. March: on this rank's threads, or the paper's per-rank loop over the shared buffer.
+  orc::MarchSettings settings;
+  settings.Step = setup.Step;
+  settings.TerminationOpacity = this->EarlyRayTermination ? this->EarlyRayTerminationThreshold : 2.0;
+  vtkNew<vtkFloatArray> rgba;
+  rgba->SetName("RGBA");
+  rgba->SetNumberOfComponents(4);
+  rgba->SetNumberOfTuples(static_cast<vtkIdType>(pixels));
+  std::fill(rgba->GetPointer(0), rgba->GetPointer(0) + 4 * pixels, 0.0f);
+  vtkSMPThreadLocal<orc::MarchCounters> counters;
+  MarchJob job{ &rays, in.Order.data(), pixels, width, this->SegmentLength, rgba->GetPointer(0),
+    &counters };
+  const orc::MinMaxOctree* octree = this->LeafSize > 0 ? &in.Octree : nullptr;
+  orc::RankStatistics mine;
+  vtkNew<vtkTimerLog> marchTimer;
+  marchTimer->StartTimer();
+  bool aborted = false;
+  switch (setup.Scalars->GetDataType())
+  {
+    vtkTemplateMacro(if (ranks) {
+      problem = RunRankLoop<VTK_TT>(ranks, in, dims, octree, settings, job,
+        static_cast<orc::Schedule>(this->Schedule), mine);
+    } else {
+      aborted = MarchAllTasks(this, static_cast<const VTK_TT*>(setup.Voxels), dims, in.Table,
+        octree, settings, job);
+    });
+  }
+  marchTimer->StopTimer();
+  if (!problem.empty())
+  {
+    vtkErrorMacro(<< problem);
+    return 0;
+  }
+  if (aborted)
+  {
+    vtkWarningMacro("Render aborted: the image is incomplete.");
+  }
+  orc::MarchCounters total;
+  for (const orc::MarchCounters& c : counters)
+  {
+    total += c;
+  }
+
+  // 7. With several ranks: every pixel was computed by exactly one rank and is 0 elsewhere, so a
+  //    sum gathers the image exactly. The statistics of every rank go to rank 0.
+  const bool holdsImage = !ranks || this->GatherToAll || ranks->GetLocalProcessId() == 0;
+  std::vector<double> perRank;
+  if (ranks)
+  {
+    vtkNew<vtkFloatArray> gathered;
+    gathered->SetNumberOfComponents(4);
+    gathered->SetNumberOfTuples(static_cast<vtkIdType>(pixels));
+    if (this->GatherToAll)
+    {
+      ranks->AllReduce(rgba->GetPointer(0), gathered->GetPointer(0), 4 * pixels, vtkCommunicator::SUM_OP);
+    }
+    else
+    {
+      ranks->Reduce(rgba->GetPointer(0), gathered->GetPointer(0), 4 * pixels, vtkCommunicator::SUM_OP, 0);
+    }
+    std::copy(gathered->GetPointer(0), gathered->GetPointer(0) + 4 * pixels, rgba->GetPointer(0));
+    mine.Rays = static_cast<double>(total.Rays);
+    mine.Samples = static_cast<double>(total.Samples);
+    perRank.resize(orc::RankStatistics::Count * static_cast<size_t>(ranks->GetNumberOfProcesses()));
+    std::vector<std::int64_t> local = { total.Rays, total.Samples, total.Segments,
+      total.TransparentNodesSkipped, total.EarlyTerminations },
+                              sum(local.size());
+    const vtkIdType n = static_cast<vtkIdType>(local.size());
+    if (this->GatherToAll)
+    {
+      ranks->AllGather(mine.Data(), perRank.data(), orc::RankStatistics::Count);
+      ranks->AllReduce(local.data(), sum.data(), n, vtkCommunicator::SUM_OP);
+    }
+    else
+    {
+      ranks->Gather(mine.Data(), perRank.data(), orc::RankStatistics::Count, 0);
+      ranks->Reduce(local.data(), sum.data(), n, vtkCommunicator::SUM_OP, 0);
+    }
+    if (holdsImage)
+    {
+      total.Rays = sum[0];
+      total.Samples = sum[1];
+      total.Segments = sum[2];
+      total.TransparentNodesSkipped = sum[3];
+      total.EarlyTerminations = sum[4];
+    }
+    else
+    {
+      perRank.assign(mine.Data(), mine.Data() + orc::RankStatistics::Count);
+    }
+  }
+
+  // 8. The image: colour composited over the background, and the statistics.
+  output->SetExtent(0, width - 1, 0, height - 1, 0, 0);
+  output->SetOrigin(0, 0, 0);
+  output->SetSpacing(1, 1, 1);
+  if (!holdsImage)
+  {
+    output->SetExtent(0, -1, 0, -1, 0, -1);
+  }
+  else
+  {
+    output->GetPointData()->SetScalars(this->CompositeOverBackground(rgba));
+    if (this->FloatOutput)
+    {
+      output->GetPointData()->AddArray(rgba);
+    }
+  }
+  renderTimer->StopTimer();
+  vtkFieldData* fd = output->GetFieldData();
+  fd->Initialize();
+  AddCount(fd, "Rays", total.Rays);
+  AddCount(fd, "Samples", total.Samples);
+  AddCount(fd, "Segments", total.Segments);
+  AddCount(fd, "TransparentNodesSkipped", total.TransparentNodesSkipped);
+  AddCount(fd, "EarlyTerminations", total.EarlyTerminations);
+  AddCount(fd, "OctreeNodes", octree ? static_cast<std::int64_t>(in.Octree.GetNumberOfNodes()) : 0);
+  AddCount(fd, "Tasks", job.NumberOfTasks());
+  AddStatistic(fd, "SampleDistance", setup.Step);
+  AddStatistic(fd, "OctreeBuildSeconds", in.OctreeSeconds);
+  AddStatistic(fd, "ClassificationSeconds", in.ClassificationSeconds);
+  AddStatistic(fd, "MarchSeconds", marchTimer->GetElapsedTime());
+  AddStatistic(fd, "RenderSeconds", renderTimer->GetElapsedTime());
+  AddCount(fd, "Threads", vtkSMPTools::GetEstimatedNumberOfThreads());
+  AddCount(fd, "Ranks", ranks ? ranks->GetNumberOfProcesses() : 1);
+  if (ranks)
+  {
+    AddCount(fd, "Bricks", in.Layout.GetNumberOfBricks());
+    AddStatistic(fd, "CacheBudgetBytes", static_cast<double>(in.Store.GetCacheBudget()));
+    // One tuple per rank (only this rank's on the others), named as in orc-render's JSON.
+    const int rows = static_cast<int>(perRank.size() / orc::RankStatistics::Count);
+    for (int k = 0; k < orc::RankStatistics::Count; ++k)
+    {
+      vtkNew<vtkDoubleArray> a;
+      a->SetName((std::string("PerRank_") + orc::RankStatistics::Names()[k]).c_str());
+      for (int r = 0; r < rows; ++r)
+      {
+        a->InsertNextValue(perRank[r * orc::RankStatistics::Count + k]);
+      }
+      fd->AddArray(a);
+    }
+  }
+  in.OctreeSeconds = 0.0; // reported once, by the render that built it
+  return aborted ? 0 : 1;
+}
+
+//------------------------------------------------------------------------------
+std::string vtkOctreeRayCaster::CheckInput(
+  vtkImageData* input, vtkInformationVector** inputVector, Setup& setup)
+{
+  std::ostringstream problem;
+  const int width = this->ImageSize[0], height = this->ImageSize[1];
+  if (width < 1 || height < 1)
+  {
+    problem << "ImageSize must be at least 1 x 1, not " << width << " x " << height << ".";
+    return problem.str();
+  }
+  if (!this->VolumeProperty)
+  {
+    return "No VolumeProperty set: a transfer function is required.";
+  }
+  int association = -1;
+  vtkDataArray* scalars = this->GetInputArrayToProcess(0, inputVector, association);
+  input->GetDimensions(setup.Dims);
+  const int* dims = setup.Dims;
+  if (!scalars)
+  {
+    return "The input has no scalars to render.";
+  }
+  if (association != vtkDataObject::FIELD_ASSOCIATION_POINTS)
+  {
+    problem << "Array " << (scalars->GetName() ? scalars->GetName() : "(unnamed)")
+            << " is not point data; only point scalars can be rendered.";
+    return problem.str();
+  }
+  if (dims[0] < 2 || dims[1] < 2 || dims[2] < 2)
+  {
+    problem << "The volume must have at least 2 points along each axis, not " << dims[0] << " x "
+            << dims[1] << " x " << dims[2] << ".";
+    return problem.str();
+  }
+  if (scalars->GetNumberOfTuples() != input->GetNumberOfPoints())
+  {
+    problem << "The scalars have " << scalars->GetNumberOfTuples() << " tuples for "
+            << input->GetNumberOfPoints() << " points.";
+    return problem.str();
+  }
+  if (scalars->GetNumberOfComponents() != 1)
+  {
+    problem << "The scalars have " << scalars->GetNumberOfComponents()
+            << " components; only single-component scalars are rendered.";
+    return problem.str();
+  }
+  scalars->GetRange(setup.Range, 0);
+  if (!std::isfinite(setup.Range[0]) || !std::isfinite(setup.Range[1]))
+  {
+    problem << "The scalar range [" << setup.Range[0] << ", " << setup.Range[1] << "] is not finite.";
+    return problem.str();
+  }
+  if (setup.Range[0] > setup.Range[1]) // every value NaN
+  {
+    setup.Range[0] = setup.Range[1] = 0.0;
+  }
+  setup.UnitDistance = this->VolumeProperty->GetScalarOpacityUnitDistance(0);
+  if (!(setup.UnitDistance > 0.0))
+  {
+    problem << "ScalarOpacityUnitDistance must be positive, not " << setup.UnitDistance << ".";
+    return problem.str();
+  }
+  const double* spacing = input->GetSpacing();
+  setup.Step = this->SampleDistance > 0.0
+    ? this->SampleDistance
+    : 0.5 * std::min({ std::fabs(spacing[0]), std::fabs(spacing[1]), std::fabs(spacing[2]) });
+  if (!(setup.Step > 0.0))
+  {
+    return "The sample distance is 0: the input spacing is degenerate.";
+  }
+  setup.Scalars = scalars;
+  setup.Voxels = scalars->GetVoidPointer(0);
+  setup.DataType = scalars->GetDataType();
+  return std::string();
+}
+
+//------------------------------------------------------------------------------
+void vtkOctreeRayCaster::TabulateTransferFunction(
+  const double range[2], double step, double unitDistance)
+{
+  const int n = this->TransferFunctionTableSize;
+  std::vector<float> rgb(3 * static_cast<size_t>(n)), opacity(n);
+  if (this->VolumeProperty->GetColorChannels(0) == 1)
+  {
+    std::vector<float> gray(n);
+    this->VolumeProperty->GetGrayTransferFunction(0)->GetTable(
+      range[0], range[1], n, gray.data());
+    for (int i = 0; i < n; ++i)
+    {
+      rgb[3 * i] = rgb[3 * i + 1] = rgb[3 * i + 2] = gray[i];
+    }
+  }
+  else
+  {
+    this->VolumeProperty->GetRGBTransferFunction(0)->GetTable(range[0], range[1], n, rgb.data());
+  }
+  this->VolumeProperty->GetScalarOpacity(0)->GetTable(range[0], range[1], n, opacity.data());
+  this->Internal->Table.Build(rgb.data(), opacity.data(), n, range[0], range[1], step, unitDistance);
+}
+
+//------------------------------------------------------------------------------
+bool vtkOctreeRayCaster::SetUpRays(vtkImageData* input, orc::RayCamera& rays)
+{
+  const int width = this->ImageSize[0], height = this->ImageSize[1];
+  vtkCamera* camera = this->Internal->LastCamera;
   if (this->Camera)
   {
     camera->DeepCopy(this->Camera);
@@ -520,10 +1027,9 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
   view.ParallelProjection = camera->GetParallelProjection() != 0;
   view.ParallelScale = camera->GetParallelScale();
   // world = origin + D diag(spacing) (ijk), ijk counted from the extent's start.
-  double indexToWorld[9], worldOrigin[3];
+  const double* spacing = input->GetSpacing();
   const double* direction = input->GetDirectionMatrix()->GetData();
-  int extent[6];
-  input->GetExtent(extent);
+  double indexToWorld[9], worldOrigin[3];
   for (int r = 0; r < 3; ++r)
   {
     for (int c = 0; c < 3; ++c)
@@ -531,100 +1037,54 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
       indexToWorld[3 * r + c] = direction[3 * r + c] * spacing[c];
     }
   }
+  int extent[6];
+  input->GetExtent(extent);
   input->TransformIndexToPhysicalPoint(extent[0], extent[2], extent[4], worldOrigin);
-  orc::RayCamera rays;
-  if (!rays.Configure(view, width, height, worldOrigin, indexToWorld))
-  {
-    vtkErrorMacro("Degenerate view or volume: check the camera (position, focal point, view up, "
-                  "view angle, parallel scale) and the input's spacing and direction.");
-    return 0;
-  }
+  return rays.Configure(view, width, height, worldOrigin, indexToWorld);
+}
 
-  // 5. Pixels along the Hilbert curve (section 2.2), cut into tasks for the worker threads.
-  if (in.OrderKey[0] != width || in.OrderKey[1] != height || in.OrderKey[2] != this->PixelOrder)
-  {
-    in.Order = this->PixelOrder == HILBERT ? orc::HilbertOrder(width, height)
-                                           : orc::ScanlineOrder(width, height);
-    in.OrderKey[0] = width;
-    in.OrderKey[1] = height;
-    in.OrderKey[2] = this->PixelOrder;
-  }
-  const std::size_t pixels = in.Order.size();
-
-  orc::MarchSettings settings;
-  settings.Step = step;
-  settings.TerminationOpacity = this->EarlyRayTermination ? this->EarlyRayTerminationThreshold : 2.0;
-  vtkNew<vtkFloatArray> rgba;
-  rgba->SetName("RGBA");
-  rgba->SetNumberOfComponents(4);
-  rgba->SetNumberOfTuples(static_cast<vtkIdType>(pixels));
-  vtkSMPThreadLocal<orc::MarchCounters> counters;
-  vtkNew<vtkTimerLog> marchTimer;
-  marchTimer->StartTimer();
-  bool aborted = false;
-  MarchJob job{ &rays, in.Order.data(), pixels, width, this->SegmentLength, rgba->GetPointer(0),
-    &counters };
-  switch (scalars->GetDataType())
-  {
-    vtkTemplateMacro(aborted = MarchAllTasks(this, static_cast<const VTK_TT*>(voxels), dims, in.Table,
-                       this->LeafSize > 0 ? &in.Octree : nullptr, settings, job));
-  }
-  marchTimer->StopTimer();
-  if (aborted)
-  {
-    vtkWarningMacro("Render aborted: the image is incomplete.");
-  }
-
-  // 6. The image: colour composited over the background, and the statistics.
-  output->SetExtent(0, width - 1, 0, height - 1, 0, 0);
-  output->SetOrigin(0, 0, 0);
-  output->SetSpacing(1, 1, 1);
-  vtkNew<vtkUnsignedCharArray> image;
+//------------------------------------------------------------------------------
+vtkSmartPointer<vtkUnsignedCharArray> vtkOctreeRayCaster::CompositeOverBackground(vtkFloatArray* rgba)
+{
+  const vtkIdType pixels = rgba->GetNumberOfTuples();
+  auto image = vtkSmartPointer<vtkUnsignedCharArray>::New();
   image->SetName("Image");
   image->SetNumberOfComponents(4);
-  image->SetNumberOfTuples(static_cast<vtkIdType>(pixels));
+  image->SetNumberOfTuples(pixels);
   const float* result = rgba->GetPointer(0);
   unsigned char* bytes = image->GetPointer(0);
-  for (std::size_t p = 0; p < 4 * pixels; p += 4)
+  const auto level = [](double v) {
+    return static_cast<unsigned char>(std::lround(255.0 * std::min(1.0, std::max(0.0, v))));
+  };
+  for (vtkIdType p = 0; p < 4 * pixels; p += 4)
   {
     const double transmittance = 1.0 - result[p + 3];
     for (int c = 0; c < 3; ++c)
     {
-      const double v = result[p + c] + transmittance * this->Background[c];
-      bytes[p + c] = static_cast<unsigned char>(std::lround(255.0 * std::min(1.0, std::max(0.0, v))));
+      bytes[p + c] = level(result[p + c] + transmittance * this->Background[c]);
     }
-    bytes[p + 3] =
-      static_cast<unsigned char>(std::lround(255.0 * std::min(1.0, std::max(0.0, 1.0 - transmittance))));
+    bytes[p + 3] = level(1.0 - transmittance);
   }
-  output->GetPointData()->SetScalars(image);
-  if (this->FloatOutput)
-  {
-    output->GetPointData()->AddArray(rgba);
-  }
+  return image;
+}
 
-  orc::MarchCounters total;
-  for (const orc::MarchCounters& c : counters)
+//------------------------------------------------------------------------------
+vtkMPIController* vtkOctreeRayCaster::RankController()
+{
+  Internals& in = *this->Internal;
+  if (!this->Controller || this->Controller->GetNumberOfProcesses() < 2)
   {
-    total += c;
+    return nullptr;
   }
-  renderTimer->StopTimer();
-  vtkFieldData* fd = output->GetFieldData();
-  fd->Initialize();
-  AddCount(fd, "Rays", total.Rays);
-  AddCount(fd, "Samples", total.Samples);
-  AddCount(fd, "Segments", total.Segments);
-  AddCount(fd, "TransparentNodesSkipped", total.TransparentNodesSkipped);
-  AddCount(fd, "EarlyTerminations", total.EarlyTerminations);
-  AddCount(fd, "OctreeNodes", this->LeafSize > 0 ? static_cast<std::int64_t>(in.Octree.GetNumberOfNodes()) : 0);
-  AddCount(fd, "Tasks", job.NumberOfTasks());
-  AddStatistic(fd, "SampleDistance", step);
-  AddStatistic(fd, "OctreeBuildSeconds", in.OctreeSeconds);
-  AddStatistic(fd, "ClassificationSeconds", in.ClassificationSeconds);
-  AddStatistic(fd, "MarchSeconds", marchTimer->GetElapsedTime());
-  AddStatistic(fd, "RenderSeconds", renderTimer->GetElapsedTime());
-  AddCount(fd, "Threads", vtkSMPTools::GetEstimatedNumberOfThreads());
-  in.OctreeSeconds = 0.0; // reported once, by the render that built it
-  return aborted ? 0 : 1;
+  if (in.RanksOf != this->Controller)
+  {
+    // Collective over the given controller: every rank renders, so every rank comes here.
+    in.Ranks = vtkSmartPointer<vtkMultiProcessController>::Take(
+      this->Controller->PartitionController(0, this->Controller->GetLocalProcessId()));
+    in.RanksOf = this->Controller;
+    in.BuiltOctree = OctreeKey();
+  }
+  return vtkMPIController::SafeDownCast(in.Ranks);
 }
 
 //------------------------------------------------------------------------------
@@ -645,4 +1105,11 @@ void vtkOctreeRayCaster::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "NumberOfThreads: " << this->NumberOfThreads << "\n";
   os << indent << "SegmentLength: " << this->SegmentLength << "\n";
   os << indent << "PixelOrder: " << (this->PixelOrder == HILBERT ? "Hilbert" : "Scanline") << "\n";
+  os << indent << "Controller: " << this->Controller << "\n";
+  os << indent << "BrickSize: " << this->BrickSize << "\n";
+  os << indent << "CacheFraction: " << this->CacheFraction << "\n";
+  static const char* const schedules[] = { "Contiguous", "Interleaved", "Stealing",
+    "InterleavedStealing" };
+  os << indent << "Schedule: " << schedules[this->Schedule] << "\n";
+  os << indent << "GatherToAll: " << this->GatherToAll << "\n";
 }

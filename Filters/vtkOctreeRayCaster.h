@@ -46,12 +46,22 @@
 
 #include "OctreeRayCastFiltersModule.h" // for export macro
 #include "vtkImageAlgorithm.h"
+#include "vtkSmartPointer.h" // for vtkSmartPointer
 
 #include <memory> // for std::unique_ptr
+#include <string> // for std::string
 
 class vtkCamera;
+class vtkFloatArray;
 class vtkImageData;
+class vtkMPIController;
+class vtkMultiProcessController;
+class vtkUnsignedCharArray;
 class vtkVolumeProperty;
+namespace orc
+{
+class RayCamera;
+}
 
 class OCTREERAYCASTFILTERS_EXPORT vtkOctreeRayCaster : public vtkImageAlgorithm
 {
@@ -59,6 +69,15 @@ public:
   static vtkOctreeRayCaster* New();
   vtkTypeMacro(vtkOctreeRayCaster, vtkImageAlgorithm);
   void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  /// How tasks go to ranks (the paper's section 2.3).
+  enum Schedules
+  {
+    CONTIGUOUS = 0,          ///< static: one equal run of the curve per rank
+    INTERLEAVED = 1,         ///< static: task t to rank t mod N (round-robin)
+    STEALING = 2,            ///< contiguous, then idle ranks steal from busy ones
+    INTERLEAVED_STEALING = 3 ///< round-robin, then stealing: the paper's best (default)
+  };
 
   /// Pixel orders of the image, for the comparison the paper makes.
   enum PixelOrders
@@ -176,6 +195,53 @@ public:
   void SetPixelOrderToScanline() { this->SetPixelOrder(SCANLINE); }
   ///@}
 
+  ///@{
+  /**
+   * The ranks to render with. Default: vtkMultiProcessController::GetGlobalController(). With more
+   * than one process it must be a vtkMPIController; the filter splits a private controller from it
+   * (collectively, on its first render) and never uses the given one for point-to-point messages.
+   * Every rank must execute the filter, with the same input, camera and settings.
+   */
+  virtual void SetController(vtkMultiProcessController*);
+  vtkGetObjectMacro(Controller, vtkMultiProcessController);
+  ///@}
+
+  ///@{
+  /**
+   * Edge of a brick in cells, for the distributed shared buffer (one more voxel of apron is stored).
+   * Default 32.
+   */
+  vtkSetClampMacro(BrickSize, int, 1, VTK_INT_MAX);
+  vtkGetMacro(BrickSize, int);
+  ///@}
+
+  ///@{
+  /**
+   * Size of each rank's cache of remote bricks, as a fraction of the volume's bytes. Default 0.2,
+   * the paper's setting. It must hold at least the largest brick.
+   */
+  vtkSetClampMacro(CacheFraction, double, 0.0, 1.0);
+  vtkGetMacro(CacheFraction, double);
+  ///@}
+
+  ///@{
+  /**
+   * How image tasks go to ranks: CONTIGUOUS, INTERLEAVED, STEALING or INTERLEAVED_STEALING (default).
+   */
+  vtkSetClampMacro(Schedule, int, CONTIGUOUS, INTERLEAVED_STEALING);
+  vtkGetMacro(Schedule, int);
+  ///@}
+
+  ///@{
+  /**
+   * With several ranks the image and the statistics of all ranks are gathered to rank 0; the other
+   * ranks output an empty image and their own statistics, unless GatherToAll is on. Default off.
+   */
+  vtkSetMacro(GatherToAll, bool);
+  vtkGetMacro(GatherToAll, bool);
+  vtkBooleanMacro(GatherToAll, bool);
+  ///@}
+
   /**
    * Frame the bounds (xmin, xmax, ymin, ymax, zmin, zmax) for an image of the given aspect
    * (width / height) as vtkRenderer::ResetCamera does: focal point at the centre, the bounding
@@ -215,15 +281,31 @@ protected:
   int NumberOfThreads;
   int SegmentLength;
   int PixelOrder;
+  vtkMultiProcessController* Controller;
+  int BrickSize;
+  double CacheFraction;
+  int Schedule;
+  bool GatherToAll;
 
 private:
   vtkOctreeRayCaster(const vtkOctreeRayCaster&) = delete;
   void operator=(const vtkOctreeRayCaster&) = delete;
 
+public:
+  struct Internals;
+  struct Setup;
+
+private:
   /// The render itself, in the thread scope RequestData sets up.
   int Render(vtkInformationVector** inputVector, vtkInformationVector* outputVector);
+  /// Check the input and settings; the problem found, or an empty string.
+  std::string CheckInput(vtkImageData* input, vtkInformationVector** inputVector, Setup& setup);
+  void TabulateTransferFunction(const double range[2], double step, double unitDistance);
+  bool SetUpRays(vtkImageData* input, orc::RayCamera& rays);
+  vtkSmartPointer<vtkUnsignedCharArray> CompositeOverBackground(vtkFloatArray* rgba);
+  /// The private controller of the ranks (made collectively once), or null for one process.
+  vtkMPIController* RankController();
 
-  struct Internals;
   std::unique_ptr<Internals> Internal;
 };
 

@@ -41,3 +41,24 @@ if (OCTREERAYCAST_WRAP_PYTHON)
   set_tests_properties(example.python.render_volume PROPERTIES
     ENVIRONMENT "${_orc_python_env}" TIMEOUT 120 PASS_REGULAR_EXPRESSION "wrote .* samples")
 endif ()
+
+# MPI: the same filter on 1, 2, 3, 4 and 8 ranks (more ranks than cores: oversubscribed).
+add_executable(OctreeRayCastDistributedTests Cxx/TestDistributed.cxx)
+target_link_libraries(OctreeRayCastDistributedTests PRIVATE
+  OctreeRayCast::Filters
+  VTK::CommonCore VTK::CommonDataModel VTK::CommonMath VTK::RenderingCore VTK::IOXML VTK::ParallelMPI
+  GTest::gtest)
+target_compile_definitions(OctreeRayCastDistributedTests PRIVATE
+  ORC_DEFAULT_DATA_DIR="${OCTREERAYCAST_DATA_DIR}")
+vtk_module_autoinit(TARGETS OctreeRayCastDistributedTests MODULES VTK::RenderingCore)
+set(OCTREERAYCAST_MPI_ENVIRONMENT
+  OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+  OMPI_MCA_rmaps_base_oversubscribe=1 OMPI_MCA_btl_vader_single_copy_mechanism=none
+  "OCTREERAYCAST_DATA_DIR=${OCTREERAYCAST_DATA_DIR}")
+foreach (ranks IN ITEMS 1 2 3 4 8)
+  add_test(NAME mpi.distributed.${ranks}
+    COMMAND "${MPIEXEC_EXECUTABLE}" ${MPIEXEC_NUMPROC_FLAG} ${ranks} ${MPIEXEC_PREFLAGS}
+      "$<TARGET_FILE:OctreeRayCastDistributedTests>" ${MPIEXEC_POSTFLAGS})
+  set_tests_properties(mpi.distributed.${ranks} PROPERTIES
+    ENVIRONMENT "${OCTREERAYCAST_MPI_ENVIRONMENT}" TIMEOUT 600 PROCESSORS 2)
+endforeach ()

@@ -1,0 +1,267 @@
+#include "orcBrickExchange.h"
+
+#include "orcBrickStore.h"
+#include "orcTaskQueue.h"
+
+#include "vtkMPICommunicator.h"
+#include "vtkMPIController.h"
+#include "vtkTimerLog.h"
+
+#include <chrono>
+#include <cstring>
+#include <thread>
+
+namespace orc
+{
+
+const char* const* RankStatistics::Names()
+{
+  static const char* const names[Count] = { "rays", "samples", "tasks_done", "steals",
+    "tasks_stolen", "tasks_given", "steal_requests", "bricks_fetched", "bytes_received",
+    "bytes_sent", "cache_hits", "cache_misses", "evictions", "peak_brick_bytes", "own_brick_bytes",
+    "peak_cache_bytes", "busy_seconds", "idle_seconds", "faulted_tasks" };
+  return names;
+}
+
+struct BrickExchange::PendingSend
+{
+  std::vector<char> Buffer;
+  vtkMPICommunicator::Request Request;
+};
+
+namespace
+{
+
+template <typename V>
+void Append(std::vector<char>& buffer, const V& value)
+{
+  const char* bytes = reinterpret_cast<const char*>(&value);
+  buffer.insert(buffer.end(), bytes, bytes + sizeof(V));
+}
+
+template <typename V>
+V Read(const std::vector<char>& buffer, std::size_t offset)
+{
+  V value;
+  std::memcpy(&value, buffer.data() + offset, sizeof(V));
+  return value;
+}
+
+} // namespace
+
+BrickExchange::BrickExchange(
+  vtkMPIController* controller, BrickStore& store, TaskQueue& queue, RankStatistics& statistics)
+  : Controller(controller)
+  , Store(store)
+  , Queue(queue)
+  , Statistics(statistics)
+  , Rank(controller->GetLocalProcessId())
+  , Ranks(controller->GetNumberOfProcesses())
+{
+}
+
+BrickExchange::~BrickExchange()
+{
+  this->CompleteSends(true);
+}
+
+void BrickExchange::Send(int destination, std::vector<char>&& message)
+{
+  auto pending = std::make_unique<PendingSend>();
+  pending->Buffer = std::move(message);
+  this->Statistics.BytesSent += pending->Buffer.size();
+  this->Controller->NoBlockSend(pending->Buffer.data(), static_cast<int>(pending->Buffer.size()),
+    destination, Tag, pending->Request);
+  this->Sends.push_back(std::move(pending));
+}
+
+void BrickExchange::CompleteSends(bool wait)
+{
+  for (auto it = this->Sends.begin(); it != this->Sends.end();)
+  {
+    if (wait)
+    {
+      (*it)->Request.Wait();
+    }
+    if (wait || (*it)->Request.Test())
+    {
+      it = this->Sends.erase(it);
+    }
+    else
+    {
+      ++it;
+    }
+  }
+}
+
+bool BrickExchange::ReceiveOne()
+{
+  vtkMPICommunicator* comm = vtkMPICommunicator::SafeDownCast(this->Controller->GetCommunicator());
+  int flag = 0, source = -1, size = 0;
+  comm->Iprobe(vtkMultiProcessController::ANY_SOURCE, Tag, &flag, &source,
+    static_cast<const char*>(nullptr), &size);
+  if (!flag)
+  {
+    return false;
+  }
+  std::vector<char> message(static_cast<std::size_t>(size));
+  this->Controller->Receive(message.data(), size, source, Tag);
+  this->Handle(source, message);
+  return true;
+}
+
+void BrickExchange::Poll()
+{
+  while (this->ReceiveOne())
+  {
+  }
+  this->CompleteSends(false);
+}
+
+void BrickExchange::WaitForOne()
+{
+  vtkNew<vtkTimerLog> timer;
+  timer->StartTimer();
+  // Spin briefly, then sleep a little between probes: ranks may outnumber cores.
+  for (int spins = 0; !this->ReceiveOne(); ++spins)
+  {
+    if (spins > 64)
+    {
+      std::this_thread::sleep_for(std::chrono::microseconds(20));
+    }
+  }
+  this->CompleteSends(false);
+  timer->StopTimer();
+  this->Statistics.IdleSeconds += timer->GetElapsedTime();
+}
+
+void BrickExchange::Handle(int source, std::vector<char>& message)
+{
+  const Kind kind = static_cast<Kind>(Read<std::int32_t>(message, 0));
+  switch (kind)
+  {
+    case BrickRequest:
+    {
+      for (std::size_t at = 4; at + 4 <= message.size(); at += 4)
+      {
+        const std::int32_t brick = Read<std::int32_t>(message, at);
+        const char* voxels = this->Store.Find(brick);
+        const std::size_t bytes = this->Store.BrickBytes(brick);
+        std::vector<char> reply;
+        reply.reserve(8 + bytes);
+        Append(reply, static_cast<std::int32_t>(BrickData));
+        Append(reply, brick);
+        reply.insert(reply.end(), voxels, voxels + bytes);
+        this->Send(source, std::move(reply));
+      }
+      break;
+    }
+    case BrickData:
+    {
+      const std::int32_t brick = Read<std::int32_t>(message, 4);
+      std::vector<char> voxels(message.begin() + 8, message.end());
+      this->Statistics.BytesReceived += message.size();
+      ++this->Statistics.BricksFetched;
+      this->Store.Insert(brick, std::move(voxels), this->Pinned);
+      --this->Outstanding;
+      break;
+    }
+    case StealRequest:
+    {
+      ++this->Statistics.StealRequests;
+      const std::vector<std::int64_t> given = this->Queue.GiveHalf();
+      this->Statistics.TasksGiven += given.size();
+      std::vector<char> reply;
+      Append(reply, static_cast<std::int32_t>(StealReply));
+      for (std::int64_t t : given)
+      {
+        Append(reply, t);
+      }
+      this->Send(source, std::move(reply));
+      break;
+    }
+    case StealReply:
+    {
+      this->Reply.clear();
+      for (std::size_t at = 4; at + 8 <= message.size(); at += 8)
+      {
+        this->Reply.push_back(Read<std::int64_t>(message, at));
+      }
+      this->AwaitingReply = false;
+      break;
+    }
+    case Done:
+      ++this->DoneRanks;
+      break;
+  }
+}
+
+void BrickExchange::FetchBricks(
+  const std::vector<int>& bricks, const std::vector<std::uint8_t>* pinned)
+{
+  std::vector<std::vector<char>> requests(this->Ranks);
+  for (int brick : bricks)
+  {
+    std::vector<char>& request = requests[this->Store.Owner(brick)];
+    if (request.empty())
+    {
+      Append(request, static_cast<std::int32_t>(BrickRequest));
+    }
+    Append(request, static_cast<std::int32_t>(brick));
+    ++this->Outstanding;
+  }
+  for (int owner = 0; owner < this->Ranks; ++owner)
+  {
+    if (!requests[owner].empty())
+    {
+      this->Send(owner, std::move(requests[owner]));
+    }
+  }
+  this->Pinned = pinned;
+  while (this->Outstanding > 0)
+  {
+    this->WaitForOne();
+  }
+  this->Pinned = nullptr;
+}
+
+bool BrickExchange::Steal()
+{
+  for (int k = 1; k < this->Ranks; ++k)
+  {
+    const int victim = (this->Rank + k) % this->Ranks;
+    std::vector<char> request;
+    Append(request, static_cast<std::int32_t>(StealRequest));
+    this->AwaitingReply = true;
+    this->Send(victim, std::move(request));
+    while (this->AwaitingReply)
+    {
+      this->WaitForOne();
+    }
+    if (!this->Reply.empty())
+    {
+      ++this->Statistics.Steals;
+      this->Statistics.TasksStolen += this->Reply.size();
+      this->Queue.Add(this->Reply);
+      return true;
+    }
+  }
+  return false;
+}
+
+void BrickExchange::Finish()
+{
+  for (int k = 1; k < this->Ranks; ++k)
+  {
+    std::vector<char> done;
+    Append(done, static_cast<std::int32_t>(Done));
+    this->Send((this->Rank + k) % this->Ranks, std::move(done));
+  }
+  while (this->DoneRanks < this->Ranks - 1)
+  {
+    this->WaitForOne();
+  }
+  this->CompleteSends(true);
+}
+
+} // namespace orc

@@ -1,0 +1,102 @@
+/**
+ * @class   orc::BrickExchange
+ * @brief   the messages between ranks: brick fetches, task stealing, termination
+ *
+ * Sections 2.4-2.5 of the paper, over a vtkMPIController (a private one, split from the global
+ * controller, so ParaView's own RMI traffic is never touched). All of it runs on the one thread that
+ * calls it (RequestData's): pvbatch gives MPI_THREAD_SINGLE. Sends are non-blocking; receives take
+ * only messages an Iprobe has seen, so a rank that waits for a brick or a steal reply keeps serving
+ * the other ranks' brick and steal requests, and no two ranks can wait on each other.
+ *
+ * Termination: a rank whose queue is empty and whose steal attempts all came back empty tells every
+ * other rank it is done, and keeps serving until every rank has said so. Work only moves from queues
+ * to thieves, so once a rank has found all queues empty in turn it can never be needed for work
+ * again, only for bricks. No global lock-step per task is needed.
+ *
+ * Every message is one buffer on one tag (kind, then payload), so the order of messages between two
+ * ranks is kept (MPI's non-overtaking rule).
+ */
+#ifndef orcBrickExchange_h
+#define orcBrickExchange_h
+
+#include "OctreeRayCastFiltersModule.h" // for export macro
+
+#include <cstdint>
+#include <list>
+#include <memory>
+#include <vector>
+
+class vtkMPIController;
+
+namespace orc
+{
+
+class BrickStore;
+class TaskQueue;
+
+/// What one rank did, in the order they are gathered.
+struct RankStatistics
+{
+  double Rays = 0, Samples = 0, TasksDone = 0, Steals = 0, TasksStolen = 0, TasksGiven = 0,
+         StealRequests = 0, BricksFetched = 0, BytesReceived = 0, BytesSent = 0, CacheHits = 0,
+         CacheMisses = 0, Evictions = 0, PeakBrickBytes = 0, OwnBrickBytes = 0, PeakCacheBytes = 0,
+         BusySeconds = 0, IdleSeconds = 0, FaultedTasks = 0;
+  static constexpr int Count = 19;
+  double* Data() { return &this->Rays; }
+  static const char* const* Names();
+};
+
+class OCTREERAYCASTFILTERS_EXPORT BrickExchange
+{
+public:
+  BrickExchange(vtkMPIController* controller, BrickStore& store, TaskQueue& queue,
+    RankStatistics& statistics);
+  ~BrickExchange();
+
+  /// Fetch remote bricks into the store's cache, serving others while waiting. `pinned` marks bricks
+  /// (by id) the cache must not evict meanwhile.
+  void FetchBricks(const std::vector<int>& bricks, const std::vector<std::uint8_t>* pinned);
+
+  /// Ask the other ranks in turn for work; true once some tasks were added to the queue.
+  bool Steal();
+
+  /// Serve whatever has arrived, without waiting.
+  void Poll();
+
+  /// Announce that this rank's work is done, then serve until every rank has announced it.
+  void Finish();
+
+private:
+  enum Kind : std::int32_t
+  {
+    BrickRequest = 1,
+    BrickData = 2,
+    StealRequest = 3,
+    StealReply = 4,
+    Done = 5
+  };
+  static constexpr int Tag = 100;
+
+  bool ReceiveOne();
+  void WaitForOne(); // receive one message, idling meanwhile
+  void Handle(int source, std::vector<char>& message);
+  void Send(int destination, std::vector<char>&& message);
+  void CompleteSends(bool wait);
+
+  vtkMPIController* Controller;
+  BrickStore& Store;
+  TaskQueue& Queue;
+  RankStatistics& Statistics;
+  int Rank, Ranks;
+  int Outstanding = 0;                  // bricks asked for, not yet arrived
+  const std::vector<std::uint8_t>* Pinned = nullptr;
+  bool AwaitingReply = false;
+  std::vector<std::int64_t> Reply;
+  int DoneRanks = 0;
+  struct PendingSend;
+  std::list<std::unique_ptr<PendingSend>> Sends;
+};
+
+} // namespace orc
+
+#endif

@@ -1,0 +1,118 @@
+#include "orcBrickStore.h"
+
+#include <algorithm>
+
+namespace orc
+{
+
+void BrickLayout::Initialize(const int pointDims[3], int brickSize)
+{
+  this->BrickSize = brickSize;
+  for (int k = 0; k < 3; ++k)
+  {
+    this->PointDims[k] = pointDims[k];
+    this->BrickDims[k] = (pointDims[k] - 1 + brickSize - 1) / brickSize;
+  }
+}
+
+void BrickLayout::VoxelBox(int brick, int box[6]) const
+{
+  const int index[3] = { brick % this->BrickDims[0], (brick / this->BrickDims[0]) % this->BrickDims[1],
+    brick / (this->BrickDims[0] * this->BrickDims[1]) };
+  for (int k = 0; k < 3; ++k)
+  {
+    box[2 * k] = index[k] * this->BrickSize;
+    box[2 * k + 1] = std::min(box[2 * k] + this->BrickSize, this->PointDims[k] - 1);
+  }
+}
+
+std::size_t BrickLayout::VoxelCount(int brick) const
+{
+  int box[6];
+  this->VoxelBox(brick, box);
+  return static_cast<std::size_t>(box[1] - box[0] + 1) * (box[3] - box[2] + 1) * (box[5] - box[4] + 1);
+}
+
+void BrickStore::Initialize(const BrickLayout& layout, int rank, int ranks, std::size_t elementSize,
+  std::size_t cacheBudget)
+{
+  this->Layout = layout;
+  this->Rank = rank;
+  this->Ranks = ranks;
+  this->ElementSize = elementSize;
+  this->Budget = cacheBudget;
+  this->CacheBytes = this->PeakCacheBytes = this->OwnBytes = 0;
+  this->Evictions = 0;
+  this->Own.clear();
+  this->Cache.clear();
+  this->Recency.clear();
+  this->Pointers.assign(layout.GetNumberOfBricks(), nullptr);
+}
+
+void BrickStore::StoreOwn(int brick, std::vector<char>&& voxels)
+{
+  this->OwnBytes += voxels.size();
+  std::vector<char>& kept = this->Own[brick];
+  kept = std::move(voxels);
+  this->Pointers[brick] = kept.data();
+}
+
+const char* BrickStore::Find(int brick)
+{
+  auto cached = this->Cache.find(brick);
+  if (cached != this->Cache.end())
+  {
+    this->Recency.splice(this->Recency.begin(), this->Recency, cached->second.Use);
+  }
+  return this->Pointers[brick];
+}
+
+bool BrickStore::Insert(int brick, std::vector<char>&& voxels, const std::vector<std::uint8_t>* pinned)
+{
+  if (this->Pointers[brick])
+  {
+    return true; // already held
+  }
+  const std::size_t bytes = voxels.size();
+  // Evict from the least recently used end, skipping pinned bricks.
+  auto victim = this->Recency.end();
+  while (this->CacheBytes + bytes > this->Budget && victim != this->Recency.begin())
+  {
+    --victim;
+    const int id = *victim;
+    if (pinned && (*pinned)[id])
+    {
+      continue;
+    }
+    auto entry = this->Cache.find(id);
+    this->CacheBytes -= entry->second.Voxels.size();
+    this->Pointers[id] = nullptr;
+    this->Cache.erase(entry);
+    victim = this->Recency.erase(victim);
+    ++this->Evictions;
+  }
+  if (this->CacheBytes + bytes > this->Budget)
+  {
+    return false;
+  }
+  this->Recency.push_front(brick);
+  Entry& entry = this->Cache[brick];
+  entry.Voxels = std::move(voxels);
+  entry.Use = this->Recency.begin();
+  this->Pointers[brick] = entry.Voxels.data();
+  this->CacheBytes += bytes;
+  this->PeakCacheBytes = std::max(this->PeakCacheBytes, this->CacheBytes);
+  return true;
+}
+
+std::size_t BrickStore::GetLargestBrickBytes() const
+{
+  std::size_t largest = 0;
+  for (int b = 0; b < this->Layout.GetNumberOfBricks(); ++b)
+  {
+    largest = std::max(largest, this->BrickBytes(b));
+  }
+  return largest;
+}
+
+} // namespace orc

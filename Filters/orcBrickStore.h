@@ -1,0 +1,107 @@
+/**
+ * @class   orc::BrickStore
+ * @brief   the paper's distributed shared buffer, one rank's part: its own bricks and an LRU cache
+ *
+ * Section 2.4. The volume is cut into bricks of B x B x B cells; brick (a, b, c) holds the voxels
+ * [aB, (a + 1)B] along x (and so on), clipped to the volume: one voxel of apron beyond its cells, so
+ * the eight corners of any cell, and so every trilinear sample, lie in one brick. Bricks are owned
+ * round-robin (brick id modulo the number of ranks). A rank's memory is split as in the paper into a
+ * local data area (its own bricks) and a cache of remote bricks, replaced least recently used, whose
+ * size in bytes is a budget that is never exceeded.
+ *
+ * The store is used by one thread (the one that talks to the other ranks); the marcher's threads read
+ * bricks through Table(), a snapshot of brick pointers that stays valid until the next Insert().
+ */
+#ifndef orcBrickStore_h
+#define orcBrickStore_h
+
+#include "OctreeRayCastFiltersModule.h" // for export macro
+
+#include <cstddef>
+#include <cstdint>
+#include <list>
+#include <unordered_map>
+#include <vector>
+
+namespace orc
+{
+
+/// Geometry of the bricks of a volume.
+class OCTREERAYCASTFILTERS_EXPORT BrickLayout
+{
+public:
+  void Initialize(const int pointDims[3], int brickSize);
+  int GetBrickSize() const { return this->BrickSize; }
+  const int* GetBrickDims() const { return this->BrickDims; } // bricks along each axis
+  int GetNumberOfBricks() const { return this->BrickDims[0] * this->BrickDims[1] * this->BrickDims[2]; }
+  /// Inclusive voxel bounds x0, x1, y0, y1, z0, z1 of a brick (apron included).
+  void VoxelBox(int brick, int box[6]) const;
+  std::size_t VoxelCount(int brick) const;
+  /// The brick holding cell (i, j, k) with its eight corners.
+  int BrickOfCell(const int cell[3]) const
+  {
+    return (cell[2] / this->BrickSize * this->BrickDims[1] + cell[1] / this->BrickSize) *
+      this->BrickDims[0] +
+      cell[0] / this->BrickSize;
+  }
+
+private:
+  int PointDims[3] = { 0, 0, 0 };
+  int BrickSize = 0;
+  int BrickDims[3] = { 0, 0, 0 };
+};
+
+class OCTREERAYCASTFILTERS_EXPORT BrickStore
+{
+public:
+  void Initialize(const BrickLayout& layout, int rank, int ranks, std::size_t elementSize,
+    std::size_t cacheBudget);
+
+  int Owner(int brick) const { return brick % this->Ranks; }
+  bool IsOwn(int brick) const { return this->Owner(brick) == this->Rank; }
+  std::size_t BrickBytes(int brick) const { return this->Layout.VoxelCount(brick) * this->ElementSize; }
+
+  /// Keep one of this rank's own bricks (its voxels, x fastest).
+  void StoreOwn(int brick, std::vector<char>&& voxels);
+
+  /// A brick's voxels if this rank holds it (own or cached), else null. Marks a cached brick used.
+  const char* Find(int brick);
+
+  /**
+   * Put a fetched remote brick into the cache, evicting the least recently used bricks that are not
+   * pinned until it fits. Returns false (and keeps nothing) if it cannot fit within the budget.
+   */
+  bool Insert(int brick, std::vector<char>&& voxels, const std::vector<std::uint8_t>* pinned = nullptr);
+
+  /// Pointers to every brick held, by brick id (null where absent).
+  const std::vector<const char*>& Table() const { return this->Pointers; }
+
+  std::size_t GetCacheBudget() const { return this->Budget; }
+  std::size_t GetCacheBytes() const { return this->CacheBytes; }
+  std::size_t GetPeakCacheBytes() const { return this->PeakCacheBytes; }
+  std::size_t GetOwnBytes() const { return this->OwnBytes; }
+  std::size_t GetLargestBrickBytes() const;
+  std::int64_t GetEvictions() const { return this->Evictions; }
+  /// Forget the cache's peak (for per-render statistics); the cached bricks stay.
+  void ResetPeak() { this->PeakCacheBytes = this->CacheBytes; this->Evictions = 0; }
+
+private:
+  BrickLayout Layout;
+  int Rank = 0, Ranks = 1;
+  std::size_t ElementSize = 1;
+  std::size_t Budget = 0, CacheBytes = 0, PeakCacheBytes = 0, OwnBytes = 0;
+  std::int64_t Evictions = 0;
+  std::unordered_map<int, std::vector<char>> Own;
+  struct Entry
+  {
+    std::vector<char> Voxels;
+    std::list<int>::iterator Use;
+  };
+  std::unordered_map<int, Entry> Cache;
+  std::list<int> Recency; // front: most recently used
+  std::vector<const char*> Pointers;
+};
+
+} // namespace orc
+
+#endif

@@ -1,0 +1,54 @@
+/**
+ * @class   orc::TaskQueue
+ * @brief   one rank's queue of image tasks, and the schedules that fill it (the paper's section 2.3)
+ *
+ * A task is a run of SegmentLength pixels of the pixel order (the Hilbert curve). The schedules:
+ *  - Contiguous: the curve cut into one equal run of tasks per rank (static contiguous);
+ *  - Interleaved: task t to rank t mod N (static interleaved, round-robin);
+ *  - Stealing: contiguous at first, then idle ranks steal (dynamic: distributed queues, stealing);
+ *  - InterleavedStealing: round-robin at first, then stealing: the paper's best, the default.
+ * The owner takes tasks from the front; a thief is given the back half.
+ */
+#ifndef orcTaskQueue_h
+#define orcTaskQueue_h
+
+#include "OctreeRayCastFiltersModule.h" // for export macro
+
+#include <cstdint>
+#include <deque>
+#include <vector>
+
+namespace orc
+{
+
+enum class Schedule : int
+{
+  Contiguous = 0,
+  Interleaved = 1,
+  Stealing = 2,
+  InterleavedStealing = 3
+};
+
+class OCTREERAYCASTFILTERS_EXPORT TaskQueue
+{
+public:
+  /// Fill the queue with this rank's share of `tasks` tasks under the schedule.
+  void Assign(Schedule schedule, std::int64_t tasks, int rank, int ranks);
+
+  static bool Steals(Schedule s) { return s == Schedule::Stealing || s == Schedule::InterleavedStealing; }
+
+  bool Empty() const { return this->Tasks.empty(); }
+  std::size_t Size() const { return this->Tasks.size(); }
+  /// The next task of the owner.
+  std::int64_t Take();
+  /// The back half of the queue (rounded down), for a thief.
+  std::vector<std::int64_t> GiveHalf();
+  void Add(const std::vector<std::int64_t>& tasks);
+
+private:
+  std::deque<std::int64_t> Tasks;
+};
+
+} // namespace orc
+
+#endif

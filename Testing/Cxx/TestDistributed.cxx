@@ -1,0 +1,405 @@
+// The distributed shared buffer and task stealing over MPI: run by ctest under mpiexec with 1, 2,
+// 3, 4 and 8 ranks. Every rank runs every test; a test fails if it fails on any rank.
+#include "orcTestHelpers.h"
+
+#include "vtkMPIController.h"
+#include "vtkCallbackCommand.h"
+#include "vtkCommand.h"
+#include "vtkMath.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+namespace
+{
+
+vtkMPIController* Ranks()
+{
+  return vtkMPIController::SafeDownCast(vtkMultiProcessController::GetGlobalController());
+}
+
+int Rank()
+{
+  return Ranks()->GetLocalProcessId();
+}
+
+int NumberOfRanks()
+{
+  return Ranks()->GetNumberOfProcesses();
+}
+
+vtkSmartPointer<vtkVolumeProperty> BoneProperty()
+{
+  vtkNew<vtkColorTransferFunction> color;
+  color->AddRGBPoint(-1024, 0, 0, 0);
+  color->AddRGBPoint(-16, 0.73, 0.25, 0.3);
+  color->AddRGBPoint(641, 0.9, 0.82, 0.55);
+  color->AddRGBPoint(3071, 1, 1, 1);
+  vtkNew<vtkPiecewiseFunction> opacity;
+  opacity->AddPoint(-1024, 0);
+  opacity->AddPoint(-16, 0);
+  opacity->AddPoint(641, 0.72);
+  opacity->AddPoint(3071, 0.71);
+  auto property = vtkSmartPointer<vtkVolumeProperty>::New();
+  property->SetColor(color);
+  property->SetScalarOpacity(opacity);
+  return property;
+}
+
+/// Blobs in empty space, as in the octree tests, deterministic on every rank.
+vtkSmartPointer<vtkImageData> BlobVolume(const int dims[3])
+{
+  return orctest::MakeVolume(dims, [&](int i, int j, int k) {
+    const double x = double(i) / dims[0] - 0.45, y = double(j) / dims[1] - 0.5,
+                 z = double(k) / dims[2] - 0.55;
+    const double r2 = x * x + y * y + z * z;
+    return r2 < 0.16 ? 100.0 * (1.0 - r2 / 0.16) + 20.0 * std::sin(0.7 * i + 0.3 * k) : 0.0;
+  });
+}
+
+vtkSmartPointer<vtkVolumeProperty> BlobProperty()
+{
+  vtkNew<vtkColorTransferFunction> color;
+  color->AddRGBPoint(0, 0.2, 0.3, 0.9);
+  color->AddRGBPoint(120, 1.0, 0.8, 0.3);
+  vtkNew<vtkPiecewiseFunction> opacity;
+  opacity->AddPoint(0, 0);
+  opacity->AddPoint(10, 0);
+  opacity->AddPoint(120, 0.5);
+  auto property = vtkSmartPointer<vtkVolumeProperty>::New();
+  property->SetColor(color);
+  property->SetScalarOpacity(opacity);
+  return property;
+}
+
+struct Render
+{
+  std::vector<float> RGBA;
+  vtkSmartPointer<vtkOctreeRayCaster> Caster;
+};
+
+/// Render with a configured caster; distributed over all ranks unless `serial`.
+Render RenderWith(vtkImageData* volume, vtkVolumeProperty* property, bool serial,
+  const std::function<void(vtkOctreeRayCaster*)>& configure = nullptr)
+{
+  Render r;
+  r.Caster = vtkSmartPointer<vtkOctreeRayCaster>::New();
+  r.Caster->SetInputData(volume);
+  r.Caster->SetVolumeProperty(property);
+  r.Caster->SetImageSize(72, 64);
+  r.Caster->SetSegmentLength(64);
+  r.Caster->GatherToAllOn();
+  r.Caster->SetController(serial ? nullptr : Ranks());
+  if (configure)
+  {
+    configure(r.Caster);
+  }
+  r.RGBA = orctest::RenderRGBA(r.Caster);
+  return r;
+}
+
+void ExpectBitIdentical(const std::vector<float>& a, const std::vector<float>& b)
+{
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_FALSE(a.empty());
+  size_t differing = 0;
+  for (size_t k = 0; k < a.size(); ++k)
+  {
+    differing += std::memcmp(&a[k], &b[k], sizeof(float)) != 0 ? 1 : 0;
+  }
+  EXPECT_EQ(differing, 0u) << differing << " of " << a.size() << " values differ";
+}
+
+double Total(vtkOctreeRayCaster* caster, const char* perRankName)
+{
+  vtkDataArray* a = caster->GetOutput()->GetFieldData()->GetArray(perRankName);
+  double sum = 0;
+  for (vtkIdType r = 0; a && r < a->GetNumberOfTuples(); ++r)
+  {
+    sum += a->GetTuple1(r);
+  }
+  return sum;
+}
+
+/// This rank's value of a per-rank statistic (rank 0 holds all rows, the others their own).
+double Mine(vtkOctreeRayCaster* caster, const char* perRankName)
+{
+  vtkDataArray* a = caster->GetOutput()->GetFieldData()->GetArray(perRankName);
+  if (!a)
+  {
+    return NumberOfRanks() == 1 ? 0.0 : -1.0;
+  }
+  return a->GetTuple1(a->GetNumberOfTuples() == 1 ? 0 : Rank());
+}
+
+} // namespace
+
+TEST(Distributed, CTHeadIsBitIdenticalForEveryScheduleAndOrder)
+{
+  vtkSmartPointer<vtkImageData> head = orctest::ReadDataset("cthead");
+  ASSERT_TRUE(head) << "run Data/fetch_data.py first";
+  vtkSmartPointer<vtkVolumeProperty> property = BoneProperty();
+  for (int order : { vtkOctreeRayCaster::HILBERT, vtkOctreeRayCaster::SCANLINE })
+  {
+    const Render serial = RenderWith(head, property, true, [&](vtkOctreeRayCaster* c) { c->SetPixelOrder(order); });
+    for (int schedule : { vtkOctreeRayCaster::CONTIGUOUS, vtkOctreeRayCaster::INTERLEAVED,
+           vtkOctreeRayCaster::STEALING, vtkOctreeRayCaster::INTERLEAVED_STEALING })
+    {
+      SCOPED_TRACE(testing::Message() << "ranks " << NumberOfRanks() << " schedule " << schedule
+                                      << " order " << order);
+      const Render distributed = RenderWith(head, property, false, [&](vtkOctreeRayCaster* c) {
+        c->SetPixelOrder(order);
+        c->SetSchedule(schedule);
+      });
+      ExpectBitIdentical(serial.RGBA, distributed.RGBA);
+      EXPECT_EQ(orctest::Statistic(distributed.Caster, "Samples"),
+        orctest::Statistic(serial.Caster, "Samples"));
+      if (NumberOfRanks() > 1)
+      {
+        EXPECT_EQ(Total(distributed.Caster, "PerRank_tasks_done"),
+          orctest::Statistic(distributed.Caster, "Tasks"));
+      }
+    }
+  }
+}
+
+TEST(Distributed, BrickCountNotAMultipleOfRanksAndMoreRanksThanBricks)
+{
+  const int odd[3] = { 36, 8, 50 }; // bricks of 7: 5 x 1 x 7 = 35
+  const int few[3] = { 40, 8, 8 };  // bricks of 8: 5 x 1 x 1 = 5
+  for (const int* dims : { odd, few })
+  {
+    vtkSmartPointer<vtkImageData> volume = BlobVolume(dims);
+    const int brick = dims == odd ? 7 : 8;
+    SCOPED_TRACE(testing::Message() << "ranks " << NumberOfRanks() << ", volume " << dims[0] << "x"
+                                    << dims[1] << "x" << dims[2] << ", brick " << brick);
+    const Render serial = RenderWith(volume, BlobProperty(), true);
+    for (double cache : { 0.5, 1.0 }) // a brick of the small volume is 11 % of it
+    {
+      const Render distributed = RenderWith(volume, BlobProperty(), false, [&](vtkOctreeRayCaster* c) {
+        c->SetBrickSize(brick);
+        c->SetCacheFraction(cache);
+        c->SetLeafSize(4);
+      });
+      ExpectBitIdentical(serial.RGBA, distributed.RGBA);
+      if (NumberOfRanks() > 1)
+      {
+        EXPECT_EQ(orctest::Statistic(distributed.Caster, "Bricks"), dims == odd ? 35 : 5);
+      }
+    }
+  }
+}
+
+TEST(Distributed, MoreRanksThanTasks)
+{
+  const int dims[3] = { 20, 18, 16 };
+  vtkSmartPointer<vtkImageData> volume = BlobVolume(dims);
+  auto tiny = [](vtkOctreeRayCaster* c) {
+    c->SetImageSize(6, 5);
+    c->SetSegmentLength(16); // 2 tasks
+  };
+  const Render serial = RenderWith(volume, BlobProperty(), true, tiny);
+  for (int schedule : { vtkOctreeRayCaster::CONTIGUOUS, vtkOctreeRayCaster::INTERLEAVED_STEALING })
+  {
+    const Render distributed = RenderWith(volume, BlobProperty(), false, [&](vtkOctreeRayCaster* c) {
+      tiny(c);
+      c->SetSchedule(schedule);
+      c->SetBrickSize(4);
+    });
+    ExpectBitIdentical(serial.RGBA, distributed.RGBA);
+  }
+}
+
+TEST(Distributed, CacheStaysWithinBudgetAndFetchesEachBrickOnceWhenWhole)
+{
+  vtkSmartPointer<vtkImageData> head = orctest::ReadDataset("cthead");
+  ASSERT_TRUE(head);
+  vtkSmartPointer<vtkVolumeProperty> property = BoneProperty();
+  const Render serial = RenderWith(head, property, true);
+  for (double cache : { 0.03, 0.1, 1.0 })
+  {
+    SCOPED_TRACE(testing::Message() << "ranks " << NumberOfRanks() << " cache " << cache);
+    const Render distributed = RenderWith(head, property, false, [&](vtkOctreeRayCaster* c) {
+      c->SetCacheFraction(cache);
+      c->SetBrickSize(16);
+    });
+    ExpectBitIdentical(serial.RGBA, distributed.RGBA);
+    if (NumberOfRanks() == 1)
+    {
+      continue;
+    }
+    const double budget = orctest::Statistic(distributed.Caster, "CacheBudgetBytes");
+    EXPECT_LE(Mine(distributed.Caster, "PerRank_peak_cache_bytes"), budget);
+    EXPECT_GT(Mine(distributed.Caster, "PerRank_peak_cache_bytes"), 0);
+    if (cache == 1.0)
+    {
+      // Every remote brick at most once, and never one the transfer function makes transparent.
+      const double bricks = orctest::Statistic(distributed.Caster, "Bricks");
+      const double remote = bricks - std::ceil((bricks - Rank()) / NumberOfRanks());
+      EXPECT_LE(Mine(distributed.Caster, "PerRank_bricks_fetched"), remote);
+      EXPECT_EQ(Mine(distributed.Caster, "PerRank_evictions"), 0);
+    }
+  }
+}
+
+TEST(Distributed, TransparentBricksAreNeverFetched)
+{
+  // The left half (x < 24) is 0, which the transfer function makes fully transparent.
+  const int dims[3] = { 49, 17, 17 };
+  vtkSmartPointer<vtkImageData> volume = orctest::MakeVolume(
+    dims, [](int i, int j, int k) { return i < 24 ? 0.0 : 50.0 + 40.0 * std::sin(0.4 * (i + j + k)); });
+  const Render serial = RenderWith(volume, BlobProperty(), true);
+  const Render distributed = RenderWith(volume, BlobProperty(), false, [](vtkOctreeRayCaster* c) {
+    c->SetBrickSize(8); // 6 x 2 x 2 bricks; x bricks 0-2 (cells 0-23, voxels up to 24) ...
+    c->SetCacheFraction(1.0);
+  });
+  ExpectBitIdentical(serial.RGBA, distributed.RGBA);
+  if (NumberOfRanks() > 1)
+  {
+    // Bricks with x index 0..1 hold only zeros (voxels 0..16): 8 of the 24 bricks are transparent.
+    int visibleRemote = 0;
+    for (int b = 0; b < 24; ++b)
+    {
+      visibleRemote += (b % 6 >= 2 && b % NumberOfRanks() != Rank()) ? 1 : 0;
+    }
+    EXPECT_LE(Mine(distributed.Caster, "PerRank_bricks_fetched"), visibleRemote);
+  }
+}
+
+TEST(Distributed, IdleRanksStealFromBusyOnes)
+{
+  if (NumberOfRanks() < 2)
+  {
+    GTEST_SKIP() << "stealing needs two ranks";
+  }
+  vtkSmartPointer<vtkImageData> head = orctest::ReadDataset("cthead");
+  ASSERT_TRUE(head);
+  // The head small in the bottom-left corner of the image, where the Hilbert curve starts: with
+  // contiguous tasks, rank 0 gets all the work and the others must steal it.
+  vtkNew<vtkCamera> camera;
+  camera->SetPosition(0, 1, 0);
+  camera->SetViewUp(0, 0, 1);
+  double bounds[6];
+  vtkOctreeRayCaster::ComputeWorldBounds(head, bounds);
+  vtkOctreeRayCaster::ResetCamera(camera, bounds, 72.0 / 64.0);
+  camera->Dolly(0.4); // further away: the head fills a corner only
+  double up[3], forward[3], right[3];
+  camera->GetViewUp(up);
+  camera->GetDirectionOfProjection(forward);
+  vtkMath::Cross(forward, up, right);
+  const double shift = 0.7 * camera->GetDistance() * std::tan(vtkMath::RadiansFromDegrees(15.0));
+  double position[3], focal[3];
+  camera->GetPosition(position);
+  camera->GetFocalPoint(focal);
+  for (int k = 0; k < 3; ++k)
+  {
+    position[k] += shift * (right[k] + up[k]);
+    focal[k] += shift * (right[k] + up[k]);
+  }
+  camera->SetPosition(position);
+  camera->SetFocalPoint(focal);
+  auto setup = [&](vtkOctreeRayCaster* c) {
+    c->SetCamera(camera);
+    c->SetSegmentLength(16);
+    c->SetSchedule(vtkOctreeRayCaster::STEALING);
+  };
+  const Render serial = RenderWith(head, BoneProperty(), true, setup);
+  const Render distributed = RenderWith(head, BoneProperty(), false, setup);
+  ExpectBitIdentical(serial.RGBA, distributed.RGBA);
+  if (Rank() == 0)
+  {
+    EXPECT_GT(Total(distributed.Caster, "PerRank_steals"), 0);
+    EXPECT_EQ(Total(distributed.Caster, "PerRank_tasks_stolen"),
+      Total(distributed.Caster, "PerRank_tasks_given"));
+  }
+}
+
+TEST(Distributed, SecondRenderWithNewViewAndTransferFunctionReusesTheOctree)
+{
+  vtkSmartPointer<vtkImageData> head = orctest::ReadDataset("cthead");
+  ASSERT_TRUE(head);
+  vtkSmartPointer<vtkVolumeProperty> property = BoneProperty();
+  vtkNew<vtkCamera> camera;
+  Render distributed = RenderWith(head, property, false);
+  camera->DeepCopy(distributed.Caster->GetLastCamera());
+  camera->Azimuth(50);
+  camera->Elevation(20);
+  camera->OrthogonalizeViewUp();
+  property->GetScalarOpacity()->AddPoint(300, 0.05);
+  distributed.Caster->SetCamera(camera);
+  distributed.RGBA = orctest::RenderRGBA(distributed.Caster);
+  EXPECT_EQ(orctest::Statistic(distributed.Caster, "OctreeBuildSeconds"), 0.0);
+  const Render serial = RenderWith(head, property, true, [&](vtkOctreeRayCaster* c) { c->SetCamera(camera); });
+  ExpectBitIdentical(serial.RGBA, distributed.RGBA);
+}
+
+TEST(Distributed, AProblemOnOneRankStopsEveryRank)
+{
+  if (NumberOfRanks() < 2)
+  {
+    GTEST_SKIP() << "needs two ranks";
+  }
+  const int dims[3] = { 12, 12, 12 };
+  vtkSmartPointer<vtkImageData> volume = BlobVolume(dims);
+  vtkNew<vtkOctreeRayCaster> caster;
+  caster->SetInputData(volume);
+  caster->SetController(Ranks());
+  caster->SetCacheFraction(1.0); // the whole volume is one brick
+  if (Rank() != NumberOfRanks() - 1)
+  {
+    caster->SetVolumeProperty(BlobProperty()); // the last rank has none
+  }
+  bool failed = false;
+  vtkNew<vtkCallbackCommand> observer;
+  observer->SetClientData(&failed);
+  observer->SetCallback([](vtkObject*, unsigned long, void* client, void* message) {
+    *static_cast<bool*>(client) = true;
+    std::cout << "rank " << Rank() << " reported: " << static_cast<const char*>(message) << "\n";
+  });
+  caster->AddObserver(vtkCommand::ErrorEvent, observer);
+  caster->Update(); // must return on every rank, with an error
+  EXPECT_TRUE(failed);
+  // The ranks are still in step: a good render afterwards works.
+  caster->SetVolumeProperty(BlobProperty());
+  failed = false;
+  caster->Update();
+  EXPECT_FALSE(failed);
+}
+
+/// On ranks other than 0: print failed assertions only, with the rank.
+class FailurePrinter : public testing::EmptyTestEventListener
+{
+  void OnTestPartResult(const testing::TestPartResult& result) override
+  {
+    if (result.failed())
+    {
+      std::cerr << "rank " << Rank() << ": " << result.file_name() << ":" << result.line_number()
+                << ": " << result.summary() << "\n";
+    }
+  }
+};
+
+int main(int argc, char** argv)
+{
+  vtkNew<vtkMPIController> controller;
+  controller->Initialize(&argc, &argv);
+  vtkMultiProcessController::SetGlobalController(controller);
+  testing::InitGoogleTest(&argc, argv);
+  if (controller->GetLocalProcessId() != 0)
+  {
+    // Only rank 0 prints the test log; the others report failures through the exit code.
+    testing::TestEventListeners& listeners = testing::UnitTest::GetInstance()->listeners();
+    delete listeners.Release(listeners.default_result_printer());
+    listeners.Append(new FailurePrinter);
+  }
+  int failed = RUN_ALL_TESTS() != 0 ? 1 : 0, anyFailed = 0;
+  controller->AllReduce(&failed, &anyFailed, 1, vtkCommunicator::MAX_OP);
+  if (anyFailed && !failed)
+  {
+    std::cerr << "rank " << controller->GetLocalProcessId() << ": another rank failed\n";
+  }
+  vtkMultiProcessController::SetGlobalController(nullptr);
+  controller->Finalize();
+  return anyFailed;
+}
