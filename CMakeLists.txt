@@ -65,6 +65,7 @@ if (OCTREERAYCAST_WRAP_PYTHON)
 endif ()
 
 add_subdirectory(Apps)
+add_subdirectory(Examples)
 
 if (BUILD_TESTING)
   enable_testing()

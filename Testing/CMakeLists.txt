@@ -62,3 +62,12 @@ foreach (ranks IN ITEMS 1 2 3 4 8)
   set_tests_properties(mpi.distributed.${ranks} PROPERTIES
     ENVIRONMENT "${OCTREERAYCAST_MPI_ENVIRONMENT}" TIMEOUT 600 PROCESSORS 2)
 endforeach ()
+
+if (OCTREERAYCAST_WRAP_PYTHON)
+  add_test(NAME mpi.programs
+    COMMAND "${Python3_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/Python/test_mpi_programs.py"
+      "${MPIEXEC_EXECUTABLE}" "$<TARGET_FILE:orc-render>" "$<TARGET_FILE:orc-distributed-example>"
+      "${PROJECT_SOURCE_DIR}/Examples/Python/render_volume.py" "${OCTREERAYCAST_DATA_DIR}")
+  set_tests_properties(mpi.programs PROPERTIES
+    ENVIRONMENT "${_orc_python_env};${OCTREERAYCAST_MPI_ENVIRONMENT}" TIMEOUT 600 PROCESSORS 2)
+endif ()

@@ -10,7 +10,7 @@ build_dir=${BUILD_DIR:-$here/build}
 
 packages=(cmake g++ make ninja-build pkg-config
           libvtk9-dev python3-vtk9 python3-numpy
-          libopenmpi-dev openmpi-bin libgtest-dev)
+          libopenmpi-dev openmpi-bin python3-mpi4py libgtest-dev)
 command -v npm >/dev/null 2>&1 || packages+=(npm)   # fetches the vtk.js volumes
 
 missing=()

@@ -6,6 +6,11 @@
 
 reader -> vtkOctreeRayCaster -> vtkPNGWriter, with the view from a vtkCamera and the transfer
 function from a vtkVolumeProperty, as a vtkVolume would use them.
+
+With --mpi, run under mpirun: the ranks render together over the distributed shared buffer
+(mpi4py starts MPI, as VTK's Python needs) and rank 0 writes the image:
+
+    mpirun -np 4 /usr/bin/python3 Examples/Python/render_volume.py --mpi IN.vti OUT.png
 """
 import sys
 
@@ -36,7 +41,19 @@ def bone_property():
     return prop
 
 
-def main(input_path, output_path):
+def start_mpi():
+    """Start MPI through mpi4py and make VTK's global controller use it."""
+    from mpi4py import MPI  # noqa: F401  (initializes MPI before VTK's controller)
+    from vtkmodules.vtkParallelCore import vtkMultiProcessController
+    from vtkmodules.vtkParallelMPI import vtkMPIController
+
+    controller = vtkMPIController()
+    controller.Initialize()
+    vtkMultiProcessController.SetGlobalController(controller)
+    return controller
+
+
+def main(input_path, output_path, controller=None):
     reader = vtkXMLImageDataReader()
     reader.SetFileName(input_path)
     reader.Update()
@@ -55,11 +72,15 @@ def main(input_path, output_path):
     camera.Zoom(1.4)
 
     caster = vtkOctreeRayCaster()
+    caster.SetController(controller)  # None: this process alone
     caster.SetInputConnection(reader.GetOutputPort())
     caster.SetVolumeProperty(bone_property())
     caster.SetCamera(camera)
     caster.SetImageSize(512, 512)
 
+    caster.Update()
+    if controller and controller.GetLocalProcessId() != 0:
+        return  # the image is gathered on rank 0
     rgb = vtkImageExtractComponents()  # drop alpha: RGB over the (black) background
     rgb.SetInputConnection(caster.GetOutputPort())
     rgb.SetComponents(0, 1, 2)
@@ -69,11 +90,16 @@ def main(input_path, output_path):
     writer.Write()
 
     stats = caster.GetOutput().GetFieldData()
+    ranks = controller.GetNumberOfProcesses() if controller else 1
     print(f"wrote {output_path}: {int(stats.GetArray('Samples').GetTuple1(0))} samples, "
-          f"{stats.GetArray('RenderSeconds').GetTuple1(0):.3f} s")
+          f"{stats.GetArray('RenderSeconds').GetTuple1(0):.3f} s on {ranks} rank(s)")
+    if ranks > 1:
+        fetched = stats.GetArray("PerRank_bricks_fetched")
+        print("  bricks fetched per rank:", [int(fetched.GetTuple1(r)) for r in range(ranks)])
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 3:
+    args = [a for a in sys.argv[1:] if a != "--mpi"]
+    if len(args) != 2:
         sys.exit(__doc__)
-    main(sys.argv[1], sys.argv[2])
+    main(args[0], args[1], start_mpi() if "--mpi" in sys.argv else None)

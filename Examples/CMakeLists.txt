@@ -1,0 +1,7 @@
+# Examples, built in the tree and run by ctest.
+add_executable(orc-distributed-example Cxx/DistributedRender.cxx)
+target_link_libraries(orc-distributed-example PRIVATE
+  OctreeRayCast::Filters
+  VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore VTK::IOImage VTK::IOXML
+  VTK::ImagingCore VTK::ParallelMPI)
+vtk_module_autoinit(TARGETS orc-distributed-example MODULES VTK::RenderingCore)
