@@ -71,3 +71,17 @@ if (BUILD_TESTING)
   enable_testing()
   add_subdirectory(Testing)
 endif ()
+
+# The CMake package, for applications: find_package(OctreeRayCast).
+include(CMakePackageConfigHelpers)
+if (NOT OCTREERAYCAST_PYTHON_DESTINATION)
+  set(OCTREERAYCAST_PYTHON_DESTINATION "")
+endif ()
+configure_file(CMake/OctreeRayCastConfig.cmake.in
+  "${CMAKE_BINARY_DIR}/CMakeFiles/OctreeRayCastConfig.cmake" @ONLY)
+write_basic_package_version_file("${CMAKE_BINARY_DIR}/CMakeFiles/OctreeRayCastConfigVersion.cmake"
+  VERSION "${PROJECT_VERSION}" COMPATIBILITY SameMinorVersion)
+install(FILES
+  "${CMAKE_BINARY_DIR}/CMakeFiles/OctreeRayCastConfig.cmake"
+  "${CMAKE_BINARY_DIR}/CMakeFiles/OctreeRayCastConfigVersion.cmake"
+  DESTINATION "${CMAKE_INSTALL_LIBDIR}/cmake/OctreeRayCast")

@@ -357,10 +357,14 @@ void MarchPixels(const orc::RayMarcher<T, Source>& marcher, const MarchJob& job,
  * Returns a problem, or an empty string.
  */
 template <typename T>
-std::string RunRankLoop(vtkMPIController* ranks, vtkOctreeRayCaster::Internals& in,
-  const int dims[3], const orc::MinMaxOctree* octree, const orc::MarchSettings& settings,
-  const MarchJob& job, orc::Schedule schedule, orc::RankStatistics& statistics)
+std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks,
+  vtkOctreeRayCaster::Internals& in, const int dims[3], const orc::MinMaxOctree* octree,
+  const orc::MarchSettings& settings, const MarchJob& job, orc::Schedule schedule,
+  orc::RankStatistics& statistics)
 {
+  // Progress: this rank's share of the tasks (an abort cannot be honoured alone: ranks depend on
+  // each other's bricks until all are done).
+  const double share = std::max(1.0, double(job.NumberOfTasks()) / ranks->GetNumberOfProcesses());
   orc::TaskQueue queue;
   queue.Assign(schedule, job.NumberOfTasks(), ranks->GetLocalProcessId(), ranks->GetNumberOfProcesses());
   in.Store.ResetPeak();
@@ -460,6 +464,7 @@ std::string RunRankLoop(vtkMPIController* ranks, vtkOctreeRayCaster::Internals& 
     timer->StopTimer();
     statistics.BusySeconds += timer->GetElapsedTime();
     ++statistics.TasksDone;
+    self->UpdateProgress(std::min(0.99, statistics.TasksDone / share));
   }
   exchange.Finish();
   statistics.Evictions = static_cast<double>(in.Store.GetEvictions());
@@ -774,7 +779,7 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
   switch (setup.Scalars->GetDataType())
   {
     vtkTemplateMacro(if (ranks) {
-      problem = RunRankLoop<VTK_TT>(ranks, in, dims, octree, settings, job,
+      problem = RunRankLoop<VTK_TT>(this, ranks, in, dims, octree, settings, job,
         static_cast<orc::Schedule>(this->Schedule), mine);
     } else {
       aborted = MarchAllTasks(this, static_cast<const VTK_TT*>(setup.Voxels), dims, in.Table,
@@ -791,6 +796,7 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
   {
     vtkWarningMacro("Render aborted: the image is incomplete.");
   }
+  this->UpdateProgress(1.0);
   orc::MarchCounters total;
   for (const orc::MarchCounters& c : counters)
   {

@@ -10,6 +10,7 @@ add_executable(OctreeRayCastTests
   Cxx/TestHilbertCurve.cxx
   Cxx/TestMinMaxOctree.cxx
   Cxx/TestOctreeEquivalence.cxx
+  Cxx/TestProgressAndAbort.cxx
   Cxx/TestTransferFunctionTable.cxx)
 target_link_libraries(OctreeRayCastTests PRIVATE
   OctreeRayCast::Filters
@@ -71,3 +72,10 @@ if (OCTREERAYCAST_WRAP_PYTHON)
   set_tests_properties(mpi.programs PROPERTIES
     ENVIRONMENT "${_orc_python_env};${OCTREERAYCAST_MPI_ENVIRONMENT}" TIMEOUT 600 PROCESSORS 2)
 endif ()
+
+# cmake --install puts headers, library, CMake package and Python package where users look.
+add_test(NAME install.find_package
+  COMMAND "${CMAKE_COMMAND}" "-DBUILD=${CMAKE_BINARY_DIR}" "-DSOURCE=${PROJECT_SOURCE_DIR}"
+    "-DWORK=${CMAKE_CURRENT_BINARY_DIR}/installed" "-DVOLUME=${OCTREERAYCAST_DATA_DIR}/headsq.vti"
+    -P "${CMAKE_CURRENT_SOURCE_DIR}/install_and_build_app.cmake")
+set_tests_properties(install.find_package PROPERTIES TIMEOUT 300 RUN_SERIAL ON)

@@ -1,0 +1,11 @@
+# A C++ VTK application built against an installed OctreeRayCast:
+#   cmake --install build --prefix /opt/octreeraycast
+#   cmake -S Examples/Installed -B app-build -DCMAKE_PREFIX_PATH=/opt/octreeraycast && cmake --build app-build
+cmake_minimum_required(VERSION 3.16)
+project(RenderWithOctreeRayCast LANGUAGES C CXX)
+set(CMAKE_CXX_STANDARD 17)
+find_package(OctreeRayCast 0.1 REQUIRED)
+find_package(VTK REQUIRED COMPONENTS IOImage IOXML ImagingCore)
+add_executable(render-app render-app.cxx)
+target_link_libraries(render-app PRIVATE OctreeRayCast::Filters VTK::IOImage VTK::IOXML VTK::ImagingCore)
+vtk_module_autoinit(TARGETS render-app MODULES OctreeRayCast::Filters VTK::RenderingCore)
