@@ -83,6 +83,8 @@ several ranks (mpirun -np N orc-render ...):
 output:
   --float-output FILE.vti     also write the float RGBA result of compositing
   --stats FILE.json           write what the render did (rays, samples, render_seconds, ...)
+  --repeat N                  render N more times, warm (octree and tables kept), for timing:
+                              their times go to "repeat_seconds" in the statistics
   --help                      this text
 )";
 
@@ -125,7 +127,7 @@ public:
       { "--unit-distance", 1 }, { "--array", 1 }, { "--sample-distance", 1 }, { "--leaf", 1 },
       { "--no-early-termination", 0 }, { "--termination-opacity", 1 }, { "--threads", 1 },
       { "--segment-length", 1 }, { "--traversal", 1 }, { "--float-output", 1 }, { "--stats", 1 },
-      { "--schedule", 1 }, { "--brick", 1 }, { "--cache-fraction", 1 },
+      { "--schedule", 1 }, { "--brick", 1 }, { "--cache-fraction", 1 }, { "--repeat", 1 },
       { "--help", 0 } };
     for (int i = 1; i < argc; ++i)
     {
@@ -227,9 +229,9 @@ vtkSmartPointer<vtkAlgorithm> MakeReader(const std::string& path, std::string& e
   return nullptr;
 }
 
-double FieldValue(vtkImageData* image, const char* name)
+double FieldValue(vtkFieldData* fd, const char* name)
 {
-  vtkDataArray* a = image->GetFieldData()->GetArray(name);
+  vtkDataArray* a = fd->GetArray(name);
   return a ? a->GetTuple1(0) : 0.0;
 }
 
@@ -537,7 +539,27 @@ int Run(int argc, char* argv[], MPISession& mpi)
   caster->SetCamera(camera);
   caster->SetFloatOutput(options.Has("--float-output"));
 
+  int repeats = 0;
+  if (options.Has("--repeat"))
+  {
+    if (!options.Numbers("--repeat", value, error) || value[0] < 0 || value[0] > 10000 ||
+      value[0] != std::floor(value[0]))
+    {
+      return Fail(error.empty() ? "--repeat needs a whole number from 0 to 10000" : error);
+    }
+    repeats = static_cast<int>(value[0]);
+  }
+
   caster->Update();
+  vtkNew<vtkFieldData> first; // what the first (cold) render did
+  first->DeepCopy(caster->GetOutput()->GetFieldData());
+  std::vector<double> warm;
+  for (int r = 0; r < repeats && !errors.Failed; ++r)
+  {
+    caster->Modified(); // the same view again: the octree and the tables are reused
+    caster->Update();
+    warm.push_back(FieldValue(caster->GetOutput()->GetFieldData(), "RenderSeconds"));
+  }
   vtkImageData* image = caster->GetOutput();
   if (errors.Failed || !image)
   {
@@ -605,8 +627,8 @@ int Run(int argc, char* argv[], MPISession& mpi)
     stats["schedule"] = caster->GetSchedule();
     stats["brick_size"] = caster->GetBrickSize();
     stats["cache_fraction"] = caster->GetCacheFraction();
-    stats["bricks"] = static_cast<Json::Int64>(FieldValue(image, "Bricks"));
-    stats["cache_budget_bytes"] = FieldValue(image, "CacheBudgetBytes");
+    stats["bricks"] = static_cast<Json::Int64>(FieldValue(first, "Bricks"));
+    stats["cache_budget_bytes"] = FieldValue(first, "CacheBudgetBytes");
   }
   // Per rank, and their totals (zero on one rank, which has no shared buffer).
   const char* const* rankKeys = orc::RankStatistics::Names();
@@ -616,7 +638,7 @@ int Run(int argc, char* argv[], MPISession& mpi)
     row["rank"] = r;
     for (int k = 0; k < orc::RankStatistics::Count; ++k)
     {
-      vtkDataArray* a = image->GetFieldData()->GetArray((std::string("PerRank_") + rankKeys[k]).c_str());
+      vtkDataArray* a = first->GetArray((std::string("PerRank_") + rankKeys[k]).c_str());
       row[rankKeys[k]] = a && a->GetNumberOfTuples() > r ? a->GetTuple1(r) : 0.0;
     }
     stats["per_rank"].append(row);
@@ -643,13 +665,17 @@ int Run(int argc, char* argv[], MPISession& mpi)
     { "tasks", "Tasks" }, { "threads", "Threads" } };
   for (const auto& k : keys)
   {
-    stats[k.first] = static_cast<Json::Int64>(FieldValue(image, k.second));
+    stats[k.first] = static_cast<Json::Int64>(FieldValue(first, k.second));
   }
-  stats["sample_distance"] = FieldValue(image, "SampleDistance");
-  stats["octree_build_seconds"] = FieldValue(image, "OctreeBuildSeconds");
-  stats["classification_seconds"] = FieldValue(image, "ClassificationSeconds");
-  stats["march_seconds"] = FieldValue(image, "MarchSeconds");
-  stats["render_seconds"] = FieldValue(image, "RenderSeconds");
+  stats["sample_distance"] = FieldValue(first, "SampleDistance");
+  stats["octree_build_seconds"] = FieldValue(first, "OctreeBuildSeconds");
+  stats["classification_seconds"] = FieldValue(first, "ClassificationSeconds");
+  stats["march_seconds"] = FieldValue(first, "MarchSeconds");
+  stats["render_seconds"] = FieldValue(first, "RenderSeconds");
+  for (double seconds : warm)
+  {
+    stats["repeat_seconds"].append(seconds);
+  }
   vtkCamera* used = caster->GetLastCamera();
   for (int k = 0; k < 3; ++k)
   {
