@@ -1,0 +1,434 @@
+"""Benchmarks of OctreeRayCast beside VTK's own mappers, and the paper's tables.
+
+Run with the benchmark venv's Python (PyPI vtk for the peers, numpy, scipy, matplotlib), normally
+through scripts/benchmark.sh. Writes REPORT_DIR/README.md, plots and results.json.
+
+  orc_benchmark.py --orc-render BUILD/bin/orc-render --data DIR --out REPORT_DIR [--quick]
+"""
+import argparse
+import datetime
+import hashlib
+import json
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+import vtk
+from vtk.util import numpy_support
+
+import reference_renderer
+
+# Transfer functions: colour nodes (x, r, g, b) and opacity nodes (x, alpha), piecewise linear.
+TRANSFER_FUNCTIONS = {
+    "cthead": {
+        "bone": ([(-3024, 0, 0, 0), (-16.4458, 0.729412, 0.254902, 0.301961),
+                  (641.385, 0.905882, 0.815686, 0.552941), (3071, 1, 1, 1)],
+                 [(-3024, 0), (-16.4458, 0), (641.385, 0.715686), (3071, 0.705882)]),
+        "skin-bone": ([(-1024, 0, 0, 0), (-500, 0.55, 0.25, 0.15), (-100, 0.88, 0.66, 0.55),
+                       (150, 0.9, 0.7, 0.6), (300, 0.95, 0.9, 0.8), (3071, 1, 1, 1)],
+                      [(-1024, 0), (-600, 0), (-400, 0.04), (-100, 0.04), (100, 0), (250, 0),
+                       (600, 0.6), (3071, 0.8)]),
+    },
+    "ctchest": {
+        "bone": ([(0, 0, 0, 0), (120, 0.73, 0.25, 0.3), (200, 0.9, 0.82, 0.55), (255, 1, 1, 1)],
+                 [(0, 0), (120, 0), (200, 0.7), (255, 0.8)]),
+        "skin-bone": ([(0, 0, 0, 0), (15, 0.55, 0.25, 0.15), (60, 0.88, 0.66, 0.55),
+                       (140, 0.95, 0.9, 0.8), (255, 1, 1, 1)],
+                      [(0, 0), (12, 0), (25, 0.03), (60, 0.03), (100, 0), (140, 0), (200, 0.6),
+                       (255, 0.8)]),
+    },
+}
+UNIFORM_ALPHA = 0.002  # the worst case: every sample translucent, nothing skipped or terminated
+
+
+def log(message):
+    print(f"[{time.strftime('%H:%M:%S')}] {message}", file=sys.stderr, flush=True)
+
+
+def summary(times):
+    return {"median": statistics.median(times), "min": min(times), "max": max(times), "n": len(times)}
+
+
+class Volume:
+    def __init__(self, name, path):
+        reader = vtk.vtkXMLImageDataReader()
+        reader.SetFileName(path)
+        reader.Update()
+        self.name, self.path = name, path
+        self.image = vtk.vtkImageData()
+        self.image.DeepCopy(reader.GetOutput())
+        nx, ny, nz = self.image.GetDimensions()
+        self.voxels = numpy_support.vtk_to_numpy(self.image.GetPointData().GetScalars()).reshape(nz, ny, nx)
+        self.spacing = self.image.GetSpacing()
+        self.origin = self.image.GetOrigin()
+        m = self.image.GetDirectionMatrix()
+        self.direction = [m.GetElement(r, c) for r in range(3) for c in range(3)]
+        self.voxel = min(abs(s) for s in self.spacing)
+
+
+def vtk_property(tf, unit):
+    colors, opacities = tf
+    ctf = vtk.vtkColorTransferFunction()
+    for x, r, g, b in colors:
+        ctf.AddRGBPoint(x, r, g, b)
+    otf = vtk.vtkPiecewiseFunction()
+    for x, a in opacities:
+        otf.AddPoint(x, a)
+    prop = vtk.vtkVolumeProperty()
+    prop.SetColor(ctf)
+    prop.SetScalarOpacity(otf)
+    prop.SetScalarOpacityUnitDistance(unit)
+    prop.SetInterpolationTypeToLinear()  # VTK 9.7 defaults to nearest
+    prop.ShadeOff()
+    return prop
+
+
+def front_camera(volume, size):
+    """Framed as vtkRenderer::ResetCamera frames it, from the front (+y), +z up, a little turned."""
+    renderer = vtk.vtkRenderer()
+    actor = vtk.vtkVolume()
+    mapper = vtk.vtkFixedPointVolumeRayCastMapper()
+    mapper.SetInputData(volume.image)
+    actor.SetMapper(mapper)
+    renderer.AddVolume(actor)
+    camera = renderer.GetActiveCamera()
+    camera.SetPosition(0, 1, 0)
+    camera.SetFocalPoint(0, 0, 0)
+    camera.SetViewUp(0, 0, 1)
+    renderer.ResetCamera()
+    camera.Azimuth(20)
+    camera.Elevation(10)
+    camera.OrthogonalizeViewUp()
+    camera.Zoom(1.3)
+    renderer.ResetCameraClippingRange()
+    result = vtk.vtkCamera()
+    result.DeepCopy(camera)
+    near, far = result.GetClippingRange()
+    result.SetClippingRange(max(near * 0.1, 1e-3), far * 2.0)
+    return result
+
+
+def camera_arguments(camera):
+    args = []
+    for flag, value in (("--camera-position", camera.GetPosition()), ("--focal-point", camera.GetFocalPoint()),
+                        ("--view-up", camera.GetViewUp())):
+        args += [flag] + [repr(v) for v in value]
+    return args + ["--view-angle", repr(camera.GetViewAngle())]
+
+
+def read_png(path):
+    reader = vtk.vtkPNGReader()
+    reader.SetFileName(path)
+    reader.Update()
+    image = reader.GetOutput()
+    w, h, _ = image.GetDimensions()
+    return numpy_support.vtk_to_numpy(image.GetPointData().GetScalars()).reshape(h, w, -1)[..., :3].copy()
+
+
+class Bench:
+    def __init__(self, args):
+        self.args = args
+        self.quick = args.quick
+        self.size = 64 if self.quick else args.size
+        self.repeats = 2 if self.quick else args.repeats
+        self.threads = args.threads
+        self.tmp = tempfile.mkdtemp(prefix="orc-bench-")
+        self.cache = os.path.join(args.data, "bench-references")
+        os.makedirs(self.cache, exist_ok=True)
+        self.results = {"settings": {"image": [self.size, self.size], "repeats": self.repeats,
+                                     "threads": self.threads, "quick": self.quick}}
+        self.volumes = {name: Volume(name, os.path.join(args.data, f"{name}.vti"))
+                        for name in ("cthead", "ctchest")}
+
+    # -- this project, through its command line ------------------------------------------------
+    def ours(self, volume, tf, camera, step, extra=(), ranks=1, repeats=None, tag="ours"):
+        repeats = self.repeats if repeats is None else repeats
+        tf_path = os.path.join(self.tmp, "tf.json")
+        colors, opacities = tf
+        with open(tf_path, "w") as f:
+            json.dump([{"Name": "bench", "ColorSpace": "RGB",
+                        "RGBPoints": [v for node in colors for v in node],
+                        "Points": [v for x, a in opacities for v in (x, a, 0.5, 0.0)]}], f)
+        png, stats = os.path.join(self.tmp, f"{tag}.png"), os.path.join(self.tmp, f"{tag}.json")
+        command = [self.args.orc_render, volume.path, png, "--size", str(self.size), str(self.size),
+                   "--transfer-function", tf_path, "--unit-distance", repr(volume.voxel),
+                   "--sample-distance", repr(step), "--repeat", str(repeats), "--stats", stats,
+                   *camera_arguments(camera), *extra]
+        if ranks > 1 or self.args.mpi_always:
+            command = [self.args.mpiexec, "-np", str(ranks), *command]
+        result = subprocess.run(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        if result.returncode != 0:
+            raise RuntimeError(f"{' '.join(command)}\n{result.stderr}")
+        with open(stats) as f:
+            report = json.load(f)
+        return read_png(png), report
+
+    # -- VTK's mappers, in this process ----------------------------------------------------------
+    def peer(self, kind, volume, tf, camera, step, threads=None, repeats=None):
+        repeats = self.repeats if repeats is None else repeats
+        window = vtk.vtkRenderWindow()
+        window.SetOffScreenRendering(1)
+        window.SetSize(self.size, self.size)
+        renderer = vtk.vtkRenderer()
+        renderer.SetBackground(0, 0, 0)
+        window.AddRenderer(renderer)
+        if kind == "fixedpoint":
+            mapper = vtk.vtkFixedPointVolumeRayCastMapper()
+            mapper.SetNumberOfThreads(threads or self.threads)
+            mapper.SetImageSampleDistance(1.0)
+            mapper.SetMinimumImageSampleDistance(1.0)
+            mapper.SetMaximumImageSampleDistance(1.0)
+            mapper.SetInteractiveSampleDistance(step)
+        else:
+            mapper = vtk.vtkOpenGLGPUVolumeRayCastMapper()
+            mapper.SetUseJittering(0)
+        mapper.SetAutoAdjustSampleDistances(0)
+        mapper.SetLockSampleDistanceToInputSpacing(0)
+        mapper.SetSampleDistance(step)
+        mapper.SetInputData(volume.image)
+        actor = vtk.vtkVolume()
+        actor.SetMapper(mapper)
+        actor.SetProperty(vtk_property(tf, volume.voxel))
+        renderer.AddVolume(actor)
+        renderer.GetActiveCamera().DeepCopy(camera)
+        window.Render()  # warm: textures, tables, threads
+        times = []
+        for _ in range(repeats):
+            renderer.GetActiveCamera().Modified()
+            start = time.perf_counter()
+            window.Render()
+            window.WaitForCompletion()
+            times.append(time.perf_counter() - start)
+        grab = vtk.vtkWindowToImageFilter()
+        grab.SetInput(window)
+        grab.SetInputBufferTypeToRGB()
+        grab.ReadFrontBufferOff()
+        grab.Update()
+        out = grab.GetOutput()
+        w, h, _ = out.GetDimensions()
+        image = numpy_support.vtk_to_numpy(out.GetPointData().GetScalars()).reshape(h, w, 3).copy()
+        window.Finalize()
+        return image, times
+
+    # -- the reference -------------------------------------------------------------------------
+    def reference(self, volume, tf, camera, step):
+        key = json.dumps([volume.name, tf, camera.GetPosition(), camera.GetFocalPoint(), camera.GetViewUp(),
+                          camera.GetViewAngle(), self.size, step, volume.voxel], default=str)
+        path = os.path.join(self.cache, hashlib.sha1(key.encode()).hexdigest() + ".npy")
+        if os.path.exists(path):
+            return np.load(path)
+        log(f"  float64 reference for {volume.name} at step {step:.4g} (cached afterwards) ...")
+        start = time.perf_counter()
+        image = reference_renderer.render(volume.voxels, volume.spacing, volume.origin, volume.direction,
+                                          tf[0], tf[1], volume.voxel, camera, self.size, self.size, step)
+        log(f"  ... {time.perf_counter() - start:.0f} s")
+        np.save(path, image)
+        return image
+
+    # -- the studies ----------------------------------------------------------------------------
+    def speed_against_error(self):
+        fractions = [1.0, 0.5] if self.quick else [2.0, 1.0, 0.5, 0.25, 0.125]
+        ref_fraction = 1 / 8 if self.quick else 1 / 32
+        rows = []
+        for vname, volume in self.volumes.items():
+            camera = front_camera(volume, self.size)
+            for tname, tf in TRANSFER_FUNCTIONS[vname].items():
+                reference = self.reference(volume, tf, camera, volume.voxel * ref_fraction)
+                for fraction in fractions:
+                    step = volume.voxel * fraction
+                    log(f"speed/error: {vname} {tname} step {fraction} voxel")
+                    image, report = self.ours(volume, tf, camera, step, ["--threads", str(self.threads)])
+                    rows.append({"volume": vname, "tf": tname, "step_voxels": fraction, "renderer": "octreeraycast",
+                                 "time": summary(report["repeat_seconds"]), "samples": report["samples"],
+                                 **reference_renderer.errors(image, reference)})
+                    if fraction == 0.5:
+                        self.save_image(image, f"{vname}-{tname}-ours.png")
+                    for kind in ("fixedpoint", "gpu"):
+                        image, times = self.peer(kind, volume, tf, camera, step)
+                        rows.append({"volume": vname, "tf": tname, "step_voxels": fraction, "renderer": kind,
+                                     "time": summary(times), **reference_renderer.errors(image, reference)})
+                        if fraction == 0.5:
+                            self.save_image(image, f"{vname}-{tname}-{kind}.png")
+                if not self.quick:
+                    self.save_image((np.clip(reference[..., :3], 0, 1) * 255 + 0.5).astype(np.uint8),
+                                    f"{vname}-{tname}-reference.png")
+        self.results["speed_error"] = rows
+
+    def leaf_sizes(self):
+        leaves = [8, 0] if self.quick else [2, 4, 8, 16, 32, 64, 128, 0]
+        rows = []
+        for vname, volume in self.volumes.items():
+            camera = front_camera(volume, self.size)
+            tf = TRANSFER_FUNCTIONS[vname]["bone"]
+            for leaf in leaves:
+                log(f"leaf size: {vname} K={leaf or 'off'}")
+                _, report = self.ours(volume, tf, camera, 0.5 * volume.voxel,
+                                      ["--threads", str(self.threads), "--leaf", str(leaf)])
+                rows.append({"volume": vname, "leaf": leaf, "time": summary(report["repeat_seconds"]),
+                             "samples": report["samples"], "skipped": report["transparent_nodes_skipped"],
+                             "octree_build_seconds": report["octree_build_seconds"],
+                             "octree_nodes": report["octree_nodes"]})
+        self.results["leaf_sizes"] = rows
+
+    def distributed(self, volume_name, ranks, extra, repeats=None):
+        volume = self.volumes[volume_name]
+        camera = front_camera(volume, self.size)
+        tf = TRANSFER_FUNCTIONS[volume_name]["bone"]
+        _, report = self.ours(volume, tf, camera, 0.5 * volume.voxel,
+                              ["--threads", "1", *extra], ranks=ranks, repeats=repeats, tag=f"mpi{ranks}")
+        per = report["per_rank"]
+        if ranks == 1:  # one rank has no shared buffer: all of its time is work
+            per[0].update(samples=report["samples"], busy_seconds=report["march_seconds"])
+        busy = [r["busy_seconds"] for r in per]
+        return {
+            "ranks": ranks, "time": summary(report["repeat_seconds"]) if report.get("repeat_seconds") else None,
+            "first_render_seconds": report["render_seconds"], "march_seconds": report["march_seconds"],
+            "busy_max": max(busy), "busy_mean": statistics.mean(busy), "imbalance": max(busy) / statistics.mean(busy)
+            if statistics.mean(busy) > 0 else 1.0,
+            "samples_per_rank": [r["samples"] for r in per], "steals": report["steals"],
+            "tasks_stolen": report["tasks_stolen"],
+            "bytes_received": report["bytes_received"], "bricks_fetched": report["bricks_fetched"],
+            "cache_misses": report["cache_misses"], "cache_hits": report["cache_hits"],
+            "faulted_tasks": report["faulted_tasks"], "idle_mean": statistics.mean(r["idle_seconds"] for r in per),
+        }
+
+    def ranks(self):
+        counts = [1, 2] if self.quick else [1, 2, 3, 4, 5, 6, 7, 8]
+        self.results["ranks"] = {}
+        for vname in self.volumes:
+            rows = []
+            for n in counts:
+                log(f"ranks: {vname} N={n}")
+                rows.append(self.distributed(vname, n, ["--cache-fraction", "0.2"]))
+            self.results["ranks"][vname] = rows
+
+    def cache_fractions(self):
+        fractions = [0.1, 0.5] if self.quick else [0.02, 0.03, 0.06, 0.10, 0.20, 0.30, 0.40, 0.50]
+        n = 2 if self.quick else 8
+        rows = []
+        for fraction in fractions:
+            log(f"cache: cthead {fraction:.0%} at {n} ranks")
+            rows.append({"fraction": fraction, **self.distributed("cthead", n, ["--cache-fraction", str(fraction),
+                                                                                "--brick", "16"], repeats=0)})
+        self.results["cache"] = rows
+        rows = []
+        for leaf in ([8, 0] if self.quick else [2, 4, 8, 16, 32, 64, 128, 0]):
+            log(f"leaf vs bytes: ctchest K={leaf or 'off'} at {n} ranks, 10 % cache")
+            rows.append({"leaf": leaf, **self.distributed("ctchest", n, ["--cache-fraction", "0.1", "--brick", "16",
+                                                                         "--leaf", str(leaf)], repeats=0)})
+        self.results["cache_leaf"] = rows
+
+    def orders_and_schedules(self):
+        n = 2 if self.quick else 8
+        rows = []
+        for traversal in ("hilbert", "scanline"):
+            log(f"order: {traversal} at {n} ranks")
+            rows.append({"traversal": traversal, **self.distributed("cthead", n, [
+                "--traversal", traversal, "--cache-fraction", "0.1", "--brick", "16"], repeats=0)})
+        self.results["traversal"] = rows
+        rows = []
+        for schedule in ("contiguous", "interleaved", "stealing", "interleaved-stealing"):
+            log(f"schedule: {schedule} at {n} ranks")
+            rows.append({"schedule": schedule, **self.distributed("cthead", n, ["--schedule", schedule,
+                                                                                 "--cache-fraction", "0.2"])})
+        self.results["schedules"] = rows
+
+    def worst_case(self):
+        volume = self.volumes["cthead"]
+        lo, hi = float(volume.voxels.min()), float(volume.voxels.max())
+        tf = ([(lo, 1, 1, 1), (hi, 1, 1, 1)], [(lo, UNIFORM_ALPHA), (hi, UNIFORM_ALPHA)])
+        camera = front_camera(volume, self.size)
+        step = 0.5 * volume.voxel
+        log("worst case: uniform translucent transfer function, 1 thread")
+        _, report = self.ours(volume, tf, camera, step, ["--threads", "1", "--no-early-termination"])
+        ours_rate = report["samples"] / statistics.median(report["repeat_seconds"])
+        # VTK's mapper takes about one sample per step along each ray's chord.
+        origin, direction = reference_renderer.camera_rays(camera, self.size, self.size)
+        chords = self.chord_lengths(volume, origin, direction)
+        estimated = float(np.sum(np.ceil(chords / step)))
+        _, times = self.peer("fixedpoint", volume, tf, camera, step, threads=1)
+        self.results["worst_case"] = {
+            "ours_samples": report["samples"], "ours_seconds": summary(report["repeat_seconds"]),
+            "ours_samples_per_second": ours_rate, "fixedpoint_seconds": summary(times),
+            "fixedpoint_estimated_samples": estimated,
+            "fixedpoint_samples_per_second": estimated / statistics.median(times),
+        }
+
+    @staticmethod
+    def chord_lengths(volume, origin, direction):
+        m = np.asarray(volume.direction).reshape(3, 3) @ np.diag(volume.spacing)
+        inv = np.linalg.inv(m)
+        o = (origin - np.asarray(volume.origin)) @ inv.T
+        d = direction @ inv.T
+        upper = np.array(volume.voxels.shape[::-1], float) - 1
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ta, tb = (0 - o) / d, (upper - o) / d
+        t0 = np.maximum(np.nan_to_num(np.minimum(ta, tb), nan=-np.inf).max(axis=1), 0)
+        t1 = np.nan_to_num(np.maximum(ta, tb), nan=np.inf).min(axis=1)
+        return np.maximum(t1 - t0, 0)
+
+    def save_image(self, rgb, name):
+        h, w, _ = rgb.shape
+        image = vtk.vtkImageData()
+        image.SetDimensions(w, h, 1)
+        image.GetPointData().SetScalars(numpy_support.numpy_to_vtk(np.ascontiguousarray(rgb).reshape(-1, 3), deep=1))
+        writer = vtk.vtkPNGWriter()
+        writer.SetFileName(os.path.join(self.args.out, "images", name))
+        writer.SetInputData(image)
+        writer.Write()
+
+    def run(self):
+        os.makedirs(os.path.join(self.args.out, "images"), exist_ok=True)
+        started = time.time()
+        for study in (self.speed_against_error, self.leaf_sizes, self.ranks, self.cache_fractions,
+                      self.orders_and_schedules, self.worst_case):
+            study()
+        self.results["machine"] = machine_facts(self.args)
+        self.results["seconds"] = time.time() - started
+        with open(os.path.join(self.args.out, "results.json"), "w") as f:
+            json.dump(self.results, f, indent=1)
+        import report
+        report.write(self.results, self.args.out)
+        log(f"wrote {os.path.join(self.args.out, 'README.md')} in {self.results['seconds']:.0f} s")
+
+
+def machine_facts(args):
+    def run(*command):
+        try:
+            return subprocess.run(command, capture_output=True, text=True).stdout.strip()
+        except OSError:
+            return "unknown"
+    cpu = next((line.split(":", 1)[1].strip() for line in run("lscpu").splitlines()
+                if line.startswith("Model name")), platform.processor())
+    return {
+        "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+        "cpu": cpu, "cores": os.cpu_count(), "kernel": platform.release(),
+        "peer_vtk": vtk.vtkVersion.GetVTKVersion(),
+        "debian_vtk": run("dpkg-query", "-W", "-f=${Version}", "libvtk9-dev"),
+        "open_mpi": run(args.mpiexec, "--version").splitlines()[0] if args.mpiexec else "",
+        "opengl": "Mesa llvmpipe (EGL, off screen)",
+        "git": run("git", "-C", os.path.dirname(os.path.abspath(__file__)), "rev-parse", "--short", "HEAD"),
+    }
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--orc-render", required=True)
+    parser.add_argument("--mpiexec", default="mpiexec")
+    parser.add_argument("--data", required=True)
+    parser.add_argument("--out", required=True)
+    parser.add_argument("--size", type=int, default=512)
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--quick", action="store_true", help="a tiny run that proves the harness works")
+    parser.add_argument("--mpi-always", action="store_true", help=argparse.SUPPRESS)
+    Bench(parser.parse_args()).run()
+
+
+if __name__ == "__main__":
+    main()
