@@ -14,7 +14,8 @@ set(nowrap_classes
 
 set(nowrap_headers
   orcRankLoop.h
-  orcRayMarcher.h)
+  orcRayMarcher.h
+  orcSharedBuffer.h)
 
 vtk_module_add_module(OctreeRayCast::Filters
   CLASSES ${classes}

@@ -14,6 +14,8 @@
  * If a task's remote bricks cannot all fit in the cache at once, the task is marched on this thread
  * alone, and each missing brick is fetched when a sample first needs it (the paper's page-fault-like
  * miss), evicting the least recently used one: this is the regime in which a small cache thrashes.
+ *
+ * All MPI calls are made by the calling thread; the worker threads (vtkSMPTools) only march.
  */
 #ifndef orcRankLoop_h
 #define orcRankLoop_h
@@ -21,10 +23,20 @@
 #include "orcBrickExchange.h"
 #include "orcBrickStore.h"
 #include "orcRayMarcher.h"
+#include "orcSharedBuffer.h"
 #include "orcTaskQueue.h"
 
+#include "vtkAlgorithm.h"
+#include "vtkMPIController.h"
+#include "vtkNew.h"
+#include "vtkSMPThreadLocal.h"
+#include "vtkSMPTools.h"
+#include "vtkTimerLog.h"
+
+#include <algorithm>
 #include <atomic>
 #include <functional>
+#include <string>
 #include <vector>
 
 namespace orc
@@ -114,6 +126,127 @@ private:
   const std::vector<NodeState>& States;
   std::vector<std::uint8_t>& Marks;
 };
+
+/**
+ * The loop above, for one rank: collective over `ranks`. Writes the pixels of the tasks this rank
+ * did into job.Result (the others stay as they were); returns a problem, or an empty string.
+ */
+template <typename T>
+std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffer& in,
+  const TransferFunctionTable& table, const MinMaxOctree* octree, const int dims[3],
+  const MarchSettings& settings, const PixelJob& job,
+  vtkSMPThreadLocal<MarchCounters>& counters, Schedule schedule, RankStatistics& statistics)
+{
+  // Progress: this rank's share of the tasks (an abort cannot be honoured alone: ranks depend on
+  // each other's bricks until all are done).
+  const double share = std::max(1.0, double(job.NumberOfTasks()) / ranks->GetNumberOfProcesses());
+  TaskQueue queue;
+  queue.Assign(schedule, job.NumberOfTasks(), ranks->GetLocalProcessId(), ranks->GetNumberOfProcesses());
+  in.Store.ResetPeak();
+  BrickExchange exchange(ranks, in.Store, queue, statistics);
+  const int bricks = in.Layout.GetNumberOfBricks();
+  std::vector<std::uint8_t> needed(bricks);
+  vtkSMPThreadLocal<std::vector<std::uint8_t>> localMarks;
+  vtkNew<vtkTimerLog> timer;
+  bool missing = false;
+
+  const std::function<const char*(int)> fault = [&](int brick) -> const char* {
+    ++statistics.CacheMisses;
+    exchange.FetchBricks({ brick }, nullptr);
+    return in.Store.Find(brick);
+  };
+  const BrickedVolume<T> prefetched(in.Layout, in.Store.Table(), in.BrickStates, nullptr);
+  const BrickedVolume<T> faulting(in.Layout, in.Store.Table(), in.BrickStates, &fault);
+  const RayMarcher<T, BrickedVolume<T>> marcher(prefetched, dims, table, octree, settings);
+  const RayMarcher<T, BrickedVolume<T>> faultMarcher(faulting, dims, table, octree, settings);
+
+  for (;;)
+  {
+    exchange.Poll();
+    if (queue.Empty())
+    {
+      if (TaskQueue::Steals(schedule) && exchange.Steal())
+      {
+        continue;
+      }
+      break;
+    }
+    const std::int64_t task = queue.Take();
+    const std::size_t first = job.TaskBegin(task), last = job.TaskEnd(task);
+    timer->StartTimer();
+
+    // Which bricks will this task's rays read? A dry run over the same samples says.
+    vtkSMPTools::For(static_cast<vtkIdType>(first), static_cast<vtkIdType>(last), 16,
+      [&](vtkIdType b, vtkIdType e) {
+        std::vector<std::uint8_t>& marks = localMarks.Local();
+        marks.resize(bricks);
+        const BrickRecorder<T> recorder(in.Layout, in.BrickStates, marks);
+        const RayMarcher<T, BrickRecorder<T>> dryRun(recorder, dims, table, octree, settings);
+        MarchCounters ignored;
+        MarchPixels(dryRun, job, static_cast<std::size_t>(b), static_cast<std::size_t>(e), ignored);
+      });
+    std::fill(needed.begin(), needed.end(), 0);
+    for (std::vector<std::uint8_t>& marks : localMarks)
+    {
+      for (int b = 0; b < static_cast<int>(marks.size()); ++b)
+      {
+        needed[b] |= marks[b];
+        marks[b] = 0;
+      }
+    }
+    std::vector<int> fetch;
+    std::size_t remoteBytes = 0;
+    for (int b = 0; b < bricks; ++b)
+    {
+      if (!needed[b] || in.Store.IsOwn(b))
+      {
+        continue;
+      }
+      remoteBytes += in.Store.BrickBytes(b);
+      if (in.Store.Find(b))
+      {
+        ++statistics.CacheHits;
+      }
+      else
+      {
+        fetch.push_back(b);
+      }
+    }
+    timer->StopTimer();
+    statistics.BusySeconds += timer->GetElapsedTime();
+
+    if (remoteBytes <= in.Store.GetCacheBudget())
+    {
+      // Fetch the missing bricks together, then march on every thread.
+      statistics.CacheMisses += fetch.size();
+      exchange.FetchBricks(fetch, &needed);
+      timer->StartTimer();
+      vtkSMPTools::For(static_cast<vtkIdType>(first), static_cast<vtkIdType>(last), 16,
+        [&](vtkIdType b, vtkIdType e) {
+          MarchPixels(marcher, job, static_cast<std::size_t>(b), static_cast<std::size_t>(e),
+            counters.Local());
+        });
+      missing = missing || prefetched.HadMissingBrick();
+    }
+    else
+    {
+      // Too many bricks for the cache at once: march here, fetching each brick on its first miss.
+      ++statistics.FaultedTasks;
+      timer->StartTimer();
+      MarchPixels(faultMarcher, job, first, last, counters.Local());
+    }
+    timer->StopTimer();
+    statistics.BusySeconds += timer->GetElapsedTime();
+    ++statistics.TasksDone;
+    self->UpdateProgress(std::min(0.99, statistics.TasksDone / share));
+  }
+  exchange.Finish();
+  statistics.Evictions = static_cast<double>(in.Store.GetEvictions());
+  statistics.OwnBrickBytes = static_cast<double>(in.Store.GetOwnBytes());
+  statistics.PeakCacheBytes = static_cast<double>(in.Store.GetPeakCacheBytes());
+  statistics.PeakBrickBytes = statistics.OwnBrickBytes + statistics.PeakCacheBytes;
+  return missing ? "Internal error: a brick was missing during a prefetched march." : "";
+}
 
 } // namespace orc
 

@@ -339,6 +339,46 @@ private:
   MarchSettings Settings;
 };
 
+/**
+ * The image's share of a render: the rays, the pixel order (the Hilbert curve or scan lines) cut
+ * into tasks of SegmentLength pixels, and where results go (4 floats per pixel).
+ */
+struct PixelJob
+{
+  const RayCamera* Camera;
+  const std::int32_t* Order;
+  std::size_t Pixels;
+  int Width;
+  int SegmentLength;
+  float* Result;
+
+  std::int64_t NumberOfTasks() const
+  {
+    return static_cast<std::int64_t>((this->Pixels + this->SegmentLength - 1) / this->SegmentLength);
+  }
+  std::size_t TaskBegin(std::int64_t task) const
+  {
+    return static_cast<std::size_t>(task) * this->SegmentLength;
+  }
+  std::size_t TaskEnd(std::int64_t task) const
+  {
+    return std::min(this->Pixels, this->TaskBegin(task) + this->SegmentLength);
+  }
+};
+
+/// March the pixels at positions [first, last) of the job's pixel order.
+template <typename T, typename Source>
+void MarchPixels(const RayMarcher<T, Source>& marcher, const PixelJob& job, std::size_t first,
+  std::size_t last, MarchCounters& counters)
+{
+  for (std::size_t p = first; p < last; ++p)
+  {
+    const std::int32_t pixel = job.Order[p];
+    const Ray ray = job.Camera->PixelRay(pixel % job.Width, pixel / job.Width);
+    marcher.March(ray, job.Result + 4 * static_cast<std::size_t>(pixel), counters);
+  }
+}
+
 } // namespace orc
 
 #endif

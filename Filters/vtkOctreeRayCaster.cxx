@@ -8,6 +8,7 @@
 #include "orcBrickExchange.h"
 #include "orcBrickStore.h"
 #include "orcRankLoop.h"
+#include "orcSharedBuffer.h"
 #include "orcTaskQueue.h"
 
 #include "vtkCamera.h"
@@ -89,48 +90,6 @@ void ComputeOctreeLeaves(orc::MinMaxOctree& octree, const T* voxels)
   });
 }
 
-/// What every task of a render shares: the rays, the pixel order cut into tasks, the result.
-struct MarchJob
-{
-  const orc::RayCamera* Camera;
-  const std::int32_t* Order;
-  std::size_t Pixels;
-  int Width;
-  int SegmentLength;
-  float* Result; // 4 floats per pixel
-  vtkSMPThreadLocal<orc::MarchCounters>* Counters;
-
-  vtkIdType NumberOfTasks() const
-  {
-    return static_cast<vtkIdType>((this->Pixels + this->SegmentLength - 1) / this->SegmentLength);
-  }
-};
-
-/// Render the tasks [first, last): the worker threads' part of RequestData.
-template <typename T>
-struct MarchTasks
-{
-  const orc::RayMarcher<T>* Marcher;
-  const MarchJob* Job;
-
-  void operator()(vtkIdType first, vtkIdType last) const
-  {
-    const MarchJob& job = *this->Job;
-    orc::MarchCounters& counters = job.Counters->Local();
-    for (vtkIdType task = first; task < last; ++task)
-    {
-      const std::size_t begin = static_cast<std::size_t>(task) * job.SegmentLength;
-      const std::size_t end = std::min(job.Pixels, begin + job.SegmentLength);
-      for (std::size_t p = begin; p < end; ++p)
-      {
-        const std::int32_t pixel = job.Order[p];
-        const orc::Ray ray = job.Camera->PixelRay(pixel % job.Width, pixel / job.Width);
-        this->Marcher->March(ray, job.Result + 4 * static_cast<std::size_t>(pixel), counters);
-      }
-    }
-  }
-};
-
 /**
  * March every task. They go to the threads in batches, between which the calling thread reports
  * progress and honours an abort. Returns true if the render was aborted.
@@ -138,11 +97,19 @@ struct MarchTasks
 template <typename T>
 bool MarchAllTasks(vtkAlgorithm* self, const T* voxels, const int dims[3],
   const orc::TransferFunctionTable& table, const orc::MinMaxOctree* octree,
-  const orc::MarchSettings& settings, const MarchJob& job)
+  const orc::MarchSettings& settings, const orc::PixelJob& job,
+  vtkSMPThreadLocal<orc::MarchCounters>& counters)
 {
   const orc::FlatVolume<T> volume(voxels, dims);
   const orc::RayMarcher<T> marcher(volume, dims, table, octree, settings);
-  const MarchTasks<T> work{ &marcher, &job };
+  // The worker threads' part of RequestData: whole tasks, each marched by one thread.
+  const auto work = [&](vtkIdType first, vtkIdType last) {
+    orc::MarchCounters& mine = counters.Local();
+    for (vtkIdType task = first; task < last; ++task)
+    {
+      orc::MarchPixels(marcher, job, job.TaskBegin(task), job.TaskEnd(task), mine);
+    }
+  };
   const vtkIdType tasks = job.NumberOfTasks();
   const vtkIdType batches = std::min<vtkIdType>(tasks, 20);
   for (vtkIdType b = 0; b < batches; ++b)
@@ -201,10 +168,7 @@ struct vtkOctreeRayCaster::Internals
   // The distributed shared buffer (several ranks only).
   vtkSmartPointer<vtkMultiProcessController> Ranks; // private, split from RanksOf
   vtkMultiProcessController* RanksOf = nullptr;
-  orc::BrickLayout Layout;
-  orc::BrickStore Store;
-  std::vector<double> BrickMin, BrickMax; // every brick's range, combined over the ranks
-  std::vector<orc::NodeState> BrickStates;
+  orc::SharedBuffer Buffer;
 };
 
 /// What CheckInput() found: the checked input and settings of one render.
@@ -225,82 +189,11 @@ namespace
 template <typename T>
 bool BuildOctree(vtkOctreeRayCaster::Internals& in, const T* voxels, const int dims[3], int leafSize)
 {
-  in.BrickMin.clear();
-  in.BrickMax.clear();
+  in.Buffer.Clear();
   if (leafSize > 0)
   {
     in.Octree.Initialize(dims, leafSize);
     ComputeOctreeLeaves(in.Octree, voxels);
-    in.Octree.ComputeUpperLevels();
-  }
-  return true;
-}
-
-/**
- * The distributed shared buffer (section 2.4): keep this rank's round-robin share of the bricks,
- * range every brick and octree leaf from the bricks each rank owns, and combine the ranges over the
- * ranks by min and max, so classification is global while no voxel moves.
- */
-template <typename T>
-bool BuildSharedBuffer(vtkOctreeRayCaster::Internals& in, vtkMPIController* ranks, const T* voxels,
-  const int dims[3], int leafSize, int brickSize, double cacheFraction, std::string& problem)
-{
-  const int rank = ranks->GetLocalProcessId(), count = ranks->GetNumberOfProcesses();
-  in.Layout.Initialize(dims, brickSize);
-  const int bricks = in.Layout.GetNumberOfBricks();
-  const double volumeBytes = static_cast<double>(dims[0]) * dims[1] * dims[2] * sizeof(T);
-  in.Store.Initialize(in.Layout, rank, count, sizeof(T),
-    static_cast<std::size_t>(std::floor(cacheFraction * volumeBytes)));
-  if (in.Store.GetCacheBudget() < in.Store.GetLargestBrickBytes())
-  {
-    std::ostringstream message;
-    message << "CacheFraction " << cacheFraction << " gives a cache of " << in.Store.GetCacheBudget()
-            << " bytes, smaller than one brick (" << in.Store.GetLargestBrickBytes()
-            << " bytes): raise CacheFraction or lower BrickSize.";
-    problem = message.str();
-    return false;
-  }
-  if (leafSize > 0)
-  {
-    in.Octree.Initialize(dims, leafSize);
-    in.Octree.ResetLeaves(0, in.Octree.GetLevel(0).Dims[2]);
-  }
-  std::vector<double> lo(bricks, std::numeric_limits<double>::infinity()),
-    hi(bricks, -std::numeric_limits<double>::infinity());
-  const std::size_t nx = dims[0], nxy = nx * dims[1];
-  for (int b = rank; b < bricks; b += count)
-  {
-    int box[6];
-    in.Layout.VoxelBox(b, box);
-    std::vector<char> bytes(in.Store.BrickBytes(b));
-    T* out = reinterpret_cast<T*>(bytes.data());
-    for (int z = box[4]; z <= box[5]; ++z)
-      for (int y = box[2]; y <= box[3]; ++y)
-        for (int x = box[0]; x <= box[1]; ++x)
-        {
-          const T v = voxels[z * nxy + y * nx + x];
-          *out++ = v;
-          const double d = static_cast<double>(v);
-          lo[b] = d < lo[b] ? d : lo[b]; // NaN left out, as in the octree
-          hi[b] = d > hi[b] ? d : hi[b];
-        }
-    if (leafSize > 0)
-    {
-      in.Octree.AccumulateLeaves(reinterpret_cast<const T*>(bytes.data()), box, 0,
-        in.Octree.GetLevel(0).Dims[2]);
-    }
-    in.Store.StoreOwn(b, std::move(bytes));
-  }
-  in.BrickMin.resize(bricks);
-  in.BrickMax.resize(bricks);
-  ranks->AllReduce(lo.data(), in.BrickMin.data(), bricks, vtkCommunicator::MIN_OP);
-  ranks->AllReduce(hi.data(), in.BrickMax.data(), bricks, vtkCommunicator::MAX_OP);
-  if (leafSize > 0)
-  {
-    std::vector<double> mine = in.Octree.GetLeafMinima();
-    ranks->AllReduce(mine.data(), in.Octree.GetLeafMinima().data(), mine.size(), vtkCommunicator::MIN_OP);
-    mine = in.Octree.GetLeafMaxima();
-    ranks->AllReduce(mine.data(), in.Octree.GetLeafMaxima().data(), mine.size(), vtkCommunicator::MAX_OP);
     in.Octree.ComputeUpperLevels();
   }
   return true;
@@ -337,141 +230,6 @@ bool AgreeAcrossRanks(vtkMPIController* ranks, vtkOctreeRayCaster::Setup& setup,
   setup.Range[0] = -most[5];
   setup.Range[1] = most[6];
   return true;
-}
-
-/// March the pixels [first, last) of the pixel order (positions along it) from a voxel source.
-template <typename T, typename Source>
-void MarchPixels(const orc::RayMarcher<T, Source>& marcher, const MarchJob& job, std::size_t first,
-  std::size_t last, orc::MarchCounters& counters)
-{
-  for (std::size_t p = first; p < last; ++p)
-  {
-    const std::int32_t pixel = job.Order[p];
-    const orc::Ray ray = job.Camera->PixelRay(pixel % job.Width, pixel / job.Width);
-    marcher.March(ray, job.Result + 4 * static_cast<std::size_t>(pixel), counters);
-  }
-}
-
-/**
- * The paper's per-rank loop (section 2.5) over the distributed shared buffer; see orcRankLoop.h.
- * Returns a problem, or an empty string.
- */
-template <typename T>
-std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks,
-  vtkOctreeRayCaster::Internals& in, const int dims[3], const orc::MinMaxOctree* octree,
-  const orc::MarchSettings& settings, const MarchJob& job, orc::Schedule schedule,
-  orc::RankStatistics& statistics)
-{
-  // Progress: this rank's share of the tasks (an abort cannot be honoured alone: ranks depend on
-  // each other's bricks until all are done).
-  const double share = std::max(1.0, double(job.NumberOfTasks()) / ranks->GetNumberOfProcesses());
-  orc::TaskQueue queue;
-  queue.Assign(schedule, job.NumberOfTasks(), ranks->GetLocalProcessId(), ranks->GetNumberOfProcesses());
-  in.Store.ResetPeak();
-  orc::BrickExchange exchange(ranks, in.Store, queue, statistics);
-  const int bricks = in.Layout.GetNumberOfBricks();
-  std::vector<std::uint8_t> needed(bricks);
-  vtkSMPThreadLocal<std::vector<std::uint8_t>> localMarks;
-  vtkNew<vtkTimerLog> timer;
-  bool missing = false;
-
-  const std::function<const char*(int)> fault = [&](int brick) -> const char* {
-    ++statistics.CacheMisses;
-    exchange.FetchBricks({ brick }, nullptr);
-    return in.Store.Find(brick);
-  };
-  const orc::BrickedVolume<T> prefetched(in.Layout, in.Store.Table(), in.BrickStates, nullptr);
-  const orc::BrickedVolume<T> faulting(in.Layout, in.Store.Table(), in.BrickStates, &fault);
-  const orc::RayMarcher<T, orc::BrickedVolume<T>> marcher(prefetched, dims, in.Table, octree, settings);
-  const orc::RayMarcher<T, orc::BrickedVolume<T>> faultMarcher(faulting, dims, in.Table, octree, settings);
-
-  for (;;)
-  {
-    exchange.Poll();
-    if (queue.Empty())
-    {
-      if (orc::TaskQueue::Steals(schedule) && exchange.Steal())
-      {
-        continue;
-      }
-      break;
-    }
-    const std::int64_t task = queue.Take();
-    const std::size_t first = static_cast<std::size_t>(task) * job.SegmentLength;
-    const std::size_t last = std::min(job.Pixels, first + job.SegmentLength);
-    timer->StartTimer();
-
-    // Which bricks will this task's rays read? A dry run over the same samples says.
-    vtkSMPTools::For(static_cast<vtkIdType>(first), static_cast<vtkIdType>(last), 16,
-      [&](vtkIdType b, vtkIdType e) {
-        std::vector<std::uint8_t>& marks = localMarks.Local();
-        marks.resize(bricks);
-        const orc::BrickRecorder<T> recorder(in.Layout, in.BrickStates, marks);
-        const orc::RayMarcher<T, orc::BrickRecorder<T>> dryRun(recorder, dims, in.Table, octree, settings);
-        orc::MarchCounters ignored;
-        MarchPixels(dryRun, job, static_cast<std::size_t>(b), static_cast<std::size_t>(e), ignored);
-      });
-    std::fill(needed.begin(), needed.end(), 0);
-    for (std::vector<std::uint8_t>& marks : localMarks)
-    {
-      for (int b = 0; b < static_cast<int>(marks.size()); ++b)
-      {
-        needed[b] |= marks[b];
-        marks[b] = 0;
-      }
-    }
-    std::vector<int> fetch;
-    std::size_t remoteBytes = 0;
-    for (int b = 0; b < bricks; ++b)
-    {
-      if (!needed[b] || in.Store.IsOwn(b))
-      {
-        continue;
-      }
-      remoteBytes += in.Store.BrickBytes(b);
-      if (in.Store.Find(b))
-      {
-        ++statistics.CacheHits;
-      }
-      else
-      {
-        fetch.push_back(b);
-      }
-    }
-    timer->StopTimer();
-    statistics.BusySeconds += timer->GetElapsedTime();
-
-    if (remoteBytes <= in.Store.GetCacheBudget())
-    {
-      // Fetch the missing bricks together, then march on every thread.
-      statistics.CacheMisses += fetch.size();
-      exchange.FetchBricks(fetch, &needed);
-      timer->StartTimer();
-      vtkSMPTools::For(static_cast<vtkIdType>(first), static_cast<vtkIdType>(last), 16,
-        [&](vtkIdType b, vtkIdType e) {
-          MarchPixels(marcher, job, static_cast<std::size_t>(b), static_cast<std::size_t>(e),
-            job.Counters->Local());
-        });
-      missing = missing || prefetched.HadMissingBrick();
-    }
-    else
-    {
-      // Too many bricks for the cache at once: march here, fetching each brick on its first miss.
-      ++statistics.FaultedTasks;
-      timer->StartTimer();
-      MarchPixels(faultMarcher, job, first, last, job.Counters->Local());
-    }
-    timer->StopTimer();
-    statistics.BusySeconds += timer->GetElapsedTime();
-    ++statistics.TasksDone;
-    self->UpdateProgress(std::min(0.99, statistics.TasksDone / share));
-  }
-  exchange.Finish();
-  statistics.Evictions = static_cast<double>(in.Store.GetEvictions());
-  statistics.OwnBrickBytes = static_cast<double>(in.Store.GetOwnBytes());
-  statistics.PeakCacheBytes = static_cast<double>(in.Store.GetPeakCacheBytes());
-  statistics.PeakBrickBytes = statistics.OwnBrickBytes + statistics.PeakCacheBytes;
-  return missing ? "Internal error: a brick was missing during a prefetched march." : "";
 }
 
 } // namespace
@@ -690,7 +448,7 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
     switch (setup.Scalars->GetDataType())
     {
       vtkTemplateMacro(built = ranks
-          ? BuildSharedBuffer(in, ranks, static_cast<const VTK_TT*>(setup.Voxels), dims,
+          ? orc::BuildSharedBuffer(in.Buffer, in.Octree, ranks, static_cast<const VTK_TT*>(setup.Voxels), dims,
               this->LeafSize, this->BrickSize, this->CacheFraction, problem)
           : BuildOctree(in, static_cast<const VTK_TT*>(setup.Voxels), dims, this->LeafSize));
     }
@@ -727,13 +485,7 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
     {
       in.Octree.Classify(in.Table);
     }
-    in.BrickStates.resize(in.BrickMin.size());
-    for (size_t b = 0; b < in.BrickMin.size(); ++b)
-    {
-      in.BrickStates[b] = in.BrickMin[b] > in.BrickMax[b]
-        ? orc::NodeState::Transparent
-        : in.Table.Classify(in.BrickMin[b], in.BrickMax[b]);
-    }
+    in.Buffer.ClassifyBricks(in.Table);
     in.Classified = true;
   }
   classifyTimer->StopTimer();
@@ -769,8 +521,8 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
   rgba->SetNumberOfTuples(static_cast<vtkIdType>(pixels));
   std::fill(rgba->GetPointer(0), rgba->GetPointer(0) + 4 * pixels, 0.0f);
   vtkSMPThreadLocal<orc::MarchCounters> counters;
-  MarchJob job{ &rays, in.Order.data(), pixels, width, this->SegmentLength, rgba->GetPointer(0),
-    &counters };
+  const orc::PixelJob job{ &rays, in.Order.data(), pixels, width, this->SegmentLength,
+    rgba->GetPointer(0) };
   const orc::MinMaxOctree* octree = this->LeafSize > 0 ? &in.Octree : nullptr;
   orc::RankStatistics mine;
   vtkNew<vtkTimerLog> marchTimer;
@@ -779,11 +531,11 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
   switch (setup.Scalars->GetDataType())
   {
     vtkTemplateMacro(if (ranks) {
-      problem = RunRankLoop<VTK_TT>(this, ranks, in, dims, octree, settings, job,
+      problem = orc::RunRankLoop<VTK_TT>(this, ranks, in.Buffer, in.Table, octree, dims, settings, job, counters,
         static_cast<orc::Schedule>(this->Schedule), mine);
     } else {
       aborted = MarchAllTasks(this, static_cast<const VTK_TT*>(setup.Voxels), dims, in.Table,
-        octree, settings, job);
+        octree, settings, job, counters);
     });
   }
   marchTimer->StopTimer();
@@ -887,8 +639,8 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
   AddCount(fd, "Ranks", ranks ? ranks->GetNumberOfProcesses() : 1);
   if (ranks)
   {
-    AddCount(fd, "Bricks", in.Layout.GetNumberOfBricks());
-    AddStatistic(fd, "CacheBudgetBytes", static_cast<double>(in.Store.GetCacheBudget()));
+    AddCount(fd, "Bricks", in.Buffer.Layout.GetNumberOfBricks());
+    AddStatistic(fd, "CacheBudgetBytes", static_cast<double>(in.Buffer.Store.GetCacheBudget()));
     // One tuple per rank (only this rank's on the others), named as in orc-render's JSON.
     const int rows = static_cast<int>(perRank.size() / orc::RankStatistics::Count);
     for (int k = 0; k < orc::RankStatistics::Count; ++k)

@@ -79,3 +79,10 @@ add_test(NAME install.find_package
     "-DWORK=${CMAKE_CURRENT_BINARY_DIR}/installed" "-DVOLUME=${OCTREERAYCAST_DATA_DIR}/headsq.vti"
     -P "${CMAKE_CURRENT_SOURCE_DIR}/install_and_build_app.cmake")
 set_tests_properties(install.find_package PROPERTIES TIMEOUT 300 RUN_SERIAL ON)
+
+# The benchmark harness, tiny; the full run is scripts/benchmark.sh.
+add_test(NAME benchmark.quick
+  COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/Benchmarks/run_quick.sh" "$<TARGET_FILE:orc-render>"
+    "${MPIEXEC_EXECUTABLE}" "${OCTREERAYCAST_DATA_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/benchmark-quick")
+set_tests_properties(benchmark.quick PROPERTIES
+  ENVIRONMENT "${OCTREERAYCAST_MPI_ENVIRONMENT}" TIMEOUT 900 RUN_SERIAL ON)

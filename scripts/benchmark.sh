@@ -7,12 +7,7 @@ set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 "$here/scripts/setup.sh"
 data=${OCTREERAYCAST_DATA_DIR:-$HOME/.cache/octreeraycast}
-venv=${OCTREERAYCAST_BENCH_VENV:-$data/bench-venv}
-if [ ! -x "$venv/bin/python" ] || ! "$venv/bin/python" -c "import vtk, numpy, scipy, matplotlib" 2>/dev/null; then
-  echo "[benchmark] making $venv (PyPI vtk, numpy, scipy, matplotlib)" >&2
-  python3 -m venv "$venv"
-  "$venv/bin/pip" install -q vtk numpy scipy matplotlib
-fi
+python=$("$here/scripts/bench-venv.sh")
 out=$here/docs/benchmarks
 args=()
 while (($#)); do
@@ -25,5 +20,5 @@ export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 export OMPI_MCA_rmaps_base_oversubscribe=1 OMPI_MCA_btl_vader_single_copy_mechanism=none
 export VTK_DEFAULT_OPENGL_WINDOW=vtkEGLRenderWindow LP_NUM_THREADS=${LP_NUM_THREADS:-2}
 cd "$here/Testing/Benchmarks"
-exec "$venv/bin/python" orc_benchmark.py --orc-render "${BUILD_DIR:-$here/build}/bin/orc-render" \
+exec "$python" orc_benchmark.py --orc-render "${BUILD_DIR:-$here/build}/bin/orc-render" \
   --mpiexec "$(command -v mpiexec)" --data "$data" --out "$out" "${args[@]}"

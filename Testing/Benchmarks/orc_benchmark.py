@@ -235,10 +235,15 @@ class Bench:
         fractions = [1.0, 0.5] if self.quick else [2.0, 1.0, 0.5, 0.25, 0.125]
         ref_fraction = 1 / 8 if self.quick else 1 / 32
         rows = []
+        references = {}  # all first: the slow part, and no timing runs beside it
         for vname, volume in self.volumes.items():
             camera = front_camera(volume, self.size)
             for tname, tf in TRANSFER_FUNCTIONS[vname].items():
-                reference = self.reference(volume, tf, camera, volume.voxel * ref_fraction)
+                references[vname, tname] = self.reference(volume, tf, camera, volume.voxel * ref_fraction)
+        for vname, volume in self.volumes.items():
+            camera = front_camera(volume, self.size)
+            for tname, tf in TRANSFER_FUNCTIONS[vname].items():
+                reference = references[vname, tname]
                 for fraction in fractions:
                     step = volume.voxel * fraction
                     log(f"speed/error: {vname} {tname} step {fraction} voxel")

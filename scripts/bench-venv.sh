@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# Make (once) the benchmark venv: the PyPI vtk wheel for VTK's own mappers, numpy, scipy, matplotlib.
+# Prints the venv's python.
+set -euo pipefail
+data=${OCTREERAYCAST_DATA_DIR:-$HOME/.cache/octreeraycast}
+venv=${OCTREERAYCAST_BENCH_VENV:-$data/bench-venv}
+if [ ! -x "$venv/bin/python" ] || ! "$venv/bin/python" -c "import vtk, numpy, scipy, matplotlib" 2>/dev/null; then
+  echo "[benchmark] making $venv (PyPI vtk, numpy, scipy, matplotlib)" >&2
+  python3 -m venv "$venv"
+  "$venv/bin/pip" install -q vtk numpy scipy matplotlib >&2
+fi
+echo "$venv/bin/python"
