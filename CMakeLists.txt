@@ -24,7 +24,23 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}"
 find_package(MPI REQUIRED COMPONENTS C CXX)
 
 if (OCTREERAYCAST_BUILD_PARAVIEW_PLUGIN)
-  message(FATAL_ERROR "The ParaView plugin build is not written yet (see the issue tracker).")
+  # ParaView 5.11 ships its own VTK: this tree builds the same Filters/ sources against it.
+  # (Asking for these components spares find_package(ParaView) a search for Qt's CMake files.)
+  find_package(ParaView REQUIRED COMPONENTS RemotingCore RemotingServerManager RemotingApplication)
+  paraview_plugin_scan(
+    PLUGIN_FILES      "${CMAKE_CURRENT_SOURCE_DIR}/Plugin/paraview.plugin"
+    PROVIDES_PLUGINS  octreeraycast_plugins
+    ENABLE_BY_DEFAULT ON)
+  paraview_plugin_build(
+    RUNTIME_DESTINATION  "${CMAKE_INSTALL_BINDIR}"
+    LIBRARY_DESTINATION  "${CMAKE_INSTALL_LIBDIR}"
+    LIBRARY_SUBDIRECTORY "paraview-plugins"
+    PLUGINS              ${octreeraycast_plugins})
+  if (BUILD_TESTING)
+    enable_testing()
+    add_subdirectory(Testing/ParaView)
+  endif ()
+  return ()
 endif ()
 
 find_package(VTK 9.1 REQUIRED COMPONENTS

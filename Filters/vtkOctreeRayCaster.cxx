@@ -247,6 +247,7 @@ vtkOctreeRayCaster::vtkOctreeRayCaster()
   , NumberOfThreads(0)
   , SegmentLength(256)
   , PixelOrder(HILBERT)
+  , AutoCamera(false)
   , Controller(nullptr)
   , BrickSize(32)
   , CacheFraction(0.2)
@@ -287,6 +288,88 @@ vtkMTimeType vtkOctreeRayCaster::GetMTime()
 vtkCamera* vtkOctreeRayCaster::GetLastCamera()
 {
   return this->Internal->LastCamera;
+}
+
+//------------------------------------------------------------------------------
+vtkCamera* vtkOctreeRayCaster::EditableCamera()
+{
+  if (!this->Camera)
+  {
+    vtkNew<vtkCamera> camera;
+    this->SetCamera(camera);
+  }
+  return this->Camera;
+}
+
+vtkVolumeProperty* vtkOctreeRayCaster::EditableProperty()
+{
+  if (!this->VolumeProperty)
+  {
+    vtkNew<vtkVolumeProperty> property;
+    property->SetInterpolationTypeToLinear();
+    this->SetVolumeProperty(property);
+  }
+  return this->VolumeProperty;
+}
+
+void vtkOctreeRayCaster::AddRGBPoint(double x, double r, double g, double b)
+{
+  this->EditableProperty()->GetRGBTransferFunction(0)->AddRGBPoint(x, r, g, b);
+}
+
+void vtkOctreeRayCaster::RemoveAllRGBPoints()
+{
+  this->EditableProperty()->GetRGBTransferFunction(0)->RemoveAllPoints();
+}
+
+void vtkOctreeRayCaster::AddScalarOpacityPoint(double x, double alpha)
+{
+  this->EditableProperty()->GetScalarOpacity(0)->AddPoint(x, alpha);
+}
+
+void vtkOctreeRayCaster::RemoveAllScalarOpacityPoints()
+{
+  this->EditableProperty()->GetScalarOpacity(0)->RemoveAllPoints();
+}
+
+void vtkOctreeRayCaster::SetScalarOpacityUnitDistance(double u)
+{
+  this->EditableProperty()->SetScalarOpacityUnitDistance(u);
+}
+
+double vtkOctreeRayCaster::GetScalarOpacityUnitDistance()
+{
+  return this->EditableProperty()->GetScalarOpacityUnitDistance();
+}
+
+void vtkOctreeRayCaster::SetCameraPosition(double x, double y, double z)
+{
+  this->EditableCamera()->SetPosition(x, y, z);
+}
+
+void vtkOctreeRayCaster::SetCameraFocalPoint(double x, double y, double z)
+{
+  this->EditableCamera()->SetFocalPoint(x, y, z);
+}
+
+void vtkOctreeRayCaster::SetCameraViewUp(double x, double y, double z)
+{
+  this->EditableCamera()->SetViewUp(x, y, z);
+}
+
+void vtkOctreeRayCaster::SetCameraViewAngle(double degrees)
+{
+  this->EditableCamera()->SetViewAngle(degrees);
+}
+
+void vtkOctreeRayCaster::SetCameraParallelProjection(int parallel)
+{
+  this->EditableCamera()->SetParallelProjection(parallel);
+}
+
+void vtkOctreeRayCaster::SetCameraParallelScale(double scale)
+{
+  this->EditableCamera()->SetParallelScale(scale);
 }
 
 //------------------------------------------------------------------------------
@@ -772,6 +855,9 @@ bool vtkOctreeRayCaster::SetUpRays(vtkImageData* input, orc::RayCamera& rays)
   {
     vtkNew<vtkCamera> fresh;
     camera->DeepCopy(fresh);
+  }
+  if (!this->Camera || this->AutoCamera)
+  {
     double bounds[6];
     this->ComputeWorldBounds(input, bounds);
     this->ResetCamera(camera, bounds, static_cast<double>(width) / height);
@@ -863,6 +949,7 @@ void vtkOctreeRayCaster::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "NumberOfThreads: " << this->NumberOfThreads << "\n";
   os << indent << "SegmentLength: " << this->SegmentLength << "\n";
   os << indent << "PixelOrder: " << (this->PixelOrder == HILBERT ? "Hilbert" : "Scanline") << "\n";
+  os << indent << "AutoCamera: " << this->AutoCamera << "\n";
   os << indent << "Controller: " << this->Controller << "\n";
   os << indent << "BrickSize: " << this->BrickSize << "\n";
   os << indent << "CacheFraction: " << this->CacheFraction << "\n";

@@ -114,6 +114,36 @@ public:
 
   ///@{
   /**
+   * The transfer function as numbers, for ParaView's properties and scripts: these edit the
+   * VolumeProperty's colour and scalar opacity functions (a property is made if none is set).
+   */
+  void AddRGBPoint(double x, double r, double g, double b);
+  void RemoveAllRGBPoints();
+  void AddScalarOpacityPoint(double x, double alpha);
+  void RemoveAllScalarOpacityPoints();
+  void SetScalarOpacityUnitDistance(double u);
+  double GetScalarOpacityUnitDistance();
+  ///@}
+
+  ///@{
+  /**
+   * The view as numbers, for ParaView's properties and scripts: these edit the Camera (one is made
+   * if none is set). With AutoCamera on, the volume is framed as vtkRenderer::ResetCamera frames it,
+   * from the camera's direction, whatever the camera's position. Default off.
+   */
+  void SetCameraPosition(double x, double y, double z);
+  void SetCameraFocalPoint(double x, double y, double z);
+  void SetCameraViewUp(double x, double y, double z);
+  void SetCameraViewAngle(double degrees);
+  void SetCameraParallelProjection(int parallel);
+  void SetCameraParallelScale(double scale);
+  vtkSetMacro(AutoCamera, bool);
+  vtkGetMacro(AutoCamera, bool);
+  vtkBooleanMacro(AutoCamera, bool);
+  ///@}
+
+  ///@{
+  /**
    * Distance between samples along a ray, in world units. 0 (the default) takes half the smallest
    * voxel spacing.
    */
@@ -281,6 +311,7 @@ protected:
   int NumberOfThreads;
   int SegmentLength;
   int PixelOrder;
+  bool AutoCamera;
   vtkMultiProcessController* Controller;
   int BrickSize;
   double CacheFraction;
@@ -296,6 +327,9 @@ public:
   struct Setup;
 
 private:
+  vtkCamera* EditableCamera();
+  vtkVolumeProperty* EditableProperty();
+
   /// The render itself, in the thread scope RequestData sets up.
   int Render(vtkInformationVector** inputVector, vtkInformationVector* outputVector);
   /// Check the input and settings; the problem found, or an empty string.

@@ -1,0 +1,50 @@
+"""Render the CT head with the Octree Ray Cast filter from pvbatch, and save the image.
+
+    PYTHONPATH=<python3-paraview>/usr/lib/python3/dist-packages \\
+      pvbatch Examples/ParaView/pvbatch_render.py PLUGIN.so IN.vti OUT.png [SIZE]
+    mpirun -np 2 pvbatch Examples/ParaView/pvbatch_render.py PLUGIN.so IN.vti OUT.png [SIZE]
+
+With several ranks, every rank runs the filter (bricks shared, tasks stolen) and the image is
+gathered to rank 0, which writes it. (ParaView's own PNG writer refuses image data in parallel
+runs, so the script writes the gathered image with VTK's vtkPNGWriter on rank 0.)
+"""
+import sys
+
+from paraview.simple import LoadPlugin, XMLImageDataReader
+from vtkmodules.vtkIOImage import vtkPNGWriter
+from vtkmodules.vtkImagingCore import vtkImageExtractComponents
+
+if len(sys.argv) not in (4, 5):
+    sys.exit(__doc__)
+plugin, volume, image = sys.argv[1:4]
+size = int(sys.argv[4]) if len(sys.argv) == 5 else 512
+LoadPlugin(plugin, remote=False, ns=globals())
+
+reader = XMLImageDataReader(FileName=[volume])
+caster = OctreeRayCast(Input=reader)  # noqa: F821  (defined by the plugin)
+caster.Scalars = ["POINTS", reader.PointData.keys()[0]]
+caster.ImageSize = [size, size]
+caster.RGBPoints = [-3024, 0, 0, 0, -16.4458, 0.729412, 0.254902, 0.301961,
+                    641.385, 0.905882, 0.815686, 0.552941, 3071, 1, 1, 1]      # ct-bone
+caster.ScalarOpacityPoints = [-3024, 0, -16.4458, 0, 641.385, 0.715686, 3071, 0.705882]
+caster.ScalarOpacityUnitDistance = 1.0
+caster.AutoCamera = 1
+caster.CameraPosition = [0, 1, 0]  # framed from the front (+y), +z up
+caster.CameraFocalPoint = [0, 0, 0]
+caster.CameraViewUp = [0, 0, 1]
+caster.UpdatePipeline()
+
+# pvbatch runs this script on rank 0, where the filter's output holds the gathered image.
+output = caster.GetClientSideObject().GetOutputDataObject(0)
+rgb = vtkImageExtractComponents()
+rgb.SetInputData(output)
+rgb.SetComponents(0, 1, 2)
+writer = vtkPNGWriter()
+writer.SetInputConnection(rgb.GetOutputPort())
+writer.SetFileName(image)
+writer.Write()
+stats = output.GetFieldData()
+ranks = int(stats.GetArray("Ranks").GetTuple1(0))
+if writer.GetErrorCode() or output.GetNumberOfPoints() == 0:
+    sys.exit(f"could not write {image}")
+print(f"wrote {image}: {int(stats.GetArray('Samples').GetTuple1(0))} samples on {ranks} rank(s)")

@@ -1,0 +1,162 @@
+<ServerManagerConfiguration>
+  <ProxyGroup name="filters">
+    <SourceProxy name="OctreeRayCast" class="vtkOctreeRayCaster" label="Octree Ray Cast">
+      <Documentation
+        short_help="Render image data to an RGBA image by octree-classified ray casting."
+        long_help="Ray casts a volume through a min-max octree classified by a summed-area table (Yu, Li and Liu), on every rank of the session, and outputs the rendered RGBA image.">
+        The output is a 2-D image (ImageSize) with unsigned char RGBA point scalars "Image"; show it with
+        Map Scalars off to see its true colours. The transfer function is given as RGB points
+        (x, r, g, b) and scalar opacity points (x, alpha); the view as a camera, or framed
+        automatically. With several ranks (pvbatch, pvserver under mpirun) the volume's bricks are
+        shared among the ranks and the image gathered to rank 0.
+      </Documentation>
+      <InputProperty name="Input" command="SetInputConnection">
+        <ProxyGroupDomain name="groups">
+          <Group name="sources"/>
+          <Group name="filters"/>
+        </ProxyGroupDomain>
+        <DataTypeDomain name="input_type">
+          <DataType value="vtkImageData"/>
+        </DataTypeDomain>
+        <InputArrayDomain name="input_array" attribute_type="point" number_of_components="1"/>
+      </InputProperty>
+      <StringVectorProperty name="SelectInputScalars" label="Scalars" command="SetInputArrayToProcess"
+        number_of_elements="5" element_types="0 0 0 0 2" animateable="0">
+        <ArrayListDomain name="array_list" attribute_type="Scalars" input_domain_name="input_array">
+          <RequiredProperties>
+            <Property name="Input" function="Input"/>
+          </RequiredProperties>
+        </ArrayListDomain>
+        <Documentation>The point array to render.</Documentation>
+      </StringVectorProperty>
+      <IntVectorProperty name="ImageSize" command="SetImageSize" number_of_elements="2"
+        default_values="512 512">
+        <IntRangeDomain name="range" min="1 1"/>
+        <Documentation>Width and height of the image in pixels.</Documentation>
+      </IntVectorProperty>
+
+      <DoubleVectorProperty name="RGBPoints" command="AddRGBPoint" clean_command="RemoveAllRGBPoints"
+        repeat_command="1" number_of_elements_per_command="4" use_index="0" number_of_elements="8"
+        default_values="0 0 0 0 255 1 1 1">
+        <Documentation>Colour transfer function: x, r, g, b for each point.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="ScalarOpacityPoints" command="AddScalarOpacityPoint"
+        clean_command="RemoveAllScalarOpacityPoints" repeat_command="1"
+        number_of_elements_per_command="2" use_index="0" number_of_elements="4"
+        default_values="0 0 255 0.5">
+        <Documentation>Scalar opacity transfer function: x, alpha for each point.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="ScalarOpacityUnitDistance" command="SetScalarOpacityUnitDistance"
+        number_of_elements="1" default_values="1">
+        <DoubleRangeDomain name="range" min="1e-9"/>
+        <Documentation>World distance over which a sample's opacity holds (as vtkVolumeProperty's).</Documentation>
+      </DoubleVectorProperty>
+
+      <IntVectorProperty name="AutoCamera" command="SetAutoCamera" number_of_elements="1" default_values="1">
+        <BooleanDomain name="bool"/>
+        <Documentation>Frame the volume as ResetCamera would, looking along the camera's direction; off: use the camera below as given.</Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="CameraPosition" command="SetCameraPosition" number_of_elements="3"
+        default_values="0 1 0"/>
+      <DoubleVectorProperty name="CameraFocalPoint" command="SetCameraFocalPoint" number_of_elements="3"
+        default_values="0 0 0"/>
+      <DoubleVectorProperty name="CameraViewUp" command="SetCameraViewUp" number_of_elements="3"
+        default_values="0 0 1"/>
+      <DoubleVectorProperty name="CameraViewAngle" command="SetCameraViewAngle" number_of_elements="1"
+        default_values="30">
+        <DoubleRangeDomain name="range" min="0.001" max="179"/>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="CameraParallelProjection" command="SetCameraParallelProjection"
+        number_of_elements="1" default_values="0">
+        <BooleanDomain name="bool"/>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="CameraParallelScale" command="SetCameraParallelScale"
+        number_of_elements="1" default_values="1">
+        <DoubleRangeDomain name="range" min="1e-9"/>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="SampleDistance" command="SetSampleDistance" number_of_elements="1"
+        default_values="0">
+        <DoubleRangeDomain name="range" min="0"/>
+        <Documentation>World distance between samples; 0: half the smallest voxel spacing.</Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="LeafSize" command="SetLeafSize" number_of_elements="1" default_values="8">
+        <IntRangeDomain name="range" min="0"/>
+        <Documentation>Octree leaf edge in cells (the paper's K); 0 turns the octree off.</Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="EarlyRayTermination" command="SetEarlyRayTermination"
+        number_of_elements="1" default_values="1">
+        <BooleanDomain name="bool"/>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="EarlyRayTerminationThreshold" command="SetEarlyRayTerminationThreshold"
+        number_of_elements="1" default_values="0.998046875">
+        <DoubleRangeDomain name="range" min="0" max="1"/>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="Background" command="SetBackground" number_of_elements="3"
+        default_values="0 0 0">
+        <DoubleRangeDomain name="range" min="0 0 0" max="1 1 1"/>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="FloatOutput" command="SetFloatOutput" number_of_elements="1" default_values="0">
+        <BooleanDomain name="bool"/>
+      </IntVectorProperty>
+
+      <IntVectorProperty name="BrickSize" command="SetBrickSize" number_of_elements="1" default_values="32">
+        <IntRangeDomain name="range" min="1"/>
+        <Documentation>Brick edge in cells for the distributed shared buffer (several ranks).</Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="CacheFraction" command="SetCacheFraction" number_of_elements="1"
+        default_values="0.2">
+        <DoubleRangeDomain name="range" min="0" max="1"/>
+        <Documentation>Each rank's cache of remote bricks, as a fraction of the volume.</Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="Schedule" command="SetSchedule" number_of_elements="1" default_values="3">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Contiguous"/>
+          <Entry value="1" text="Interleaved"/>
+          <Entry value="2" text="Stealing"/>
+          <Entry value="3" text="Interleaved + stealing"/>
+        </EnumerationDomain>
+      </IntVectorProperty>
+      <IntVectorProperty name="Traversal" command="SetPixelOrder" number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Hilbert"/>
+          <Entry value="1" text="Scan lines"/>
+        </EnumerationDomain>
+      </IntVectorProperty>
+      <IntVectorProperty name="SegmentLength" command="SetSegmentLength" number_of_elements="1"
+        default_values="256">
+        <IntRangeDomain name="range" min="1"/>
+      </IntVectorProperty>
+
+      <PropertyGroup label="Transfer function">
+        <Property name="RGBPoints"/>
+        <Property name="ScalarOpacityPoints"/>
+        <Property name="ScalarOpacityUnitDistance"/>
+      </PropertyGroup>
+      <PropertyGroup label="Camera">
+        <Property name="AutoCamera"/>
+        <Property name="CameraPosition"/>
+        <Property name="CameraFocalPoint"/>
+        <Property name="CameraViewUp"/>
+        <Property name="CameraViewAngle"/>
+        <Property name="CameraParallelProjection"/>
+        <Property name="CameraParallelScale"/>
+      </PropertyGroup>
+      <PropertyGroup label="Ray casting">
+        <Property name="SampleDistance"/>
+        <Property name="LeafSize"/>
+        <Property name="EarlyRayTermination"/>
+        <Property name="EarlyRayTerminationThreshold"/>
+        <Property name="Background"/>
+        <Property name="FloatOutput"/>
+      </PropertyGroup>
+      <PropertyGroup label="Ranks">
+        <Property name="BrickSize"/>
+        <Property name="CacheFraction"/>
+        <Property name="Schedule"/>
+        <Property name="Traversal"/>
+        <Property name="SegmentLength"/>
+      </PropertyGroup>
+    </SourceProxy>
+  </ProxyGroup>
+</ServerManagerConfiguration>

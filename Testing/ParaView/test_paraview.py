@@ -1,0 +1,106 @@
+"""The ParaView plugin: pvbatch on 1 and 2 ranks renders the CT head as the standalone build does
+(the committed baseline, same tolerance), and the ParaView GUI loads the plugin, applies the filter
+to the CT head and shows its image (under Xvfb).
+
+Runs with Debian's /usr/bin/python3 (its VTK reads the PNGs); ParaView's processes get ParaView's
+Python package through PYTHONPATH (python3-paraview cannot be installed beside python3-vtk9).
+"""
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+import unittest
+
+import numpy as np
+from vtkmodules.util import numpy_support
+from vtkmodules.vtkIOImage import vtkPNGReader
+
+A = None
+MAX_LEVELS, MAX_SHARE_OFF_BY_2 = 8, 0.002  # as test_orc_render.py
+
+
+def read_png(path):
+    reader = vtkPNGReader()
+    reader.SetFileName(path)
+    reader.Update()
+    image = reader.GetOutput()
+    w, h, _ = image.GetDimensions()
+    return numpy_support.vtk_to_numpy(image.GetPointData().GetScalars()).reshape(h, w, -1).astype(int)
+
+
+def paraview_env(**extra):
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    env["PYTHONPATH"] = A.paraview_pythonpath
+    env.update(extra)
+    return env
+
+
+class ParaViewPlugin(unittest.TestCase):
+    def pvbatch(self, ranks, out):
+        command = [A.pvbatch, os.path.join(A.examples, "pvbatch_render.py"), A.plugin,
+                   os.path.join(A.data, "cthead.vti"), out, "256"]
+        if ranks > 1:
+            command = [A.mpiexec, "-np", str(ranks), *command]
+        return subprocess.run(command, capture_output=True, text=True, env=paraview_env(), timeout=300)
+
+    def test_pvbatch_one_and_two_ranks_match_the_standalone_baseline(self):
+        baseline = read_png(os.path.join(A.baselines, "cthead-ct-bone-256.png"))
+        images = {}
+        for ranks in (1, 2):
+            out = os.path.join(A.work, f"pvbatch-{ranks}.png")
+            result = self.pvbatch(ranks, out)
+            self.assertEqual(result.returncode, 0, result.stdout + result.stderr)
+            self.assertIn(f"on {ranks} rank(s)", result.stdout)
+            images[ranks] = read_png(out)
+            diff = np.abs(images[ranks][..., :3] - baseline[..., :3])
+            print(f"pvbatch, {ranks} rank(s): max difference {diff.max()} from the baseline", file=sys.stderr)
+            self.assertLessEqual(diff.max(), MAX_LEVELS)
+            self.assertLessEqual((diff > 2).mean(), MAX_SHARE_OFF_BY_2)
+        self.assertTrue((images[1] == images[2]).all(), "1 and 2 ranks differ")
+
+    def test_gui_loads_applies_and_shows(self):
+        config = os.path.join(A.work, "config", "ParaView")
+        os.makedirs(config, exist_ok=True)
+        with open(os.path.join(config, "ParaView5.11.0.ini"), "w") as f:
+            f.write("[General]\nGeneralSettings.ShowWelcomeDialog=0\n")
+        report, shot = os.path.join(A.work, "gui.json"), os.path.join(A.work, "gui.png")
+        for path in (report, shot):
+            if os.path.exists(path):
+                os.remove(path)
+        env = paraview_env(XDG_CONFIG_HOME=os.path.dirname(config), ORC_PLUGIN=A.plugin,
+                           ORC_VOLUME=os.path.join(A.data, "cthead.vti"), ORC_SCREENSHOT=shot, ORC_REPORT=report)
+        result = subprocess.run([A.xvfb_run, "-a", "-s", "-screen 0 1280x800x24", A.paraview,
+                                 f"--script={os.path.join(A.examples, 'gui_show_filter.py')}", "--exit"],
+                                capture_output=True, text=True, env=env, timeout=300)
+        self.assertEqual(result.returncode, 0, result.stdout + result.stderr)
+        with open(report) as f:
+            facts = json.load(f)
+        self.assertNotIn("error", facts)
+        self.assertTrue(facts["plugin_loaded"])
+        self.assertEqual(facts["label"], "Octree Ray Cast")
+        self.assertEqual(facts["dimensions"], [0, 399, 0, 399, 0, 0])
+        picture = read_png(shot)
+        h, w = picture.shape[:2]
+        middle = picture[h // 3: 2 * h // 3, w // 3: 2 * w // 3, :3]
+        corner = picture[:20, :20, :3]
+        # The skull is bright and warm (ct-bone) in the middle; the view's background in the corner.
+        self.assertGreater(middle.mean(), corner.mean() + 20)
+        self.assertGreater(middle[..., 0].mean(), middle[..., 2].mean())
+
+
+def main():
+    global A
+    parser = argparse.ArgumentParser()
+    for name in ("pvbatch", "paraview", "xvfb-run", "mpiexec", "plugin", "data", "paraview-pythonpath",
+                 "examples", "baselines", "work"):
+        parser.add_argument("--" + name, required=True)
+    A, rest = parser.parse_known_args()
+    shutil.rmtree(A.work, ignore_errors=True)
+    os.makedirs(A.work)
+    unittest.main(argv=[sys.argv[0], *rest], verbosity=2)
+
+
+if __name__ == "__main__":
+    main()
