@@ -2,34 +2,71 @@
 # Set up everything OctreeRayCast needs on a Debian 12 machine, then build it and fetch the data.
 # Idempotent: packages already installed, an up-to-date build and fetched volumes cost seconds.
 #
-#   scripts/setup.sh            install packages, configure + build ./build, fetch data
-#   BUILD_DIR=... scripts/setup.sh
+#   scripts/setup.sh              install packages, configure + build ./build, fetch data
+#   scripts/setup.sh --paraview   the same, and the ParaView plugin tree ./build-paraview
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build_dir=${BUILD_DIR:-$here/build}
+paraview_dir=${PARAVIEW_BUILD_DIR:-$here/build-paraview}
+data=${OCTREERAYCAST_DATA_DIR:-$HOME/.cache/octreeraycast}
+with_paraview=0
+[ "${1:-}" = "--paraview" ] && with_paraview=1
+sudo=; [ "$(id -u)" -eq 0 ] || sudo=sudo
 
-packages=(cmake g++ make ninja-build pkg-config
-          libvtk9-dev python3-vtk9 python3-numpy
-          libopenmpi-dev openmpi-bin python3-mpi4py libgtest-dev)
-command -v npm >/dev/null 2>&1 || packages+=(npm)   # fetches the vtk.js volumes
+missing() { # the packages of "$@" not installed
+  for p in "$@"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || echo "$p"
+  done
+}
+updated=0
+install() { # apt-get install [options] packages..., only what is missing
+  local options=() packages=()
+  for a in "$@"; do case $a in -*) options+=("$a") ;; *) packages+=("$a") ;; esac; done
+  mapfile -t packages < <(missing "${packages[@]}")
+  ((${#packages[@]})) || return 0
+  echo "[setup] installing: ${packages[*]}" >&2
+  ((updated)) || { $sudo apt-get update -qq; updated=1; }
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${options[@]}" "${packages[@]}" >/dev/null
+}
 
-missing=()
-for p in "${packages[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if ((${#missing[@]})); then
-  sudo=; [ "$(id -u)" -eq 0 ] || sudo=sudo
-  echo "[setup] installing: ${missing[*]}" >&2
-  $sudo apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${missing[@]}" >/dev/null
-fi
+install cmake g++ make ninja-build pkg-config libvtk9-dev python3-vtk9 python3-numpy \
+        libopenmpi-dev openmpi-bin python3-mpi4py libgtest-dev
+command -v npm >/dev/null 2>&1 || install npm   # fetches the vtk.js volumes
 
 if [ ! -f "$build_dir/build.ninja" ]; then
   echo "[setup] configuring $build_dir" >&2
   cmake -S "$here" -B "$build_dir" -G Ninja -DPython3_EXECUTABLE=/usr/bin/python3 >/dev/null
 fi
-echo "[setup] building" >&2
-cmake --build "$build_dir" -- -j"$(nproc)" | grep -v '^\[' || true
+echo "[setup] building $build_dir" >&2
+cmake --build "$build_dir" -- -j"$(nproc)" | grep -v '^\[' | grep -v '^ninja: no work' || true
 test -x "$build_dir/bin/orc-render"
 
 /usr/bin/python3 "$here/Data/fetch_data.py" >/dev/null
+
+if ((with_paraview)); then
+  # ParaView 5.11 without its Python package: python3-paraview conflicts with python3-vtk9. It is
+  # unpacked into the data folder instead, laid over /usr in a private mount namespace while the
+  # plugin tree configures and builds, and given to pvbatch/paraview through PYTHONPATH.
+  install --no-install-recommends paraview paraview-dev xvfb xauth
+  pvpython_root=$data/python3-paraview
+  if [ ! -d "$pvpython_root/usr/lib/python3/dist-packages/paraview" ]; then
+    echo "[setup] unpacking python3-paraview into $pvpython_root" >&2
+    work=$(mktemp -d)
+    (cd "$work" && { apt-get download python3-paraview >/dev/null 2>&1 ||
+                     { $sudo apt-get update -qq && apt-get download python3-paraview >/dev/null; }; })
+    rm -rf "$pvpython_root"
+    dpkg-deb -x "$work"/python3-paraview_*.deb "$pvpython_root"
+    rm -rf "$work"
+  fi
+  in_paraview_usr() {
+    $sudo unshare -m sh -c "mount -t overlay overlay -o lowerdir=$pvpython_root/usr:/usr /usr && $*"
+  }
+  if [ ! -f "$paraview_dir/build.ninja" ]; then
+    echo "[setup] configuring $paraview_dir" >&2
+    in_paraview_usr "cmake -S '$here' -B '$paraview_dir' -G Ninja -DOCTREERAYCAST_BUILD_PARAVIEW_PLUGIN=ON \
+      -DPython3_EXECUTABLE=/usr/bin/python3 >/dev/null"
+  fi
+  echo "[setup] building $paraview_dir" >&2
+  in_paraview_usr "cmake --build '$paraview_dir' -- -j$(nproc) | grep -v '^\[' | grep -v '^ninja: no work' || true"
+  test -f "$paraview_dir/lib/paraview-plugins/OctreeRayCast/OctreeRayCast.so"
+fi

@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
-# Set up, then run every test (ctest). Exits non-zero if any test fails.
+# Set up both trees, then run every test (ctest in ./build and in ./build-paraview).
+# Exits non-zero if any test fails.
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-"$here/scripts/setup.sh"
-cd "${BUILD_DIR:-$here/build}"
-ctest --output-on-failure -j2 "$@"
+"$here/scripts/setup.sh" --paraview
+status=0
+(cd "${BUILD_DIR:-$here/build}" && ctest --output-on-failure -j2 "$@") || status=1
+(cd "${PARAVIEW_BUILD_DIR:-$here/build-paraview}" && ctest --output-on-failure "$@") || status=1
+exit $status
