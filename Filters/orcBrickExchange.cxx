@@ -196,8 +196,7 @@ void BrickExchange::Handle(int source, std::vector<char>& message)
   }
 }
 
-void BrickExchange::FetchBricks(
-  const std::vector<int>& bricks, const std::vector<std::uint8_t>* pinned)
+void BrickExchange::RequestBricks(const std::vector<int>& bricks)
 {
   std::vector<std::vector<char>> requests(this->Ranks);
   for (int brick : bricks)
@@ -217,12 +216,14 @@ void BrickExchange::FetchBricks(
       this->Send(owner, std::move(requests[owner]));
     }
   }
-  this->Pinned = pinned;
+}
+
+void BrickExchange::AwaitBricks()
+{
   while (this->Outstanding > 0)
   {
     this->WaitForOne();
   }
-  this->Pinned = nullptr;
 }
 
 bool BrickExchange::Steal()

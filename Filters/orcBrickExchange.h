@@ -53,9 +53,15 @@ public:
     RankStatistics& statistics);
   ~BrickExchange();
 
-  /// Fetch remote bricks into the store's cache, serving others while waiting. `pinned` marks bricks
-  /// (by id) the cache must not evict meanwhile.
-  void FetchBricks(const std::vector<int>& bricks, const std::vector<std::uint8_t>* pinned);
+  /// Ask the owners for remote bricks, all together, without waiting. They go into the store's
+  /// cache as they arrive (in Poll, AwaitBricks, or any other wait).
+  void RequestBricks(const std::vector<int>& bricks);
+
+  /// Wait, serving others, until every brick asked for has arrived.
+  void AwaitBricks();
+
+  /// Bricks (marked by id) the cache must not evict to make room for arriving ones; null: any.
+  void SetPinned(const std::vector<std::uint8_t>* pinned) { this->Pinned = pinned; }
 
   /// Ask the other ranks in turn for work; true once some tasks were added to the queue.
   bool Steal();

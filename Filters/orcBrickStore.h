@@ -37,14 +37,6 @@ public:
   /// Inclusive voxel bounds x0, x1, y0, y1, z0, z1 of a brick (apron included).
   void VoxelBox(int brick, int box[6]) const;
   std::size_t VoxelCount(int brick) const;
-  /// The brick holding cell (i, j, k) with its eight corners.
-  int BrickOfCell(const int cell[3]) const
-  {
-    return (cell[2] / this->BrickSize * this->BrickDims[1] + cell[1] / this->BrickSize) *
-      this->BrickDims[0] +
-      cell[0] / this->BrickSize;
-  }
-
 private:
   int PointDims[3] = { 0, 0, 0 };
   int BrickSize = 0;

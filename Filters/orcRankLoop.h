@@ -4,7 +4,8 @@
  * Take a task from the queue (or steal one); find which bricks its rays will read; fetch those that
  * are neither this rank's own nor in its cache, all together; march the task's pixels on the worker
  * threads; repeat. When no rank has work left, finish. Meanwhile the other ranks' brick and steal
- * requests are served whenever this rank waits, and between tasks.
+ * requests are served whenever this rank waits, and between chunks of a march. The next task's
+ * bricks are asked for before the current task is marched, so that their transfer overlaps the work.
  *
  * The bricks a task needs are found by a dry run of its rays: the same octree walk and the same
  * sample positions as the real march, which records the brick of each sample instead of reading it.
@@ -42,29 +43,74 @@
 namespace orc
 {
 
+/// Which brick holds a cell, and where in it: per-axis tables, so no division per sample.
+class BrickLookup
+{
+public:
+  explicit BrickLookup(const BrickLayout& layout)
+  {
+    const int* bricks = layout.GetBrickDims();
+    const int size = layout.GetBrickSize();
+    for (int a = 0; a < 3; ++a)
+    {
+      const int cells = bricks[a] * size;
+      this->BrickOf[a].resize(cells);
+      this->Local[a].resize(cells);
+      for (int i = 0; i < cells; ++i)
+      {
+        this->BrickOf[a][i] = i / size;
+        this->Local[a][i] = i % size;
+      }
+    }
+    this->BricksX = bricks[0];
+    this->BricksXY = bricks[0] * bricks[1];
+    const int n = layout.GetNumberOfBricks();
+    this->Strides.resize(2 * static_cast<std::size_t>(n));
+    for (int b = 0; b < n; ++b)
+    {
+      int box[6];
+      layout.VoxelBox(b, box);
+      this->Strides[2 * b] = box[1] - box[0] + 1;
+      this->Strides[2 * b + 1] = this->Strides[2 * b] * (box[3] - box[2] + 1);
+    }
+  }
+
+  int Brick(const int cell[3]) const
+  {
+    return this->BrickOf[2][cell[2]] * this->BricksXY + this->BrickOf[1][cell[1]] * this->BricksX +
+      this->BrickOf[0][cell[0]];
+  }
+  /// Offset of the cell's corner voxel in its brick, and the brick's row and slice strides.
+  std::ptrdiff_t Offset(int brick, const int cell[3], std::ptrdiff_t& row, std::ptrdiff_t& slice) const
+  {
+    row = this->Strides[2 * brick];
+    slice = this->Strides[2 * brick + 1];
+    return this->Local[0][cell[0]] + this->Local[1][cell[1]] * row + this->Local[2][cell[2]] * slice;
+  }
+
+private:
+  std::vector<int> BrickOf[3], Local[3];
+  std::vector<std::ptrdiff_t> Strides;
+  int BricksX = 0, BricksXY = 0;
+};
+
 /// The voxels as bricks: a rank's own bricks and its cache. Used as a RayMarcher source.
 template <typename T>
 class BrickedVolume
 {
 public:
-  BrickedVolume(const BrickLayout& layout, const std::vector<const char*>& table,
+  BrickedVolume(const BrickLookup& lookup, const std::vector<const char*>& table,
     const std::vector<NodeState>& brickStates, const std::function<const char*(int)>* fault)
-    : Layout(layout)
+    : Lookup(lookup)
     , Table(table)
     , States(brickStates)
     , Fault(fault)
   {
-    const int n = layout.GetNumberOfBricks();
-    this->Boxes.resize(6 * static_cast<std::size_t>(n));
-    for (int b = 0; b < n; ++b)
-    {
-      layout.VoxelBox(b, &this->Boxes[6 * b]);
-    }
   }
 
   bool Stencil(const int cell[3], const T*& corner, std::ptrdiff_t& row, std::ptrdiff_t& slice) const
   {
-    const int brick = this->Layout.BrickOfCell(cell);
+    const int brick = this->Lookup.Brick(cell);
     if (this->States[brick] == NodeState::Transparent)
     {
       return false; // every sample in it reads opacity 0: leave it unread
@@ -79,11 +125,7 @@ public:
         return false;
       }
     }
-    const int* box = &this->Boxes[6 * brick];
-    row = box[1] - box[0] + 1;
-    slice = row * (box[3] - box[2] + 1);
-    corner = reinterpret_cast<const T*>(voxels) + (cell[0] - box[0]) + (cell[1] - box[2]) * row +
-      (cell[2] - box[4]) * slice;
+    corner = reinterpret_cast<const T*>(voxels) + this->Lookup.Offset(brick, cell, row, slice);
     return true;
   }
 
@@ -91,11 +133,10 @@ public:
   bool HadMissingBrick() const { return this->Missing; }
 
 private:
-  const BrickLayout& Layout;
+  const BrickLookup& Lookup;
   const std::vector<const char*>& Table;
   const std::vector<NodeState>& States;
   const std::function<const char*(int)>* Fault;
-  std::vector<int> Boxes;
   mutable std::atomic<bool> Missing{ false };
 };
 
@@ -104,16 +145,16 @@ template <typename T>
 class BrickRecorder
 {
 public:
-  BrickRecorder(const BrickLayout& layout, const std::vector<NodeState>& brickStates,
+  BrickRecorder(const BrickLookup& lookup, const std::vector<NodeState>& brickStates,
     std::vector<std::uint8_t>& marks)
-    : Layout(layout)
+    : Lookup(lookup)
     , States(brickStates)
     , Marks(marks)
   {
   }
   bool Stencil(const int cell[3], const T*&, std::ptrdiff_t&, std::ptrdiff_t&) const
   {
-    const int brick = this->Layout.BrickOfCell(cell);
+    const int brick = this->Lookup.Brick(cell);
     if (this->States[brick] != NodeState::Transparent)
     {
       this->Marks[brick] = 1;
@@ -122,14 +163,26 @@ public:
   }
 
 private:
-  const BrickLayout& Layout;
+  const BrickLookup& Lookup;
   const std::vector<NodeState>& States;
   std::vector<std::uint8_t>& Marks;
+};
+
+/// What a task needs from the shared buffer, found by a dry run of its rays.
+struct TaskPlan
+{
+  std::int64_t Task = -1;
+  std::vector<std::uint8_t> Needed; // by brick id: bricks its samples read (never transparent ones)
+  std::vector<int> Fetch;           // needed remote bricks not held when planned
+  std::size_t RemoteBytes = 0;      // bytes of all needed remote bricks
 };
 
 /**
  * The loop above, for one rank: collective over `ranks`. Writes the pixels of the tasks this rank
  * did into job.Result (the others stay as they were); returns a problem, or an empty string.
+ *
+ * The bricks of the next task are asked for before the current task is marched, so their transfer
+ * overlaps the work; the march goes in chunks, between which the rank serves the others' requests.
  */
 template <typename T>
 std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffer& in,
@@ -145,107 +198,158 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
   in.Store.ResetPeak();
   BrickExchange exchange(ranks, in.Store, queue, statistics);
   const int bricks = in.Layout.GetNumberOfBricks();
-  std::vector<std::uint8_t> needed(bricks);
+  const std::size_t budget = in.Store.GetCacheBudget();
   vtkSMPThreadLocal<std::vector<std::uint8_t>> localMarks;
+  const BrickLookup lookup(in.Layout);
   vtkNew<vtkTimerLog> timer;
-  bool missing = false;
+  const auto busy = [&](const std::function<void()>& work) {
+    timer->StartTimer();
+    work();
+    timer->StopTimer();
+    statistics.BusySeconds += timer->GetElapsedTime();
+  };
+
+  // The dry run: which bricks will a task's rays read?
+  const auto plan = [&](std::int64_t task) {
+    TaskPlan p;
+    p.Task = task;
+    p.Needed.assign(bricks, 0);
+    busy([&] {
+      vtkSMPTools::For(static_cast<vtkIdType>(job.TaskBegin(task)),
+        static_cast<vtkIdType>(job.TaskEnd(task)), 16, [&](vtkIdType b, vtkIdType e) {
+          std::vector<std::uint8_t>& marks = localMarks.Local();
+          marks.resize(bricks);
+          const BrickRecorder<T> recorder(lookup, in.BrickStates, marks);
+          const RayMarcher<T, BrickRecorder<T>> dryRun(recorder, dims, table, octree, settings);
+          MarchCounters ignored;
+          MarchPixels(dryRun, job, static_cast<std::size_t>(b), static_cast<std::size_t>(e), ignored);
+        });
+      for (std::vector<std::uint8_t>& marks : localMarks)
+      {
+        for (int b = 0; b < static_cast<int>(marks.size()); ++b)
+        {
+          p.Needed[b] |= marks[b];
+          marks[b] = 0;
+        }
+      }
+    });
+    for (int b = 0; b < bricks; ++b)
+    {
+      p.RemoteBytes += p.Needed[b] && !in.Store.IsOwn(b) ? in.Store.BrickBytes(b) : 0;
+    }
+    return p;
+  };
+  // Ask for the plan's remote bricks that are not held now (hits: those that are).
+  const auto request = [&](TaskPlan& p) {
+    p.Fetch.clear();
+    for (int b = 0; b < bricks; ++b)
+    {
+      if (p.Needed[b] && !in.Store.IsOwn(b))
+      {
+        if (in.Store.Find(b))
+        {
+          ++statistics.CacheHits;
+        }
+        else
+        {
+          p.Fetch.push_back(b);
+        }
+      }
+    }
+    statistics.CacheMisses += p.Fetch.size();
+    exchange.RequestBricks(p.Fetch);
+  };
+  // The next task: this rank's own, or stolen; its plan (Task -1: no work left anywhere).
+  const auto planNext = [&]() {
+    exchange.Poll();
+    if (queue.Empty() && !(TaskQueue::Steals(schedule) && exchange.Steal()))
+    {
+      return TaskPlan();
+    }
+    return plan(queue.Take());
+  };
 
   const std::function<const char*(int)> fault = [&](int brick) -> const char* {
     ++statistics.CacheMisses;
-    exchange.FetchBricks({ brick }, nullptr);
+    exchange.RequestBricks({ brick });
+    exchange.AwaitBricks();
     return in.Store.Find(brick);
   };
-  const BrickedVolume<T> prefetched(in.Layout, in.Store.Table(), in.BrickStates, nullptr);
-  const BrickedVolume<T> faulting(in.Layout, in.Store.Table(), in.BrickStates, &fault);
+  const BrickedVolume<T> prefetched(lookup, in.Store.Table(), in.BrickStates, nullptr);
+  const BrickedVolume<T> faulting(lookup, in.Store.Table(), in.BrickStates, &fault);
   const RayMarcher<T, BrickedVolume<T>> marcher(prefetched, dims, table, octree, settings);
   const RayMarcher<T, BrickedVolume<T>> faultMarcher(faulting, dims, table, octree, settings);
+  const std::size_t chunk = 64; // pixels marched between two polls
 
-  for (;;)
+  std::vector<std::uint8_t> pinned(bricks);
+  TaskPlan current = planNext();
+  bool requested = false; // current's bricks already asked for, while the previous task ran
+  while (current.Task >= 0)
   {
-    exchange.Poll();
-    if (queue.Empty())
+    TaskPlan next;
+    if (current.RemoteBytes <= budget)
     {
-      if (TaskQueue::Steals(schedule) && exchange.Steal())
+      pinned = current.Needed;
+      exchange.SetPinned(&pinned);
+      if (!requested)
       {
-        continue;
+        request(current);
       }
-      break;
-    }
-    const std::int64_t task = queue.Take();
-    const std::size_t first = job.TaskBegin(task), last = job.TaskEnd(task);
-    timer->StartTimer();
-
-    // Which bricks will this task's rays read? A dry run over the same samples says.
-    vtkSMPTools::For(static_cast<vtkIdType>(first), static_cast<vtkIdType>(last), 16,
-      [&](vtkIdType b, vtkIdType e) {
-        std::vector<std::uint8_t>& marks = localMarks.Local();
-        marks.resize(bricks);
-        const BrickRecorder<T> recorder(in.Layout, in.BrickStates, marks);
-        const RayMarcher<T, BrickRecorder<T>> dryRun(recorder, dims, table, octree, settings);
-        MarchCounters ignored;
-        MarchPixels(dryRun, job, static_cast<std::size_t>(b), static_cast<std::size_t>(e), ignored);
-      });
-    std::fill(needed.begin(), needed.end(), 0);
-    for (std::vector<std::uint8_t>& marks : localMarks)
-    {
-      for (int b = 0; b < static_cast<int>(marks.size()); ++b)
+      exchange.AwaitBricks();
+      // Ask for the next task's bricks now, if both tasks' bricks fit in the cache together.
+      next = planNext();
+      requested = next.Task >= 0 && current.RemoteBytes + next.RemoteBytes <= budget;
+      if (requested)
       {
-        needed[b] |= marks[b];
-        marks[b] = 0;
+        for (int b = 0; b < bricks; ++b)
+        {
+          pinned[b] |= next.Needed[b];
+        }
+        request(next);
       }
-    }
-    std::vector<int> fetch;
-    std::size_t remoteBytes = 0;
-    for (int b = 0; b < bricks; ++b)
-    {
-      if (!needed[b] || in.Store.IsOwn(b))
+      const std::size_t end = job.TaskEnd(current.Task);
+      for (std::size_t first = job.TaskBegin(current.Task); first < end; first += chunk)
       {
-        continue;
-      }
-      remoteBytes += in.Store.BrickBytes(b);
-      if (in.Store.Find(b))
-      {
-        ++statistics.CacheHits;
-      }
-      else
-      {
-        fetch.push_back(b);
-      }
-    }
-    timer->StopTimer();
-    statistics.BusySeconds += timer->GetElapsedTime();
-
-    if (remoteBytes <= in.Store.GetCacheBudget())
-    {
-      // Fetch the missing bricks together, then march on every thread.
-      statistics.CacheMisses += fetch.size();
-      exchange.FetchBricks(fetch, &needed);
-      timer->StartTimer();
-      vtkSMPTools::For(static_cast<vtkIdType>(first), static_cast<vtkIdType>(last), 16,
-        [&](vtkIdType b, vtkIdType e) {
-          MarchPixels(marcher, job, static_cast<std::size_t>(b), static_cast<std::size_t>(e),
-            counters.Local());
+        const std::size_t last = std::min(end, first + chunk);
+        busy([&] {
+          vtkSMPTools::For(static_cast<vtkIdType>(first), static_cast<vtkIdType>(last), 16,
+            [&](vtkIdType b, vtkIdType e) {
+              MarchPixels(marcher, job, static_cast<std::size_t>(b), static_cast<std::size_t>(e),
+                counters.Local());
+            });
         });
-      missing = missing || prefetched.HadMissingBrick();
+        exchange.Poll();
+      }
     }
     else
     {
-      // Too many bricks for the cache at once: march here, fetching each brick on its first miss.
+      // Too many bricks for the cache at once: march here, fetching each brick on its first miss
+      // (nothing else is on its way: a next task is only asked for when both fit).
       ++statistics.FaultedTasks;
-      timer->StartTimer();
-      MarchPixels(faultMarcher, job, first, last, counters.Local());
+      exchange.SetPinned(nullptr);
+      busy([&] {
+        MarchPixels(faultMarcher, job, job.TaskBegin(current.Task), job.TaskEnd(current.Task),
+          counters.Local());
+      });
+      next = planNext();
+      requested = false;
     }
-    timer->StopTimer();
-    statistics.BusySeconds += timer->GetElapsedTime();
     ++statistics.TasksDone;
     self->UpdateProgress(std::min(0.99, statistics.TasksDone / share));
+    current = std::move(next);
   }
+  if (prefetched.HadMissingBrick())
+  {
+    exchange.Finish();
+    return "Internal error: a brick was missing during a prefetched march.";
+  }
+  exchange.SetPinned(nullptr);
   exchange.Finish();
   statistics.Evictions = static_cast<double>(in.Store.GetEvictions());
   statistics.OwnBrickBytes = static_cast<double>(in.Store.GetOwnBytes());
   statistics.PeakCacheBytes = static_cast<double>(in.Store.GetPeakCacheBytes());
   statistics.PeakBrickBytes = statistics.OwnBrickBytes + statistics.PeakCacheBytes;
-  return missing ? "Internal error: a brick was missing during a prefetched march." : "";
+  return "";
 }
 
 } // namespace orc

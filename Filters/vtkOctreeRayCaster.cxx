@@ -463,7 +463,8 @@ void vtkOctreeRayCaster::ResetCamera(vtkCamera* camera, const double bounds[6], 
   camera->SetFocalPoint(center);
   camera->SetPosition(center[0] + distance * normal[0], center[1] + distance * normal[1],
     center[2] + distance * normal[2]);
-  camera->SetParallelScale(radius);
+  // As vtkRenderer: a tall image gets the sphere's width, not its height.
+  camera->SetParallelScale(aspect >= 1.0 ? radius : radius / aspect);
 }
 
 //------------------------------------------------------------------------------
@@ -622,6 +623,16 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
     });
   }
   marchTimer->StopTimer();
+  if (ranks)
+  {
+    // The gathers below are collective: every rank stops if one failed.
+    int failed = problem.empty() ? 0 : 1, anyFailed = 0;
+    ranks->AllReduce(&failed, &anyFailed, 1, vtkCommunicator::MAX_OP);
+    if (anyFailed && problem.empty())
+    {
+      problem = "Another rank failed while rendering (see its error).";
+    }
+  }
   if (!problem.empty())
   {
     vtkErrorMacro(<< problem);

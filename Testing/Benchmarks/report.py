@@ -168,6 +168,13 @@ def write(results, out):
         md.append(f"{name}: ours, FixedPoint, GPU" + (", reference" if not s["quick"] else "") + "\n\n")
         md.append(" ".join(f"![{k}](images/{name}-{k}.png)" for k in
                            (["ours", "fixedpoint", "gpu"] + ([] if s["quick"] else ["reference"]))) + "\n")
+    reading = os.path.join(out, "reading.md")  # written by hand from a full run; kept across runs
+    md.append("## 7. Reading the results against the paper's\n")
+    if os.path.exists(reading):
+        with open(reading) as f:
+            md.append(f.read())
+    else:
+        md.append("(No reading written for this run.)\n")
     plot_speed_error(results, out)
     with open(os.path.join(out, "README.md"), "w") as f:
         f.write("\n".join(md))

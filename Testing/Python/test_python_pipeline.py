@@ -78,6 +78,31 @@ class PythonPipeline(unittest.TestCase):
         caster.Update()  # no volume property
         self.assertTrue(errors)
 
+    def test_reset_camera_frames_as_vtk_renderer_does(self):
+        import vtkmodules.vtkRenderingOpenGL2  # noqa: F401  (a concrete vtkRenderer)
+        from vtkmodules.vtkRenderingCore import vtkRenderer, vtkRenderWindow
+
+        bounds = [-3.0, 7.0, 2.0, 5.0, -1.0, 11.0]
+        for size in ((400, 400), (600, 300), (300, 600)):
+            for horizontal in (0, 1):
+                window = vtkRenderWindow()
+                window.SetOffScreenRendering(1)
+                window.SetSize(*size)
+                renderer = vtkRenderer()
+                window.AddRenderer(renderer)
+                renderer.GetActiveCamera().SetUseHorizontalViewAngle(horizontal)
+                renderer.ResetCamera(bounds)
+                expected = renderer.GetActiveCamera()
+                camera = vtkCamera()
+                camera.SetUseHorizontalViewAngle(horizontal)
+                vtkOctreeRayCaster.ResetCamera(camera, bounds, size[0] / size[1])
+                for got, want in ((camera.GetPosition(), expected.GetPosition()),
+                                  (camera.GetFocalPoint(), expected.GetFocalPoint()),
+                                  (camera.GetViewUp(), expected.GetViewUp())):
+                    for g, w in zip(got, want):
+                        self.assertAlmostEqual(g, w, places=9, msg=f"{size} horizontal={horizontal}")
+                self.assertAlmostEqual(camera.GetParallelScale(), expected.GetParallelScale(), places=9)
+
     def test_print_self(self):
         text = str(self.render())
         self.assertIn("LeafSize: 8", text)
