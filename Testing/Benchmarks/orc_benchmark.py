@@ -387,14 +387,28 @@ class Bench:
         writer.SetInputData(image)
         writer.Write()
 
+    STUDIES = ("speed_against_error", "leaf_sizes", "ranks", "cache_fractions", "orders_and_schedules",
+               "worst_case")
+
     def run(self):
         os.makedirs(os.path.join(self.args.out, "images"), exist_ok=True)
         started = time.time()
-        for study in (self.speed_against_error, self.leaf_sizes, self.ranks, self.cache_fractions,
-                      self.orders_and_schedules, self.worst_case):
-            study()
-        self.results["machine"] = machine_facts(self.args)
-        self.results["seconds"] = time.time() - started
+        studies = self.args.studies.split(",") if self.args.studies else self.STUDIES
+        previous = os.path.join(self.args.out, "results.json")
+        if self.args.studies and os.path.exists(previous):
+            # Re-run only some studies: keep the others' results from the last full run.
+            with open(previous) as f:
+                kept = json.load(f)
+            kept.update({k: v for k, v in self.results.items() if k != "settings"})
+            self.results = kept
+            self.results.setdefault("rerun", []).append(
+                {"studies": studies, "date": machine_facts(self.args)["date"],
+                 "git": machine_facts(self.args)["git"]})
+        for name in studies:
+            getattr(self, name)()
+        if not self.args.studies:
+            self.results["machine"] = machine_facts(self.args)
+            self.results["seconds"] = time.time() - started
         with open(os.path.join(self.args.out, "results.json"), "w") as f:
             json.dump(self.results, f, indent=1)
         import report
@@ -431,6 +445,8 @@ def main():
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--quick", action="store_true", help="a tiny run that proves the harness works")
+    parser.add_argument("--studies", help="comma-separated studies to re-run, keeping the others' "
+                        f"results from OUT/results.json: {', '.join(Bench.STUDIES)}")
     parser.add_argument("--mpi-always", action="store_true", help=argparse.SUPPRESS)
     Bench(parser.parse_args()).run()
 

@@ -67,6 +67,9 @@ def write(results, out):
           f"in ms. Whole run {results['seconds'] / 60:.0f} min{' (quick mode: sizes and counts cut down, proves the harness only)' if s['quick'] else ''}.\n",
           "Regenerate with `scripts/benchmark.sh` (see the README). The machine is shared and noisy: compare "
           "ratios within one run, not times across runs.\n"]
+    for rerun in results.get("rerun", []):
+        md.append(f"Re-run on {rerun['date']} at OctreeRayCast {rerun['git']}: {', '.join(rerun['studies'])} "
+                  "(the other sections are from the run above).\n")
 
     md.append("## 1. Speed against error\n")
     md.append("Same volume, camera, transfer function, image size, thread count and sample distance for all "
