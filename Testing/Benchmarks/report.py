@@ -5,6 +5,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.ticker  # noqa: E402
 
 NAMES = {"octreeraycast": "OctreeRayCast", "fixedpoint": "VTK FixedPoint", "gpu": "VTK GPU (llvmpipe)"}
 
@@ -31,6 +32,7 @@ def plot_speed_error(results, out):
             for t, psnr, step in pts:
                 ax.annotate(f"{step:g}", (t, psnr), fontsize=6, xytext=(2, 2), textcoords="offset points")
         ax.set_xscale("log")
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.set_xlabel("render time, s (median)")
         ax.set_ylabel("PSNR against float64 reference, dB")
         ax.set_title(f"{volume}, {tf}", fontsize=9)
@@ -111,13 +113,14 @@ def write(results, out):
     md.append("## 3. The paper's Tables 2 and 3: ranks\n")
     md.append("Ranks run with 1 thread each, cache 20 %, on this 2-core machine: 1 and 2 ranks are real "
               "speed-ups; beyond 2 the ranks share the cores, so the wall time shows contention and the work "
-              "counts are the result. **Derived** speed-up = T(1) / max busy time of a rank (what N cores "
-              "would give if only the work mattered; communication waits not included).\n")
+              "counts are the result. **Derived** speed-up = busy(1) / max busy time of a rank, both from the "
+              "first (cold) render (what N cores would give if only the work mattered; waits for bricks and "
+              "steals not included).\n")
     for v, rows_ in results["ranks"].items():
-        t1 = rows_[0]["time"]["median"]
+        t1, b1 = rows_[0]["time"]["median"], rows_[0]["busy_max"]
         rows = []
         for r in rows_:
-            rows.append([r["ranks"], ms(r["time"]), f"{t1 / r['time']['median']:.2f}", f"{t1 / r['busy_max']:.2f}",
+            rows.append([r["ranks"], ms(r["time"]), f"{t1 / r['time']['median']:.2f}", f"{b1 / r['busy_max']:.2f}",
                          f"{r['imbalance']:.2f}", " / ".join(f"{x / 1e6:.2f}" for x in r["samples_per_rank"]),
                          int(r["steals"]), f"{r['bytes_received'] / 1e6:.1f}", f"{1000 * r['idle_mean']:.0f}"])
         md.append(f"**{v}**\n\n")
@@ -126,7 +129,7 @@ def write(results, out):
     plot_lines(os.path.join(out, "ranks.png"), "ranks", "speed-up",
                [(f"{v} real", [r["ranks"] for r in rows_], [rows_[0]["time"]["median"] / r["time"]["median"] for r in rows_])
                 for v, rows_ in results["ranks"].items()] +
-               [(f"{v} derived", [r["ranks"] for r in rows_], [rows_[0]["time"]["median"] / r["busy_max"] for r in rows_])
+               [(f"{v} derived", [r["ranks"] for r in rows_], [rows_[0]["busy_max"] / r["busy_max"] for r in rows_])
                 for v, rows_ in results["ranks"].items()])
     md.append("![ranks](ranks.png)\n")
 
