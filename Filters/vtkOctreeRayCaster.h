@@ -323,8 +323,9 @@ private:
   void operator=(const vtkOctreeRayCaster&) = delete;
 
 public:
-  struct Internals;
-  struct Setup;
+  // Opaque to users; named here so the .cxx's helper templates can take them.
+  struct Internals; // what persists between renders: octree, tables, pixel order, shared buffer
+  struct Setup;     // the checked input and settings of one render
 
 private:
   vtkCamera* EditableCamera();
