@@ -1,9 +1,11 @@
 /**
  * @brief   building the distributed shared buffer, collectively (the paper's section 2.4)
  *
- * Each rank keeps its round-robin share of the bricks (copied out of its input), ranges every brick
- * and every octree leaf from the bricks it owns, and the ranges are combined over the ranks by min
- * and max reductions: classification is global, and no voxel moves.
+ * Each rank holds one piece of the input (its pipeline read only that) and keeps its round-robin
+ * share of the bricks: the parts of them its piece holds are copied, the rest come in one message
+ * from each rank whose piece overlaps them. Each rank ranges its bricks and the octree leaves they
+ * hold, and the ranges are combined over the ranks by min and max reductions: classification is
+ * global without moving any more voxels.
  */
 #ifndef orcSharedBuffer_h
 #define orcSharedBuffer_h
@@ -13,9 +15,13 @@
 #include "orcTransferFunctionTable.h"
 
 #include "vtkCommunicator.h"
+#include "vtkMPICommunicator.h"
 #include "vtkMPIController.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <sstream>
 #include <string>
@@ -51,12 +57,57 @@ struct SharedBuffer
   }
 };
 
-/// Collective: every rank of `ranks` calls it with its copy of the volume. False with a problem
-/// (the same on every rank) if the cache cannot hold one brick.
+namespace detail
+{
+
+inline bool Contains(const int outer[6], const int inner[6])
+{
+  return outer[0] <= inner[0] && inner[1] <= outer[1] && outer[2] <= inner[2] && inner[3] <= outer[3] &&
+    outer[4] <= inner[4] && inner[5] <= outer[5];
+}
+
+inline bool Intersect(const int a[6], const int b[6], int out[6])
+{
+  for (int k = 0; k < 3; ++k)
+  {
+    out[2 * k] = std::max(a[2 * k], b[2 * k]);
+    out[2 * k + 1] = std::min(a[2 * k + 1], b[2 * k + 1]);
+    if (out[2 * k] > out[2 * k + 1])
+    {
+      return false;
+    }
+  }
+  return true;
+}
+
+/// Copy the voxels of `box` from a block stored over `from` into a block stored over `to`.
+template <typename T>
+void CopyBox(const T* source, const int from[6], T* target, const int to[6], const int box[6])
+{
+  const std::size_t fx = from[1] - from[0] + 1, fxy = fx * (from[3] - from[2] + 1);
+  const std::size_t tx = to[1] - to[0] + 1, txy = tx * (to[3] - to[2] + 1);
+  for (int z = box[4]; z <= box[5]; ++z)
+    for (int y = box[2]; y <= box[3]; ++y)
+    {
+      const T* in = source + (z - from[4]) * fxy + (y - from[2]) * fx + (box[0] - from[0]);
+      T* out = target + (z - to[4]) * txy + (y - to[2]) * tx + (box[0] - to[0]);
+      std::copy(in, in + (box[1] - box[0] + 1), out);
+    }
+}
+
+} // namespace detail
+
+/**
+ * Collective: every rank of `ranks` calls it with the piece of the volume it holds (`piece`: inclusive
+ * voxel bounds in the volume's index space, from 0; `voxels` stored over it, x fastest). Each rank
+ * ends with its own bricks: from its piece, and for the parts its piece lacks, from the ranks whose
+ * pieces hold them (one message to every other rank). False with a problem, the same on every rank,
+ * if the cache cannot hold one brick or the pieces do not cover the volume.
+ */
 template <typename T>
 bool BuildSharedBuffer(SharedBuffer& in, MinMaxOctree& octree, vtkMPIController* ranks,
-  const T* voxels, const int dims[3], int leafSize, int brickSize, double cacheFraction,
-  std::string& problem)
+  const T* voxels, const int piece[6], const int dims[3], int leafSize, int brickSize,
+  double cacheFraction, std::string& problem)
 {
   const int rank = ranks->GetLocalProcessId(), count = ranks->GetNumberOfProcesses();
   in.Layout.Initialize(dims, brickSize);
@@ -73,6 +124,123 @@ bool BuildSharedBuffer(SharedBuffer& in, MinMaxOctree& octree, vtkMPIController*
     problem = message.str();
     return false;
   }
+
+  // Every rank's piece; what each rank must send to the owners of bricks its piece overlaps.
+  std::vector<int> pieces(6 * static_cast<std::size_t>(count));
+  ranks->AllGather(piece, pieces.data(), 6);
+  const auto pieceOf = [&](int r) { return &pieces[6 * static_cast<std::size_t>(r)]; };
+  std::vector<std::vector<char>> outbox(count);
+  std::vector<std::vector<T>> own(bricks);
+  std::vector<std::vector<std::uint8_t>> filled(bricks); // per voxel, for bricks built from messages
+  for (int b = 0; b < bricks; ++b)
+  {
+    int box[6], part[6];
+    in.Layout.VoxelBox(b, box);
+    const int owner = in.Store.Owner(b);
+    if (owner == rank)
+    {
+      own[b].resize(in.Layout.VoxelCount(b));
+      if (detail::Contains(piece, box))
+      {
+        detail::CopyBox(voxels, piece, own[b].data(), box, box);
+        continue;
+      }
+      filled[b].assign(own[b].size(), 0);
+      if (detail::Intersect(piece, box, part))
+      {
+        detail::CopyBox(voxels, piece, own[b].data(), box, part);
+        for (int z = part[4]; z <= part[5]; ++z)
+          for (int y = part[2]; y <= part[3]; ++y)
+            for (int x = part[0]; x <= part[1]; ++x)
+              filled[b][((z - box[4]) * (box[3] - box[2] + 1) + (y - box[2])) * (box[1] - box[0] + 1) +
+                (x - box[0])] = 1;
+      }
+    }
+    else if (!detail::Contains(pieceOf(owner), box) && detail::Intersect(piece, box, part))
+    {
+      std::vector<char>& message = outbox[owner];
+      const std::int32_t header[7] = { b, part[0], part[1], part[2], part[3], part[4], part[5] };
+      const char* h = reinterpret_cast<const char*>(header);
+      message.insert(message.end(), h, h + sizeof(header));
+      const std::size_t n = static_cast<std::size_t>(part[1] - part[0] + 1) * (part[3] - part[2] + 1) *
+        (part[5] - part[4] + 1);
+      const std::size_t at = message.size();
+      message.resize(at + n * sizeof(T));
+      std::vector<T> block(n);
+      detail::CopyBox(voxels, piece, block.data(), part, part);
+      std::memcpy(message.data() + at, block.data(), n * sizeof(T));
+    }
+  }
+  // One message to every other rank (maybe empty), sent without blocking; then one from each.
+  const int tag = 101;
+  std::vector<vtkMPICommunicator::Request> sends(count);
+  for (int r = 0; r < count; ++r)
+  {
+    if (r != rank)
+    {
+      outbox[r].push_back(0); // never empty
+      ranks->NoBlockSend(outbox[r].data(), static_cast<int>(outbox[r].size()), r, tag, sends[r]);
+    }
+  }
+  vtkMPICommunicator* comm = vtkMPICommunicator::SafeDownCast(ranks->GetCommunicator());
+  for (int r = 0; r < count; ++r)
+  {
+    if (r == rank)
+    {
+      continue;
+    }
+    int flag = 0, source = -1, size = 0;
+    while (!flag)
+    {
+      comm->Iprobe(r, tag, &flag, &source, static_cast<const char*>(nullptr), &size);
+    }
+    std::vector<char> message(static_cast<std::size_t>(size));
+    ranks->Receive(message.data(), size, r, tag);
+    for (std::size_t at = 0; at + 7 * sizeof(std::int32_t) <= message.size() - 1;)
+    {
+      std::int32_t header[7];
+      std::memcpy(header, message.data() + at, sizeof(header));
+      at += sizeof(header);
+      const int b = header[0];
+      const int* part = header + 1;
+      int box[6];
+      in.Layout.VoxelBox(b, box);
+      const std::size_t n = static_cast<std::size_t>(part[1] - part[0] + 1) * (part[3] - part[2] + 1) *
+        (part[5] - part[4] + 1);
+      std::vector<T> block(n);
+      std::memcpy(block.data(), message.data() + at, n * sizeof(T));
+      at += n * sizeof(T);
+      detail::CopyBox(block.data(), part, own[b].data(), box, part);
+      for (int z = part[4]; z <= part[5]; ++z)
+        for (int y = part[2]; y <= part[3]; ++y)
+          for (int x = part[0]; x <= part[1]; ++x)
+            filled[b][((z - box[4]) * (box[3] - box[2] + 1) + (y - box[2])) * (box[1] - box[0] + 1) +
+              (x - box[0])] = 1;
+    }
+  }
+  for (int r = 0; r < count; ++r)
+  {
+    if (r != rank)
+    {
+      sends[r].Wait();
+    }
+  }
+  int covered = 1, allCovered = 0;
+  for (int b = rank; b < bricks; b += count)
+  {
+    for (std::uint8_t f : filled[b])
+    {
+      covered &= f;
+    }
+  }
+  ranks->AllReduce(&covered, &allCovered, 1, vtkCommunicator::MIN_OP);
+  if (!allCovered)
+  {
+    problem = "The ranks' pieces of the input do not cover the whole volume.";
+    return false;
+  }
+
+  // Ranges of this rank's bricks and of the leaves they hold; then combined over the ranks.
   if (leafSize > 0)
   {
     octree.Initialize(dims, leafSize);
@@ -80,28 +248,23 @@ bool BuildSharedBuffer(SharedBuffer& in, MinMaxOctree& octree, vtkMPIController*
   }
   std::vector<double> lo(bricks, std::numeric_limits<double>::infinity()),
     hi(bricks, -std::numeric_limits<double>::infinity());
-  const std::size_t nx = dims[0], nxy = nx * dims[1];
   for (int b = rank; b < bricks; b += count)
   {
     int box[6];
     in.Layout.VoxelBox(b, box);
-    std::vector<char> bytes(in.Store.BrickBytes(b));
-    T* out = reinterpret_cast<T*>(bytes.data());
-    for (int z = box[4]; z <= box[5]; ++z)
-      for (int y = box[2]; y <= box[3]; ++y)
-        for (int x = box[0]; x <= box[1]; ++x)
-        {
-          const T v = voxels[z * nxy + y * nx + x];
-          *out++ = v;
-          const double d = static_cast<double>(v);
-          lo[b] = d < lo[b] ? d : lo[b]; // NaN left out, as in the octree
-          hi[b] = d > hi[b] ? d : hi[b];
-        }
+    for (const T v : own[b])
+    {
+      const double d = static_cast<double>(v);
+      lo[b] = d < lo[b] ? d : lo[b]; // NaN left out, as in the octree
+      hi[b] = d > hi[b] ? d : hi[b];
+    }
     if (leafSize > 0)
     {
-      octree.AccumulateLeaves(reinterpret_cast<const T*>(bytes.data()), box, 0,
-        octree.GetLevel(0).Dims[2]);
+      octree.AccumulateLeaves(own[b].data(), box, 0, octree.GetLevel(0).Dims[2]);
     }
+    std::vector<char> bytes(own[b].size() * sizeof(T));
+    std::memcpy(bytes.data(), own[b].data(), bytes.size());
+    std::vector<T>().swap(own[b]);
     in.Store.StoreOwn(b, std::move(bytes));
   }
   in.BrickMin.resize(bricks);

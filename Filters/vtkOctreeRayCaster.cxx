@@ -15,6 +15,7 @@
 #include "vtkColorTransferFunction.h"
 #include "vtkDataArray.h"
 #include "vtkDoubleArray.h"
+#include "vtkExtentTranslator.h"
 #include "vtkFieldData.h"
 #include "vtkFloatArray.h"
 #include "vtkImageData.h"
@@ -60,10 +61,12 @@ struct OctreeKey
   int LeafSize = -1;
   int BrickSize = 0;         // 0: no shared buffer (one rank)
   double CacheFraction = 0;
+  int Piece[6] = { 0, 0, 0, 0, 0, 0 };
   bool operator==(const OctreeKey& o) const
   {
     return Array == o.Array && ArrayTime == o.ArrayTime && std::equal(Dims, Dims + 3, o.Dims) &&
-      LeafSize == o.LeafSize && BrickSize == o.BrickSize && CacheFraction == o.CacheFraction;
+      LeafSize == o.LeafSize && BrickSize == o.BrickSize && CacheFraction == o.CacheFraction &&
+      std::equal(Piece, Piece + 6, o.Piece);
   }
 };
 
@@ -175,9 +178,11 @@ struct vtkOctreeRayCaster::Internals
 struct vtkOctreeRayCaster::Setup
 {
   vtkDataArray* Scalars = nullptr;
-  void* Voxels = nullptr;
+  void* Voxels = nullptr;   // the piece's voxels
   int DataType = 0;
-  int Dims[3] = { 0, 0, 0 };
+  int WholeExtent[6] = { 0, -1, 0, -1, 0, -1 };
+  int Piece[6] = { 0, -1, 0, -1, 0, -1 }; // the input's extent, counted from the whole extent's start
+  int Dims[3] = { 0, 0, 0 }; // of the whole volume
   double Range[2] = { 0, 0 };
   double Step = 0, UnitDistance = 0;
 };
@@ -395,11 +400,21 @@ int vtkOctreeRayCaster::RequestInformation(
 int vtkOctreeRayCaster::RequestUpdateExtent(
   vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector*)
 {
-  // Every pixel may see any voxel: ask for the whole volume, in one piece.
+  // One rank needs the whole volume. With several, each rank reads one piece (the extent
+  // translator's split), and the bricks are built from the pieces (see BuildSharedBuffer).
   vtkInformation* inInfo = inputVector[0]->GetInformationObject(0);
-  int whole[6];
+  int whole[6], piece[6];
   inInfo->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), whole);
-  inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT(), whole, 6);
+  std::copy(whole, whole + 6, piece);
+  const int ranks = this->Controller ? this->Controller->GetNumberOfProcesses() : 1;
+  if (ranks > 1)
+  {
+    vtkNew<vtkExtentTranslator> translator;
+    translator->PieceToExtentThreadSafe(this->Controller->GetLocalProcessId(), ranks, 0, whole,
+      piece, vtkExtentTranslator::BLOCK_MODE, 0);
+  }
+  // Asking for an extent of our own: piece 0 of 1, or a structured source would split it again.
+  inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT(), piece, 6);
   inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER(), 0);
   inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES(), 1);
   inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_GHOST_LEVELS(), 0);
@@ -412,6 +427,12 @@ void vtkOctreeRayCaster::ComputeWorldBounds(vtkImageData* image, double bounds[6
 {
   int extent[6];
   image->GetExtent(extent);
+  ComputeWorldBounds(image, extent, bounds);
+}
+
+void vtkOctreeRayCaster::ComputeWorldBounds(
+  vtkImageData* image, const int extent[6], double bounds[6])
+{
   for (int k = 0; k < 3; ++k)
   {
     bounds[2 * k] = VTK_DOUBLE_MAX;
@@ -523,6 +544,7 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
   octreeKey.LeafSize = this->LeafSize;
   octreeKey.BrickSize = ranks ? this->BrickSize : 0;
   octreeKey.CacheFraction = ranks ? this->CacheFraction : 0.0;
+  std::copy(setup.Piece, setup.Piece + 6, octreeKey.Piece);
   if (!(octreeKey == in.BuiltOctree))
   {
     vtkNew<vtkTimerLog> timer;
@@ -532,7 +554,7 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
     switch (setup.Scalars->GetDataType())
     {
       vtkTemplateMacro(built = ranks
-          ? orc::BuildSharedBuffer(in.Buffer, in.Octree, ranks, static_cast<const VTK_TT*>(setup.Voxels), dims,
+          ? orc::BuildSharedBuffer(in.Buffer, in.Octree, ranks, static_cast<const VTK_TT*>(setup.Voxels), setup.Piece, dims,
               this->LeafSize, this->BrickSize, this->CacheFraction, problem)
           : BuildOctree(in, static_cast<const VTK_TT*>(setup.Voxels), dims, this->LeafSize));
     }
@@ -577,7 +599,7 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
 
   // 4. The view.
   orc::RayCamera rays;
-  if (!this->SetUpRays(input, rays))
+  if (!this->SetUpRays(input, setup.WholeExtent, rays))
   {
     vtkErrorMacro("Degenerate view or volume: check the camera (position, focal point, view up, "
                   "view angle, parallel scale) and the input's spacing and direction.");
@@ -769,7 +791,16 @@ std::string vtkOctreeRayCaster::CheckInput(
   }
   int association = -1;
   vtkDataArray* scalars = this->GetInputArrayToProcess(0, inputVector, association);
-  input->GetDimensions(setup.Dims);
+  inputVector[0]->GetInformationObject(0)->Get(
+    vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), setup.WholeExtent);
+  int extent[6];
+  input->GetExtent(extent);
+  for (int k = 0; k < 3; ++k)
+  {
+    setup.Dims[k] = setup.WholeExtent[2 * k + 1] - setup.WholeExtent[2 * k] + 1;
+    setup.Piece[2 * k] = extent[2 * k] - setup.WholeExtent[2 * k];
+    setup.Piece[2 * k + 1] = extent[2 * k + 1] - setup.WholeExtent[2 * k];
+  }
   const int* dims = setup.Dims;
   if (!scalars)
   {
@@ -786,6 +817,11 @@ std::string vtkOctreeRayCaster::CheckInput(
     problem << "The volume must have at least 2 points along each axis, not " << dims[0] << " x "
             << dims[1] << " x " << dims[2] << ".";
     return problem.str();
+  }
+  const bool whole = std::equal(extent, extent + 6, setup.WholeExtent);
+  if (!whole && !(this->Controller && this->Controller->GetNumberOfProcesses() > 1))
+  {
+    return "The input holds only part of its whole extent; one rank renders whole volumes only.";
   }
   if (scalars->GetNumberOfTuples() != input->GetNumberOfPoints())
   {
@@ -854,7 +890,7 @@ void vtkOctreeRayCaster::TabulateTransferFunction(
 }
 
 //------------------------------------------------------------------------------
-bool vtkOctreeRayCaster::SetUpRays(vtkImageData* input, orc::RayCamera& rays)
+bool vtkOctreeRayCaster::SetUpRays(vtkImageData* input, const int wholeExtent[6], orc::RayCamera& rays)
 {
   const int width = this->ImageSize[0], height = this->ImageSize[1];
   vtkCamera* camera = this->Internal->LastCamera;
@@ -870,7 +906,7 @@ bool vtkOctreeRayCaster::SetUpRays(vtkImageData* input, orc::RayCamera& rays)
   if (!this->Camera || this->AutoCamera)
   {
     double bounds[6];
-    this->ComputeWorldBounds(input, bounds);
+    this->ComputeWorldBounds(input, wholeExtent, bounds);
     this->ResetCamera(camera, bounds, static_cast<double>(width) / height);
   }
   orc::RayCamera::View view;
@@ -892,9 +928,7 @@ bool vtkOctreeRayCaster::SetUpRays(vtkImageData* input, orc::RayCamera& rays)
       indexToWorld[3 * r + c] = direction[3 * r + c] * spacing[c];
     }
   }
-  int extent[6];
-  input->GetExtent(extent);
-  input->TransformIndexToPhysicalPoint(extent[0], extent[2], extent[4], worldOrigin);
+  input->TransformIndexToPhysicalPoint(wholeExtent[0], wholeExtent[2], wholeExtent[4], worldOrigin);
   return rays.Configure(view, width, height, worldOrigin, indexToWorld);
 }
 

@@ -283,6 +283,7 @@ public:
    * World bounds of an image: the box around its eight corners, direction matrix included.
    */
   static void ComputeWorldBounds(vtkImageData* image, double bounds[6]);
+  static void ComputeWorldBounds(vtkImageData* image, const int extent[6], double bounds[6]);
 
   /// The camera the last render used (the set one, or the framed default).
   vtkCamera* GetLastCamera();
@@ -336,7 +337,7 @@ private:
   /// Check the input and settings; the problem found, or an empty string.
   std::string CheckInput(vtkImageData* input, vtkInformationVector** inputVector, Setup& setup);
   void TabulateTransferFunction(const double range[2], double step, double unitDistance);
-  bool SetUpRays(vtkImageData* input, orc::RayCamera& rays);
+  bool SetUpRays(vtkImageData* input, const int wholeExtent[6], orc::RayCamera& rays);
   vtkSmartPointer<vtkUnsignedCharArray> CompositeOverBackground(vtkFloatArray* rgba);
   /// The private controller of the ranks (made collectively once), or null for one process.
   vtkMPIController* RankController();

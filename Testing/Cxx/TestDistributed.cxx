@@ -164,6 +164,43 @@ TEST(Distributed, CTHeadIsBitIdenticalForEveryScheduleAndOrder)
   }
 }
 
+TEST(Distributed, EachRankReadsOnlyItsPieceOfTheVolume)
+{
+  // A reader, as in pvbatch or orc-render: each rank's pipeline reads one piece, and the bricks
+  // are assembled from the pieces by messages.
+  const std::string path = orctest::DataDirectory() + "/cthead.vti";
+  vtkNew<vtkXMLImageDataReader> reader;
+  reader->SetFileName(path.c_str());
+  vtkSmartPointer<vtkImageData> whole = orctest::ReadDataset("cthead");
+  ASSERT_TRUE(whole);
+  vtkSmartPointer<vtkVolumeProperty> property = BoneProperty();
+  const Render serial = RenderWith(whole, property, true);
+  for (int brick : { 32, 13 }) // bricks aligned with the pieces' boundaries or not
+  {
+    vtkNew<vtkOctreeRayCaster> caster;
+    caster->SetInputConnection(reader->GetOutputPort());
+    caster->SetVolumeProperty(property);
+    caster->SetImageSize(72, 64);
+    caster->SetSegmentLength(64);
+    caster->GatherToAllOn();
+    caster->SetBrickSize(brick);
+    caster->SetController(Ranks());
+    const std::vector<float> image = orctest::RenderRGBA(caster);
+    SCOPED_TRACE(testing::Message() << "ranks " << NumberOfRanks() << " brick " << brick);
+    ExpectBitIdentical(serial.RGBA, image);
+    vtkImageData* piece = vtkImageData::SafeDownCast(caster->GetInputDataObject(0, 0));
+    ASSERT_TRUE(piece);
+    if (NumberOfRanks() > 1)
+    {
+      EXPECT_LT(piece->GetNumberOfPoints(), whole->GetNumberOfPoints());
+    }
+    else
+    {
+      EXPECT_EQ(piece->GetNumberOfPoints(), whole->GetNumberOfPoints());
+    }
+  }
+}
+
 TEST(Distributed, BrickCountNotAMultipleOfRanksAndMoreRanksThanBricks)
 {
   const int odd[3] = { 36, 8, 50 }; // bricks of 7: 5 x 1 x 7 = 35
