@@ -401,9 +401,9 @@ class Bench:
                 kept = json.load(f)
             kept.update({k: v for k, v in self.results.items() if k != "settings"})
             self.results = kept
-            self.results.setdefault("rerun", []).append(
-                {"studies": studies, "date": machine_facts(self.args)["date"],
-                 "git": machine_facts(self.args)["git"]})
+            facts = machine_facts(self.args)
+            self.results["rerun"] = [r for r in self.results.get("rerun", []) if not set(r["studies"]) <= set(studies)]
+            self.results["rerun"].append({"studies": studies, "date": facts["date"], "git": facts["git"]})
         for name in studies:
             getattr(self, name)()
         if not self.args.studies:
