@@ -758,16 +758,26 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
     AddCount(fd, "Bricks", in.Buffer.Layout.GetNumberOfBricks());
     AddStatistic(fd, "CacheBudgetBytes", static_cast<double>(in.Buffer.Store.GetCacheBudget()));
     // One tuple per rank (only this rank's on the others), named as in orc-render's JSON.
+    // and, where every rank's row is here, their total (the peak for peak_* statistics).
     const int rows = static_cast<int>(perRank.size() / orc::RankStatistics::Count);
     for (int k = 0; k < orc::RankStatistics::Count; ++k)
     {
+      const std::string name = orc::RankStatistics::Names()[k];
       vtkNew<vtkDoubleArray> a;
-      a->SetName((std::string("PerRank_") + orc::RankStatistics::Names()[k]).c_str());
+      a->SetName(("PerRank_" + name).c_str());
+      double sum = 0.0, peak = 0.0;
       for (int r = 0; r < rows; ++r)
       {
-        a->InsertNextValue(perRank[r * orc::RankStatistics::Count + k]);
+        const double v = perRank[r * orc::RankStatistics::Count + k];
+        a->InsertNextValue(v);
+        sum += v;
+        peak = std::max(peak, v);
       }
       fd->AddArray(a);
+      if (rows == ranks->GetNumberOfProcesses())
+      {
+        AddStatistic(fd, ("Total_" + name).c_str(), name.compare(0, 5, "peak_") == 0 ? peak : sum);
+      }
     }
   }
   in.OctreeSeconds = 0.0; // reported once, by the render that built it

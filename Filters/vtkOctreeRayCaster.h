@@ -30,7 +30,10 @@
  *
  * What the last render did is in the output's field data (one-tuple arrays): Rays, Samples,
  * Segments, TransparentNodesSkipped, EarlyTerminations, OctreeNodes, OctreeBuildSeconds,
- * ClassificationSeconds, MarchSeconds, RenderSeconds, Threads.
+ * ClassificationSeconds, MarchSeconds, RenderSeconds, Threads, Ranks; with several ranks also Bricks,
+ * CacheBudgetBytes, PerRank_<statistic> (one tuple per rank: tasks_done, steals, bricks_fetched,
+ * bytes_received, cache_hits, cache_misses, busy_seconds, idle_seconds, peak_brick_bytes, ...) and
+ * Total_<statistic>.
  *
  * @warning Only the first component of the scalars is rendered, with a single (non-independent)
  * transfer function; shading, gradient opacity, clipping planes, cropping and the camera's window

@@ -159,6 +159,10 @@ TEST(Distributed, CTHeadIsBitIdenticalForEveryScheduleAndOrder)
       {
         EXPECT_EQ(Total(distributed.Caster, "PerRank_tasks_done"),
           orctest::Statistic(distributed.Caster, "Tasks"));
+        EXPECT_EQ(orctest::Statistic(distributed.Caster, "Total_tasks_done"),
+          orctest::Statistic(distributed.Caster, "Tasks"));
+        EXPECT_EQ(orctest::Statistic(distributed.Caster, "Total_bricks_fetched"),
+          Total(distributed.Caster, "PerRank_bricks_fetched"));
       }
     }
   }
