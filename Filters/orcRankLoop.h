@@ -99,6 +99,8 @@ template <typename T>
 class BrickedVolume
 {
 public:
+  static constexpr bool RecordsCells = false;
+
   BrickedVolume(const BrickLookup& lookup, const std::vector<const char*>& table,
     const std::vector<NodeState>& brickStates, const std::function<const char*(int)>* fault)
     : Lookup(lookup)
@@ -140,11 +142,17 @@ private:
   mutable std::atomic<bool> Missing{ false };
 };
 
-/// A RayMarcher source that reads nothing: it marks the brick of every sample.
+/**
+ * A RayMarcher source that reads nothing: the dry run of a task. The marcher walks the octree as
+ * for real and reports the cells its samples fall in (RecordCells); this marks their bricks, except
+ * bricks the transfer function makes transparent, which are never read.
+ */
 template <typename T>
 class BrickRecorder
 {
 public:
+  static constexpr bool RecordsCells = true;
+
   BrickRecorder(const BrickLookup& lookup, const std::vector<NodeState>& brickStates,
     std::vector<std::uint8_t>& marks)
     : Lookup(lookup)
@@ -152,14 +160,17 @@ public:
     , Marks(marks)
   {
   }
-  bool Stencil(const int cell[3], const T*&, std::ptrdiff_t&, std::ptrdiff_t&) const
+  bool SameGroup(const int a[3], const int b[3]) const
+  {
+    return this->Lookup.Brick(a) == this->Lookup.Brick(b);
+  }
+  void Record(const int cell[3]) const
   {
     const int brick = this->Lookup.Brick(cell);
     if (this->States[brick] != NodeState::Transparent)
     {
       this->Marks[brick] = 1;
     }
-    return false;
   }
 
 private:

@@ -76,6 +76,8 @@ template <typename T>
 class FlatVolume
 {
 public:
+  static constexpr bool RecordsCells = false; // a source that is read (see RayMarcher::RecordCells)
+
   FlatVolume(const T* voxels, const int dims[3])
     : Voxels(voxels)
     , RowStride(dims[0])
@@ -256,27 +258,36 @@ private:
     const double last = std::ceil((t1 - s.Enter) / step - 0.5);
     std::int64_t k = std::max<std::int64_t>(s.NextSample, static_cast<std::int64_t>(std::max(first, 0.0)));
     const std::int64_t end = std::min<std::int64_t>(s.Count - 1, static_cast<std::int64_t>(last));
-    for (; k <= end; ++k)
+    if constexpr (Source::RecordsCells)
     {
-      if (this->Sample(s, k))
+      // A dry run: tell the source which cells samples k..end fall in, without sampling.
+      if (k <= end)
       {
-        s.NextSample = k + 1;
-        return true;
+        this->RecordCells(s, k, end);
       }
+      s.NextSample = std::max(s.NextSample, end + 1);
+      return false;
     }
-    s.NextSample = std::max(s.NextSample, end + 1);
-    return false;
+    else
+    {
+      for (; k <= end; ++k)
+      {
+        if (this->Sample(s, k))
+        {
+          s.NextSample = k + 1;
+          return true;
+        }
+      }
+      s.NextSample = std::max(s.NextSample, end + 1);
+      return false;
+    }
   }
 
-  /// Take sample k; true if the ray is finished after it.
-  bool Sample(RayState& s, std::int64_t k) const
+  /// Where sample k is: its cell and its place in the cell.
+  void Locate(const RayState& s, std::int64_t k, int cell[3], double p[3]) const
   {
-    ++s.Counters->Samples;
-    const bool lastSample = k == s.Count - 1;
-    const double t = lastSample ? s.LastStart + 0.5 * s.LastFraction * this->Settings.Step
-                                : s.Enter + (k + 0.5) * this->Settings.Step;
-    double p[3];
-    int cell[3];
+    const double t = k == s.Count - 1 ? s.LastStart + 0.5 * s.LastFraction * this->Settings.Step
+                                      : s.Enter + (k + 0.5) * this->Settings.Step;
     for (int a = 0; a < 3; ++a)
     {
       const double x = s.Path->Origin[a] + t * s.Path->Direction[a];
@@ -285,6 +296,38 @@ private:
       p[a] = x - i;
       cell[a] = i;
     }
+  }
+
+  /**
+   * Give the source the cells of samples first..last, by bisection: a sample's cell index is
+   * monotone along each axis in k (positions are affine in k, and rounding and clamping keep order),
+   * so if the first and last samples of a run share a group of cells (a brick), so do all between.
+   */
+  void RecordCells(const RayState& s, std::int64_t first, std::int64_t last) const
+  {
+    int a[3], b[3];
+    double p[3];
+    this->Locate(s, first, a, p);
+    this->Locate(s, last, b, p);
+    if (this->Voxels.SameGroup(a, b) || last - first <= 1)
+    {
+      this->Voxels.Record(a);
+      this->Voxels.Record(b);
+      return;
+    }
+    const std::int64_t middle = first + (last - first) / 2;
+    this->RecordCells(s, first, middle);
+    this->RecordCells(s, middle, last);
+  }
+
+  /// Take sample k; true if the ray is finished after it.
+  bool Sample(RayState& s, std::int64_t k) const
+  {
+    ++s.Counters->Samples;
+    const bool lastSample = k == s.Count - 1;
+    double p[3];
+    int cell[3];
+    this->Locate(s, k, cell, p);
     const T* corner;
     std::ptrdiff_t sy, sz;
     if (!this->Voxels.Stencil(cell, corner, sy, sz))
