@@ -6,7 +6,12 @@ data=${OCTREERAYCAST_DATA_DIR:-$HOME/.cache/octreeraycast}
 venv=${OCTREERAYCAST_BENCH_VENV:-$data/bench-venv}
 if [ ! -x "$venv/bin/python" ] || ! "$venv/bin/python" -c "import vtk, numpy, scipy, matplotlib" 2>/dev/null; then
   echo "[benchmark] making $venv (PyPI vtk, numpy, scipy, matplotlib)" >&2
-  python3 -m venv "$venv"
+  rm -rf "$venv"
+  if ! python3 -m venv "$venv" >&2; then # Debian's own python3 needs python3-venv for this
+    sudo=; [ "$(id -u)" -eq 0 ] || sudo=sudo
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq python3-venv >/dev/null
+    python3 -m venv "$venv" >&2
+  fi
   "$venv/bin/pip" install -q vtk numpy scipy matplotlib >&2
 fi
 echo "$venv/bin/python"
