@@ -184,7 +184,7 @@ struct TaskPlan
 {
   std::int64_t Task = -1;
   std::vector<std::uint8_t> Needed; // by brick id: bricks its samples read (never transparent ones)
-  std::vector<int> Fetch;           // needed remote bricks not held when planned
+  std::vector<int> Fetch;           // needed remote bricks not held when they were asked for
   std::size_t RemoteBytes = 0;      // bytes of all needed remote bricks
 };
 
