@@ -35,8 +35,9 @@ namespace
 template <typename V>
 void Append(std::vector<char>& buffer, const V& value)
 {
-  const char* bytes = reinterpret_cast<const char*>(&value);
-  buffer.insert(buffer.end(), bytes, bytes + sizeof(V));
+  const std::size_t at = buffer.size();
+  buffer.resize(at + sizeof(V));
+  std::memcpy(buffer.data() + at, &value, sizeof(V));
 }
 
 template <typename V>
@@ -148,10 +149,10 @@ void BrickExchange::Handle(int source, std::vector<char>& message)
         const char* voxels = this->Store.Find(brick);
         const std::size_t bytes = this->Store.BrickBytes(brick);
         std::vector<char> reply;
-        reply.reserve(8 + bytes);
         Append(reply, static_cast<std::int32_t>(BrickData));
         Append(reply, brick);
-        reply.insert(reply.end(), voxels, voxels + bytes);
+        reply.resize(8 + bytes);
+        std::memcpy(reply.data() + 8, voxels, bytes);
         this->Send(source, std::move(reply));
       }
       break;
