@@ -29,24 +29,6 @@ int NumberOfRanks()
   return Ranks()->GetNumberOfProcesses();
 }
 
-vtkSmartPointer<vtkVolumeProperty> BoneProperty()
-{
-  vtkNew<vtkColorTransferFunction> color;
-  color->AddRGBPoint(-1024, 0, 0, 0);
-  color->AddRGBPoint(-16, 0.73, 0.25, 0.3);
-  color->AddRGBPoint(641, 0.9, 0.82, 0.55);
-  color->AddRGBPoint(3071, 1, 1, 1);
-  vtkNew<vtkPiecewiseFunction> opacity;
-  opacity->AddPoint(-1024, 0);
-  opacity->AddPoint(-16, 0);
-  opacity->AddPoint(641, 0.72);
-  opacity->AddPoint(3071, 0.71);
-  auto property = vtkSmartPointer<vtkVolumeProperty>::New();
-  property->SetColor(color);
-  property->SetScalarOpacity(opacity);
-  return property;
-}
-
 /// Blobs in empty space, as in the octree tests, deterministic on every rank.
 vtkSmartPointer<vtkImageData> BlobVolume(const int dims[3])
 {
@@ -139,7 +121,7 @@ TEST(Distributed, CTHeadIsBitIdenticalForEveryScheduleAndOrder)
 {
   vtkSmartPointer<vtkImageData> head = orctest::ReadDataset("cthead");
   ASSERT_TRUE(head) << "run Data/fetch_data.py first";
-  vtkSmartPointer<vtkVolumeProperty> property = BoneProperty();
+  vtkSmartPointer<vtkVolumeProperty> property = orctest::CTBoneProperty();
   for (int order : { vtkOctreeRayCaster::HILBERT, vtkOctreeRayCaster::SCANLINE })
   {
     const Render serial = RenderWith(head, property, true, [&](vtkOctreeRayCaster* c) { c->SetPixelOrder(order); });
@@ -177,7 +159,7 @@ TEST(Distributed, EachRankReadsOnlyItsPieceOfTheVolume)
   reader->SetFileName(path.c_str());
   vtkSmartPointer<vtkImageData> whole = orctest::ReadDataset("cthead");
   ASSERT_TRUE(whole);
-  vtkSmartPointer<vtkVolumeProperty> property = BoneProperty();
+  vtkSmartPointer<vtkVolumeProperty> property = orctest::CTBoneProperty();
   const Render serial = RenderWith(whole, property, true);
   for (int brick : { 32, 13 }) // bricks aligned with the pieces' boundaries or not
   {
@@ -256,7 +238,7 @@ TEST(Distributed, CacheStaysWithinBudgetAndFetchesEachBrickOnceWhenWhole)
 {
   vtkSmartPointer<vtkImageData> head = orctest::ReadDataset("cthead");
   ASSERT_TRUE(head);
-  vtkSmartPointer<vtkVolumeProperty> property = BoneProperty();
+  vtkSmartPointer<vtkVolumeProperty> property = orctest::CTBoneProperty();
   const Render serial = RenderWith(head, property, true);
   for (double cache : { 0.03, 0.1, 1.0 })
   {
@@ -345,8 +327,8 @@ TEST(Distributed, IdleRanksStealFromBusyOnes)
     c->SetSegmentLength(16);
     c->SetSchedule(vtkOctreeRayCaster::STEALING);
   };
-  const Render serial = RenderWith(head, BoneProperty(), true, setup);
-  const Render distributed = RenderWith(head, BoneProperty(), false, setup);
+  const Render serial = RenderWith(head, orctest::CTBoneProperty(), true, setup);
+  const Render distributed = RenderWith(head, orctest::CTBoneProperty(), false, setup);
   ExpectBitIdentical(serial.RGBA, distributed.RGBA);
   if (Rank() == 0)
   {
@@ -360,7 +342,7 @@ TEST(Distributed, SecondRenderWithNewViewAndTransferFunctionReusesTheOctree)
 {
   vtkSmartPointer<vtkImageData> head = orctest::ReadDataset("cthead");
   ASSERT_TRUE(head);
-  vtkSmartPointer<vtkVolumeProperty> property = BoneProperty();
+  vtkSmartPointer<vtkVolumeProperty> property = orctest::CTBoneProperty();
   vtkNew<vtkCamera> camera;
   Render distributed = RenderWith(head, property, false);
   camera->DeepCopy(distributed.Caster->GetLastCamera());

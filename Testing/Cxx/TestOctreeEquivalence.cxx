@@ -104,19 +104,7 @@ TEST(OctreeEquivalence, OctreeSkipsSpaceOnTheRealCTHead)
 {
   vtkSmartPointer<vtkImageData> head = orctest::ReadDataset("cthead");
   ASSERT_TRUE(head) << "run Data/fetch_data.py first (data folder " << orctest::DataDirectory() << ")";
-  vtkNew<vtkColorTransferFunction> color; // ct-bone
-  color->AddRGBPoint(-3024, 0, 0, 0);
-  color->AddRGBPoint(-16.4458, 0.729412, 0.254902, 0.301961);
-  color->AddRGBPoint(641.385, 0.905882, 0.815686, 0.552941);
-  color->AddRGBPoint(3071, 1, 1, 1);
-  vtkNew<vtkPiecewiseFunction> opacity;
-  opacity->AddPoint(-3024, 0);
-  opacity->AddPoint(-16.4458, 0);
-  opacity->AddPoint(641.385, 0.715686);
-  opacity->AddPoint(3071, 0.705882);
-  vtkNew<vtkVolumeProperty> property;
-  property->SetColor(color);
-  property->SetScalarOpacity(opacity);
+  vtkSmartPointer<vtkVolumeProperty> property = orctest::CTBoneProperty();
 
   for (bool early : { false, true })
   {

@@ -87,6 +87,25 @@ inline vtkSmartPointer<vtkVolumeProperty> RandomProperty(std::mt19937& rng, doub
   return property;
 }
 
+/// The ct-bone transfer function (after 3D Slicer's "CT-Bone"), on Hounsfield units.
+inline vtkSmartPointer<vtkVolumeProperty> CTBoneProperty()
+{
+  vtkNew<vtkColorTransferFunction> color;
+  color->AddRGBPoint(-3024, 0, 0, 0);
+  color->AddRGBPoint(-16.4458, 0.729412, 0.254902, 0.301961);
+  color->AddRGBPoint(641.385, 0.905882, 0.815686, 0.552941);
+  color->AddRGBPoint(3071, 1, 1, 1);
+  vtkNew<vtkPiecewiseFunction> opacity;
+  opacity->AddPoint(-3024, 0);
+  opacity->AddPoint(-16.4458, 0);
+  opacity->AddPoint(641.385, 0.715686);
+  opacity->AddPoint(3071, 0.705882);
+  auto property = vtkSmartPointer<vtkVolumeProperty>::New();
+  property->SetColor(color);
+  property->SetScalarOpacity(opacity);
+  return property;
+}
+
 /// Render and return the float RGBA result (4 floats per pixel, row 0 at the bottom).
 inline std::vector<float> RenderRGBA(vtkOctreeRayCaster* caster)
 {
