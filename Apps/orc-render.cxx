@@ -15,6 +15,7 @@
 #include "vtkFieldData.h"
 #include "vtkImageData.h"
 #include "vtkImageExtractComponents.h"
+#include "vtkInformation.h"
 #include "vtkMPIController.h"
 #include "vtkMetaImageReader.h"
 #include "vtkNIFTIImageReader.h"
@@ -22,6 +23,7 @@
 #include "vtkPNGWriter.h"
 #include "vtkPointData.h"
 #include "vtkSmartPointer.h"
+#include "vtkStreamingDemandDrivenPipeline.h"
 #include "vtkStructuredPointsReader.h"
 #include "vtkVolumeProperty.h"
 #include "vtkXMLImageDataReader.h"
@@ -251,10 +253,35 @@ public:
   }
   int Rank() { return this->Controller->GetLocalProcessId(); }
   int Ranks() { return this->Controller->GetNumberOfProcesses(); }
+  template <typename V>
+  void AllReduce(const V* mine, V* result, int operation)
+  {
+    if (this->Ranks() > 1)
+    {
+      this->Controller->AllReduce(mine, result, 1, operation);
+    }
+    else
+    {
+      *result = *mine;
+    }
+  }
 
 private:
   vtkNew<vtkMPIController> Controller;
 };
+
+/// What the input is, recorded before rendering: the whole volume's, on every rank.
+struct InputDescription
+{
+  int Dimensions[3] = { 0, 0, 0 };
+  std::string ScalarType;
+  double Range[2] = { 0, 0 }; // over the whole volume (all ranks' pieces)
+  double WorldBounds[6] = { 0, 0, 0, 0, 0, 0 };
+};
+
+/// Read this rank's piece and describe the whole input; false (with `error`) if it cannot be read.
+bool DescribeInput(vtkAlgorithm* reader, const Options& options, MPISession& mpi,
+  ErrorObserver& errors, InputDescription& input, std::string& error);
 
 int Run(int argc, char* argv[], MPISession& mpi);
 
@@ -268,6 +295,55 @@ int main(int argc, char* argv[])
 
 namespace
 {
+
+bool DescribeInput(vtkAlgorithm* reader, const Options& options, MPISession& mpi,
+  ErrorObserver& errors, InputDescription& input, std::string& error)
+{
+  const std::string path = options.Positional[0];
+  reader->UpdateInformation();
+  int whole[6];
+  reader->GetOutputInformation(0)->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), whole);
+  int piece[6];
+  vtkOctreeRayCaster::ComputePieceExtent(mpi.Rank(), mpi.Ranks(), whole, piece);
+  reader->UpdateExtent(piece);
+  vtkImageData* volume = vtkImageData::SafeDownCast(reader->GetOutputDataObject(0));
+  // Every rank says whether it could read, so that none waits for another in the reduction.
+  int failed = errors.Failed || !volume || volume->GetNumberOfPoints() == 0 ? 1 : 0;
+  vtkDataArray* scalars = nullptr;
+  if (!failed)
+  {
+    scalars = options.Has("--array")
+      ? volume->GetPointData()->GetArray(options.Text("--array").c_str())
+      : volume->GetPointData()->GetScalars();
+    failed = scalars ? 0 : 2;
+  }
+  int worst = failed;
+  mpi.AllReduce(&failed, &worst, vtkCommunicator::MAX_OP);
+  if (worst == 1)
+  {
+    error = "could not read a volume from " + path;
+    return false;
+  }
+  if (worst == 2)
+  {
+    error = options.Has("--array") ? "no point array named '" + options.Text("--array") + "'"
+                                   : std::string("the volume has no point scalars");
+    return false;
+  }
+  for (int k = 0; k < 3; ++k)
+  {
+    input.Dimensions[k] = whole[2 * k + 1] - whole[2 * k] + 1;
+  }
+  input.ScalarType = scalars->GetDataTypeAsString();
+  double mine[2];
+  scalars->GetRange(mine, 0);
+  double negatedLow = -mine[0];
+  mpi.AllReduce(&negatedLow, &input.Range[0], vtkCommunicator::MAX_OP);
+  input.Range[0] = -input.Range[0];
+  mpi.AllReduce(&mine[1], &input.Range[1], vtkCommunicator::MAX_OP);
+  vtkOctreeRayCaster::ComputeWorldBounds(volume, whole, input.WorldBounds);
+  return true;
+}
 
 int Run(int argc, char* argv[], MPISession& mpi)
 {
@@ -291,29 +367,21 @@ int Run(int argc, char* argv[], MPISession& mpi)
   const std::string inputPath = options.Positional[0], outputPath = options.Positional[1];
   ErrorObserver errors;
 
-  // Read.
+  // Read this rank's piece only (the whole volume on one rank): the extent the caster will ask
+  // for, so that the render reuses it. What the input is, is recorded now; the reader's output may
+  // be re-executed or cropped by the render, so nothing of it is held across caster->Update().
   vtkSmartPointer<vtkAlgorithm> reader = MakeReader(inputPath, error);
   if (!reader)
   {
     return Fail(error);
   }
   errors.Watch(reader);
-  reader->Update();
-  vtkImageData* volume = vtkImageData::SafeDownCast(reader->GetOutputDataObject(0));
-  if (errors.Failed || !volume || volume->GetNumberOfPoints() == 0)
+  InputDescription input;
+  if (!DescribeInput(reader, options, mpi, errors, input, error))
   {
-    return Fail("could not read a volume from " + inputPath);
+    return Fail(error);
   }
-  vtkDataArray* scalars = options.Has("--array")
-    ? volume->GetPointData()->GetArray(options.Text("--array").c_str())
-    : volume->GetPointData()->GetScalars();
-  if (!scalars)
-  {
-    return Fail(options.Has("--array") ? "no point array named '" + options.Text("--array") + "'"
-                                       : std::string("the volume has no point scalars"));
-  }
-  double range[2];
-  scalars->GetRange(range, 0);
+  const double* range = input.Range;
 
   // Transfer function.
   vtkNew<vtkVolumeProperty> property;
@@ -487,15 +555,20 @@ int Run(int argc, char* argv[], MPISession& mpi)
     {
       return Fail("--camera-position and --focal-point go together");
     }
-    options.Numbers("--camera-position", value, error) || (std::exit(Fail(error)), false);
+    if (!options.Numbers("--camera-position", value, error))
+    {
+      return Fail(error);
+    }
     camera->SetPosition(value);
-    options.Numbers("--focal-point", value, error) || (std::exit(Fail(error)), false);
+    if (!options.Numbers("--focal-point", value, error))
+    {
+      return Fail(error);
+    }
     camera->SetFocalPoint(value);
   }
   else
   {
-    double bounds[6];
-    vtkOctreeRayCaster::ComputeWorldBounds(volume, bounds);
+    const double* bounds = input.WorldBounds;
     vtkOctreeRayCaster::ResetCamera(camera, bounds, static_cast<double>(size[0]) / size[1]);
   }
   if (options.Has("--parallel-scale"))
@@ -610,13 +683,12 @@ int Run(int argc, char* argv[], MPISession& mpi)
   Json::Value stats;
   stats["input"] = inputPath;
   stats["output"] = outputPath;
-  int dims[3];
-  volume->GetDimensions(dims);
+  const int* dims = input.Dimensions;
   for (int k = 0; k < 3; ++k)
   {
     stats["volume_dimensions"].append(dims[k]);
   }
-  stats["scalar_type"] = scalars->GetDataTypeAsString();
+  stats["scalar_type"] = input.ScalarType;
   stats["image_size"].append(size[0]);
   stats["image_size"].append(size[1]);
   stats["leaf_size"] = caster->GetLeafSize();
@@ -697,7 +769,7 @@ int Run(int argc, char* argv[], MPISession& mpi)
   }
   std::cout << "wrote " << outputPath << " (" << size[0] << "x" << size[1] << ") from "
             << inputPath << " (" << dims[0] << "x" << dims[1] << "x" << dims[2] << " "
-            << scalars->GetDataTypeAsString() << ")\n"
+            << input.ScalarType << ")\n"
             << "  rays " << stats["rays"].asInt64() << ", samples " << stats["samples"].asInt64()
             << ", transparent nodes skipped " << stats["transparent_nodes_skipped"].asInt64()
             << ", early terminations " << stats["early_terminations"].asInt64() << "\n"

@@ -405,14 +405,9 @@ int vtkOctreeRayCaster::RequestUpdateExtent(
   vtkInformation* inInfo = inputVector[0]->GetInformationObject(0);
   int whole[6], piece[6];
   inInfo->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), whole);
-  std::copy(whole, whole + 6, piece);
   const int ranks = this->Controller ? this->Controller->GetNumberOfProcesses() : 1;
-  if (ranks > 1)
-  {
-    vtkNew<vtkExtentTranslator> translator;
-    translator->PieceToExtentThreadSafe(this->Controller->GetLocalProcessId(), ranks, 0, whole,
-      piece, vtkExtentTranslator::BLOCK_MODE, 0);
-  }
+  const int rank = ranks > 1 ? this->Controller->GetLocalProcessId() : 0;
+  ComputePieceExtent(rank, ranks, whole, piece);
   // Asking for an extent of our own: piece 0 of 1, or a structured source would split it again.
   inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT(), piece, 6);
   inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER(), 0);
@@ -420,6 +415,18 @@ int vtkOctreeRayCaster::RequestUpdateExtent(
   inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_GHOST_LEVELS(), 0);
   inInfo->Set(vtkStreamingDemandDrivenPipeline::EXACT_EXTENT(), 1);
   return 1;
+}
+
+//------------------------------------------------------------------------------
+void vtkOctreeRayCaster::ComputePieceExtent(int rank, int ranks, const int whole[6], int piece[6])
+{
+  std::copy(whole, whole + 6, piece);
+  if (ranks > 1)
+  {
+    vtkNew<vtkExtentTranslator> translator;
+    translator->PieceToExtentThreadSafe(
+      rank, ranks, 0, const_cast<int*>(whole), piece, vtkExtentTranslator::BLOCK_MODE, 0);
+  }
 }
 
 //------------------------------------------------------------------------------

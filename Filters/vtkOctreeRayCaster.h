@@ -288,6 +288,13 @@ public:
   static void ComputeWorldBounds(vtkImageData* image, double bounds[6]);
   static void ComputeWorldBounds(vtkImageData* image, const int extent[6], double bounds[6]);
 
+  /**
+   * The piece of `whole` (an inclusive extent) that rank `rank` of `ranks` asks its input for: the
+   * extent translator's block split. A program that reads the input itself before rendering (as
+   * orc-render does, for the scalar range) asks for this extent, so that the render reuses it.
+   */
+  static void ComputePieceExtent(int rank, int ranks, const int whole[6], int piece[6]);
+
   /// The camera the last render used (the set one, or the framed default).
   vtkCamera* GetLastCamera();
 

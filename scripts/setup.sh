@@ -37,8 +37,16 @@ if [ ! -f "$build_dir/build.ninja" ]; then
   echo "[setup] configuring $build_dir" >&2
   cmake -S "$here" -B "$build_dir" -G Ninja -DPython3_EXECUTABLE=/usr/bin/python3 >/dev/null
 fi
+# A build's log is shown only when it says something (warnings) or fails; a failed build fails set-up.
+show_build_log() { # show_build_log LOG STATUS: print what matters of LOG, return STATUS
+  grep -v '^\[' "$1" | grep -v '^ninja: no work' >&2 || true
+  rm -f "$1"
+  return "$2"
+}
 echo "[setup] building $build_dir" >&2
-cmake --build "$build_dir" -- -j"$(nproc)" | grep -v '^\[' | grep -v '^ninja: no work' || true
+log=$(mktemp); status=0
+cmake --build "$build_dir" -- -j"$(nproc)" >"$log" 2>&1 || status=$?
+show_build_log "$log" $status || { echo "[setup] the build of $build_dir failed" >&2; exit 1; }
 test -x "$build_dir/bin/orc-render"
 
 /usr/bin/python3 "$here/Data/fetch_data.py" >/dev/null
@@ -67,6 +75,8 @@ if ((with_paraview)); then
       -DPython3_EXECUTABLE=/usr/bin/python3 >/dev/null"
   fi
   echo "[setup] building $paraview_dir" >&2
-  in_paraview_usr "cmake --build '$paraview_dir' -- -j$(nproc) | grep -v '^\[' | grep -v '^ninja: no work' || true"
+  log=$(mktemp); status=0
+  in_paraview_usr "cmake --build '$paraview_dir' -- -j$(nproc) >'$log' 2>&1" || status=$?
+  show_build_log "$log" $status || { echo "[setup] the build of $paraview_dir failed" >&2; exit 1; }
   test -f "$paraview_dir/lib/paraview-plugins/OctreeRayCast/OctreeRayCast.so"
 fi

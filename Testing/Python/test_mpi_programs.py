@@ -54,6 +54,22 @@ class MPIPrograms(unittest.TestCase):
                 for row in report["per_rank"]:
                     self.assertLessEqual(row["peak_cache_bytes"], report["cache_budget_bytes"])
 
+    def test_orc_render_repeats_and_describes_the_whole_input(self):
+        # Each rank reads only its piece; the render must not leave orc-render holding freed scalars
+        # (it did: a use-after-free that crashed repeat renders and misreported the input).
+        for attempt in range(3):
+            with self.subTest(attempt=attempt):
+                stats = self.path(f"repeat-{attempt}.json")
+                result = mpirun(2, "--bind-to", "core", ORC_RENDER, CT_HEAD,
+                                self.path(f"repeat-{attempt}.png"), "--size", "128", "128",
+                                "--threads", "1", "--repeat", "4", "--stats", stats)
+                self.assertEqual(result.returncode, 0, result.stderr)
+                with open(stats) as f:
+                    report = json.load(f)
+                self.assertEqual(report["scalar_type"], "short")
+                self.assertEqual(report["volume_dimensions"], [256, 256, 108])
+                self.assertEqual(len(report["repeat_seconds"]), 4)
+
     def test_orc_render_error_on_every_rank(self):
         result = mpirun(2, ORC_RENDER, CT_HEAD, self.path("bad.png"), "--cache-fraction", "0.0001")
         self.assertNotEqual(result.returncode, 0)
