@@ -7,12 +7,18 @@ void MinMaxOctree::Initialize(const int pointDims[3], int leafSize)
 {
   this->LeafSize = leafSize;
   this->Levels.clear();
+  this->Blocks = Level();
   int dims[3];
   for (int axis = 0; axis < 3; ++axis)
   {
     this->PointDims[axis] = pointDims[axis];
     const int cells = pointDims[axis] - 1;
     dims[axis] = (cells + leafSize - 1) / leafSize;
+    this->LeafOfCell[axis].resize(cells);
+    for (int i = 0; i < cells; ++i)
+    {
+      this->LeafOfCell[axis][i] = i / leafSize;
+    }
   }
   int span = leafSize;
   for (;;)
@@ -37,13 +43,32 @@ void MinMaxOctree::Initialize(const int pointDims[3], int leafSize)
   }
 }
 
+void MinMaxOctree::InitializeOccupancy()
+{
+  Level& blocks = this->Blocks;
+  for (int axis = 0; axis < 3; ++axis)
+  {
+    blocks.Dims[axis] = (this->PointDims[axis] - 1 + BlockSize - 1) / BlockSize;
+  }
+  blocks.Span = BlockSize;
+  const size_t count = static_cast<size_t>(blocks.Dims[0]) * blocks.Dims[1] * blocks.Dims[2];
+  blocks.Min.resize(count);
+  blocks.Max.resize(count);
+  blocks.State.assign(count, NodeState::Translucent);
+  ResetRanges(blocks, 0, blocks.Dims[2]);
+}
+
 void MinMaxOctree::ResetLeaves(int leafZBegin, int leafZEnd)
 {
-  Level& leaves = this->Levels[0];
-  const size_t layer = static_cast<size_t>(leaves.Dims[0]) * leaves.Dims[1];
-  std::fill(leaves.Min.begin() + leafZBegin * layer, leaves.Min.begin() + leafZEnd * layer,
+  ResetRanges(this->Levels[0], leafZBegin, leafZEnd);
+}
+
+void MinMaxOctree::ResetRanges(Level& level, int zBegin, int zEnd)
+{
+  const size_t layer = static_cast<size_t>(level.Dims[0]) * level.Dims[1];
+  std::fill(level.Min.begin() + zBegin * layer, level.Min.begin() + zEnd * layer,
     std::numeric_limits<double>::infinity());
-  std::fill(leaves.Max.begin() + leafZBegin * layer, leaves.Max.begin() + leafZEnd * layer,
+  std::fill(level.Max.begin() + zBegin * layer, level.Max.begin() + zEnd * layer,
     -std::numeric_limits<double>::infinity());
 }
 
@@ -82,17 +107,23 @@ void MinMaxOctree::ComputeUpperLevels()
   }
 }
 
+void MinMaxOctree::ClassifyLevel(Level& level, const TransferFunctionTable& table)
+{
+  for (size_t i = 0; i < level.State.size(); ++i)
+  {
+    // A node of only NaN voxels has an empty range (min > max): nothing in it can be seen.
+    level.State[i] = level.Min[i] > level.Max[i] ? NodeState::Transparent
+                                                 : table.Classify(level.Min[i], level.Max[i]);
+  }
+}
+
 void MinMaxOctree::Classify(const TransferFunctionTable& table)
 {
   for (Level& level : this->Levels)
   {
-    for (size_t i = 0; i < level.State.size(); ++i)
-    {
-      // A node of only NaN voxels has an empty range (min > max): nothing in it can be seen.
-      level.State[i] = level.Min[i] > level.Max[i] ? NodeState::Transparent
-                                                   : table.Classify(level.Min[i], level.Max[i]);
-    }
+    ClassifyLevel(level, table);
   }
+  ClassifyLevel(this->Blocks, table);
 }
 
 size_t MinMaxOctree::GetNumberOfNodes() const

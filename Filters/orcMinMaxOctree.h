@@ -17,6 +17,10 @@
  *
  * Classify() stores each node's state (transparent, opaque, translucent) under a transfer function,
  * so a ray reads a node's state with one load.
+ *
+ * Below the leaves, an optional finer occupancy grid (blocks of 4 x 4 x 4 cells, ranged and
+ * classified the same way) lets a ray skip the empty parts of a translucent leaf too, without making
+ * the octree itself deeper: the leaf size stays the paper's parameter (its Table 1).
  */
 #ifndef orcMinMaxOctree_h
 #define orcMinMaxOctree_h
@@ -47,8 +51,33 @@ public:
     }
   };
 
+  /// Cells along each edge of an occupancy block (a power of two: a cell's block is a shift).
+  static constexpr int BlockShift = 2;
+  static constexpr int BlockSize = 1 << BlockShift;
+
   /// Lay out the levels for a volume of `pointDims` voxels (at least 2 per axis) and leaf size K >= 1.
   void Initialize(const int pointDims[3], int leafSize);
+
+  /**
+   * Range the occupancy blocks with z index in [blockZBegin, blockZEnd) from the whole volume.
+   * Disjoint calls may run at once. Call InitializeOccupancy() first, once: it lays the blocks out
+   * with empty ranges.
+   */
+  void InitializeOccupancy();
+  template <typename T>
+  void ComputeOccupancy(const T* voxels, int blockZBegin, int blockZEnd);
+  /// Widen the blocks' ranges by the voxels of a box, as AccumulateLeaves does for the leaves.
+  template <typename T>
+  void AccumulateOccupancy(const T* voxels, const int box[6], int blockZBegin, int blockZEnd);
+  std::vector<double>& GetBlockMinima() { return this->Blocks.Min; }
+  std::vector<double>& GetBlockMaxima() { return this->Blocks.Max; }
+  /// True once InitializeOccupancy() was called: the blocks exist (and are classified with the tree).
+  bool HasOccupancy() const { return !this->Blocks.State.empty(); }
+  /// The occupancy blocks, as a level: block (a, b, c) covers cells [4a, 4a + 4) along x, and so on.
+  const Level& GetOccupancy() const { return this->Blocks; }
+
+  /// The leaf that holds cell i along an axis: a table, so a ray needs no division.
+  const int* GetLeafOfCell(int axis) const { return this->LeafOfCell[axis].data(); }
 
   /// Fill the ranges of leaves with z index in [leafZBegin, leafZEnd). Disjoint calls may run at once.
   template <typename T>
@@ -79,7 +108,7 @@ public:
   /// Fill every level above the leaves from the one below.
   void ComputeUpperLevels();
 
-  /// Store the state of every node under the transfer function.
+  /// Store the state of every node (and occupancy block) under the transfer function.
   void Classify(const TransferFunctionTable& table);
 
   int GetLeafSize() const { return this->LeafSize; }
@@ -97,38 +126,67 @@ public:
   }
 
 private:
+  static void ClassifyLevel(Level& level, const TransferFunctionTable& table);
+  static void ResetRanges(Level& level, int zBegin, int zEnd);
+  template <typename T>
+  static void AccumulateRanges(Level& nodes, const int pointDims[3], const T* voxels,
+    const int box[6], int zBegin, int zEnd);
+
   int PointDims[3] = { 0, 0, 0 };
   int LeafSize = 0;
   std::vector<Level> Levels;
+  Level Blocks; // the finer occupancy below the leaves (empty until InitializeOccupancy)
+  std::vector<int> LeafOfCell[3];
 };
 
 template <typename T>
 void MinMaxOctree::AccumulateLeaves(const T* voxels, const int box[6], int leafZBegin, int leafZEnd)
 {
-  Level& leaves = this->Levels[0];
-  const int K = this->LeafSize;
+  AccumulateRanges(this->Levels[0], this->PointDims, voxels, box, leafZBegin, leafZEnd);
+}
+
+template <typename T>
+void MinMaxOctree::AccumulateOccupancy(const T* voxels, const int box[6], int blockZBegin, int blockZEnd)
+{
+  AccumulateRanges(this->Blocks, this->PointDims, voxels, box, blockZBegin, blockZEnd);
+}
+
+template <typename T>
+void MinMaxOctree::ComputeOccupancy(const T* voxels, int blockZBegin, int blockZEnd)
+{
+  const int whole[6] = { 0, this->PointDims[0] - 1, 0, this->PointDims[1] - 1, 0,
+    this->PointDims[2] - 1 };
+  ResetRanges(this->Blocks, blockZBegin, blockZEnd);
+  this->AccumulateOccupancy(voxels, whole, blockZBegin, blockZEnd);
+}
+
+template <typename T>
+void MinMaxOctree::AccumulateRanges(Level& nodes, const int pointDims[3], const T* voxels,
+  const int box[6], int zBegin, int zEnd)
+{
+  const int K = nodes.Span;
   const size_t nx = box[1] - box[0] + 1;
   const size_t nxy = nx * (box[3] - box[2] + 1);
-  // Leaf a holds voxels [aK, aK + K]: those of the box lie in leaves floor((x0 - 1) / K) ...
+  // Node a holds voxels [aK, aK + K]: those of the box lie in nodes floor((x0 - 1) / K) ...
   int first[3], last[3];
   for (int k = 0; k < 3; ++k)
   {
     first[k] = std::max(0, (box[2 * k] - 1) / K);
-    last[k] = std::min(leaves.Dims[k] - 1, box[2 * k + 1] / K);
+    last[k] = std::min(nodes.Dims[k] - 1, box[2 * k + 1] / K);
   }
-  first[2] = std::max(first[2], leafZBegin);
-  last[2] = std::min(last[2], leafZEnd - 1);
+  first[2] = std::max(first[2], zBegin);
+  last[2] = std::min(last[2], zEnd - 1);
   for (int c = first[2]; c <= last[2]; ++c)
   {
-    const int z0 = std::max(c * K, box[4]), z1 = std::min({ c * K + K, this->PointDims[2] - 1, box[5] });
+    const int z0 = std::max(c * K, box[4]), z1 = std::min({ c * K + K, pointDims[2] - 1, box[5] });
     for (int b = first[1]; b <= last[1]; ++b)
     {
-      const int y0 = std::max(b * K, box[2]), y1 = std::min({ b * K + K, this->PointDims[1] - 1, box[3] });
+      const int y0 = std::max(b * K, box[2]), y1 = std::min({ b * K + K, pointDims[1] - 1, box[3] });
       for (int a = first[0]; a <= last[0]; ++a)
       {
-        const int x0 = std::max(a * K, box[0]), x1 = std::min({ a * K + K, this->PointDims[0] - 1, box[1] });
-        const size_t i = leaves.Index(a, b, c);
-        double lo = leaves.Min[i], hi = leaves.Max[i];
+        const int x0 = std::max(a * K, box[0]), x1 = std::min({ a * K + K, pointDims[0] - 1, box[1] });
+        const size_t i = nodes.Index(a, b, c);
+        double lo = nodes.Min[i], hi = nodes.Max[i];
         for (int z = z0; z <= z1; ++z)
         {
           for (int y = y0; y <= y1; ++y)
@@ -142,8 +200,8 @@ void MinMaxOctree::AccumulateLeaves(const T* voxels, const int box[6], int leafZ
             }
           }
         }
-        leaves.Min[i] = lo;
-        leaves.Max[i] = hi;
+        nodes.Min[i] = lo;
+        nodes.Max[i] = hi;
       }
     }
   }

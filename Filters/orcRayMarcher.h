@@ -37,6 +37,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <type_traits>
 
 namespace orc
 {
@@ -105,93 +106,106 @@ public:
   RayMarcher(const Source& source, const int dims[3], const TransferFunctionTable& table,
     const MinMaxOctree* octree, const MarchSettings& settings)
     : Voxels(source)
-    , Table(table)
     , Entries(table.GetEntries())
     , TopEntry(table.GetSize() - 2)
+    , Lowest(table.GetLowestScalar())
+    , Scale(table.GetScale())
+    , Top(table.GetSize() - 1)
     , Octree(octree)
     , Settings(settings)
   {
     for (int k = 0; k < 3; ++k)
     {
       this->Dims[k] = dims[k];
+      this->Upper[k] = dims[k] - 1.0;
+    }
+    if (octree)
+    {
+      for (int k = 0; k < 3; ++k)
+      {
+        this->LeafOfCell[k] = octree->GetLeafOfCell(k);
+      }
     }
   }
 
   /// Cast one ray; writes premultiplied (r, g, b) and opacity.
   void March(const Ray& ray, float rgba[4], MarchCounters& counters) const
   {
-    RayState s;
-    s.Path = &ray;
-    s.Counters = &counters;
-    double lo[3] = { 0, 0, 0 };
-    double hi[3] = { this->Dims[0] - 1.0, this->Dims[1] - 1.0, this->Dims[2] - 1.0 };
-    for (int k = 0; k < 3; ++k)
-    {
-      s.Inverse[k] = 1.0 / ray.Direction[k];
-    }
-    double t0 = 0.0, t1 = std::numeric_limits<double>::infinity();
-    if (this->ClipToBox(s, lo, hi, t0, t1) && t1 > t0)
+    Chord chord;
+    Composite composite;
+    if (this->SetUpChord(ray, chord))
     {
       ++counters.Rays;
-      s.Enter = t0;
-      s.Exit = t1;
-      s.Count = static_cast<std::int64_t>(std::ceil((t1 - t0) / this->Settings.Step));
-      s.Count = std::max<std::int64_t>(s.Count, 1);
-      s.LastStart = t0 + (s.Count - 1) * this->Settings.Step;
-      s.LastFraction = std::max(0.0, std::min(1.0, (t1 - s.LastStart) / this->Settings.Step));
       bool finished;
       if (this->Octree)
       {
-        const int top = this->Octree->GetNumberOfLevels() - 1;
-        finished = this->VisitNode(s, top, 0, 0, 0);
+        finished = this->Walk(chord, composite, counters);
       }
       else
       {
-        finished = this->MarchSegment(s, t0, t1);
+        ++counters.Segments;
+        finished = this->MarchRun(chord, 0, chord.Count - 1, composite, counters);
       }
-      if (finished && s.NextSample < s.Count)
+      if (finished && composite.Next < chord.Count)
       {
         ++counters.EarlyTerminations;
       }
     }
-    rgba[0] = static_cast<float>(s.Color[0]);
-    rgba[1] = static_cast<float>(s.Color[1]);
-    rgba[2] = static_cast<float>(s.Color[2]);
-    rgba[3] = static_cast<float>(1.0 - s.Transmittance);
+    rgba[0] = static_cast<float>(composite.Color[0]);
+    rgba[1] = static_cast<float>(composite.Color[1]);
+    rgba[2] = static_cast<float>(composite.Color[2]);
+    rgba[3] = static_cast<float>(1.0 - composite.Transmittance);
   }
 
 private:
-  struct RayState
+  /// The ray's chord through the volume and where its samples sit on it.
+  struct Chord
   {
-    const orc::Ray* Path;
-    MarchCounters* Counters;
-    double Inverse[3];
-    double Enter = 0, Exit = 0;
-    std::int64_t Count = 0;      // samples on the chord
-    std::int64_t NextSample = 0; // first sample not yet taken
-    double LastStart = 0;        // start of the last, possibly shorter, interval
-    double LastFraction = 1;     // its length over the step
-    double Color[3] = { 0, 0, 0 };
-    double Transmittance = 1.0;
+    double Origin[3], Direction[3], Inverse[3];
+    double Enter = 0, Step = 1;
+    std::int64_t Count = 0; // samples on the chord
+    double LastT = 0;       // the last, possibly shorter, interval's sample
+    double LastFraction = 1; // that interval's length over the step
   };
 
-  /// Intersect the ray with the box [lo, hi], narrowing [t0, t1]; false if they miss.
-  static bool ClipToBox(const RayState& s, const double lo[3], const double hi[3], double& t0,
-    double& t1)
+  /// What has been composited so far.
+  struct Composite
   {
+    double Color[3] = { 0, 0, 0 };
+    double Transmittance = 1.0;
+    std::int64_t Next = 0; // first sample not yet taken (after termination: the one after the last)
+  };
+
+  /// A node (or occupancy block) of the walk: its box of cells [Lo, Hi) per axis.
+  struct NodeBox
+  {
+    int Lo[3], Hi[3];
+    bool Holds(const int cell[3]) const
+    {
+      return cell[0] >= this->Lo[0] && cell[0] < this->Hi[0] && cell[1] >= this->Lo[1] &&
+        cell[1] < this->Hi[1] && cell[2] >= this->Lo[2] && cell[2] < this->Hi[2];
+    }
+  };
+
+  bool SetUpChord(const Ray& ray, Chord& c) const
+  {
+    double t0 = 0.0, t1 = std::numeric_limits<double>::infinity();
     for (int k = 0; k < 3; ++k)
     {
-      const double o = s.Path->Origin[k];
-      if (s.Path->Direction[k] == 0.0)
+      const double o = ray.Origin[k], d = ray.Direction[k];
+      c.Origin[k] = o;
+      c.Direction[k] = d;
+      c.Inverse[k] = 1.0 / d;
+      if (d == 0.0)
       {
-        if (o < lo[k] || o > hi[k])
+        if (o < 0.0 || o > this->Upper[k])
         {
           return false;
         }
         continue;
       }
-      double ta = (lo[k] - o) * s.Inverse[k];
-      double tb = (hi[k] - o) * s.Inverse[k];
+      double ta = (0.0 - o) * c.Inverse[k];
+      double tb = (this->Upper[k] - o) * c.Inverse[k];
       if (ta > tb)
       {
         std::swap(ta, tb);
@@ -199,102 +213,218 @@ private:
       t0 = ta > t0 ? ta : t0;
       t1 = tb < t1 ? tb : t1;
     }
-    return t0 <= t1;
+    if (!(t1 > t0))
+    {
+      return false;
+    }
+    const double step = this->Settings.Step;
+    c.Enter = t0;
+    c.Step = step;
+    c.Count = std::max<std::int64_t>(static_cast<std::int64_t>(std::ceil((t1 - t0) / step)), 1);
+    const double lastStart = t0 + (c.Count - 1) * step;
+    c.LastFraction = std::max(0.0, std::min(1.0, (t1 - lastStart) / step));
+    c.LastT = lastStart + 0.5 * c.LastFraction * step;
+    return true;
   }
 
-  /// Depth-first, front-to-back walk of the octree; true once the ray is finished.
-  bool VisitNode(RayState& s, int level, int a, int b, int c) const
+  /// Where sample k is along the ray.
+  static double SampleT(const Chord& c, std::int64_t k)
+  {
+    return k == c.Count - 1 ? c.LastT : c.Enter + (static_cast<double>(k) + 0.5) * c.Step;
+  }
+
+  /// The cell of the point at t, and the point's place in it. Points are clamped into the volume.
+  void Locate(const Chord& c, double t, int cell[3], double p[3]) const
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      double x = c.Origin[a] + t * c.Direction[a];
+      x = x > 0.0 ? x : 0.0;
+      x = x < this->Upper[a] ? x : this->Upper[a];
+      int i = static_cast<int>(x);
+      i = i < this->Dims[a] - 2 ? i : this->Dims[a] - 2;
+      p[a] = x - i;
+      cell[a] = i;
+    }
+  }
+
+  /// The last sample whose position is at most t (a guess: callers verify where it matters).
+  static std::int64_t LastSampleBefore(const Chord& c, double t)
+  {
+    const double k = std::floor((t - c.Enter) / c.Step - 0.5);
+    return k >= static_cast<double>(c.Count - 1) ? c.Count - 1
+                                                 : (k < 0.0 ? -1 : static_cast<std::int64_t>(k));
+  }
+
+  /// Where the ray leaves a box of cells.
+  static double ExitT(const Chord& c, const NodeBox& box)
+  {
+    double t = std::numeric_limits<double>::infinity();
+    for (int a = 0; a < 3; ++a)
+    {
+      if (c.Direction[a] != 0.0)
+      {
+        const double plane = c.Direction[a] > 0.0 ? box.Hi[a] : box.Lo[a];
+        const double ta = (plane - c.Origin[a]) * c.Inverse[a];
+        t = ta < t ? ta : t;
+      }
+    }
+    return t;
+  }
+
+  /**
+   * The largest transparent node that holds `cell`: a leaf and its transparent ancestors, or else
+   * the cell's occupancy block. False if neither the leaf nor the block is transparent; then `box`
+   * is the cell's block (or its leaf, without occupancy), the stretch to march before looking again.
+   */
+  bool FindTransparentNode(const int cell[3], NodeBox& box) const
   {
     const MinMaxOctree& tree = *this->Octree;
-    const int node[3] = { a, b, c };
-    double lo[3], hi[3];
-    for (int k = 0; k < 3; ++k)
+    int node[3] = { this->LeafOfCell[0][cell[0]], this->LeafOfCell[1][cell[1]],
+      this->LeafOfCell[2][cell[2]] };
+    const MinMaxOctree::Level* level = &tree.GetLevel(0);
+    const bool leafTransparent =
+      level->State[level->Index(node[0], node[1], node[2])] == NodeState::Transparent;
+    int l = 0;
+    if (leafTransparent)
     {
-      int l, h;
-      tree.NodeBounds(level, node[k], k, l, h);
-      lo[k] = l;
-      hi[k] = h;
+      const int top = tree.GetNumberOfLevels() - 1;
+      while (l < top)
+      {
+        const MinMaxOctree::Level& parent = tree.GetLevel(l + 1);
+        if (parent.State[parent.Index(node[0] >> 1, node[1] >> 1, node[2] >> 1)] !=
+          NodeState::Transparent)
+        {
+          break;
+        }
+        level = &parent;
+        ++l;
+        for (int& n : node)
+        {
+          n >>= 1;
+        }
+      }
     }
-    double t0 = s.Enter, t1 = s.Exit;
-    if (!this->ClipToBox(s, lo, hi, t0, t1))
+    bool transparent = leafTransparent;
+    if (!leafTransparent && tree.HasOccupancy())
     {
-      return false;
+      level = &tree.GetOccupancy();
+      for (int a = 0; a < 3; ++a)
+      {
+        node[a] = cell[a] >> MinMaxOctree::BlockShift;
+      }
+      transparent =
+        level->State[level->Index(node[0], node[1], node[2])] == NodeState::Transparent;
     }
-    const MinMaxOctree::Level& nodes = tree.GetLevel(level);
-    const NodeState state = nodes.State[nodes.Index(a, b, c)];
-    if (state == NodeState::Transparent)
+    for (int a = 0; a < 3; ++a)
     {
-      ++s.Counters->TransparentNodesSkipped;
-      return false;
+      box.Lo[a] = node[a] * level->Span;
+      box.Hi[a] = std::min(box.Lo[a] + level->Span, this->Dims[a] - 1);
     }
-    if (state == NodeState::Opaque || level == 0)
+    return transparent;
+  }
+
+  /**
+   * The paper's classified ray casting, as a walk along the samples: at the next sample not yet
+   * taken, find the largest transparent node that holds it and skip every sample inside; or march
+   * on to where the ray leaves the non-transparent block. Skipping is exact: a sample is skipped
+   * only if its own cell (found as the march finds it) lies in a transparent node, and since a
+   * sample's cell index is monotone in k along each axis, samples between two such samples of one
+   * node (a box) lie in it too. Samples marched are taken whole, so a walk that looks again too
+   * early or too late changes the work, never the image. Returns true once the ray is finished.
+   */
+  bool Walk(const Chord& c, Composite& composite, MarchCounters& counters) const
+  {
+    const std::int64_t last = c.Count - 1;
+    std::int64_t k = 0;
+    bool inSegment = false;
+    while (k <= last)
     {
-      return this->MarchSegment(s, t0, t1);
-    }
-    const MinMaxOctree::Level& children = tree.GetLevel(level - 1);
-    // Visiting children in the order i XOR (signs of the direction) is front to back for this ray.
-    const int mask = (s.Path->Direction[0] < 0 ? 1 : 0) | (s.Path->Direction[1] < 0 ? 2 : 0) |
-      (s.Path->Direction[2] < 0 ? 4 : 0);
-    for (int i = 0; i < 8; ++i)
-    {
-      const int child = i ^ mask;
-      const int ca = 2 * a + (child & 1), cb = 2 * b + ((child >> 1) & 1),
-                cc = 2 * c + ((child >> 2) & 1);
-      if (ca < children.Dims[0] && cb < children.Dims[1] && cc < children.Dims[2] &&
-        this->VisitNode(s, level - 1, ca, cb, cc))
+      int cell[3];
+      double p[3];
+      this->Locate(c, SampleT(c, k), cell, p);
+      NodeBox box;
+      if (this->FindTransparentNode(cell, box))
+      {
+        ++counters.TransparentNodesSkipped;
+        inSegment = false;
+        k = this->LastSampleInside(c, box, k, LastSampleBefore(c, ExitT(c, box))) + 1;
+        continue;
+      }
+      if (!inSegment)
+      {
+        ++counters.Segments;
+        inSegment = true;
+      }
+      // One sample past the block's exit: it is most likely still to be marched.
+      const std::int64_t end = std::max(k, std::min(last, LastSampleBefore(c, ExitT(c, box)) + 1));
+      if (this->MarchRun(c, k, end, composite, counters))
       {
         return true;
       }
+      k = end + 1;
     }
     return false;
   }
 
-  /// Take, in order, every sample not yet taken whose position can lie in [t0, t1].
-  bool MarchSegment(RayState& s, double t0, double t1) const
+  /// The last of samples first..guess that lies in `box` (sample `first` does), checked.
+  std::int64_t LastSampleInside(
+    const Chord& c, const NodeBox& box, std::int64_t first, std::int64_t guess) const
   {
-    ++s.Counters->Segments;
-    const double step = this->Settings.Step;
-    const double first = std::floor((t0 - s.Enter) / step - 0.5);
-    const double last = std::ceil((t1 - s.Enter) / step - 0.5);
-    std::int64_t k = std::max<std::int64_t>(s.NextSample, static_cast<std::int64_t>(std::max(first, 0.0)));
-    const std::int64_t end = std::min<std::int64_t>(s.Count - 1, static_cast<std::int64_t>(last));
+    std::int64_t k = std::max(first, guess);
+    for (int tries = 0; k > first; ++tries)
+    {
+      int cell[3];
+      double p[3];
+      this->Locate(c, SampleT(c, k), cell, p);
+      if (box.Holds(cell))
+      {
+        return k;
+      }
+      k = tries < 2 ? k - 1 : first; // rounding put the guess outside: step back, then give up
+    }
+    return first;
+  }
+
+  /**
+   * Take samples first..last (the ray's last sample, of its own length, included if it is among
+   * them), or for a dry-run source tell it their cells. True if the ray is finished after them.
+   */
+  bool MarchRun(const Chord& c, std::int64_t first, std::int64_t last, Composite& composite,
+    MarchCounters& counters) const
+  {
     if constexpr (Source::RecordsCells)
     {
-      // A dry run: tell the source which cells samples k..end fall in, without sampling.
-      if (k <= end)
-      {
-        this->RecordCells(s, k, end);
-      }
-      s.NextSample = std::max(s.NextSample, end + 1);
+      this->RecordCells(c, first, last);
+      composite.Next = last + 1;
       return false;
     }
     else
     {
-      for (; k <= end; ++k)
+      const std::int64_t lastOfRay = c.Count - 1;
+      const std::int64_t full = last < lastOfRay ? last : lastOfRay - 1; // samples of a whole step
+      // The state in locals: nothing the loop reads can alias it.
+      Composite s = composite;
+      std::int64_t k = first;
+      bool finished = false;
+      for (; k <= full; ++k)
       {
-        if (this->Sample(s, k))
+        if (this->Sample<false>(c, c.Enter + (static_cast<double>(k) + 0.5) * c.Step, s))
         {
-          s.NextSample = k + 1;
-          return true;
+          finished = true;
+          ++k;
+          break;
         }
       }
-      s.NextSample = std::max(s.NextSample, end + 1);
-      return false;
-    }
-  }
-
-  /// Where sample k is: its cell and its place in the cell.
-  void Locate(const RayState& s, std::int64_t k, int cell[3], double p[3]) const
-  {
-    const double t = k == s.Count - 1 ? s.LastStart + 0.5 * s.LastFraction * this->Settings.Step
-                                      : s.Enter + (k + 0.5) * this->Settings.Step;
-    for (int a = 0; a < 3; ++a)
-    {
-      const double x = s.Path->Origin[a] + t * s.Path->Direction[a];
-      int i = static_cast<int>(x);
-      i = i < 0 ? 0 : (i > this->Dims[a] - 2 ? this->Dims[a] - 2 : i);
-      p[a] = x - i;
-      cell[a] = i;
+      if (!finished && last == lastOfRay && k == lastOfRay)
+      {
+        finished = this->Sample<true>(c, c.LastT, s);
+        ++k;
+      }
+      counters.Samples += k - first;
+      s.Next = k;
+      composite = s;
+      return finished;
     }
   }
 
@@ -303,12 +433,12 @@ private:
    * monotone along each axis in k (positions are affine in k, and rounding and clamping keep order),
    * so if the first and last samples of a run share a group of cells (a brick), so do all between.
    */
-  void RecordCells(const RayState& s, std::int64_t first, std::int64_t last) const
+  void RecordCells(const Chord& c, std::int64_t first, std::int64_t last) const
   {
     int a[3], b[3];
     double p[3];
-    this->Locate(s, first, a, p);
-    this->Locate(s, last, b, p);
+    this->Locate(c, SampleT(c, first), a, p);
+    this->Locate(c, SampleT(c, last), b, p);
     if (this->Voxels.SameGroup(a, b) || last - first <= 1)
     {
       this->Voxels.Record(a);
@@ -316,18 +446,17 @@ private:
       return;
     }
     const std::int64_t middle = first + (last - first) / 2;
-    this->RecordCells(s, first, middle);
-    this->RecordCells(s, middle, last);
+    this->RecordCells(c, first, middle);
+    this->RecordCells(c, middle, last);
   }
 
-  /// Take sample k; true if the ray is finished after it.
-  bool Sample(RayState& s, std::int64_t k) const
+  /// Take the sample at t; true if the ray is finished after it. The last one has its own length.
+  template <bool LastOfRay>
+  bool Sample(const Chord& c, double t, Composite& s) const
   {
-    ++s.Counters->Samples;
-    const bool lastSample = k == s.Count - 1;
     double p[3];
     int cell[3];
-    this->Locate(s, k, cell, p);
+    this->Locate(c, t, cell, p);
     const T* corner;
     std::ptrdiff_t sy, sz;
     if (!this->Voxels.Stencil(cell, corner, sy, sz))
@@ -335,29 +464,33 @@ private:
       return false; // known empty
     }
     const double value = Trilinear(corner, sy, sz, p);
-    if (value != value)
+    if constexpr (std::numeric_limits<T>::has_quiet_NaN)
     {
-      return false; // NaN stencil: empty
+      if (value != value)
+      {
+        return false; // NaN stencil: empty
+      }
     }
-    const double x = this->Table.Coordinate(value);
+    double x = (value - this->Lowest) * this->Scale;
+    x = x > 0.0 ? x : 0.0;
+    x = x < this->Top ? x : this->Top;
     int e = static_cast<int>(x);
-    e = e > this->TopEntry ? this->TopEntry : e;
+    e = e < this->TopEntry ? e : this->TopEntry;
     const double f = x - e;
     const float* lo = this->Entries + 4 * e;
     double alpha = lo[3] + f * (lo[7] - lo[3]);
-    if (lastSample && s.LastFraction < 1.0)
+    if (LastOfRay && c.LastFraction < 1.0)
     {
-      alpha = 1.0 - std::pow(1.0 - alpha, s.LastFraction);
+      alpha = 1.0 - std::pow(1.0 - alpha, c.LastFraction);
     }
     if (!(alpha > 0.0))
     {
       return false;
     }
     const double weight = s.Transmittance * alpha;
-    for (int c = 0; c < 3; ++c)
-    {
-      s.Color[c] += weight * (lo[c] + f * (lo[c + 4] - lo[c]));
-    }
+    s.Color[0] += weight * (lo[0] + f * (lo[4] - lo[0]));
+    s.Color[1] += weight * (lo[1] + f * (lo[5] - lo[1]));
+    s.Color[2] += weight * (lo[2] + f * (lo[6] - lo[2]));
     s.Transmittance *= 1.0 - alpha;
     return 1.0 - s.Transmittance >= this->Settings.TerminationOpacity || !(s.Transmittance > 0.0);
   }
@@ -375,9 +508,11 @@ private:
 
   const Source& Voxels;
   int Dims[3];
-  const TransferFunctionTable& Table;
+  double Upper[3]; // the volume's far corner in index space
   const float* Entries;
   int TopEntry;
+  double Lowest, Scale, Top; // the table's coordinate: (v - Lowest) Scale, clamped to [0, Top]
+  const int* LeafOfCell[3] = { nullptr, nullptr, nullptr };
   const MinMaxOctree* Octree;
   MarchSettings Settings;
 };

@@ -245,6 +245,7 @@ bool BuildSharedBuffer(SharedBuffer& in, MinMaxOctree& octree, vtkMPIController*
   {
     octree.Initialize(dims, leafSize);
     octree.ResetLeaves(0, octree.GetLevel(0).Dims[2]);
+    octree.InitializeOccupancy();
   }
   std::vector<double> lo(bricks, std::numeric_limits<double>::infinity()),
     hi(bricks, -std::numeric_limits<double>::infinity());
@@ -261,6 +262,7 @@ bool BuildSharedBuffer(SharedBuffer& in, MinMaxOctree& octree, vtkMPIController*
     if (leafSize > 0)
     {
       octree.AccumulateLeaves(own[b].data(), box, 0, octree.GetLevel(0).Dims[2]);
+      octree.AccumulateOccupancy(own[b].data(), box, 0, octree.GetOccupancy().Dims[2]);
     }
     std::vector<char> bytes(own[b].size() * sizeof(T));
     std::memcpy(bytes.data(), own[b].data(), bytes.size());
@@ -279,6 +281,12 @@ bool BuildSharedBuffer(SharedBuffer& in, MinMaxOctree& octree, vtkMPIController*
     mine = octree.GetLeafMaxima();
     ranks->AllReduce(
       mine.data(), octree.GetLeafMaxima().data(), mine.size(), vtkCommunicator::MAX_OP);
+    mine = octree.GetBlockMinima();
+    ranks->AllReduce(
+      mine.data(), octree.GetBlockMinima().data(), mine.size(), vtkCommunicator::MIN_OP);
+    mine = octree.GetBlockMaxima();
+    ranks->AllReduce(
+      mine.data(), octree.GetBlockMaxima().data(), mine.size(), vtkCommunicator::MAX_OP);
     octree.ComputeUpperLevels();
   }
   return true;

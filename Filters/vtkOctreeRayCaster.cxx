@@ -84,12 +84,16 @@ struct TableKey
   }
 };
 
-/// The leaves of the octree, slabs of leaves in parallel.
+/// The leaves of the octree and the occupancy blocks below them, slabs in parallel.
 template <typename T>
 void ComputeOctreeLeaves(orc::MinMaxOctree& octree, const T* voxels)
 {
   vtkSMPTools::For(0, octree.GetLevel(0).Dims[2], [&](vtkIdType first, vtkIdType last) {
     octree.ComputeLeaves(voxels, static_cast<int>(first), static_cast<int>(last));
+  });
+  octree.InitializeOccupancy();
+  vtkSMPTools::For(0, octree.GetOccupancy().Dims[2], [&](vtkIdType first, vtkIdType last) {
+    octree.ComputeOccupancy(voxels, static_cast<int>(first), static_cast<int>(last));
   });
 }
 
