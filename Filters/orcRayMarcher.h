@@ -517,9 +517,26 @@ private:
   MarchSettings Settings;
 };
 
+/// One composited pixel over an opaque background, to 8 bits: c + (1 - a) background, and a.
+inline void PixelOverBackground(const float rgba[4], const double background[3], unsigned char out[4])
+{
+  const auto level = [](double v) {
+    v = v > 0.0 ? v : 0.0;
+    v = v < 1.0 ? v : 1.0;
+    return static_cast<unsigned char>(255.0 * v + 0.5);
+  };
+  const double transmittance = 1.0 - rgba[3];
+  for (int c = 0; c < 3; ++c)
+  {
+    out[c] = level(rgba[c] + transmittance * background[c]);
+  }
+  out[3] = level(1.0 - transmittance);
+}
+
 /**
  * The image's share of a render: the rays, the pixel order (the Hilbert curve or scan lines) cut
- * into tasks of SegmentLength pixels, and where results go (4 floats per pixel).
+ * into tasks of SegmentLength pixels, and where results go: 4 floats per pixel (Result), and/or
+ * 4 bytes per pixel composited over the background (Image). Either may be null.
  */
 struct PixelJob
 {
@@ -529,6 +546,8 @@ struct PixelJob
   int Width;
   int SegmentLength;
   float* Result;
+  unsigned char* Image = nullptr;
+  double Background[3] = { 0, 0, 0 };
 
   std::int64_t NumberOfTasks() const
   {
@@ -553,7 +572,17 @@ void MarchPixels(const RayMarcher<T, Source>& marcher, const PixelJob& job, std:
   {
     const std::int32_t pixel = job.Order[p];
     const Ray ray = job.Camera->PixelRay(pixel % job.Width, pixel / job.Width);
-    marcher.March(ray, job.Result + 4 * static_cast<std::size_t>(pixel), counters);
+    const std::size_t at = 4 * static_cast<std::size_t>(pixel);
+    float rgba[4];
+    marcher.March(ray, rgba, counters);
+    if (job.Result)
+    {
+      std::copy(rgba, rgba + 4, job.Result + at);
+    }
+    if (job.Image)
+    {
+      PixelOverBackground(rgba, job.Background, job.Image + at);
+    }
   }
 }
 

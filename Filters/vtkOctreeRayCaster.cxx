@@ -37,11 +37,13 @@
 #include "vtkVolumeProperty.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <functional>
 #include <limits>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 vtkStandardNewMacro(vtkOctreeRayCaster);
@@ -98,8 +100,10 @@ void ComputeOctreeLeaves(orc::MinMaxOctree& octree, const T* voxels)
 }
 
 /**
- * March every task. They go to the threads in batches, between which the calling thread reports
- * progress and honours an abort. Returns true if the render was aborted.
+ * March every task, on this rank's threads: one parallel loop whose workers take tasks from one
+ * counter, so no thread waits for another until the end. The worker on the calling thread (if the
+ * SMP backend runs one there) reports progress and honours an abort; the others see the abort
+ * between tasks. On one thread, the tasks are marched here. Returns true if the render was aborted.
  */
 template <typename T>
 bool MarchAllTasks(vtkAlgorithm* self, const T* voxels, const int dims[3],
@@ -109,26 +113,61 @@ bool MarchAllTasks(vtkAlgorithm* self, const T* voxels, const int dims[3],
 {
   const orc::FlatVolume<T> volume(voxels, dims);
   const orc::RayMarcher<T> marcher(volume, dims, table, octree, settings);
-  // The worker threads' part of RequestData: whole tasks, each marched by one thread.
-  const auto work = [&](vtkIdType first, vtkIdType last) {
+  const std::int64_t tasks = job.NumberOfTasks();
+  const std::int64_t reportEvery = std::max<std::int64_t>(1, tasks / 50);
+  const std::thread::id caller = std::this_thread::get_id();
+  std::atomic<std::int64_t> next{ 0 }, done{ 0 };
+  std::atomic<bool> aborted{ false };
+  const auto work = [&]() {
     orc::MarchCounters& mine = counters.Local();
-    for (vtkIdType task = first; task < last; ++task)
+    const bool reports = std::this_thread::get_id() == caller;
+    while (!aborted)
     {
+      const std::int64_t task = next++;
+      if (task >= tasks)
+      {
+        break;
+      }
       orc::MarchPixels(marcher, job, job.TaskBegin(task), job.TaskEnd(task), mine);
+      const std::int64_t finished = ++done;
+      if (reports && finished % reportEvery == 0 && finished < tasks)
+      {
+        self->UpdateProgress(static_cast<double>(finished) / tasks);
+        if (self->GetAbortExecute())
+        {
+          aborted = true;
+        }
+      }
     }
   };
-  const vtkIdType tasks = job.NumberOfTasks();
-  const vtkIdType batches = std::min<vtkIdType>(tasks, 20);
-  for (vtkIdType b = 0; b < batches; ++b)
+  const int threads = vtkSMPTools::GetEstimatedNumberOfThreads();
+  if (threads <= 1)
   {
-    vtkSMPTools::For(b * tasks / batches, (b + 1) * tasks / batches, 1, work);
-    self->UpdateProgress(static_cast<double>(b + 1) / batches);
-    if (self->GetAbortExecute())
+    work(); // here, not on a pool thread: "one thread" means this one
+  }
+  else
+  {
+    vtkSMPTools::For(0, threads, 1, [&](vtkIdType, vtkIdType) { work(); });
+  }
+  if (aborted)
+  {
+    // Every task taken was marched whole; those never taken are left transparent.
+    const float empty[4] = { 0, 0, 0, 0 };
+    const std::int64_t from = std::min(next.load(), tasks);
+    for (std::size_t p = job.TaskBegin(from); p < job.Pixels; ++p)
     {
-      return true;
+      const std::size_t at = 4 * static_cast<std::size_t>(job.Order[p]);
+      if (job.Result)
+      {
+        std::copy(empty, empty + 4, job.Result + at);
+      }
+      if (job.Image)
+      {
+        orc::PixelOverBackground(empty, job.Background, job.Image + at);
+      }
     }
   }
-  return false;
+  return aborted;
 }
 
 /// Latest change to the transfer function: the property or any of its functions.
@@ -632,14 +671,31 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
   orc::MarchSettings settings;
   settings.Step = setup.Step;
   settings.TerminationOpacity = this->EarlyRayTermination ? this->EarlyRayTerminationThreshold : 2.0;
+  // One rank writes every pixel, straight to bytes (and floats, if asked for). Several ranks sum
+  // their floats, so the pixels a rank does not compute must be 0.
   vtkNew<vtkFloatArray> rgba;
   rgba->SetName("RGBA");
   rgba->SetNumberOfComponents(4);
-  rgba->SetNumberOfTuples(static_cast<vtkIdType>(pixels));
-  std::fill(rgba->GetPointer(0), rgba->GetPointer(0) + 4 * pixels, 0.0f);
+  auto image = vtkSmartPointer<vtkUnsignedCharArray>::New();
+  image->SetName("Image");
+  image->SetNumberOfComponents(4);
+  orc::PixelJob job{ &rays, in.Order.data(), pixels, width, this->SegmentLength, nullptr };
+  std::copy(this->Background, this->Background + 3, job.Background);
+  if (ranks || this->FloatOutput)
+  {
+    rgba->SetNumberOfTuples(static_cast<vtkIdType>(pixels));
+    job.Result = rgba->GetPointer(0);
+  }
+  if (ranks)
+  {
+    std::fill(rgba->GetPointer(0), rgba->GetPointer(0) + 4 * pixels, 0.0f);
+  }
+  else
+  {
+    image->SetNumberOfTuples(static_cast<vtkIdType>(pixels));
+    job.Image = image->GetPointer(0);
+  }
   vtkSMPThreadLocal<orc::MarchCounters> counters;
-  const orc::PixelJob job{ &rays, in.Order.data(), pixels, width, this->SegmentLength,
-    rgba->GetPointer(0) };
   const orc::MinMaxOctree* octree = this->LeafSize > 0 ? &in.Octree : nullptr;
   orc::RankStatistics mine;
   vtkNew<vtkTimerLog> marchTimer;
@@ -741,7 +797,11 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
   }
   else
   {
-    output->GetPointData()->SetScalars(this->CompositeOverBackground(rgba));
+    if (ranks)
+    {
+      image = this->CompositeOverBackground(rgba);
+    }
+    output->GetPointData()->SetScalars(image);
     if (this->FloatOutput)
     {
       output->GetPointData()->AddArray(rgba);
@@ -792,7 +852,7 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
     }
   }
   in.OctreeSeconds = 0.0; // reported once, by the render that built it
-  return aborted ? 0 : 1;
+  return 1; // an aborted render is not a failure: the output is its partial image (warned above)
 }
 
 //------------------------------------------------------------------------------
@@ -963,18 +1023,12 @@ vtkSmartPointer<vtkUnsignedCharArray> vtkOctreeRayCaster::CompositeOverBackgroun
   image->SetNumberOfTuples(pixels);
   const float* result = rgba->GetPointer(0);
   unsigned char* bytes = image->GetPointer(0);
-  const auto level = [](double v) {
-    return static_cast<unsigned char>(std::lround(255.0 * std::min(1.0, std::max(0.0, v))));
-  };
-  for (vtkIdType p = 0; p < 4 * pixels; p += 4)
-  {
-    const double transmittance = 1.0 - result[p + 3];
-    for (int c = 0; c < 3; ++c)
+  vtkSMPTools::For(0, pixels, [&](vtkIdType first, vtkIdType last) {
+    for (vtkIdType p = first; p < last; ++p)
     {
-      bytes[p + c] = level(result[p + c] + transmittance * this->Background[c]);
+      orc::PixelOverBackground(result + 4 * p, this->Background, bytes + 4 * p);
     }
-    bytes[p + 3] = level(1.0 - transmittance);
-  }
+  });
   return image;
 }
 

@@ -35,6 +35,11 @@
  * bytes_received, cache_hits, cache_misses, busy_seconds, idle_seconds, peak_brick_bytes, ...) and
  * Total_<statistic>.
  *
+ * Progress events are sent by the thread that runs RequestData while it marches (with SMP backends
+ * that march on that thread: TBB and Sequential; STDThread reports only the end). Setting
+ * AbortExecute from a progress observer stops the march between tasks: the render then succeeds with
+ * a warning, and the pixels of the tasks not marched are left transparent.
+ *
  * @warning Only the first component of the scalars is rendered, with a single (non-independent)
  * transfer function; shading, gradient opacity, clipping planes, cropping and the camera's window
  * centre and clipping range are not applied. Rays start at the camera position (t >= 0).
