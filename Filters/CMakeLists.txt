@@ -9,6 +9,7 @@ set(nowrap_classes
   orcHilbertCurve
   orcMinMaxOctree
   orcRayCamera
+  orcSampleClassifier
   orcTaskQueue
   orcTransferFunctionTable)
 
@@ -21,3 +22,13 @@ vtk_module_add_module(OctreeRayCast::Filters
   CLASSES ${classes}
   NOWRAP_CLASSES ${nowrap_classes}
   NOWRAP_HEADERS ${nowrap_headers})
+
+# SIMD by Highway, with the instruction set chosen at run time (no -march: any x86-64 runs it).
+find_package(hwy REQUIRED)
+vtk_module_link(OctreeRayCast::Filters PRIVATE hwy::hwy)
+# Every path rounds alike: no fused multiply-add unless written, so the SIMD lanes, the scalar code
+# and every instruction set give the same bits. The hot path is not exported: no calls through the PLT.
+vtk_module_compile_options(OctreeRayCast::Filters PRIVATE -ffp-contract=off)
+vtk_module_set_properties(OctreeRayCast::Filters
+  CXX_VISIBILITY_PRESET hidden
+  VISIBILITY_INLINES_HIDDEN ON)

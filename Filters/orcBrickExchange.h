@@ -35,7 +35,7 @@ class BrickStore;
 class TaskQueue;
 
 /// What one rank did, in the order they are gathered.
-struct RankStatistics
+struct OCTREERAYCASTFILTERS_EXPORT RankStatistics
 {
   double Rays = 0, Samples = 0, TasksDone = 0, Steals = 0, TasksStolen = 0, TasksGiven = 0,
          StealRequests = 0, BricksFetched = 0, BytesReceived = 0, BytesSent = 0, CacheHits = 0,

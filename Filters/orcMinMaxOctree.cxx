@@ -124,6 +124,45 @@ void MinMaxOctree::Classify(const TransferFunctionTable& table)
     ClassifyLevel(level, table);
   }
   ClassifyLevel(this->Blocks, table);
+  const Level& leaves = this->Levels[0];
+  this->LeafReach.assign(leaves.State.size(), 0);
+  int lo[3] = { leaves.Dims[0], leaves.Dims[1], leaves.Dims[2] }, hi[3] = { 0, 0, 0 }; // in leaves
+  for (int c = 0; c < leaves.Dims[2]; ++c)
+  {
+    for (int b = 0; b < leaves.Dims[1]; ++b)
+    {
+      for (int a = 0; a < leaves.Dims[0]; ++a)
+      {
+        const NodeState state = leaves.State[leaves.Index(a, b, c)];
+        int reach = 0;
+        while (state != NodeState::Translucent && reach + 1 < this->GetNumberOfLevels())
+        {
+          const Level& parent = this->Levels[reach + 1];
+          const int up = reach + 1;
+          if (parent.State[parent.Index(a >> up, b >> up, c >> up)] != state)
+          {
+            break;
+          }
+          ++reach;
+        }
+        this->LeafReach[leaves.Index(a, b, c)] = static_cast<std::uint8_t>(reach);
+        if (state != NodeState::Transparent)
+        {
+          const int node[3] = { a, b, c };
+          for (int k = 0; k < 3; ++k)
+          {
+            lo[k] = std::min(lo[k], node[k]);
+            hi[k] = std::max(hi[k], node[k] + 1);
+          }
+        }
+      }
+    }
+  }
+  for (int k = 0; k < 3; ++k)
+  {
+    this->VisibleLo[k] = lo[k] * this->LeafSize;
+    this->VisibleHi[k] = std::min(hi[k] * this->LeafSize, this->PointDims[k] - 1);
+  }
 }
 
 size_t MinMaxOctree::GetNumberOfNodes() const

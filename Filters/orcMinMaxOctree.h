@@ -30,6 +30,7 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <cstdint>
 #include <limits>
 #include <vector>
 
@@ -78,6 +79,23 @@ public:
 
   /// The leaf that holds cell i along an axis: a table, so a ray needs no division.
   const int* GetLeafOfCell(int axis) const { return this->LeafOfCell[axis].data(); }
+
+  /**
+   * For each leaf (indexed as level 0), how many levels up its state reaches: the level of its
+   * largest ancestor that is transparent (or opaque) as the leaf is; 0 for a translucent leaf. Set by
+   * Classify(), so that a ray finds the largest node of one state around it with one load.
+   */
+  const std::uint8_t* GetLeafReach() const { return this->LeafReach.data(); }
+
+  /**
+   * The box of cells [lo, hi) per axis around every leaf that is not transparent, as Classify() left
+   * it (lo >= hi on some axis if every leaf is transparent): outside it, nothing can be seen.
+   */
+  void GetVisibleBox(int lo[3], int hi[3]) const
+  {
+    std::copy(this->VisibleLo, this->VisibleLo + 3, lo);
+    std::copy(this->VisibleHi, this->VisibleHi + 3, hi);
+  }
 
   /// Fill the ranges of leaves with z index in [leafZBegin, leafZEnd). Disjoint calls may run at once.
   template <typename T>
@@ -136,6 +154,8 @@ private:
   int LeafSize = 0;
   std::vector<Level> Levels;
   Level Blocks; // the finer occupancy below the leaves (empty until InitializeOccupancy)
+  std::vector<std::uint8_t> LeafReach;
+  int VisibleLo[3] = { 0, 0, 0 }, VisibleHi[3] = { 0, 0, 0 };
   std::vector<int> LeafOfCell[3];
 };
 

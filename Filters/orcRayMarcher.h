@@ -31,6 +31,7 @@
 
 #include "orcMinMaxOctree.h"
 #include "orcRayCamera.h"
+#include "orcSampleClassifier.h"
 #include "orcTransferFunctionTable.h"
 
 #include <algorithm>
@@ -78,11 +79,13 @@ class FlatVolume
 {
 public:
   static constexpr bool RecordsCells = false; // a source that is read (see RayMarcher::RecordCells)
+  static constexpr bool IsFlat = true;        // one array: runs are classified in SIMD lanes
 
   FlatVolume(const T* voxels, const int dims[3])
     : Voxels(voxels)
     , RowStride(dims[0])
     , SliceStride(static_cast<std::ptrdiff_t>(dims[0]) * dims[1])
+    , Slices(dims[2])
   {
   }
   bool Stencil(const int cell[3], const T*& corner, std::ptrdiff_t& row, std::ptrdiff_t& slice) const
@@ -92,10 +95,25 @@ public:
     slice = this->SliceStride;
     return true;
   }
+  const T* GetVoxels() const { return this->Voxels; }
+  std::int64_t GetNumberOfVoxels() const { return this->SliceStride * this->Slices; }
+  std::ptrdiff_t GetRowStride() const { return this->RowStride; }
+  std::ptrdiff_t GetSliceStride() const { return this->SliceStride; }
 
 private:
   const T* Voxels;
-  std::ptrdiff_t RowStride, SliceStride;
+  std::ptrdiff_t RowStride, SliceStride, Slices;
+};
+
+/// Whether a source is one flat array (FlatVolume), whose runs the SIMD classifier can take.
+template <typename Source, typename = void>
+struct IsFlatSource : std::false_type
+{
+};
+template <typename Source>
+struct IsFlatSource<Source, std::void_t<decltype(Source::IsFlat)>>
+  : std::integral_constant<bool, Source::IsFlat>
+{
 };
 
 template <typename T, typename Source = FlatVolume<T>>
@@ -121,10 +139,30 @@ public:
     }
     if (octree)
     {
+      // What the walk reads, flat: no pointer chasing through the levels per step.
+      const MinMaxOctree::Level& leaves = octree->GetLevel(0);
       for (int k = 0; k < 3; ++k)
       {
         this->LeafOfCell[k] = octree->GetLeafOfCell(k);
+        this->LeafDims[k] = leaves.Dims[k];
       }
+      this->LeafState = leaves.State.data();
+      octree->GetVisibleBox(this->VisibleBox.Lo, this->VisibleBox.Hi);
+      this->LeafReach = octree->GetLeafReach();
+      this->LeafSize = octree->GetLeafSize();
+      if (octree->HasOccupancy())
+      {
+        const MinMaxOctree::Level& blocks = octree->GetOccupancy();
+        this->BlockState = blocks.State.data();
+        std::copy(blocks.Dims, blocks.Dims + 3, this->BlockDims);
+      }
+    }
+    if constexpr (IsFlatSource<Source>::value)
+    {
+      // The classifier's lanes index voxel bytes in 32 bits.
+      this->UsesClassifier =
+        source.GetNumberOfVoxels() < (std::int64_t(1) << 31) / std::int64_t(sizeof(T));
+      this->Lanes = ClassifierLanes();
     }
   }
 
@@ -162,7 +200,7 @@ private:
   struct Chord
   {
     double Origin[3], Direction[3], Inverse[3];
-    double Enter = 0, Step = 1;
+    double Enter = 0, Step = 1, InverseStep = 1;
     std::int64_t Count = 0; // samples on the chord
     double LastT = 0;       // the last, possibly shorter, interval's sample
     double LastFraction = 1; // that interval's length over the step
@@ -220,6 +258,7 @@ private:
     const double step = this->Settings.Step;
     c.Enter = t0;
     c.Step = step;
+    c.InverseStep = 1.0 / step;
     c.Count = std::max<std::int64_t>(static_cast<std::int64_t>(std::ceil((t1 - t0) / step)), 1);
     const double lastStart = t0 + (c.Count - 1) * step;
     c.LastFraction = std::max(0.0, std::min(1.0, (t1 - lastStart) / step));
@@ -248,12 +287,13 @@ private:
     }
   }
 
-  /// The last sample whose position is at most t (a guess: callers verify where it matters).
+  /// About the last sample whose position is at most t: a guess, which callers verify where it
+  /// matters. (A multiplication and a truncation, not a division and a floor: it is only a guess.)
   static std::int64_t LastSampleBefore(const Chord& c, double t)
   {
-    const double k = std::floor((t - c.Enter) / c.Step - 0.5);
+    const double k = (t - c.Enter) * c.InverseStep - 0.5;
     return k >= static_cast<double>(c.Count - 1) ? c.Count - 1
-                                                 : (k < 0.0 ? -1 : static_cast<std::int64_t>(k));
+                                                 : (k < 0.0 ? 0 : static_cast<std::int64_t>(k));
   }
 
   /// Where the ray leaves a box of cells.
@@ -273,98 +313,174 @@ private:
   }
 
   /**
-   * The largest transparent node that holds `cell`: a leaf and its transparent ancestors, or else
-   * the cell's occupancy block. False if neither the leaf nor the block is transparent; then `box`
-   * is the cell's block (or its leaf, without occupancy), the stretch to march before looking again.
+   * The largest node of one state that holds `cell`: its leaf, and the ancestors of a transparent or
+   * opaque leaf in the same state (an opaque node's parts are all opaque, so the ray marches it
+   * whole); inside a translucent leaf, the cell's occupancy block. Returns that node's state and box.
    */
-  bool FindTransparentNode(const int cell[3], NodeBox& box) const
+  NodeState FindNode(const int cell[3], NodeBox& box) const
   {
-    const MinMaxOctree& tree = *this->Octree;
     int node[3] = { this->LeafOfCell[0][cell[0]], this->LeafOfCell[1][cell[1]],
       this->LeafOfCell[2][cell[2]] };
-    const MinMaxOctree::Level* level = &tree.GetLevel(0);
-    const bool leafTransparent =
-      level->State[level->Index(node[0], node[1], node[2])] == NodeState::Transparent;
-    int l = 0;
-    if (leafTransparent)
+    const std::size_t leaf =
+      (static_cast<std::size_t>(node[2]) * this->LeafDims[1] + node[1]) * this->LeafDims[0] + node[0];
+    NodeState state = this->LeafState[leaf];
+    int span;
+    if (state != NodeState::Translucent)
     {
-      const int top = tree.GetNumberOfLevels() - 1;
-      while (l < top)
+      const int reach = this->LeafReach[leaf];
+      for (int& n : node)
       {
-        const MinMaxOctree::Level& parent = tree.GetLevel(l + 1);
-        if (parent.State[parent.Index(node[0] >> 1, node[1] >> 1, node[2] >> 1)] !=
-          NodeState::Transparent)
-        {
-          break;
-        }
-        level = &parent;
-        ++l;
-        for (int& n : node)
-        {
-          n >>= 1;
-        }
+        n >>= reach;
       }
+      span = this->LeafSize << reach;
     }
-    bool transparent = leafTransparent;
-    if (!leafTransparent && tree.HasOccupancy())
+    else if (this->BlockState)
     {
-      level = &tree.GetOccupancy();
       for (int a = 0; a < 3; ++a)
       {
         node[a] = cell[a] >> MinMaxOctree::BlockShift;
       }
-      transparent =
-        level->State[level->Index(node[0], node[1], node[2])] == NodeState::Transparent;
+      state = this->BlockState[(static_cast<std::size_t>(node[2]) * this->BlockDims[1] + node[1]) *
+          this->BlockDims[0] + node[0]];
+      span = MinMaxOctree::BlockSize;
+    }
+    else
+    {
+      span = this->LeafSize;
     }
     for (int a = 0; a < 3; ++a)
     {
-      box.Lo[a] = node[a] * level->Span;
-      box.Hi[a] = std::min(box.Lo[a] + level->Span, this->Dims[a] - 1);
+      box.Lo[a] = node[a] * span;
+      box.Hi[a] = std::min(box.Lo[a] + span, this->Dims[a] - 1);
     }
-    return transparent;
+    return state;
   }
 
   /**
    * The paper's classified ray casting, as a walk along the samples: at the next sample not yet
-   * taken, find the largest transparent node that holds it and skip every sample inside; or march
-   * on to where the ray leaves the non-transparent block. Skipping is exact: a sample is skipped
-   * only if its own cell (found as the march finds it) lies in a transparent node, and since a
-   * sample's cell index is monotone in k along each axis, samples between two such samples of one
+   * taken, find the largest transparent node that holds it and skip every sample inside; or go on
+   * to where the ray leaves the non-transparent node or block. Consecutive non-transparent stretches
+   * make one segment, marched in runs of up to RunLength samples. Skipping is exact: a sample is
+   * skipped only if its own cell (found as the march finds it) lies in a transparent node, and since
+   * a sample's cell index is monotone in k along each axis, samples between two such samples of one
    * node (a box) lie in it too. Samples marched are taken whole, so a walk that looks again too
    * early or too late changes the work, never the image. Returns true once the ray is finished.
    */
   bool Walk(const Chord& c, Composite& composite, MarchCounters& counters) const
   {
-    const std::int64_t last = c.Count - 1;
-    std::int64_t k = 0;
-    bool inSegment = false;
+    constexpr std::int64_t MinimumStretch = 8;
+    // Runs grow from 16 to 64 samples: most opaque rays end within the first, and the walk need not
+    // run far ahead of a ray that is about to terminate.
+    std::int64_t runLength = 16;
+    std::int64_t k = 0, last = c.Count - 1;
+    if (!this->ClipToVisibleBox(c, k, last))
+    {
+      return false;
+    }
+    std::int64_t runStart = -1; // the samples of the segment not yet marched: runStart .. k - 1
     while (k <= last)
     {
       int cell[3];
       double p[3];
       this->Locate(c, SampleT(c, k), cell, p);
       NodeBox box;
-      if (this->FindTransparentNode(cell, box))
+      if (this->FindNode(cell, box) == NodeState::Transparent)
       {
+        if (runStart >= 0 && this->MarchRun(c, runStart, k - 1, composite, counters))
+        {
+          return true;
+        }
+        runStart = -1;
         ++counters.TransparentNodesSkipped;
-        inSegment = false;
         k = this->LastSampleInside(c, box, k, LastSampleBefore(c, ExitT(c, box))) + 1;
         continue;
       }
-      if (!inSegment)
+      if (runStart < 0)
       {
         ++counters.Segments;
-        inSegment = true;
+        runStart = k;
       }
-      // One sample past the block's exit: it is most likely still to be marched.
-      const std::int64_t end = std::max(k, std::min(last, LastSampleBefore(c, ExitT(c, box)) + 1));
-      if (this->MarchRun(c, k, end, composite, counters))
+      // To one sample past the exit (it is most likely still to be marched), and at least
+      // MinimumStretch samples on: a look at the octree costs about as much as that many samples,
+      // so a coarse step does not pay for one look per small block. (Samples are exact wherever.)
+      k = std::min(last, std::max(k + MinimumStretch - 1, LastSampleBefore(c, ExitT(c, box)) + 1)) + 1;
+      if (k - runStart >= runLength)
       {
-        return true;
+        if (this->MarchRun(c, runStart, k - 1, composite, counters))
+        {
+          return true;
+        }
+        runStart = k;
+        runLength = std::min<std::int64_t>(64, 2 * runLength);
       }
-      k = end + 1;
     }
-    return false;
+    return runStart >= 0 && runStart < k && this->MarchRun(c, runStart, k - 1, composite, counters);
+  }
+
+  /**
+   * Narrow the samples first..last to those that may lie in the visible box (the octree's box
+   * around every leaf that is not transparent); false if none do. Exact, by the cells of the samples
+   * just outside: if a sample's cell is outside the box on an axis along which the ray moves towards
+   * the box (or not at all), so are the cells of all samples before it, as cell indices are
+   * monotone along the ray; and likewise after the ray leaves.
+   */
+  bool ClipToVisibleBox(const Chord& c, std::int64_t& first, std::int64_t& last) const
+  {
+    const NodeBox& box = this->VisibleBox;
+    double tEnter = -std::numeric_limits<double>::infinity();
+    double tExit = std::numeric_limits<double>::infinity();
+    for (int a = 0; a < 3; ++a)
+    {
+      if (box.Lo[a] >= box.Hi[a])
+      {
+        return false; // nothing is visible
+      }
+      if (c.Direction[a] != 0.0)
+      {
+        const double ta = (box.Lo[a] - c.Origin[a]) * c.Inverse[a];
+        const double tb = (box.Hi[a] - c.Origin[a]) * c.Inverse[a];
+        tEnter = std::max(tEnter, std::min(ta, tb));
+        tExit = std::min(tExit, std::max(ta, tb));
+      }
+    }
+    const auto outside = [&](std::int64_t k, bool before) {
+      int cell[3];
+      double p[3];
+      this->Locate(c, SampleT(c, k), cell, p);
+      for (int a = 0; a < 3; ++a)
+      {
+        const bool below = cell[a] < box.Lo[a], above = cell[a] >= box.Hi[a];
+        const bool towards = before ? c.Direction[a] > 0.0 : c.Direction[a] < 0.0;
+        const bool away = before ? c.Direction[a] < 0.0 : c.Direction[a] > 0.0;
+        if ((below && !away) || (above && !towards))
+        {
+          return true;
+        }
+      }
+      return false;
+    };
+    // The last sample before the box, and the first after it, each checked (or a step further).
+    std::int64_t before = tEnter > c.Enter ? LastSampleBefore(c, tEnter) : -1;
+    for (int tries = 0; before >= first && tries < 3 && !outside(before, true); ++tries)
+    {
+      --before;
+    }
+    std::int64_t after = tExit < std::numeric_limits<double>::infinity()
+      ? LastSampleBefore(c, tExit) + 1
+      : last + 1;
+    for (int tries = 0; after <= last && tries < 3 && !outside(after, false); ++tries)
+    {
+      ++after;
+    }
+    if (before >= first && outside(before, true))
+    {
+      first = before + 1;
+    }
+    if (after <= last && outside(after, false))
+    {
+      last = after - 1;
+    }
+    return first <= last;
   }
 
   /// The last of samples first..guess that lies in `box` (sample `first` does), checked.
@@ -407,13 +523,18 @@ private:
       Composite s = composite;
       std::int64_t k = first;
       bool finished = false;
-      for (; k <= full; ++k)
+      if (this->UsesClassifier)
       {
-        if (this->Sample<false>(c, c.Enter + (static_cast<double>(k) + 0.5) * c.Step, s))
+        if constexpr (IsFlatSource<Source>::value)
         {
-          finished = true;
-          ++k;
-          break;
+          finished = this->MarchFlatRun(c, k, full, s);
+        }
+      }
+      else
+      {
+        for (; k <= full && !finished; ++k)
+        {
+          finished = this->Sample<false>(c, c.Enter + (static_cast<double>(k) + 0.5) * c.Step, s);
         }
       }
       if (!finished && last == lastOfRay && k == lastOfRay)
@@ -426,6 +547,65 @@ private:
       composite = s;
       return finished;
     }
+  }
+
+  /**
+   * Samples k..last of a flat volume, classified in batches by the SIMD classifier and composited
+   * here in order; k ends after the last sample composited. True if the ray finished.
+   */
+  bool MarchFlatRun(const Chord& c, std::int64_t& k, std::int64_t last, Composite& s) const
+  {
+    SampleRun run;
+    for (int a = 0; a < 3; ++a)
+    {
+      run.Origin[a] = c.Origin[a];
+      run.Direction[a] = c.Direction[a];
+      run.LastCell[a] = this->Dims[a] - 2;
+      run.Upper[a] = this->Upper[a];
+    }
+    run.Enter = c.Enter;
+    run.Step = c.Step;
+    run.Voxels = this->Voxels.GetVoxels();
+    run.RowStride = this->Voxels.GetRowStride();
+    run.SliceStride = this->Voxels.GetSliceStride();
+    run.LastWord = static_cast<std::int32_t>(this->Voxels.GetNumberOfVoxels() * sizeof(T) - 4);
+    run.Entries = this->Entries;
+    run.Lowest = this->Lowest;
+    run.Scale = this->Scale;
+    run.Top = this->Top;
+    run.TopEntry = this->TopEntry;
+    // Batches grow from one vector to MaxSamples: samples classified past the termination are wasted.
+    ClassifiedSamples batch;
+    int batchSize = this->Lanes;
+    while (k <= last)
+    {
+      const int count = static_cast<int>(std::min<std::int64_t>(batchSize, last - k + 1));
+      batchSize = std::min(2 * batchSize, static_cast<int>(ClassifiedSamples::MaxSamples));
+      ClassifySamples<T>(run, k, count, batch);
+      for (int j = 0; j < count; ++j)
+      {
+        if (CompositeSample(s, batch.Alpha[j], batch.Red[j], batch.Green[j], batch.Blue[j],
+              this->Settings.TerminationOpacity))
+        {
+          k += j + 1;
+          return true;
+        }
+      }
+      k += count;
+    }
+    return false;
+  }
+
+  /// "Over", front to back; true if the ray is finished after it. Opacity 0 changes nothing.
+  static bool CompositeSample(
+    Composite& s, double alpha, double red, double green, double blue, double terminationOpacity)
+  {
+    const double weight = s.Transmittance * alpha;
+    s.Color[0] += weight * red;
+    s.Color[1] += weight * green;
+    s.Color[2] += weight * blue;
+    s.Transmittance *= 1.0 - alpha;
+    return 1.0 - s.Transmittance >= terminationOpacity || !(s.Transmittance > 0.0);
   }
 
   /**
@@ -478,21 +658,16 @@ private:
     e = e < this->TopEntry ? e : this->TopEntry;
     const double f = x - e;
     const float* lo = this->Entries + 4 * e;
-    double alpha = lo[3] + f * (lo[7] - lo[3]);
+    const auto between = [f](double a, double b) { return a + f * (b - a); }; // as the classifier
+    double alpha = between(lo[3], lo[7]);
     if (LastOfRay && c.LastFraction < 1.0)
     {
       alpha = 1.0 - std::pow(1.0 - alpha, c.LastFraction);
     }
-    if (!(alpha > 0.0))
-    {
-      return false;
-    }
-    const double weight = s.Transmittance * alpha;
-    s.Color[0] += weight * (lo[0] + f * (lo[4] - lo[0]));
-    s.Color[1] += weight * (lo[1] + f * (lo[5] - lo[1]));
-    s.Color[2] += weight * (lo[2] + f * (lo[6] - lo[2]));
-    s.Transmittance *= 1.0 - alpha;
-    return 1.0 - s.Transmittance >= this->Settings.TerminationOpacity || !(s.Transmittance > 0.0);
+    // No test for alpha = 0: compositing it changes neither colour nor transmittance (the colours
+    // are finite), and a branch that the data decides costs more than the arithmetic it saves.
+    return CompositeSample(s, alpha, between(lo[0], lo[4]), between(lo[1], lo[5]),
+      between(lo[2], lo[6]), this->Settings.TerminationOpacity);
   }
 
   static double Trilinear(const T* v, std::ptrdiff_t sy, std::ptrdiff_t sz, const double p[3])
@@ -513,8 +688,16 @@ private:
   int TopEntry;
   double Lowest, Scale, Top; // the table's coordinate: (v - Lowest) Scale, clamped to [0, Top]
   const int* LeafOfCell[3] = { nullptr, nullptr, nullptr };
+  int LeafDims[3] = { 0, 0, 0 }, BlockDims[3] = { 0, 0, 0 };
+  int LeafSize = 0;
+  const NodeState* LeafState = nullptr;
+  const std::uint8_t* LeafReach = nullptr;
+  const NodeState* BlockState = nullptr; // null without occupancy blocks
+  NodeBox VisibleBox;
   const MinMaxOctree* Octree;
   MarchSettings Settings;
+  bool UsesClassifier = false; // runs are classified in SIMD lanes (flat volumes under 2 GiB)
+  int Lanes = 1;               // the classifier's lanes (doubles per vector)
 };
 
 /// One composited pixel over an opaque background, to 8 bits: c + (1 - a) background, and a.

@@ -1,0 +1,312 @@
+// The sample classifier, compiled once per instruction set by Highway (foreach_target re-includes this
+// file), and dispatched at run time. See orcSampleClassifier.h for what it computes and why its lanes
+// round exactly as RayMarcher::Sample does.
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "orcSampleClassifier.cxx"
+#include <hwy/foreach_target.h> // must come before highway.h
+
+#include <hwy/highway.h>
+
+#include "orcSampleClassifier.h"
+
+#include <limits>
+#include <type_traits>
+
+HWY_BEFORE_NAMESPACE();
+namespace orc
+{
+namespace HWY_NAMESPACE
+{
+namespace hn = hwy::HWY_NAMESPACE;
+
+template <class D>
+using Corners = hn::Vec<D>[8];
+
+/// How a cell's eight corners are read: by pairs of x neighbours in one 32-bit gather for 8- and
+/// 16-bit voxels, by 8 gathers for 32-bit ints and floats and for doubles, else one by one.
+template <typename T>
+struct CornerReader
+{
+  static constexpr bool Pairs = sizeof(T) <= 2 && std::is_integral<T>::value;
+  static constexpr bool Gathers = std::is_same<T, float>::value || std::is_same<T, double>::value ||
+    std::is_same<T, int>::value;
+};
+
+/// The voxels at element index i and i + 1, for 8- and 16-bit T, as int32 lanes.
+template <typename T, class DI>
+HWY_INLINE void GatherPair(DI di, const SampleRun& run, hn::Vec<DI> index, hn::Vec<DI>& first,
+  hn::Vec<DI>& second)
+{
+  const hn::RebindToUnsigned<DI> du;
+  constexpr int bits = 8 * sizeof(T);
+  auto bytes = sizeof(T) == 2 ? hn::ShiftLeft<1>(index) : index;
+  // A 32-bit read of an 8-bit pair may pass the array's end by two bytes: read the last word
+  // instead, and shift. (A 16-bit pair fills the word; its second voxel is never past the end.)
+  auto shift = hn::Zero(du);
+  if (sizeof(T) == 1)
+  {
+    const auto clamped = hn::Min(bytes, hn::Set(di, run.LastWord));
+    shift = hn::BitCast(du, hn::ShiftLeft<3>(hn::Sub(bytes, clamped)));
+    bytes = clamped;
+  }
+  const auto word = hn::BitCast(
+    di, hn::BitCast(du, hn::GatherOffset(di, static_cast<const std::int32_t*>(run.Voxels), bytes)) >> shift);
+  if (std::is_signed<T>::value)
+  {
+    first = hn::ShiftRight<32 - bits>(hn::ShiftLeft<32 - bits>(word));
+    second = hn::ShiftRight<32 - bits>(hn::ShiftLeft<32 - 2 * bits>(word));
+  }
+  else
+  {
+    const auto mask = hn::Set(di, (1 << bits) - 1);
+    first = hn::And(word, mask);
+    second = hn::And(hn::BitCast(di, hn::ShiftRight<bits>(hn::BitCast(du, word))), mask);
+  }
+}
+
+/// The eight corners of each lane's cell (element index `index` of its corner voxel).
+template <typename T, class D, class DI>
+HWY_INLINE void ReadCorners(D d, DI di, const SampleRun& run, hn::Vec<DI> index, int j,
+  const std::int32_t* lanesIndex, hn::Vec<D>* corner)
+{
+  const std::int32_t sy = static_cast<std::int32_t>(run.RowStride);
+  const std::int32_t sz = static_cast<std::int32_t>(run.SliceStride);
+  const hn::Vec<DI> rows[4] = { index, hn::Add(index, hn::Set(di, sy)), hn::Add(index, hn::Set(di, sz)),
+    hn::Add(index, hn::Set(di, sy + sz)) };
+  if constexpr (CornerReader<T>::Pairs)
+  {
+    for (int r = 0; r < 4; ++r)
+    {
+      hn::Vec<DI> a, b;
+      GatherPair<T>(di, run, rows[r], a, b);
+      corner[2 * r] = hn::PromoteTo(d, a);
+      corner[2 * r + 1] = hn::PromoteTo(d, b);
+    }
+  }
+  else if constexpr (std::is_same<T, double>::value)
+  {
+    const hn::Rebind<std::int64_t, D> d64;
+    const double* v = static_cast<const double*>(run.Voxels);
+    for (int r = 0; r < 4; ++r)
+    {
+      const auto i = hn::PromoteTo(d64, rows[r]);
+      corner[2 * r] = hn::GatherIndex(d, v, i);
+      corner[2 * r + 1] = hn::GatherIndex(d, v, hn::Add(i, hn::Set(d64, 1)));
+    }
+  }
+  else if constexpr (CornerReader<T>::Gathers)
+  {
+    const hn::Rebind<T, D> dt;
+    const T* v = static_cast<const T*>(run.Voxels);
+    for (int r = 0; r < 4; ++r)
+    {
+      corner[2 * r] = hn::PromoteTo(d, hn::GatherIndex(dt, v, rows[r]));
+      corner[2 * r + 1] = hn::PromoteTo(d, hn::GatherIndex(dt, v, hn::Add(rows[r], hn::Set(di, 1))));
+    }
+  }
+  else
+  {
+    const std::ptrdiff_t offsets[8] = { 0, 1, sy, sy + 1, sz, sz + 1, sz + sy, sz + sy + 1 };
+    const T* voxels = static_cast<const T*>(run.Voxels);
+    HWY_ALIGN double lanes[8][ClassifiedSamples::MaxSamples];
+    const int n = static_cast<int>(hn::Lanes(d));
+    for (int l = 0; l < n; ++l)
+    {
+      const T* v = voxels + lanesIndex[j + l];
+      for (int c = 0; c < 8; ++c)
+      {
+        lanes[c][l] = static_cast<double>(v[offsets[c]]);
+      }
+    }
+    for (int c = 0; c < 8; ++c)
+    {
+      corner[c] = hn::Load(d, lanes[c]);
+    }
+  }
+}
+
+/**
+ * The per-sample work across the lanes: the sample's point, clamped into the volume, its cell and
+ * its place there; the cell's corners; the trilinear value; its place in the table; opacity and
+ * colour between the two table entries around it.
+ */
+template <typename T>
+void Classify(const SampleRun& run, std::int64_t first, int count, ClassifiedSamples& out)
+{
+  const hn::ScalableTag<double> d;
+  const hn::Rebind<std::int32_t, decltype(d)> di;
+  const hn::Rebind<float, decltype(d)> df;
+  const int lanes = static_cast<int>(hn::Lanes(d));
+  const int used = (count + lanes - 1) / lanes * lanes; // whole vectors; the extra lanes are unused
+  const auto zero = hn::Zero(d);
+  const auto half = hn::Set(d, 0.5);
+  const auto lerp = [](auto a, auto b, auto f) { return hn::Add(a, hn::Mul(f, hn::Sub(b, a))); };
+  HWY_ALIGN std::int32_t cornerIndex[ClassifiedSamples::MaxSamples];
+  for (int j = 0; j < used; j += lanes)
+  {
+    // The point, its cell and its place in the cell.
+    const auto k = hn::Iota(d, static_cast<double>(first + j));
+    const auto t = hn::Add(hn::Set(d, run.Enter), hn::Mul(hn::Add(k, half), hn::Set(d, run.Step)));
+    hn::Vec<decltype(d)> place[3];
+    hn::Vec<decltype(di)> cell[3];
+    for (int a = 0; a < 3; ++a)
+    {
+      auto x = hn::Add(hn::Set(d, run.Origin[a]), hn::Mul(t, hn::Set(d, run.Direction[a])));
+      x = hn::IfThenElse(hn::Gt(x, zero), x, zero);
+      const auto upper = hn::Set(d, run.Upper[a]);
+      x = hn::IfThenElse(hn::Lt(x, upper), x, upper);
+      cell[a] = hn::Min(hn::DemoteTo(di, x), hn::Set(di, run.LastCell[a]));
+      place[a] = hn::Sub(x, hn::PromoteTo(d, cell[a]));
+    }
+    const auto index = hn::Add(cell[0],
+      hn::Add(hn::Mul(cell[1], hn::Set(di, static_cast<std::int32_t>(run.RowStride))),
+        hn::Mul(cell[2], hn::Set(di, static_cast<std::int32_t>(run.SliceStride)))));
+    hn::Store(index, di, cornerIndex + j);
+
+    // The trilinear value.
+    hn::Vec<decltype(d)> corner[8];
+    ReadCorners<T>(d, di, run, index, j, cornerIndex, corner);
+    const auto c00 = lerp(corner[0], corner[1], place[0]);
+    const auto c10 = lerp(corner[2], corner[3], place[0]);
+    const auto c01 = lerp(corner[4], corner[5], place[0]);
+    const auto c11 = lerp(corner[6], corner[7], place[0]);
+    const auto v = lerp(lerp(c00, c10, place[1]), lerp(c01, c11, place[1]), place[2]);
+
+    // Its place in the table (NaN goes to 0 here, and is emptied below).
+    auto x = hn::Mul(hn::Sub(v, hn::Set(d, run.Lowest)), hn::Set(d, run.Scale));
+    x = hn::IfThenElse(hn::Gt(x, zero), x, zero);
+    const auto top = hn::Set(d, run.Top);
+    x = hn::IfThenElse(hn::Lt(x, top), x, top);
+    const auto e = hn::Min(hn::DemoteTo(di, x), hn::Set(di, run.TopEntry));
+    const auto f = hn::Sub(x, hn::PromoteTo(d, e));
+
+    // Opacity and colour between the entries e and e + 1.
+    const auto entry = hn::ShiftLeft<2>(e);
+    double* const results[4] = { out.Red, out.Green, out.Blue, out.Alpha };
+    const auto empty = hn::Ne(v, v);
+    for (int c = 0; c < 4; ++c)
+    {
+      const auto below = hn::PromoteTo(d, hn::GatherIndex(df, run.Entries, hn::Add(entry, hn::Set(di, c))));
+      const auto above = hn::PromoteTo(d, hn::GatherIndex(df, run.Entries, hn::Add(entry, hn::Set(di, c + 4))));
+      hn::Store(hn::IfThenZeroElse(empty, lerp(below, above, f)), d, results[c] + j);
+    }
+  }
+}
+
+// One entry point per VTK scalar type, for HWY_EXPORT (which takes names, not templates).
+#define ORC_CLASSIFIER_ENTRY(Name, Type)                                                           \
+  void Name(const SampleRun& run, std::int64_t first, int count, ClassifiedSamples& out)         \
+  {                                                                                                \
+    Classify<Type>(run, first, count, out);                                                        \
+  }
+ORC_CLASSIFIER_ENTRY(ClassifyChar, char)
+ORC_CLASSIFIER_ENTRY(ClassifySignedChar, signed char)
+ORC_CLASSIFIER_ENTRY(ClassifyUnsignedChar, unsigned char)
+ORC_CLASSIFIER_ENTRY(ClassifyShort, short)
+ORC_CLASSIFIER_ENTRY(ClassifyUnsignedShort, unsigned short)
+ORC_CLASSIFIER_ENTRY(ClassifyInt, int)
+ORC_CLASSIFIER_ENTRY(ClassifyUnsignedInt, unsigned int)
+ORC_CLASSIFIER_ENTRY(ClassifyLong, long)
+ORC_CLASSIFIER_ENTRY(ClassifyUnsignedLong, unsigned long)
+ORC_CLASSIFIER_ENTRY(ClassifyLongLong, long long)
+ORC_CLASSIFIER_ENTRY(ClassifyUnsignedLongLong, unsigned long long)
+ORC_CLASSIFIER_ENTRY(ClassifyFloat, float)
+ORC_CLASSIFIER_ENTRY(ClassifyDouble, double)
+#undef ORC_CLASSIFIER_ENTRY
+
+std::int64_t ThisTarget()
+{
+  return HWY_TARGET;
+}
+
+int TheseLanes()
+{
+  return static_cast<int>(hn::Lanes(hn::ScalableTag<double>()));
+}
+
+} // namespace HWY_NAMESPACE
+} // namespace orc
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace orc
+{
+
+HWY_EXPORT(ClassifyChar);
+HWY_EXPORT(ClassifySignedChar);
+HWY_EXPORT(ClassifyUnsignedChar);
+HWY_EXPORT(ClassifyShort);
+HWY_EXPORT(ClassifyUnsignedShort);
+HWY_EXPORT(ClassifyInt);
+HWY_EXPORT(ClassifyUnsignedInt);
+HWY_EXPORT(ClassifyLong);
+HWY_EXPORT(ClassifyUnsignedLong);
+HWY_EXPORT(ClassifyLongLong);
+HWY_EXPORT(ClassifyUnsignedLongLong);
+HWY_EXPORT(ClassifyFloat);
+HWY_EXPORT(ClassifyDouble);
+HWY_EXPORT(ThisTarget);
+HWY_EXPORT(TheseLanes);
+
+#define ORC_CLASSIFIER_DISPATCH(Name, Type)                                                        \
+  template <>                                                                                      \
+  void ClassifySamples<Type>(                                                                      \
+    const SampleRun& run, std::int64_t first, int count, ClassifiedSamples& out)                  \
+  {                                                                                                \
+    HWY_DYNAMIC_DISPATCH(Name)(run, first, count, out);                                            \
+  }
+ORC_CLASSIFIER_DISPATCH(ClassifyChar, char)
+ORC_CLASSIFIER_DISPATCH(ClassifySignedChar, signed char)
+ORC_CLASSIFIER_DISPATCH(ClassifyUnsignedChar, unsigned char)
+ORC_CLASSIFIER_DISPATCH(ClassifyShort, short)
+ORC_CLASSIFIER_DISPATCH(ClassifyUnsignedShort, unsigned short)
+ORC_CLASSIFIER_DISPATCH(ClassifyInt, int)
+ORC_CLASSIFIER_DISPATCH(ClassifyUnsignedInt, unsigned int)
+ORC_CLASSIFIER_DISPATCH(ClassifyLong, long)
+ORC_CLASSIFIER_DISPATCH(ClassifyUnsignedLong, unsigned long)
+ORC_CLASSIFIER_DISPATCH(ClassifyLongLong, long long)
+ORC_CLASSIFIER_DISPATCH(ClassifyUnsignedLongLong, unsigned long long)
+ORC_CLASSIFIER_DISPATCH(ClassifyFloat, float)
+ORC_CLASSIFIER_DISPATCH(ClassifyDouble, double)
+#undef ORC_CLASSIFIER_DISPATCH
+
+int ClassifierLanes()
+{
+  return HWY_DYNAMIC_DISPATCH(TheseLanes)();
+}
+
+std::string ClassifierTarget()
+{
+  return hwy::TargetName(HWY_DYNAMIC_DISPATCH(ThisTarget)());
+}
+
+std::vector<std::string> AvailableClassifierTargets()
+{
+  std::vector<std::string> names;
+  for (const std::int64_t target : hwy::SupportedAndGeneratedTargets())
+  {
+    names.emplace_back(hwy::TargetName(target));
+  }
+  return names;
+}
+
+bool ForceClassifierTarget(const std::string& name)
+{
+  hwy::SetSupportedTargetsForTest(0); // every target again, then perhaps only one
+  if (name.empty())
+  {
+    return true;
+  }
+  for (const std::int64_t target : hwy::SupportedAndGeneratedTargets())
+  {
+    if (name == hwy::TargetName(target))
+    {
+      hwy::SetSupportedTargetsForTest(target);
+      return true;
+    }
+  }
+  return false;
+}
+
+} // namespace orc
+#endif

@@ -1,0 +1,86 @@
+/**
+ * @brief   the samples of a ray run, classified many at once: opacity and colour of each
+ *
+ * The inner loop of the march, taken apart so that it can run in SIMD lanes along the ray: for a run
+ * of consecutive samples k of one ray, find each sample's point, its trilinear value and its entry in
+ * the transfer-function table, and return opacity and colour per sample. Compositing them, which is
+ * sequential along the ray, stays with the caller (orc::RayMarcher), who stops at the same sample as a
+ * one-at-a-time march would: samples classified past the termination are simply not used.
+ *
+ * The arithmetic is exactly RayMarcher::Sample's, operation by operation, in double precision with no
+ * fused multiply-add (the module is built with -ffp-contract=off): every lane rounds as the scalar
+ * code does, so the image is the same bit for bit with and without SIMD, on any instruction set, and
+ * across the serial and the distributed paths (whose bricked march samples one at a time).
+ *
+ * The instruction set is chosen at run time among those this build carries (Highway's dynamic
+ * dispatch: SSE4, AVX2, AVX-512 on x86-64); the default build assumes only x86-64.
+ *
+ * @sa orc::RayMarcher
+ */
+#ifndef orcSampleClassifier_h
+#define orcSampleClassifier_h
+
+#include "OctreeRayCastFiltersModule.h" // for export macro
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace orc
+{
+
+/// A run of samples on one ray through a flat volume, and the table that classifies them.
+struct SampleRun
+{
+  // The ray, in index space: sample k sits at Origin + (Enter + (k + 1/2) Step) Direction.
+  double Origin[3];
+  double Direction[3];
+  double Enter;
+  double Step;
+  // The volume: voxels x fastest, clamped to [0, Upper] per axis, cells [0, Dims - 2].
+  const void* Voxels;               // fewer than 2^31 of them: lanes index them in 32 bits
+  std::ptrdiff_t RowStride, SliceStride;
+  std::int32_t LastWord;            // byte offset of the last 32-bit word in the voxels
+  int LastCell[3]; // Dims - 2
+  double Upper[3]; // Dims - 1
+  // The transfer-function table: (r, g, b, a) entries, coordinate (v - Lowest) Scale in [0, Top].
+  const float* Entries;
+  double Lowest, Scale, Top;
+  int TopEntry; // entries - 2: a coordinate's lower entry
+};
+
+/// Classified samples: opacity and colour of up to MaxSamples samples.
+struct ClassifiedSamples
+{
+  static constexpr int MaxSamples = 16;
+  alignas(64) double Alpha[MaxSamples];
+  alignas(64) double Red[MaxSamples];
+  alignas(64) double Green[MaxSamples];
+  alignas(64) double Blue[MaxSamples];
+};
+
+/**
+ * Classify samples first .. first + count - 1 (count <= MaxSamples) of the run, none of them the
+ * ray's last (shorter) one; the volume must have fewer than 2^31 voxels. A NaN value (floating-point voxels only) classifies as empty: opacity and
+ * colour 0. T is the voxels' type, one of VTK's scalar types.
+ */
+template <typename T>
+void ClassifySamples(const SampleRun& run, std::int64_t first, int count, ClassifiedSamples& out);
+
+/// How many samples the classifier takes in one vector, on the instruction set it runs on now.
+OCTREERAYCASTFILTERS_EXPORT int ClassifierLanes();
+
+/// The instruction set the classifier runs on now (Highway's name for it: "AVX2", "AVX3", ...).
+OCTREERAYCASTFILTERS_EXPORT std::string ClassifierTarget();
+
+/// The instruction sets this build carries and this CPU runs (for tests that force each in turn);
+/// while one is forced, only that one.
+OCTREERAYCASTFILTERS_EXPORT std::vector<std::string> AvailableClassifierTargets();
+
+/// Use only the named instruction set from now on ("" for the best again); false if unavailable.
+OCTREERAYCASTFILTERS_EXPORT bool ForceClassifierTarget(const std::string& name);
+
+} // namespace orc
+
+#endif
