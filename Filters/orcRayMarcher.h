@@ -166,33 +166,111 @@ public:
     }
   }
 
+  /// One ray in flight: its chord, what it has composited, and where its walk is.
+  struct RayWalk;
+
   /// Cast one ray; writes premultiplied (r, g, b) and opacity.
   void March(const Ray& ray, float rgba[4], MarchCounters& counters) const
   {
-    Chord chord;
-    Composite composite;
-    if (this->SetUpChord(ray, chord))
+    RayWalk walk;
+    for (bool going = this->Begin(ray, walk, counters); going;)
     {
-      ++counters.Rays;
-      bool finished;
-      if (this->Octree)
-      {
-        finished = this->Walk(chord, composite, counters);
-      }
-      else
-      {
-        ++counters.Segments;
-        finished = this->MarchRun(chord, 0, chord.Count - 1, composite, counters);
-      }
-      if (finished && composite.Next < chord.Count)
-      {
-        ++counters.EarlyTerminations;
-      }
+      going = this->Step(walk, counters);
     }
-    rgba[0] = static_cast<float>(composite.Color[0]);
-    rgba[1] = static_cast<float>(composite.Color[1]);
-    rgba[2] = static_cast<float>(composite.Color[2]);
-    rgba[3] = static_cast<float>(1.0 - composite.Transmittance);
+    this->Finish(walk, rgba, counters);
+  }
+
+  /// Start a ray; false if it is finished already (it misses the volume, or all it meets is empty).
+  bool Begin(const Ray& ray, RayWalk& w, MarchCounters& counters) const
+  {
+    w = RayWalk();
+    if (!this->SetUpChord(ray, w.C))
+    {
+      return false;
+    }
+    ++counters.Rays;
+    w.Last = w.C.Count - 1;
+    if (!this->Octree)
+    {
+      ++counters.Segments;
+      w.RunStart = 0; // one segment, marched whole by the first step
+      w.K = w.C.Count;
+      return true;
+    }
+    return this->ClipToVisibleBox(w.C, w.K, w.Last);
+  }
+
+  /**
+   * One step of the paper's classified ray casting, as a walk along the samples: at the next sample
+   * not yet taken, find the largest transparent node that holds it and skip every sample inside; or
+   * go on to where the ray leaves the non-transparent node or block. Consecutive non-transparent
+   * stretches make one segment, marched in runs. Skipping is exact: a sample is skipped only if its
+   * own cell (found as the march finds it) lies in a transparent node, and since a sample's cell
+   * index is monotone in k along each axis, samples between two such samples of one node (a box)
+   * lie in it too. Samples marched are taken whole, so a walk that looks again too early or too late
+   * changes the work, never the image. Returns false once the ray is finished.
+   */
+  bool Step(RayWalk& w, MarchCounters& counters) const
+  {
+    // A look at the octree costs about as much as this many samples: a coarse step does not pay for
+    // one look per small block. Runs grow from 16 to 64 samples: most opaque rays end within the
+    // first, and the walk need not run far ahead of a ray that is about to terminate.
+    constexpr std::int64_t MinimumStretch = 8, LongestRun = 64;
+    const Chord& c = w.C;
+    if (w.K > w.Last)
+    {
+      w.Finished = w.RunStart >= 0 && w.RunStart < w.K &&
+        this->MarchRun(c, w.RunStart, w.K - 1, w.Comp, counters);
+      return false;
+    }
+    int cell[3];
+    double p[3];
+    this->Locate(c, SampleT(c, w.K), cell, p);
+    NodeBox box;
+    if (this->FindNode(cell, box) == NodeState::Transparent)
+    {
+      if (w.RunStart >= 0 && this->MarchRun(c, w.RunStart, w.K - 1, w.Comp, counters))
+      {
+        w.Finished = true;
+        return false;
+      }
+      w.RunStart = -1;
+      ++counters.TransparentNodesSkipped;
+      w.K = this->LastSampleInside(c, box, w.K, LastSampleBefore(c, ExitT(c, box))) + 1;
+      return true;
+    }
+    if (w.RunStart < 0)
+    {
+      ++counters.Segments;
+      w.RunStart = w.K;
+    }
+    // To one sample past the exit (it is most likely still to be marched), or MinimumStretch on.
+    w.K = std::min(w.Last,
+            std::max(w.K + MinimumStretch - 1, LastSampleBefore(c, ExitT(c, box)) + 1)) + 1;
+    if (w.K - w.RunStart >= w.RunLength)
+    {
+      if (this->MarchRun(c, w.RunStart, w.K - 1, w.Comp, counters))
+      {
+        w.Finished = true;
+        return false;
+      }
+      w.RunStart = w.K;
+      w.RunLength = std::min(LongestRun, 2 * w.RunLength);
+    }
+    return true;
+  }
+
+  /// The finished ray's premultiplied (r, g, b) and opacity.
+  void Finish(const RayWalk& w, float rgba[4], MarchCounters& counters) const
+  {
+    if (w.Finished && w.Comp.Next < w.C.Count)
+    {
+      ++counters.EarlyTerminations;
+    }
+    rgba[0] = static_cast<float>(w.Comp.Color[0]);
+    rgba[1] = static_cast<float>(w.Comp.Color[1]);
+    rgba[2] = static_cast<float>(w.Comp.Color[2]);
+    rgba[3] = static_cast<float>(1.0 - w.Comp.Transmittance);
   }
 
 private:
@@ -213,6 +291,19 @@ private:
     double Transmittance = 1.0;
     std::int64_t Next = 0; // first sample not yet taken (after termination: the one after the last)
   };
+
+public:
+  struct RayWalk
+  {
+    Chord C;
+    Composite Comp;
+    std::int64_t K = 0, Last = -1; // the next sample to look at, and the last that may be seen
+    std::int64_t RunStart = -1;    // the segment's samples not yet marched: RunStart .. K - 1
+    std::int64_t RunLength = 16;
+    bool Finished = false; // stopped early (or transmittance 0)
+  };
+
+private:
 
   /// A node (or occupancy block) of the walk: its box of cells [Lo, Hi) per axis.
   struct NodeBox
@@ -354,67 +445,6 @@ private:
       box.Hi[a] = std::min(box.Lo[a] + span, this->Dims[a] - 1);
     }
     return state;
-  }
-
-  /**
-   * The paper's classified ray casting, as a walk along the samples: at the next sample not yet
-   * taken, find the largest transparent node that holds it and skip every sample inside; or go on
-   * to where the ray leaves the non-transparent node or block. Consecutive non-transparent stretches
-   * make one segment, marched in runs of up to RunLength samples. Skipping is exact: a sample is
-   * skipped only if its own cell (found as the march finds it) lies in a transparent node, and since
-   * a sample's cell index is monotone in k along each axis, samples between two such samples of one
-   * node (a box) lie in it too. Samples marched are taken whole, so a walk that looks again too
-   * early or too late changes the work, never the image. Returns true once the ray is finished.
-   */
-  bool Walk(const Chord& c, Composite& composite, MarchCounters& counters) const
-  {
-    constexpr std::int64_t MinimumStretch = 8;
-    // Runs grow from 16 to 64 samples: most opaque rays end within the first, and the walk need not
-    // run far ahead of a ray that is about to terminate.
-    std::int64_t runLength = 16;
-    std::int64_t k = 0, last = c.Count - 1;
-    if (!this->ClipToVisibleBox(c, k, last))
-    {
-      return false;
-    }
-    std::int64_t runStart = -1; // the samples of the segment not yet marched: runStart .. k - 1
-    while (k <= last)
-    {
-      int cell[3];
-      double p[3];
-      this->Locate(c, SampleT(c, k), cell, p);
-      NodeBox box;
-      if (this->FindNode(cell, box) == NodeState::Transparent)
-      {
-        if (runStart >= 0 && this->MarchRun(c, runStart, k - 1, composite, counters))
-        {
-          return true;
-        }
-        runStart = -1;
-        ++counters.TransparentNodesSkipped;
-        k = this->LastSampleInside(c, box, k, LastSampleBefore(c, ExitT(c, box))) + 1;
-        continue;
-      }
-      if (runStart < 0)
-      {
-        ++counters.Segments;
-        runStart = k;
-      }
-      // To one sample past the exit (it is most likely still to be marched), and at least
-      // MinimumStretch samples on: a look at the octree costs about as much as that many samples,
-      // so a coarse step does not pay for one look per small block. (Samples are exact wherever.)
-      k = std::min(last, std::max(k + MinimumStretch - 1, LastSampleBefore(c, ExitT(c, box)) + 1)) + 1;
-      if (k - runStart >= runLength)
-      {
-        if (this->MarchRun(c, runStart, k - 1, composite, counters))
-        {
-          return true;
-        }
-        runStart = k;
-        runLength = std::min<std::int64_t>(64, 2 * runLength);
-      }
-    }
-    return runStart >= 0 && runStart < k && this->MarchRun(c, runStart, k - 1, composite, counters);
   }
 
   /**
@@ -746,18 +776,26 @@ struct PixelJob
   }
 };
 
-/// March the pixels at positions [first, last) of the job's pixel order.
+/**
+ * March the pixels at positions [first, last) of the job's pixel order, a few rays in flight at
+ * once: each step of one ray's walk is a chain of dependent loads and arithmetic, and interleaving
+ * the steps of independent rays lets the processor overlap them. Each ray is still computed whole,
+ * in its own order, so the image is the same as one ray at a time.
+ */
 template <typename T, typename Source>
 void MarchPixels(const RayMarcher<T, Source>& marcher, const PixelJob& job, std::size_t first,
   std::size_t last, MarchCounters& counters)
 {
-  for (std::size_t p = first; p < last; ++p)
-  {
-    const std::int32_t pixel = job.Order[p];
-    const Ray ray = job.Camera->PixelRay(pixel % job.Width, pixel / job.Width);
-    const std::size_t at = 4 * static_cast<std::size_t>(pixel);
+  using Walk = typename RayMarcher<T, Source>::RayWalk;
+  constexpr int InFlight = 4;
+  Walk walks[InFlight];
+  std::int32_t pixels[InFlight];
+  bool going[InFlight] = { false, false, false, false };
+  std::size_t next = first;
+  const auto write = [&](int s) {
     float rgba[4];
-    marcher.March(ray, rgba, counters);
+    marcher.Finish(walks[s], rgba, counters);
+    const std::size_t at = 4 * static_cast<std::size_t>(pixels[s]);
     if (job.Result)
     {
       std::copy(rgba, rgba + 4, job.Result + at);
@@ -765,6 +803,38 @@ void MarchPixels(const RayMarcher<T, Source>& marcher, const PixelJob& job, std:
     if (job.Image)
     {
       PixelOverBackground(rgba, job.Background, job.Image + at);
+    }
+  };
+  // Put the next pixel's ray in slot s (finishing at once the rays that are done at their start).
+  const auto start = [&](int s) {
+    while (next < last)
+    {
+      pixels[s] = job.Order[next++];
+      const Ray ray = job.Camera->PixelRay(pixels[s] % job.Width, pixels[s] / job.Width);
+      if (marcher.Begin(ray, walks[s], counters))
+      {
+        going[s] = true;
+        return;
+      }
+      write(s);
+    }
+    going[s] = false;
+  };
+  for (int s = 0; s < InFlight; ++s)
+  {
+    start(s);
+  }
+  for (bool any = true; any;)
+  {
+    any = false;
+    for (int s = 0; s < InFlight; ++s)
+    {
+      if (going[s] && !marcher.Step(walks[s], counters))
+      {
+        write(s);
+        start(s);
+      }
+      any = any || going[s];
     }
   }
 }

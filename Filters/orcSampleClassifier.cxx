@@ -180,15 +180,29 @@ void Classify(const SampleRun& run, std::int64_t first, int count, ClassifiedSam
     const auto e = hn::Min(hn::DemoteTo(di, x), hn::Set(di, run.TopEntry));
     const auto f = hn::Sub(x, hn::PromoteTo(d, e));
 
-    // Opacity and colour between the entries e and e + 1.
+    // Opacity between the entries e and e + 1, then colour, unless no lane has any opacity (as in
+    // the empty parts of a translucent leaf): the colour of a sample of opacity 0 is never used.
     const auto entry = hn::ShiftLeft<2>(e);
-    double* const results[4] = { out.Red, out.Green, out.Blue, out.Alpha };
     const auto empty = hn::Ne(v, v);
-    for (int c = 0; c < 4; ++c)
+    const auto between = [&](int c) {
+      const auto below = hn::GatherIndex(df, run.Entries, hn::Add(entry, hn::Set(di, c)));
+      const auto above = hn::GatherIndex(df, run.Entries, hn::Add(entry, hn::Set(di, c + 4)));
+      return hn::IfThenZeroElse(empty, lerp(hn::PromoteTo(d, below), hn::PromoteTo(d, above), f));
+    };
+    const auto alpha = between(3);
+    hn::Store(alpha, d, out.Alpha + j);
+    double* const colours[3] = { out.Red, out.Green, out.Blue };
+    if (hn::AllTrue(d, hn::Eq(alpha, zero)))
     {
-      const auto below = hn::PromoteTo(d, hn::GatherIndex(df, run.Entries, hn::Add(entry, hn::Set(di, c))));
-      const auto above = hn::PromoteTo(d, hn::GatherIndex(df, run.Entries, hn::Add(entry, hn::Set(di, c + 4))));
-      hn::Store(hn::IfThenZeroElse(empty, lerp(below, above, f)), d, results[c] + j);
+      for (double* colour : colours)
+      {
+        hn::Store(zero, d, colour + j);
+      }
+      continue;
+    }
+    for (int c = 0; c < 3; ++c)
+    {
+      hn::Store(between(c), d, colours[c] + j);
     }
   }
 }
