@@ -4,6 +4,7 @@
 // (reader -> vtkOctreeRayCaster -> vtkPNGWriter) and reports what the render did.
 
 #include "orcBrickExchange.h" // for orc::RankStatistics::Names
+#include "orcSampleClassifier.h" // for the instruction set
 #include "orcTransferFunctionPresets.h"
 #include "vtkOctreeRayCaster.h"
 
@@ -85,6 +86,8 @@ several ranks (mpirun -np N orc-render ...):
 output:
   --float-output FILE.vti     also write the float RGBA result of compositing
   --stats FILE.json           write what the render did (rays, samples, render_seconds, ...)
+  --instruction-set NAME      run the SIMD classifier on NAME only (SSE4, AVX2, AVX3, ... as listed by
+                              --help); default: the best this CPU runs
   --repeat N                  render N more times, warm (octree and tables kept), for timing:
                               their times go to "repeat_seconds" in the statistics
   --help                      this text
@@ -129,7 +132,7 @@ public:
       { "--unit-distance", 1 }, { "--array", 1 }, { "--sample-distance", 1 }, { "--leaf", 1 },
       { "--no-early-termination", 0 }, { "--termination-opacity", 1 }, { "--threads", 1 },
       { "--segment-length", 1 }, { "--traversal", 1 }, { "--float-output", 1 }, { "--stats", 1 },
-      { "--schedule", 1 }, { "--brick", 1 }, { "--cache-fraction", 1 }, { "--repeat", 1 },
+      { "--schedule", 1 }, { "--brick", 1 }, { "--cache-fraction", 1 }, { "--repeat", 1 }, { "--instruction-set", 1 },
       { "--help", 0 } };
     for (int i = 1; i < argc; ++i)
     {
@@ -612,6 +615,15 @@ int Run(int argc, char* argv[], MPISession& mpi)
   caster->SetCamera(camera);
   caster->SetFloatOutput(options.Has("--float-output"));
 
+  if (options.Has("--instruction-set") && !orc::ForceClassifierTarget(options.Text("--instruction-set")))
+  {
+    std::string known;
+    for (const std::string& name : orc::AvailableClassifierTargets())
+    {
+      known += " " + name;
+    }
+    return Fail("--instruction-set must be one of:" + known);
+  }
   int repeats = 0;
   if (options.Has("--repeat"))
   {
@@ -694,6 +706,7 @@ int Run(int argc, char* argv[], MPISession& mpi)
   stats["leaf_size"] = caster->GetLeafSize();
   stats["early_termination"] = caster->GetEarlyRayTermination();
   stats["ranks"] = mpi.Ranks();
+  stats["instruction_set"] = orc::ClassifierTarget();
   if (mpi.Ranks() > 1)
   {
     stats["schedule"] = caster->GetSchedule();

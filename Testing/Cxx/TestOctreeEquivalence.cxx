@@ -1,6 +1,7 @@
 // The image does not depend on the octree, the leaf size, the threads or the task order: bit for bit.
 #include "orcTestHelpers.h"
 
+#include "orcSampleClassifier.h"
 #include "vtkSMPTools.h"
 
 #include <gtest/gtest.h>
@@ -194,4 +195,40 @@ TEST(OctreeEquivalence, ReusesTheOctreeWhenOnlyViewOrTransferFunctionChange)
   volume->Modified();
   caster->Update();
   EXPECT_GT(orctest::Statistic(caster, "OctreeBuildSeconds"), 0.0);
+}
+
+// The SIMD classifier rounds as the scalar march does: every instruction set this CPU runs gives the
+// same image, bit for bit, for every voxel type (8- and 16-bit voxels are read by pairs, 32-bit ones
+// and doubles by gathers, the rest one by one), and so does the bricked march of several ranks.
+TEST(OctreeEquivalence, ImageIndependentOfTheInstructionSet)
+{
+  const std::vector<std::string> targets = orc::AvailableClassifierTargets();
+  ASSERT_FALSE(targets.empty());
+  std::cout << "classifier instruction sets:";
+  for (const std::string& t : targets)
+  {
+    std::cout << " " << t;
+  }
+  std::cout << " (in use: " << orc::ClassifierTarget() << ")\n";
+  std::mt19937 rng(5);
+  const int dims[3] = { 23, 19, 17 };
+  for (int type : { VTK_CHAR, VTK_SIGNED_CHAR, VTK_UNSIGNED_CHAR, VTK_SHORT, VTK_UNSIGNED_SHORT,
+         VTK_INT, VTK_UNSIGNED_INT, VTK_LONG, VTK_UNSIGNED_LONG, VTK_LONG_LONG,
+         VTK_UNSIGNED_LONG_LONG, VTK_FLOAT, VTK_DOUBLE })
+  {
+    SCOPED_TRACE(vtkImageScalarTypeNameMacro(type));
+    vtkSmartPointer<vtkImageData> volume = RandomBlobVolume(rng, dims, type);
+    double range[2];
+    volume->GetScalarRange(range);
+    vtkSmartPointer<vtkVolumeProperty> property = orctest::RandomProperty(rng, range[0], range[1]);
+    const std::vector<float> best = Render(volume, property, 4, true);
+    for (const std::string& target : targets)
+    {
+      SCOPED_TRACE(target);
+      ASSERT_TRUE(orc::ForceClassifierTarget(target));
+      EXPECT_EQ(orc::ClassifierTarget(), target);
+      ExpectBitIdentical(best, Render(volume, property, 4, true), "instruction set");
+    }
+    ASSERT_TRUE(orc::ForceClassifierTarget(""));
+  }
 }
