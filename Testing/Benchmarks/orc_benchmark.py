@@ -146,7 +146,7 @@ class Bench:
                         for name in ("cthead", "ctchest")}
 
     # -- this project, through its command line ------------------------------------------------
-    def ours(self, volume, tf, camera, step, extra=(), ranks=1, repeats=None, tag="ours"):
+    def ours(self, volume, tf, camera, step, extra=(), ranks=1, repeats=None, tag="ours", pin=None):
         repeats = self.repeats if repeats is None else repeats
         tf_path = os.path.join(self.tmp, "tf.json")
         colors, opacities = tf
@@ -161,6 +161,8 @@ class Bench:
                    *camera_arguments(camera), *extra]
         if ranks > 1 or self.args.mpi_always:
             command = [self.args.mpiexec, "-np", str(ranks), *command]
+        if pin is not None:
+            command = ["taskset", "-c", pin, *command]
         result = subprocess.run(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         if result.returncode != 0:
             raise RuntimeError(f"{' '.join(command)}\n{result.stderr}")
@@ -250,6 +252,10 @@ class Bench:
                     image, report = self.ours(volume, tf, camera, step, ["--threads", str(self.threads)])
                     rows.append({"volume": vname, "tf": tname, "step_voxels": fraction, "renderer": "octreeraycast",
                                  "time": summary(report["repeat_seconds"]), "samples": report["samples"],
+                                 "cold_seconds": report["render_seconds"],
+                                 "octree_build_seconds": report["octree_build_seconds"],
+                                 "classification_seconds": report["classification_seconds"],
+                                 "instruction_set": report.get("instruction_set", ""),
                                  **reference_renderer.errors(image, reference)})
                     if fraction == 0.5:
                         self.save_image(image, f"{vname}-{tname}-ours.png")
@@ -349,17 +355,30 @@ class Bench:
         tf = ([(lo, 1, 1, 1), (hi, 1, 1, 1)], [(lo, UNIFORM_ALPHA), (hi, UNIFORM_ALPHA)])
         camera = front_camera(volume, self.size)
         step = 0.5 * volume.voxel
-        log("worst case: uniform translucent transfer function, 1 thread")
-        _, report = self.ours(volume, tf, camera, step, ["--threads", "1", "--no-early-termination"])
+        log("worst case: uniform translucent transfer function, 1 thread pinned to core 0, then 2 threads")
+        _, report = self.ours(volume, tf, camera, step, ["--threads", "1", "--no-early-termination"], pin="0")
+        if report["threads"] != 1:
+            raise RuntimeError(f"the one-thread worst case ran {report['threads']} threads")
         ours_rate = report["samples"] / statistics.median(report["repeat_seconds"])
+        _, report2 = self.ours(volume, tf, camera, step, ["--threads", "2", "--no-early-termination"])
+        ours_rate2 = report2["samples"] / statistics.median(report2["repeat_seconds"])
         # VTK's mapper takes about one sample per step along each ray's chord.
         origin, direction = reference_renderer.camera_rays(camera, self.size, self.size)
         chords = self.chord_lengths(volume, origin, direction)
         estimated = float(np.sum(np.ceil(chords / step)))
-        _, times = self.peer("fixedpoint", volume, tf, camera, step, threads=1)
+        affinity = os.sched_getaffinity(0)
+        os.sched_setaffinity(0, {0})  # the peer pinned as well: one thread on one core
+        try:
+            _, times = self.peer("fixedpoint", volume, tf, camera, step, threads=1)
+        finally:
+            os.sched_setaffinity(0, affinity)
         self.results["worst_case"] = {
             "ours_samples": report["samples"], "ours_seconds": summary(report["repeat_seconds"]),
-            "ours_samples_per_second": ours_rate, "fixedpoint_seconds": summary(times),
+            "ours_samples_per_second": ours_rate, "ours_threads": report["threads"], "pinned": "taskset -c 0",
+            "ours_2_threads_seconds": summary(report2["repeat_seconds"]),
+            "ours_2_threads_samples_per_second": ours_rate2,
+            "instruction_set": report.get("instruction_set", ""),
+            "fixedpoint_seconds": summary(times),
             "fixedpoint_estimated_samples": estimated,
             "fixedpoint_samples_per_second": estimated / statistics.median(times),
         }
@@ -404,6 +423,15 @@ class Bench:
             facts = machine_facts(self.args)
             self.results["rerun"] = [r for r in self.results.get("rerun", []) if not set(r["studies"]) <= set(studies)]
             self.results["rerun"].append({"studies": studies, "date": facts["date"], "git": facts["git"]})
+        if os.path.exists(previous) and "speed_against_error" in studies:
+            # The accuracy target compares PSNR with the run before this one (its git in "machine").
+            with open(previous) as f:
+                before = json.load(f)
+            if "speed_error" in before:
+                self.results["speed_error_before"] = {
+                    "git": before.get("machine", {}).get("git", ""),
+                    "rows": [{k: r[k] for k in ("volume", "tf", "step_voxels", "renderer", "psnr")}
+                             for r in before["speed_error"]]}
         for name in studies:
             getattr(self, name)()
         if not self.args.studies:

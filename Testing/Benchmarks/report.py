@@ -20,6 +20,102 @@ def table(header, rows):
     return "\n".join(lines) + "\n"
 
 
+import math
+
+
+def ok(passed):
+    return "**pass**" if passed else "fail"
+
+
+def time_to_reach(points, psnr):
+    """Time our own curve needs to reach `psnr`: points (time, psnr) ordered by step, coarse first;
+    linear in PSNR against log time between the two points around it; None if it never does."""
+    for i, (t, p) in enumerate(points):
+        if p >= psnr:
+            if i == 0:
+                return t
+            t0, p0 = points[i - 1]
+            w = (psnr - p0) / (p - p0)
+            return math.exp(math.log(t0) + w * (math.log(t) - math.log(t0)))
+    return None
+
+
+def target_tables(results):
+    """The speed issue's targets, each with pass/fail, from this run's rows."""
+    rows = results["speed_error"]
+    md = ["## 0. Targets (the speed issue), from this run\n",
+          "Every figure below is from the tables further down, measured in this run.\n"]
+    get = {(r["volume"], r["tf"], r["step_voxels"], r["renderer"]): r for r in rows}
+    cases = sorted({(r["volume"], r["tf"]) for r in rows})
+    steps = sorted({r["step_voxels"] for r in rows if 0.25 <= r["step_voxels"] <= 2.0}, reverse=True)
+    same_step = []
+    for v, tf in cases:
+        for st in steps:
+            o, f, g = (get.get((v, tf, st, k)) for k in ("octreeraycast", "fixedpoint", "gpu"))
+            if not (o and f and g):
+                continue
+            rf, rg = f["time"]["median"] / o["time"]["median"], g["time"]["median"] / o["time"]["median"]
+            same_step.append([v, tf, st, f"{rf:.2f}", ok(rf >= 3), f"{rg:.1f}", ok(rg >= 10)])
+    md.append("**Same step** (2 threads): FixedPoint / ours at least 3, GPU (llvmpipe) / ours at least 10.\n\n")
+    md.append(table(["volume", "tf", "step", "FixedPoint / ours", "≥ 3", "GPU / ours", "≥ 10"], same_step))
+    same_error = []
+    for v, tf in cases:
+        ours = sorted(((r["step_voxels"], r["time"]["median"], r["psnr"]) for r in rows
+                       if r["volume"] == v and r["tf"] == tf and r["renderer"] == "octreeraycast"), reverse=True)
+        curve = [(t, p) for _, t, p in ours]
+        for r in sorted((r for r in rows if r["volume"] == v and r["tf"] == tf and r["renderer"] == "fixedpoint"),
+                        key=lambda r: -r["step_voxels"]):
+            t = time_to_reach(curve, r["psnr"])
+            ratio = r["time"]["median"] / t if t else 0.0
+            same_error.append([v, tf, r["step_voxels"], f"{r['psnr']:.1f}", f"{1000 * r['time']['median']:.0f}",
+                               f"{1000 * t:.0f}" if t else "never", f"{ratio:.2f}", ok(ratio >= 3)])
+    md.append("**Same error**: for each FixedPoint point, the time our own curve needs to reach at least its "
+              "PSNR (linear in PSNR against log time between our two steps around it); FixedPoint's time over "
+              "ours at least 3.\n\n")
+    md.append(table(["volume", "tf", "FixedPoint step", "its PSNR dB", "its ms", "ours to reach it, ms",
+                     "ratio", "≥ 3"], same_error))
+    w = results.get("worst_case")
+    if w and "ours_2_threads_samples_per_second" in w:
+        scale = w["ours_2_threads_samples_per_second"] / w["ours_samples_per_second"]
+        md.append("**Worst case** (uniform opacity, no early termination, CT head, step 0.5 voxel): one thread "
+                  f"pinned with `{w['pinned']}` and checked to be one thread ({w['ours_threads']}), instruction "
+                  f"set {w['instruction_set']}.\n\n")
+        md.append(table(["measure", "value", "target", ""], [
+            ["M samples/s, 1 thread", f"{w['ours_samples_per_second'] / 1e6:.1f}", "≥ 120",
+             ok(w["ours_samples_per_second"] >= 120e6)],
+            ["2 threads / 1 thread", f"{scale:.2f}", "≥ 1.8", ok(scale >= 1.8)],
+            ["FixedPoint M samples/s, 1 thread (pinned)", f"{w['fixedpoint_samples_per_second'] / 1e6:.1f}", "", ""]]))
+    setup = []
+    for r in rows:
+        if r["renderer"] != "octreeraycast" or "cold_seconds" not in r or r["step_voxels"] != 0.5:
+            continue
+        warm = r["time"]["median"]
+        setup.append([r["volume"], r["tf"], f"{1000 * r['cold_seconds']:.0f}", f"{1000 * warm:.0f}",
+                      f"{r['cold_seconds'] / warm:.2f}", ok(r["cold_seconds"] <= 1.5 * warm),
+                      f"{1000 * r['classification_seconds']:.1f}", f"{r['classification_seconds'] / warm:.3f}",
+                      ok(r["classification_seconds"] <= 0.1 * warm)])
+    md.append("**Set-up costs** (step 0.5 voxel): the first (cold) render, which builds the octree and "
+              "classifies, against a warm one; classification (tabulating the transfer function and "
+              "classifying every node, what a transfer-function change costs) against a warm frame. A camera "
+              "change rebuilds nothing (tested: `OctreeEquivalence.ReusesTheOctreeWhenOnlyViewOrTransferFunctionChange`).\n\n")
+    md.append(table(["volume", "tf", "cold ms", "warm ms", "cold / warm", "≤ 1.5", "classification ms",
+                     "/ frame", "≤ 0.1"], setup))
+    before = results.get("speed_error_before")
+    if before:
+        old = {(r["volume"], r["tf"], r["step_voxels"]): r["psnr"] for r in before["rows"]
+               if r["renderer"] == "octreeraycast"}
+        acc = []
+        for r in rows:
+            key = (r["volume"], r["tf"], r["step_voxels"])
+            if r["renderer"] == "octreeraycast" and key in old:
+                acc.append([*key, f"{old[key]:.2f}", f"{r['psnr']:.2f}", f"{r['psnr'] - old[key]:+.2f}",
+                            ok(r["psnr"] >= old[key] - 0.5)])
+        md.append(f"**Accuracy**: PSNR against the reference, this run and the run before (OctreeRayCast "
+                  f"{before['git']}); at most 0.5 dB lower.\n\n")
+        md.append(table(["volume", "tf", "step", "PSNR before", "PSNR now", "change", "≥ −0.5"], acc))
+    return "\n".join(md)
+
+
 def plot_speed_error(results, out):
     rows = results["speed_error"]
     cases = sorted({(r["volume"], r["tf"]) for r in rows})
@@ -73,6 +169,7 @@ def write(results, out):
         md.append(f"Re-run on {rerun['date']} at OctreeRayCast {rerun['git']}: {', '.join(rerun['studies'])} "
                   "(the other sections are from the run above).\n")
 
+    md.append(target_tables(results))
     md.append("## 1. Speed against error\n")
     md.append("Same volume, camera, transfer function, image size, thread count and sample distance for all "
               "three; errors on the 0–255 scale of the RGB image over black, against a float64 renderer at "
@@ -81,10 +178,12 @@ def write(results, out):
     md.append("![speed against error](speed_error.png)\n")
     rows = []
     for r in results["speed_error"]:
-        rows.append([r["volume"], r["tf"], r["step_voxels"], NAMES[r["renderer"]], ms(r["time"]),
+        cold = f"{1000 * r['cold_seconds']:.0f}" if "cold_seconds" in r else ""
+        rows.append([r["volume"], r["tf"], r["step_voxels"], NAMES[r["renderer"]], ms(r["time"]), cold,
                      f"{r['psnr']:.1f}", f"{r['rmse']:.2f}", f"{r['max']:.0f}", f"{100 * r['over1']:.2f}",
                      f"{100 * r['over2']:.2f}"])
-    md.append(table(["volume", "tf", "step", "renderer", "ms", "PSNR dB", "RMSE", "max", "% >1", "% >2"], rows))
+    md.append(table(["volume", "tf", "step", "renderer", "warm ms", "cold ms", "PSNR dB", "RMSE", "max", "% >1",
+                     "% >2"], rows))
     ratios = []
     for r in results["speed_error"]:
         if r["renderer"] != "octreeraycast":
@@ -163,7 +262,7 @@ def write(results, out):
     w = results["worst_case"]
     md.append("## 6. Worst case: nothing to skip\n")
     md.append(f"Uniform opacity {0.002} over the whole scalar range of the CT head (no transparent node, no "
-              f"early termination), 1 thread, step 0.5 voxel: OctreeRayCast {w['ours_samples']:,} samples in "
+              f"early termination), 1 thread pinned to one core (both), step 0.5 voxel: OctreeRayCast {w['ours_samples']:,} samples in "
               f"{ms(w['ours_seconds'])} ms = **{w['ours_samples_per_second'] / 1e6:.1f} M samples/s**; VTK "
               f"FixedPoint {ms(w['fixedpoint_seconds'])} ms for about {w['fixedpoint_estimated_samples']:,.0f} "
               f"samples (one per step along each chord) = **{w['fixedpoint_samples_per_second'] / 1e6:.1f} M "
