@@ -183,7 +183,12 @@ public:
   /// Start a ray; false if it is finished already (it misses the volume, or all it meets is empty).
   bool Begin(const Ray& ray, RayWalk& w, MarchCounters& counters) const
   {
-    w = RayWalk();
+    w.C.Count = 0;
+    w.Comp = Composite();
+    w.K = 0;
+    w.RunStart = -1;
+    w.RunLength = 16;
+    w.Finished = false;
     if (!this->SetUpChord(ray, w.C))
     {
       return false;
@@ -350,7 +355,11 @@ private:
     c.Enter = t0;
     c.Step = step;
     c.InverseStep = 1.0 / step;
-    c.Count = std::max<std::int64_t>(static_cast<std::int64_t>(std::ceil((t1 - t0) / step)), 1);
+    // ceil((t1 - t0) / step), at least 1 (the quotient is positive: no call to ceil needed).
+    const double steps = (t1 - t0) / step;
+    c.Count = static_cast<std::int64_t>(steps);
+    c.Count += static_cast<double>(c.Count) < steps ? 1 : 0;
+    c.Count = std::max<std::int64_t>(c.Count, 1);
     const double lastStart = t0 + (c.Count - 1) * step;
     c.LastFraction = std::max(0.0, std::min(1.0, (t1 - lastStart) / step));
     c.LastT = lastStart + 0.5 * c.LastFraction * step;
