@@ -2,29 +2,41 @@
  * @class   orc::RayMarcher
  * @brief   octree-classified ray casting of one ray: skip, sample, composite, stop early
  *
- * The paper's section 1.3. A ray is clipped to the volume, then the min-max octree is walked depth
- * first, children front to back: a transparent node is skipped whole, an opaque node is sampled
- * whole, a translucent node is split into its children (and sampled if it is a leaf). The pieces of
- * the ray left over are the segments that are marched; because "over" is associative, compositing
- * the segments one after the other gives the same colour as compositing the whole ray.
+ * The paper's section 1.3. A ray is clipped to the volume, then walked along its samples: at the next
+ * sample not yet taken, the walk looks up the largest node around the sample's cell that is in one
+ * state (a transparent or opaque leaf and its ancestors in the same state, found with one load of the
+ * leaf's "reach"; inside a translucent leaf, the cell's 4x4x4 occupancy block). A transparent node is
+ * skipped whole; otherwise the walk goes on to where the ray leaves the node, and consecutive
+ * non-transparent stretches are the segments that are marched, in runs. Because "over" is
+ * associative, compositing the runs one after the other gives the same colour as compositing the
+ * whole ray. (The paper walks the tree depth first, visiting every child; a walk along the samples
+ * reads the same node states but touches only the nodes that the ray's samples fall in.)
  *
  * Sampling is fixed along the ray, whatever the octree does: with tEnter, tExit the ray's chord
  * through the volume and Δs the step, sample k sits at the middle of [tEnter + kΔs, tEnter + (k+1)Δs],
  * the last interval being cut at tExit. Each sample stands for its interval, so its opacity is
- * corrected to the interval's length: α' = 1 − (1 − α)^(ℓ / u). A segment takes every sample whose
- * position can fall inside it (one more at each end, against rounding), in order, never twice.
- * Samples of transparent nodes have opacity exactly 0 and leave colour and transmittance exactly as
- * they were; so the image with the octree is bit for bit the image without it, and early ray
- * termination stops at the same sample in both.
+ * corrected to the interval's length: α' = 1 − (1 − α)^(ℓ / u). A sample is skipped only if its own
+ * cell, found exactly as the march finds it, lies in a transparent node, and a node is a box while a
+ * sample's cell index is monotone in k along each axis: so checking the first and last sample of a
+ * skipped stretch checks them all. Skipped samples have opacity exactly 0 and would leave colour and
+ * transmittance exactly as they were; so the image with the octree is bit for bit the image without
+ * it, and early ray termination stops at the same sample in both.
  *
- * Compositing is front to back in double precision: C += T α c, T *= 1 − α; the result is
- * premultiplied colour C and opacity 1 − T. The ray stops once 1 − T reaches the termination
- * opacity, or when T is exactly 0 (nothing after can change it).
+ * Runs of a flat volume are classified many samples at once by the SIMD classifier
+ * (orcSampleClassifier.h), whose lanes round exactly as Sample() does, and composited here in order;
+ * other sources (the bricks of the shared buffer) are sampled one at a time by Sample(). Compositing
+ * is front to back in double precision: C += T α c, T *= 1 − α; the result is premultiplied colour C
+ * and opacity 1 − T. The ray stops once 1 − T reaches the termination opacity, or when T is exactly 0.
+ *
+ * The walk is a state (RayWalk) advanced by Step(), so that MarchPixels can keep a few independent
+ * rays in flight and interleave their steps.
  *
  * Samples are trilinear in the volume's index space (voxel i at coordinate i). A sample whose stencil
  * touches a NaN voxel is empty.
  *
  * @warning The volume must have at least two voxels along each axis and the table at least two entries.
+ *
+ * @sa orc::MinMaxOctree orc::TransferFunctionTable orc::ClassifySamples
  */
 #ifndef orcRayMarcher_h
 #define orcRayMarcher_h

@@ -3,6 +3,7 @@
 
 #include "vtkCallbackCommand.h"
 #include "vtkCommand.h"
+#include "vtkExecutive.h"
 
 #include <gtest/gtest.h>
 
@@ -58,8 +59,16 @@ TEST(Progress, AbortStopsTheRender)
   warned->SetClientData(&warnings);
   warned->SetCallback([](vtkObject*, unsigned long, void* client, void*) { ++*static_cast<int*>(client); });
   caster->AddObserver(vtkCommand::WarningEvent, warned);
+  int errors = 0; // an abort is not a failure: no "returned failure for request" from the executive
+  vtkNew<vtkCallbackCommand> failed;
+  failed->SetClientData(&errors);
+  failed->SetCallback([](vtkObject*, unsigned long, void* client, void*) { ++*static_cast<int*>(client); });
+  caster->AddObserver(vtkCommand::ErrorEvent, failed);
+  caster->GetExecutive()->AddObserver(vtkCommand::ErrorEvent, failed);
   caster->Update();
   EXPECT_EQ(warnings, 1); // "Render aborted: the image is incomplete."
+  EXPECT_EQ(errors, 0);
+  EXPECT_EQ(caster->GetOutput()->GetNumberOfPoints(), 128 * 96); // the partial image
   // A later render without the abort completes.
   caster->RemoveObserver(abort);
   caster->SetAbortExecute(0);
