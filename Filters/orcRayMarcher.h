@@ -232,7 +232,7 @@ public:
     // A look at the octree costs about as much as this many samples: a coarse step does not pay for
     // one look per small block. Runs grow from 16 to 64 samples: most opaque rays end within the
     // first, and the walk need not run far ahead of a ray that is about to terminate.
-    constexpr std::int64_t MinimumStretch = 8, LongestRun = 64;
+    constexpr std::int64_t MinimumStretch = 16, LongestRun = 64;
     const Chord& c = w.C;
     if (w.K > w.Last)
     {
@@ -808,10 +808,10 @@ void MarchPixels(const RayMarcher<T, Source>& marcher, const PixelJob& job, std:
   std::size_t last, MarchCounters& counters)
 {
   using Walk = typename RayMarcher<T, Source>::RayWalk;
-  constexpr int InFlight = 4;
+  constexpr int InFlight = 2;
   Walk walks[InFlight];
   std::int32_t pixels[InFlight];
-  bool going[InFlight] = { false, false, false, false };
+  bool going[InFlight] = {};
   std::size_t next = first;
   const auto write = [&](int s) {
     float rgba[4];
