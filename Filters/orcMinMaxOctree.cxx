@@ -58,6 +58,38 @@ void MinMaxOctree::InitializeOccupancy()
   ResetRanges(blocks, 0, blocks.Dims[2]);
 }
 
+void MinMaxOctree::ComputeLeavesFromOccupancy(int leafZBegin, int leafZEnd)
+{
+  Level& leaves = this->Levels[0];
+  const Level& blocks = this->Blocks;
+  const int per = this->LeafSize / BlockSize; // blocks per leaf edge
+  for (int c = leafZBegin; c < leafZEnd; ++c)
+  {
+    for (int b = 0; b < leaves.Dims[1]; ++b)
+    {
+      for (int a = 0; a < leaves.Dims[0]; ++a)
+      {
+        double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+        for (int z = c * per; z < std::min((c + 1) * per, blocks.Dims[2]); ++z)
+        {
+          for (int y = b * per; y < std::min((b + 1) * per, blocks.Dims[1]); ++y)
+          {
+            for (int x = a * per; x < std::min((a + 1) * per, blocks.Dims[0]); ++x)
+            {
+              const size_t i = blocks.Index(x, y, z);
+              lo = std::min(lo, blocks.Min[i]);
+              hi = std::max(hi, blocks.Max[i]);
+            }
+          }
+        }
+        const size_t i = leaves.Index(a, b, c);
+        leaves.Min[i] = lo;
+        leaves.Max[i] = hi;
+      }
+    }
+  }
+}
+
 void MinMaxOctree::ResetLeaves(int leafZBegin, int leafZEnd)
 {
   ResetRanges(this->Levels[0], leafZBegin, leafZEnd);

@@ -67,6 +67,13 @@ public:
   void InitializeOccupancy();
   template <typename T>
   void ComputeOccupancy(const T* voxels, int blockZBegin, int blockZEnd);
+  /**
+   * Fill the ranges of leaves with z index in [leafZBegin, leafZEnd) from the occupancy blocks, once
+   * they are computed: the same ranges as ComputeLeaves, without reading the voxels again. Only for
+   * leaf sizes that are multiples of BlockSize (a leaf is then a whole number of blocks).
+   */
+  void ComputeLeavesFromOccupancy(int leafZBegin, int leafZEnd);
+
   /// Widen the blocks' ranges by the voxels of a box, as AccumulateLeaves does for the leaves.
   template <typename T>
   void AccumulateOccupancy(const T* voxels, const int box[6], int blockZBegin, int blockZEnd);

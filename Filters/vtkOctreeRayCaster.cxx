@@ -90,12 +90,21 @@ struct TableKey
 template <typename T>
 void ComputeOctreeLeaves(orc::MinMaxOctree& octree, const T* voxels)
 {
-  vtkSMPTools::For(0, octree.GetLevel(0).Dims[2], [&](vtkIdType first, vtkIdType last) {
-    octree.ComputeLeaves(voxels, static_cast<int>(first), static_cast<int>(last));
-  });
   octree.InitializeOccupancy();
   vtkSMPTools::For(0, octree.GetOccupancy().Dims[2], [&](vtkIdType first, vtkIdType last) {
     octree.ComputeOccupancy(voxels, static_cast<int>(first), static_cast<int>(last));
+  });
+  // Leaves of whole blocks are ranged from the blocks: one pass over the voxels, not two.
+  const bool fromBlocks = octree.GetLeafSize() % orc::MinMaxOctree::BlockSize == 0;
+  vtkSMPTools::For(0, octree.GetLevel(0).Dims[2], [&](vtkIdType first, vtkIdType last) {
+    if (fromBlocks)
+    {
+      octree.ComputeLeavesFromOccupancy(static_cast<int>(first), static_cast<int>(last));
+    }
+    else
+    {
+      octree.ComputeLeaves(voxels, static_cast<int>(first), static_cast<int>(last));
+    }
   });
 }
 

@@ -85,6 +85,58 @@ TEST(MinMaxOctree, MatchesBruteForceOnRandomVolumesOfOddSizes)
   }
 }
 
+// Leaves ranged from the occupancy blocks (one pass over the voxels) equal leaves ranged from the
+// voxels; and every block's range is its voxels' (the blocks are a level of span 4 below the leaves).
+TEST(MinMaxOctree, LeavesFromOccupancyBlocksEqualLeavesFromVoxels)
+{
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> value(-1000.0f, 3000.0f);
+  const int sizes[][3] = { { 2, 2, 2 }, { 5, 9, 6 }, { 17, 9, 33 }, { 40, 41, 19 } };
+  for (const auto& dims : sizes)
+  {
+    std::vector<float> voxels(static_cast<size_t>(dims[0]) * dims[1] * dims[2]);
+    for (float& v : voxels)
+    {
+      v = value(rng);
+    }
+    voxels[voxels.size() / 2] = std::numeric_limits<float>::quiet_NaN();
+    for (int leaf : { 4, 8, 16, 64 })
+    {
+      SCOPED_TRACE(testing::Message() << dims[0] << "x" << dims[1] << "x" << dims[2] << " leaf " << leaf);
+      orc::MinMaxOctree direct, fromBlocks;
+      direct.Initialize(dims, leaf);
+      fromBlocks.Initialize(dims, leaf);
+      const int layers = direct.GetLevel(0).Dims[2];
+      direct.ComputeLeaves(voxels.data(), 0, layers);
+      fromBlocks.InitializeOccupancy();
+      fromBlocks.ComputeOccupancy(voxels.data(), 0, fromBlocks.GetOccupancy().Dims[2]);
+      fromBlocks.ComputeLeavesFromOccupancy(0, layers);
+      EXPECT_EQ(direct.GetLeafMinima(), fromBlocks.GetLeafMinima());
+      EXPECT_EQ(direct.GetLeafMaxima(), fromBlocks.GetLeafMaxima());
+      const orc::MinMaxOctree::Level& blocks = fromBlocks.GetOccupancy();
+      for (int c = 0; c < blocks.Dims[2]; ++c)
+        for (int b = 0; b < blocks.Dims[1]; ++b)
+          for (int a = 0; a < blocks.Dims[0]; ++a)
+          {
+            double mn = std::numeric_limits<double>::infinity(), mx = -mn;
+            for (int z = 4 * c; z <= std::min(4 * c + 4, dims[2] - 1); ++z)
+              for (int y = 4 * b; y <= std::min(4 * b + 4, dims[1] - 1); ++y)
+                for (int x = 4 * a; x <= std::min(4 * a + 4, dims[0] - 1); ++x)
+                {
+                  const double v = voxels[(static_cast<size_t>(z) * dims[1] + y) * dims[0] + x];
+                  if (!std::isnan(v))
+                  {
+                    mn = std::min(mn, v);
+                    mx = std::max(mx, v);
+                  }
+                }
+            ASSERT_EQ(blocks.Min[blocks.Index(a, b, c)], mn);
+            ASSERT_EQ(blocks.Max[blocks.Index(a, b, c)], mx);
+          }
+    }
+  }
+}
+
 TEST(MinMaxOctree, LeavesNaNOut)
 {
   const int dims[3] = { 9, 6, 5 };
