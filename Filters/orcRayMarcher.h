@@ -137,6 +137,7 @@ public:
     const MinMaxOctree* octree, const MarchSettings& settings)
     : Voxels(source)
     , Entries(table.GetEntries())
+    , WideEntries(table.GetWideEntries())
     , TopEntry(table.GetSize() - 2)
     , Lowest(table.GetLowestScalar())
     , Scale(table.GetScale())
@@ -620,7 +621,7 @@ private:
     run.RowStride = this->Voxels.GetRowStride();
     run.SliceStride = this->Voxels.GetSliceStride();
     run.LastWord = static_cast<std::int32_t>(this->Voxels.GetNumberOfVoxels() * sizeof(T) - 4);
-    run.Entries = this->Entries;
+    run.Entries = this->WideEntries;
     run.Lowest = this->Lowest;
     run.Scale = this->Scale;
     run.Top = this->Top;
@@ -736,6 +737,7 @@ private:
   int Dims[3];
   double Upper[3]; // the volume's far corner in index space
   const float* Entries;
+  const double* WideEntries;
   int TopEntry;
   double Lowest, Scale, Top; // the table's coordinate: (v - Lowest) Scale, clamped to [0, Top]
   const int* LeafOfCell[3] = { nullptr, nullptr, nullptr };

@@ -32,35 +32,39 @@ struct CornerReader
     std::is_same<T, int>::value;
 };
 
-/// The voxels at element index i and i + 1, for 8- and 16-bit T, as int32 lanes.
+/// The voxels at byte offset `bytes` and the one after it, for 8- and 16-bit T, as int32 lanes.
 template <typename T, class DI>
-HWY_INLINE void GatherPair(DI di, const SampleRun& run, hn::Vec<DI> index, hn::Vec<DI>& first,
+HWY_INLINE void GatherPair(DI di, const SampleRun& run, hn::Vec<DI> bytes, hn::Vec<DI>& first,
   hn::Vec<DI>& second)
 {
   const hn::RebindToUnsigned<DI> du;
   constexpr int bits = 8 * sizeof(T);
-  auto bytes = sizeof(T) == 2 ? hn::ShiftLeft<1>(index) : index;
-  // A 32-bit read of an 8-bit pair may pass the array's end by two bytes: read the last word
-  // instead, and shift. (A 16-bit pair fills the word; its second voxel is never past the end.)
-  auto shift = hn::Zero(du);
-  if (sizeof(T) == 1)
+  const std::int32_t* words = static_cast<const std::int32_t*>(run.Voxels);
+  hn::Vec<DI> word;
+  if constexpr (sizeof(T) == 1)
   {
+    // A 32-bit read of an 8-bit pair may pass the array's end by two bytes: read the last word
+    // instead, and shift. (A 16-bit pair fills the word; its second voxel is never past the end.)
     const auto clamped = hn::Min(bytes, hn::Set(di, run.LastWord));
-    shift = hn::BitCast(du, hn::ShiftLeft<3>(hn::Sub(bytes, clamped)));
-    bytes = clamped;
+    const auto shift = hn::BitCast(du, hn::ShiftLeft<3>(hn::Sub(bytes, clamped)));
+    word = hn::BitCast(di, hn::BitCast(du, hn::GatherOffset(di, words, clamped)) >> shift);
   }
-  const auto word = hn::BitCast(
-    di, hn::BitCast(du, hn::GatherOffset(di, static_cast<const std::int32_t*>(run.Voxels), bytes)) >> shift);
-  if (std::is_signed<T>::value)
+  else
+  {
+    word = hn::GatherOffset(di, words, bytes);
+  }
+  if constexpr (std::is_signed<T>::value)
   {
     first = hn::ShiftRight<32 - bits>(hn::ShiftLeft<32 - bits>(word));
-    second = hn::ShiftRight<32 - bits>(hn::ShiftLeft<32 - 2 * bits>(word));
+    second = sizeof(T) == 2 ? hn::ShiftRight<16>(word)
+                            : hn::ShiftRight<32 - bits>(hn::ShiftLeft<32 - 2 * bits>(word));
   }
   else
   {
     const auto mask = hn::Set(di, (1 << bits) - 1);
     first = hn::And(word, mask);
-    second = hn::And(hn::BitCast(di, hn::ShiftRight<bits>(hn::BitCast(du, word))), mask);
+    second = sizeof(T) == 2 ? hn::BitCast(di, hn::ShiftRight<16>(hn::BitCast(du, word)))
+                            : hn::And(hn::BitCast(di, hn::ShiftRight<bits>(hn::BitCast(du, word))), mask);
   }
 }
 
@@ -75,10 +79,14 @@ HWY_INLINE void ReadCorners(D d, DI di, const SampleRun& run, hn::Vec<DI> index,
     hn::Add(index, hn::Set(di, sy + sz)) };
   if constexpr (CornerReader<T>::Pairs)
   {
+    const auto bytes = sizeof(T) == 2 ? hn::ShiftLeft<1>(index) : index;
+    constexpr std::int32_t size = sizeof(T);
+    const hn::Vec<DI> rowBytes[4] = { bytes, hn::Add(bytes, hn::Set(di, sy * size)),
+      hn::Add(bytes, hn::Set(di, sz * size)), hn::Add(bytes, hn::Set(di, (sy + sz) * size)) };
     for (int r = 0; r < 4; ++r)
     {
       hn::Vec<DI> a, b;
-      GatherPair<T>(di, run, rows[r], a, b);
+      GatherPair<T>(di, run, rowBytes[r], a, b);
       corner[2 * r] = hn::PromoteTo(d, a);
       corner[2 * r + 1] = hn::PromoteTo(d, b);
     }
@@ -135,7 +143,6 @@ void Classify(const SampleRun& run, std::int64_t first, int count, ClassifiedSam
 {
   const hn::ScalableTag<double> d;
   const hn::Rebind<std::int32_t, decltype(d)> di;
-  const hn::Rebind<float, decltype(d)> df;
   const int lanes = static_cast<int>(hn::Lanes(d));
   const int used = (count + lanes - 1) / lanes * lanes; // whole vectors; the extra lanes are unused
   const auto zero = hn::Zero(d);
@@ -151,10 +158,9 @@ void Classify(const SampleRun& run, std::int64_t first, int count, ClassifiedSam
     hn::Vec<decltype(di)> cell[3];
     for (int a = 0; a < 3; ++a)
     {
+      // x > 0 ? x : 0, then x < upper ? x : upper, as the scalar march clamps (points are finite).
       auto x = hn::Add(hn::Set(d, run.Origin[a]), hn::Mul(t, hn::Set(d, run.Direction[a])));
-      x = hn::IfThenElse(hn::Gt(x, zero), x, zero);
-      const auto upper = hn::Set(d, run.Upper[a]);
-      x = hn::IfThenElse(hn::Lt(x, upper), x, upper);
+      x = hn::Min(hn::Max(x, zero), hn::Set(d, run.Upper[a]));
       cell[a] = hn::Min(hn::DemoteTo(di, x), hn::Set(di, run.LastCell[a]));
       place[a] = hn::Sub(x, hn::PromoteTo(d, cell[a]));
     }
@@ -182,12 +188,13 @@ void Classify(const SampleRun& run, std::int64_t first, int count, ClassifiedSam
 
     // Opacity between the entries e and e + 1, then colour, unless no lane has any opacity (as in
     // the empty parts of a translucent leaf): the colour of a sample of opacity 0 is never used.
-    const auto entry = hn::ShiftLeft<2>(e);
+    const hn::Rebind<std::int64_t, decltype(d)> d64;
+    const auto entry = hn::ShiftLeft<2>(hn::PromoteTo(d64, e));
     const auto empty = hn::Ne(v, v);
     const auto between = [&](int c) {
-      const auto below = hn::GatherIndex(df, run.Entries, hn::Add(entry, hn::Set(di, c)));
-      const auto above = hn::GatherIndex(df, run.Entries, hn::Add(entry, hn::Set(di, c + 4)));
-      return hn::IfThenZeroElse(empty, lerp(hn::PromoteTo(d, below), hn::PromoteTo(d, above), f));
+      const auto below = hn::GatherIndex(d, run.Entries, hn::Add(entry, hn::Set(d64, c)));
+      const auto above = hn::GatherIndex(d, run.Entries, hn::Add(entry, hn::Set(d64, c + 4)));
+      return hn::IfThenZeroElse(empty, lerp(below, above, f));
     };
     const auto alpha = between(3);
     hn::Store(alpha, d, out.Alpha + j);

@@ -45,7 +45,7 @@ struct SampleRun
   int LastCell[3]; // Dims - 2
   double Upper[3]; // Dims - 1
   // The transfer-function table: (r, g, b, a) entries, coordinate (v - Lowest) Scale in [0, Top].
-  const float* Entries;
+  const double* Entries; // the table's entries widened to double (TransferFunctionTable::GetWideEntries)
   double Lowest, Scale, Top;
   int TopEntry; // entries - 2: a coordinate's lower entry
 };

@@ -27,6 +27,7 @@ void TransferFunctionTable::Build(const float* rgb, const float* opacity, int n,
     entry[3] = static_cast<float>(corrected);
     this->SummedArea[i + 1] = this->SummedArea[i] + (entry[3] > 0.0f ? 1 : 0);
   }
+  this->WideEntries.assign(this->Entries.begin(), this->Entries.end());
 }
 
 int TransferFunctionTable::EntryIndex(double v) const

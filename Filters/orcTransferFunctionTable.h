@@ -58,6 +58,8 @@ public:
   double GetScale() const { return this->Scale; }
   /// n entries of (r, g, b, corrected alpha).
   const float* GetEntries() const { return this->Entries.data(); }
+  /// The same entries widened to double (exactly), for SIMD lanes that gather doubles.
+  const double* GetWideEntries() const { return this->WideEntries.data(); }
 
   /// Table coordinate of a scalar, clamped to [0, n - 1]; NaN stays NaN (callers test for it).
   double Coordinate(double v) const
@@ -75,6 +77,7 @@ private:
   double Scale = 1.0;
   double Top = 0.0;
   std::vector<float> Entries;
+  std::vector<double> WideEntries;
   std::vector<std::int32_t> SummedArea; // Size + 1 prefix counts of entries with opacity > 0
 };
 
