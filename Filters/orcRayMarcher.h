@@ -322,7 +322,6 @@ public:
   };
 
 private:
-
   /// A node (or occupancy block) of the walk: its box of cells [Lo, Hi) per axis.
   struct NodeBox
   {

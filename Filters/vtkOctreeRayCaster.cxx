@@ -130,6 +130,7 @@ bool MarchAllTasks(vtkAlgorithm* self, const T* voxels, const int dims[3],
   const auto work = [&]() {
     orc::MarchCounters& mine = counters.Local();
     const bool reports = std::this_thread::get_id() == caller;
+    std::int64_t reported = 0;
     while (!aborted)
     {
       const std::int64_t task = next++;
@@ -139,8 +140,9 @@ bool MarchAllTasks(vtkAlgorithm* self, const T* voxels, const int dims[3],
       }
       orc::MarchPixels(marcher, job, job.TaskBegin(task), job.TaskEnd(task), mine);
       const std::int64_t finished = ++done;
-      if (reports && finished % reportEvery == 0 && finished < tasks)
+      if (reports && finished - reported >= reportEvery && finished < tasks)
       {
+        reported = finished;
         self->UpdateProgress(static_cast<double>(finished) / tasks);
         if (self->GetAbortExecute())
         {
