@@ -423,9 +423,11 @@ class Bench:
             facts = machine_facts(self.args)
             self.results["rerun"] = [r for r in self.results.get("rerun", []) if not set(r["studies"]) <= set(studies)]
             self.results["rerun"].append({"studies": studies, "date": facts["date"], "git": facts["git"]})
-        if os.path.exists(previous) and "speed_against_error" in studies:
-            # The accuracy target compares PSNR with the run before this one (its git in "machine").
-            with open(previous) as f:
+        baseline = self.args.baseline or previous
+        if os.path.exists(baseline) and "speed_against_error" in studies:
+            # The accuracy target compares PSNR with an earlier run: the one before this one, or the
+            # results.json given with --baseline (its git is in "machine").
+            with open(baseline) as f:
                 before = json.load(f)
             if "speed_error" in before:
                 self.results["speed_error_before"] = {
@@ -473,6 +475,8 @@ def main():
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--quick", action="store_true", help="a tiny run that proves the harness works")
+    parser.add_argument("--baseline", help="results.json of an earlier run to compare PSNR with "
+                        "(default: the report folder's previous results.json)")
     parser.add_argument("--studies", help="comma-separated studies to re-run, keeping the others' "
                         f"results from OUT/results.json: {', '.join(Bench.STUDIES)}")
     parser.add_argument("--mpi-always", action="store_true", help=argparse.SUPPRESS)

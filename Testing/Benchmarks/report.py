@@ -110,7 +110,7 @@ def target_tables(results):
             if r["renderer"] == "octreeraycast" and key in old:
                 acc.append([*key, f"{old[key]:.2f}", f"{r['psnr']:.2f}", f"{r['psnr'] - old[key]:+.2f}",
                             ok(r["psnr"] >= old[key] - 0.5)])
-        md.append(f"**Accuracy**: PSNR against the reference, this run and the run before (OctreeRayCast "
+        md.append(f"**Accuracy**: PSNR against the reference, this run and an earlier one (OctreeRayCast "
                   f"{before['git']}); at most 0.5 dB lower.\n\n")
         md.append(table(["volume", "tf", "step", "PSNR before", "PSNR now", "change", "≥ −0.5"], acc))
     return "\n".join(md)
