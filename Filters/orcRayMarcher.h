@@ -620,7 +620,8 @@ private:
     run.RowStride = this->Voxels.GetRowStride();
     run.SliceStride = this->Voxels.GetSliceStride();
     run.LastWord = static_cast<std::int32_t>(this->Voxels.GetNumberOfVoxels() * sizeof(T) - 4);
-    run.Entries = this->WideEntries;
+    run.Entries = this->Entries;
+    run.WideEntries = this->WideEntries;
     run.Lowest = this->Lowest;
     run.Scale = this->Scale;
     run.Top = this->Top;
@@ -694,31 +695,50 @@ private:
     {
       return false; // known empty
     }
-    const double value = Trilinear(corner, sy, sz, p);
-    if constexpr (std::numeric_limits<T>::has_quiet_NaN)
+    double alpha, red, green, blue;
+    if constexpr (SampledInSinglePrecision<T>())
     {
-      if (value != value)
+      float rgba[4];
+      if (!SampleInSinglePrecision(corner, sy, sz, p, this->Entries, static_cast<float>(this->Lowest),
+            static_cast<float>(this->Scale), static_cast<float>(this->Top), this->TopEntry, rgba))
       {
         return false; // NaN stencil: empty
       }
+      red = rgba[0];
+      green = rgba[1];
+      blue = rgba[2];
+      alpha = rgba[3];
     }
-    double x = (value - this->Lowest) * this->Scale;
-    x = x > 0.0 ? x : 0.0;
-    x = x < this->Top ? x : this->Top;
-    int e = static_cast<int>(x);
-    e = e < this->TopEntry ? e : this->TopEntry;
-    const double f = x - e;
-    const float* lo = this->Entries + 4 * e;
-    const auto between = [f](double a, double b) { return a + f * (b - a); }; // as the classifier
-    double alpha = between(lo[3], lo[7]);
+    else
+    {
+      const double value = Trilinear(corner, sy, sz, p);
+      if constexpr (std::numeric_limits<T>::has_quiet_NaN)
+      {
+        if (value != value)
+        {
+          return false; // NaN stencil: empty
+        }
+      }
+      double x = (value - this->Lowest) * this->Scale;
+      x = x > 0.0 ? x : 0.0;
+      x = x < this->Top ? x : this->Top;
+      int e = static_cast<int>(x);
+      e = e < this->TopEntry ? e : this->TopEntry;
+      const double f = x - e;
+      const float* lo = this->Entries + 4 * e;
+      const auto between = [f](double a, double b) { return a + f * (b - a); }; // as the classifier
+      alpha = between(lo[3], lo[7]);
+      red = between(lo[0], lo[4]);
+      green = between(lo[1], lo[5]);
+      blue = between(lo[2], lo[6]);
+    }
     if (LastOfRay && c.LastFraction < 1.0)
     {
       alpha = 1.0 - std::pow(1.0 - alpha, c.LastFraction);
     }
     // No test for alpha = 0: compositing it changes neither colour nor transmittance (the colours
     // are finite), and a branch that the data decides costs more than the arithmetic it saves.
-    return CompositeSample(s, alpha, between(lo[0], lo[4]), between(lo[1], lo[5]),
-      between(lo[2], lo[6]), this->Settings.TerminationOpacity);
+    return CompositeSample(s, alpha, red, green, blue, this->Settings.TerminationOpacity);
   }
 
   static double Trilinear(const T* v, std::ptrdiff_t sy, std::ptrdiff_t sz, const double p[3])

@@ -192,8 +192,8 @@ void Classify(const SampleRun& run, std::int64_t first, int count, ClassifiedSam
     const auto entry = hn::ShiftLeft<2>(hn::PromoteTo(d64, e));
     const auto empty = hn::Ne(v, v);
     const auto between = [&](int c) {
-      const auto below = hn::GatherIndex(d, run.Entries, hn::Add(entry, hn::Set(d64, c)));
-      const auto above = hn::GatherIndex(d, run.Entries, hn::Add(entry, hn::Set(d64, c + 4)));
+      const auto below = hn::GatherIndex(d, run.WideEntries, hn::Add(entry, hn::Set(d64, c)));
+      const auto above = hn::GatherIndex(d, run.WideEntries, hn::Add(entry, hn::Set(d64, c + 4)));
       return hn::IfThenZeroElse(empty, lerp(below, above, f));
     };
     const auto alpha = between(3);
@@ -214,11 +214,163 @@ void Classify(const SampleRun& run, std::int64_t first, int count, ClassifiedSam
   }
 }
 
+/**
+ * Single-precision classification (orc::SampledInSinglePrecision), twice the lanes: each vector's
+ * points are found as two halves of doubles, their cells and places (rounded to float) joined; then
+ * corners, trilinear value, table coordinate and entries in float, as SampleInSinglePrecision does.
+ * Results are widened to double (exactly) for compositing.
+ */
+template <typename T>
+void ClassifyNarrow(const SampleRun& run, std::int64_t first, int count, ClassifiedSamples& out)
+{
+#if HWY_TARGET == HWY_SCALAR
+  // One lane: the scalar arithmetic itself (points exactly as RayMarcher::Locate finds them).
+  const T* voxels = static_cast<const T*>(run.Voxels);
+  for (int j = 0; j < count; ++j)
+  {
+    const double t = run.Enter + (static_cast<double>(first + j) + 0.5) * run.Step;
+    std::ptrdiff_t index = 0;
+    double place[3];
+    for (int a = 0; a < 3; ++a)
+    {
+      double x = run.Origin[a] + t * run.Direction[a];
+      x = x > 0.0 ? x : 0.0;
+      x = x < run.Upper[a] ? x : run.Upper[a];
+      int i = static_cast<int>(x);
+      i = i < run.LastCell[a] ? i : run.LastCell[a];
+      place[a] = x - i;
+      index += i * (a == 0 ? 1 : a == 1 ? run.RowStride : run.SliceStride);
+    }
+    float rgba[4] = { 0, 0, 0, 0 };
+    if (!SampleInSinglePrecision(voxels + index, run.RowStride, run.SliceStride, place, run.Entries,
+          static_cast<float>(run.Lowest), static_cast<float>(run.Scale), static_cast<float>(run.Top),
+          run.TopEntry, rgba))
+    {
+      rgba[0] = rgba[1] = rgba[2] = rgba[3] = 0.0f;
+    }
+    out.Red[j] = rgba[0];
+    out.Green[j] = rgba[1];
+    out.Blue[j] = rgba[2];
+    out.Alpha[j] = rgba[3];
+  }
+#else
+  const hn::ScalableTag<float> df;
+  const hn::RebindToSigned<decltype(df)> di;
+  const hn::Half<decltype(df)> dfh;
+  const hn::Rebind<double, decltype(dfh)> dd;
+  const hn::Rebind<std::int32_t, decltype(dd)> dih;
+  const int lanes = static_cast<int>(hn::Lanes(df));
+  const int halfLanes = static_cast<int>(hn::Lanes(dd));
+  const int used = (count + lanes - 1) / lanes * lanes; // whole vectors; the extra lanes are unused
+  const auto zero = hn::Zero(df);
+  const auto lerp = [](auto a, auto b, auto f) { return hn::Add(a, hn::Mul(f, hn::Sub(b, a))); };
+  for (int j = 0; j < used; j += lanes)
+  {
+    // The points, in double precision, a half vector at a time; cells and places joined.
+    hn::Vec<decltype(di)> cell[3];
+    hn::Vec<decltype(df)> place[3];
+    for (int a = 0; a < 3; ++a)
+    {
+      hn::Vec<decltype(dih)> cells[2];
+      hn::Vec<decltype(dfh)> places[2];
+      for (int h = 0; h < 2; ++h)
+      {
+        const auto k = hn::Iota(dd, static_cast<double>(first + j + h * halfLanes));
+        const auto t = hn::Add(hn::Set(dd, run.Enter),
+          hn::Mul(hn::Add(k, hn::Set(dd, 0.5)), hn::Set(dd, run.Step)));
+        auto x = hn::Add(hn::Set(dd, run.Origin[a]), hn::Mul(t, hn::Set(dd, run.Direction[a])));
+        x = hn::Min(hn::Max(x, hn::Zero(dd)), hn::Set(dd, run.Upper[a]));
+        cells[h] = hn::Min(hn::DemoteTo(dih, x), hn::Set(dih, run.LastCell[a]));
+        places[h] = hn::DemoteTo(dfh, hn::Sub(x, hn::PromoteTo(dd, cells[h])));
+      }
+      cell[a] = hn::Combine(di, cells[1], cells[0]);
+      place[a] = hn::Combine(df, places[1], places[0]);
+    }
+    const auto index = hn::Add(cell[0],
+      hn::Add(hn::Mul(cell[1], hn::Set(di, static_cast<std::int32_t>(run.RowStride))),
+        hn::Mul(cell[2], hn::Set(di, static_cast<std::int32_t>(run.SliceStride)))));
+
+    // The corners, and the trilinear value.
+    hn::Vec<decltype(df)> corner[8];
+    const std::int32_t sy = static_cast<std::int32_t>(run.RowStride);
+    const std::int32_t sz = static_cast<std::int32_t>(run.SliceStride);
+    const std::int32_t rowOffsets[4] = { 0, sy, sz, sy + sz };
+    if constexpr (std::is_same<T, float>::value)
+    {
+      const float* v = static_cast<const float*>(run.Voxels);
+      for (int r = 0; r < 4; ++r)
+      {
+        const auto at = hn::Add(index, hn::Set(di, rowOffsets[r]));
+        corner[2 * r] = hn::GatherIndex(df, v, at);
+        corner[2 * r + 1] = hn::GatherIndex(df, v, hn::Add(at, hn::Set(di, 1)));
+      }
+    }
+    else
+    {
+      constexpr std::int32_t size = sizeof(T);
+      const auto bytes = size == 2 ? hn::ShiftLeft<1>(index) : index;
+      for (int r = 0; r < 4; ++r)
+      {
+        hn::Vec<decltype(di)> a, b;
+        GatherPair<T>(di, run, hn::Add(bytes, hn::Set(di, rowOffsets[r] * size)), a, b);
+        corner[2 * r] = hn::ConvertTo(df, a);
+        corner[2 * r + 1] = hn::ConvertTo(df, b);
+      }
+    }
+    const auto c00 = lerp(corner[0], corner[1], place[0]);
+    const auto c10 = lerp(corner[2], corner[3], place[0]);
+    const auto c01 = lerp(corner[4], corner[5], place[0]);
+    const auto c11 = lerp(corner[6], corner[7], place[0]);
+    const auto v = lerp(lerp(c00, c10, place[1]), lerp(c01, c11, place[1]), place[2]);
+
+    // Its place in the table (a NaN goes to 0 here, and is emptied below), then the entries.
+    auto x = hn::Mul(hn::Sub(v, hn::Set(df, static_cast<float>(run.Lowest))),
+      hn::Set(df, static_cast<float>(run.Scale)));
+    x = hn::Min(hn::Max(x, zero), hn::Set(df, static_cast<float>(run.Top)));
+    const auto e = hn::Min(hn::ConvertTo(di, x), hn::Set(di, run.TopEntry));
+    const auto f = hn::Sub(x, hn::ConvertTo(df, e));
+    const auto entry = hn::ShiftLeft<2>(e);
+    const auto empty = hn::Ne(v, v);
+    const auto between = [&](int c) {
+      const auto below = hn::GatherIndex(df, run.Entries, hn::Add(entry, hn::Set(di, c)));
+      const auto above = hn::GatherIndex(df, run.Entries, hn::Add(entry, hn::Set(di, c + 4)));
+      return hn::IfThenZeroElse(empty, lerp(below, above, f));
+    };
+    const auto store = [&](hn::Vec<decltype(df)> w, double* to) {
+      hn::Store(hn::PromoteTo(dd, hn::LowerHalf(dfh, w)), dd, to + j);
+      hn::Store(hn::PromoteTo(dd, hn::UpperHalf(dfh, w)), dd, to + j + halfLanes);
+    };
+    const auto alpha = between(3);
+    store(alpha, out.Alpha);
+    double* const colours[3] = { out.Red, out.Green, out.Blue };
+    if (hn::AllTrue(df, hn::Eq(alpha, zero)))
+    {
+      for (double* colour : colours)
+      {
+        store(zero, colour);
+      }
+      continue;
+    }
+    for (int c = 0; c < 3; ++c)
+    {
+      store(between(c), colours[c]);
+    }
+  }
+#endif
+}
+
 // One entry point per VTK scalar type, for HWY_EXPORT (which takes names, not templates).
 #define ORC_CLASSIFIER_ENTRY(Name, Type)                                                           \
   void Name(const SampleRun& run, std::int64_t first, int count, ClassifiedSamples& out)         \
   {                                                                                                \
-    Classify<Type>(run, first, count, out);                                                        \
+    if constexpr (SampledInSinglePrecision<Type>())                                                \
+    {                                                                                              \
+      ClassifyNarrow<Type>(run, first, count, out);                                                \
+    }                                                                                              \
+    else                                                                                           \
+    {                                                                                              \
+      Classify<Type>(run, first, count, out);                                                      \
+    }                                                                                              \
   }
 ORC_CLASSIFIER_ENTRY(ClassifyChar, char)
 ORC_CLASSIFIER_ENTRY(ClassifySignedChar, signed char)

@@ -25,6 +25,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace orc
@@ -45,7 +46,8 @@ struct SampleRun
   int LastCell[3]; // Dims - 2
   double Upper[3]; // Dims - 1
   // The transfer-function table: (r, g, b, a) entries, coordinate (v - Lowest) Scale in [0, Top].
-  const double* Entries; // the table's entries widened to double (TransferFunctionTable::GetWideEntries)
+  const float* Entries;      // for single-precision samples
+  const double* WideEntries; // the same widened to double, for double-precision samples
   double Lowest, Scale, Top;
   int TopEntry; // entries - 2: a coordinate's lower entry
 };
@@ -59,6 +61,54 @@ struct ClassifiedSamples
   alignas(64) double Green[MaxSamples];
   alignas(64) double Blue[MaxSamples];
 };
+
+/**
+ * Whether samples of T voxels are interpolated and classified in single precision: voxels that float
+ * holds exactly (8- and 16-bit integers) and floats. Twice the lanes per vector; the points stay in
+ * double precision, and single precision begins at a sample's place in its cell.
+ */
+template <typename T>
+constexpr bool SampledInSinglePrecision()
+{
+  return (std::is_integral<T>::value && sizeof(T) <= 2) || std::is_same<T, float>::value;
+}
+
+/**
+ * One sample in single precision, as the classifier's lanes compute it (the scalar march calls this
+ * too, so that both round alike): the trilinear value at `place` in the cell whose corner voxel is
+ * v, its coordinate in the table (v - lowest) scale clamped to [0, top], and opacity and colour
+ * between the two entries around it. False for a NaN value (an empty sample).
+ */
+template <typename T>
+inline bool SampleInSinglePrecision(const T* v, std::ptrdiff_t sy, std::ptrdiff_t sz,
+  const double place[3], const float* entries, float lowest, float scale, float top, int topEntry,
+  float rgba[4])
+{
+  const auto lerp = [](float a, float b, float f) { return a + f * (b - a); };
+  const float px = static_cast<float>(place[0]), py = static_cast<float>(place[1]),
+              pz = static_cast<float>(place[2]);
+  const float c00 = lerp(static_cast<float>(v[0]), static_cast<float>(v[1]), px);
+  const float c10 = lerp(static_cast<float>(v[sy]), static_cast<float>(v[sy + 1]), px);
+  const float c01 = lerp(static_cast<float>(v[sz]), static_cast<float>(v[sz + 1]), px);
+  const float c11 = lerp(static_cast<float>(v[sz + sy]), static_cast<float>(v[sz + sy + 1]), px);
+  const float value = lerp(lerp(c00, c10, py), lerp(c01, c11, py), pz);
+  if (value != value)
+  {
+    return false;
+  }
+  float x = (value - lowest) * scale;
+  x = x > 0.0f ? x : 0.0f;
+  x = x < top ? x : top;
+  int e = static_cast<int>(x);
+  e = e < topEntry ? e : topEntry;
+  const float f = x - static_cast<float>(e);
+  const float* lo = entries + 4 * static_cast<std::ptrdiff_t>(e);
+  for (int c = 0; c < 4; ++c)
+  {
+    rgba[c] = lerp(lo[c], lo[c + 4], f);
+  }
+  return true;
+}
 
 /**
  * Classify samples first .. first + count - 1 (count <= MaxSamples) of the run, none of them the
