@@ -70,7 +70,7 @@ void BrickExchange::Send(int destination, std::vector<char>&& message)
 {
   auto pending = std::make_unique<PendingSend>();
   pending->Buffer = std::move(message);
-  this->Statistics.BytesSent += pending->Buffer.size();
+  this->Statistics[orc::RankStatistics::BytesSent] += pending->Buffer.size();
   this->Controller->NoBlockSend(pending->Buffer.data(), static_cast<int>(pending->Buffer.size()),
     destination, Tag, pending->Request);
   this->Sends.push_back(std::move(pending));
@@ -133,7 +133,7 @@ void BrickExchange::WaitForOne()
   }
   this->CompleteSends(false);
   timer->StopTimer();
-  this->Statistics.IdleSeconds += timer->GetElapsedTime();
+  this->Statistics[orc::RankStatistics::IdleSeconds] += timer->GetElapsedTime();
 }
 
 void BrickExchange::Handle(int source, std::vector<char>& message)
@@ -161,17 +161,17 @@ void BrickExchange::Handle(int source, std::vector<char>& message)
     {
       const std::int32_t brick = Read<std::int32_t>(message, 4);
       std::vector<char> voxels(message.begin() + 8, message.end());
-      this->Statistics.BytesReceived += message.size();
-      ++this->Statistics.BricksFetched;
+      this->Statistics[orc::RankStatistics::BytesReceived] += message.size();
+      ++this->Statistics[orc::RankStatistics::BricksFetched];
       this->Store.Insert(brick, std::move(voxels), this->Pinned);
       --this->Outstanding;
       break;
     }
     case StealRequest:
     {
-      ++this->Statistics.StealRequests;
+      ++this->Statistics[orc::RankStatistics::StealRequests];
       const std::vector<std::int64_t> given = this->Queue.GiveHalf();
-      this->Statistics.TasksGiven += given.size();
+      this->Statistics[orc::RankStatistics::TasksGiven] += given.size();
       std::vector<char> reply;
       Append(reply, static_cast<std::int32_t>(StealReply));
       for (std::int64_t t : given)
@@ -242,8 +242,8 @@ bool BrickExchange::Steal()
     }
     if (!this->Reply.empty())
     {
-      ++this->Statistics.Steals;
-      this->Statistics.TasksStolen += this->Reply.size();
+      ++this->Statistics[orc::RankStatistics::Steals];
+      this->Statistics[orc::RankStatistics::TasksStolen] += this->Reply.size();
       this->Queue.Add(this->Reply);
       return true;
     }

@@ -34,15 +34,21 @@ namespace orc
 class BrickStore;
 class TaskQueue;
 
-/// What one rank did, in the order they are gathered.
+/// What one rank did: an array of named statistics, in the order they are gathered.
 struct OCTREERAYCASTFILTERS_EXPORT RankStatistics
 {
-  double Rays = 0, Samples = 0, TasksDone = 0, Steals = 0, TasksStolen = 0, TasksGiven = 0,
-         StealRequests = 0, BricksFetched = 0, BytesReceived = 0, BytesSent = 0, CacheHits = 0,
-         CacheMisses = 0, Evictions = 0, PeakBrickBytes = 0, OwnBrickBytes = 0, PeakCacheBytes = 0,
-         BusySeconds = 0, IdleSeconds = 0, FaultedTasks = 0;
-  static constexpr int Count = 19;
-  double* Data() { return &this->Rays; }
+  enum Statistic
+  {
+    Rays, Samples, TasksDone, Steals, TasksStolen, TasksGiven, StealRequests, BricksFetched,
+    BytesReceived, BytesSent, CacheHits, CacheMisses, Evictions, PeakBrickBytes, OwnBrickBytes,
+    PeakCacheBytes, BusySeconds, IdleSeconds, FaultedTasks,
+    Count
+  };
+  double Values[Count] = {};
+  double& operator[](Statistic s) { return this->Values[s]; }
+  double operator[](Statistic s) const { return this->Values[s]; }
+  double* Data() { return this->Values; }
+  /// The statistics' names, as orc-render's JSON and the field data's PerRank_ arrays call them.
   static const char* const* Names();
 };
 

@@ -217,7 +217,7 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
     timer->StartTimer();
     work();
     timer->StopTimer();
-    statistics.BusySeconds += timer->GetElapsedTime();
+    statistics[orc::RankStatistics::BusySeconds] += timer->GetElapsedTime();
   };
 
   // The dry run: which bricks will a task's rays read?
@@ -259,7 +259,7 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
       {
         if (in.Store.Find(b))
         {
-          ++statistics.CacheHits;
+          ++statistics[orc::RankStatistics::CacheHits];
         }
         else
         {
@@ -267,7 +267,7 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
         }
       }
     }
-    statistics.CacheMisses += p.Fetch.size();
+    statistics[orc::RankStatistics::CacheMisses] += p.Fetch.size();
     exchange.RequestBricks(p.Fetch);
   };
   // The next task: this rank's own, or stolen; its plan (Task -1: no work left anywhere).
@@ -281,7 +281,7 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
   };
 
   const std::function<const char*(int)> fault = [&](int brick) -> const char* {
-    ++statistics.CacheMisses;
+    ++statistics[orc::RankStatistics::CacheMisses];
     exchange.RequestBricks({ brick });
     exchange.AwaitBricks();
     return in.Store.Find(brick);
@@ -336,7 +336,7 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
     {
       // Too many bricks for the cache at once: march here, fetching each brick on its first miss
       // (nothing else is on its way: a next task is only asked for when both fit).
-      ++statistics.FaultedTasks;
+      ++statistics[orc::RankStatistics::FaultedTasks];
       exchange.SetPinned(nullptr);
       busy([&] {
         MarchPixels(faultMarcher, job, job.TaskBegin(current.Task), job.TaskEnd(current.Task),
@@ -345,8 +345,8 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
       next = planNext();
       requested = false;
     }
-    ++statistics.TasksDone;
-    self->UpdateProgress(std::min(0.99, statistics.TasksDone / share));
+    ++statistics[orc::RankStatistics::TasksDone];
+    self->UpdateProgress(std::min(0.99, statistics[orc::RankStatistics::TasksDone] / share));
     current = std::move(next);
   }
   if (prefetched.HadMissingBrick())
@@ -356,10 +356,10 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
   }
   exchange.SetPinned(nullptr);
   exchange.Finish();
-  statistics.Evictions = static_cast<double>(in.Store.GetEvictions());
-  statistics.OwnBrickBytes = static_cast<double>(in.Store.GetOwnBytes());
-  statistics.PeakCacheBytes = static_cast<double>(in.Store.GetPeakCacheBytes());
-  statistics.PeakBrickBytes = statistics.OwnBrickBytes + statistics.PeakCacheBytes;
+  statistics[orc::RankStatistics::Evictions] = static_cast<double>(in.Store.GetEvictions());
+  statistics[orc::RankStatistics::OwnBrickBytes] = static_cast<double>(in.Store.GetOwnBytes());
+  statistics[orc::RankStatistics::PeakCacheBytes] = static_cast<double>(in.Store.GetPeakCacheBytes());
+  statistics[orc::RankStatistics::PeakBrickBytes] = statistics[orc::RankStatistics::OwnBrickBytes] + statistics[orc::RankStatistics::PeakCacheBytes];
   return "";
 }
 

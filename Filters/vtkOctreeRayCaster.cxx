@@ -767,8 +767,8 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
       ranks->Reduce(rgba->GetPointer(0), gathered->GetPointer(0), 4 * pixels, vtkCommunicator::SUM_OP, 0);
     }
     std::copy(gathered->GetPointer(0), gathered->GetPointer(0) + 4 * pixels, rgba->GetPointer(0));
-    mine.Rays = static_cast<double>(total.Rays);
-    mine.Samples = static_cast<double>(total.Samples);
+    mine[orc::RankStatistics::Rays] = static_cast<double>(total.Rays);
+    mine[orc::RankStatistics::Samples] = static_cast<double>(total.Samples);
     perRank.resize(orc::RankStatistics::Count * static_cast<size_t>(ranks->GetNumberOfProcesses()));
     std::vector<std::int64_t> local = { total.Rays, total.Samples, total.Segments,
       total.TransparentNodesSkipped, total.EarlyTerminations },

@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <cstring>
 
 namespace
@@ -110,7 +112,12 @@ double Mine(vtkOctreeRayCaster* caster, const char* perRankName)
   vtkDataArray* a = caster->GetOutput()->GetFieldData()->GetArray(perRankName);
   if (!a)
   {
-    return NumberOfRanks() == 1 ? 0.0 : -1.0;
+    if (NumberOfRanks() == 1)
+    {
+      return 0.0; // one rank has no shared buffer, and no per-rank statistics
+    }
+    ADD_FAILURE() << "the render reported no statistic " << perRankName;
+    return std::numeric_limits<double>::quiet_NaN();
   }
   return a->GetTuple1(a->GetNumberOfTuples() == 1 ? 0 : Rank());
 }

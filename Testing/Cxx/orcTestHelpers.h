@@ -15,10 +15,13 @@
 #include "vtkPointData.h"
 #include "vtkSmartPointer.h"
 #include "vtkVolumeProperty.h"
+
+#include <gtest/gtest.h>
 #include "vtkXMLImageDataReader.h"
 
 #include <cstdlib>
 #include <functional>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
@@ -120,10 +123,16 @@ inline std::vector<float> RenderRGBA(vtkOctreeRayCaster* caster)
   return std::vector<float>(a->GetPointer(0), a->GetPointer(0) + 4 * a->GetNumberOfTuples());
 }
 
+/// A statistic of the last render; a missing one fails the test (and is NaN, so no comparison holds).
 inline double Statistic(vtkOctreeRayCaster* caster, const char* name)
 {
   vtkDataArray* a = caster->GetOutput()->GetFieldData()->GetArray(name);
-  return a ? a->GetTuple1(0) : -1.0;
+  if (!a)
+  {
+    ADD_FAILURE() << "the render reported no statistic " << name;
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+  return a->GetTuple1(0);
 }
 
 } // namespace orctest
