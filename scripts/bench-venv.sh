@@ -1,10 +1,14 @@
 #!/usr/bin/env bash
 # Make (once) the benchmark venv: the PyPI vtk wheel for VTK's own mappers, numpy, scipy, matplotlib.
-# Prints the venv's python.
+# Prints the venv's python. With --check, makes nothing (no network): fails if the venv is not there.
 set -euo pipefail
 data=${OCTREERAYCAST_DATA_DIR:-$HOME/.cache/octreeraycast}
 venv=${OCTREERAYCAST_BENCH_VENV:-$data/bench-venv}
 if [ ! -x "$venv/bin/python" ] || ! "$venv/bin/python" -c "import vtk, numpy, scipy, matplotlib" 2>/dev/null; then
+  if [ "${1:-}" = "--check" ]; then
+    echo "[benchmark] no benchmark venv at $venv: scripts/setup.sh --paraview (or scripts/bench-venv.sh) makes it" >&2
+    exit 1
+  fi
   echo "[benchmark] making $venv (PyPI vtk, numpy, scipy, matplotlib)" >&2
   rm -rf "$venv"
   if ! python3 -m venv "$venv" >&2; then # Debian's own python3 needs python3-venv for this

@@ -52,6 +52,11 @@ test -x "$build_dir/bin/orc-render"
 /usr/bin/python3 "$here/Data/fetch_data.py" >/dev/null
 
 if ((with_paraview)); then
+  # The tests' set-up: the benchmark venv too (PyPI), so that ctest itself needs no network.
+  "$here/scripts/bench-venv.sh" >/dev/null
+fi
+
+if ((with_paraview)); then
   # ParaView 5.11 without its Python package: python3-paraview conflicts with python3-vtk9. It is
   # unpacked into the data folder instead, laid over /usr in a private mount namespace while the
   # plugin tree configures and builds, and given to pvbatch/paraview through PYTHONPATH.
