@@ -66,12 +66,14 @@ public:
     this->BricksXY = bricks[0] * bricks[1];
     const int n = layout.GetNumberOfBricks();
     this->Strides.resize(2 * static_cast<std::size_t>(n));
+    this->Voxels.resize(n);
     for (int b = 0; b < n; ++b)
     {
       int box[6];
       layout.VoxelBox(b, box);
       this->Strides[2 * b] = box[1] - box[0] + 1;
       this->Strides[2 * b + 1] = this->Strides[2 * b] * (box[3] - box[2] + 1);
+      this->Voxels[b] = this->Strides[2 * b + 1] * (box[5] - box[4] + 1);
     }
   }
 
@@ -87,10 +89,19 @@ public:
     slice = this->Strides[2 * brick + 1];
     return this->Local[0][cell[0]] + this->Local[1][cell[1]] * row + this->Local[2][cell[2]] * slice;
   }
+  /// The cell at a brick's corner voxel (from any cell in it), and the brick's voxel count.
+  void Corner(const int cell[3], int corner[3]) const
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      corner[a] = cell[a] - this->Local[a][cell[a]];
+    }
+  }
+  std::ptrdiff_t NumberOfVoxels(int brick) const { return this->Voxels[brick]; }
 
 private:
   std::vector<int> BrickOf[3], Local[3];
-  std::vector<std::ptrdiff_t> Strides;
+  std::vector<std::ptrdiff_t> Strides, Voxels;
   int BricksX = 0, BricksXY = 0;
 };
 
@@ -113,9 +124,52 @@ public:
   bool Stencil(const int cell[3], const T*& corner, std::ptrdiff_t& row, std::ptrdiff_t& slice) const
   {
     const int brick = this->Lookup.Brick(cell);
+    const char* voxels = this->Resolve(brick);
+    if (!voxels)
+    {
+      return false;
+    }
+    corner = reinterpret_cast<const T*>(voxels) + this->Lookup.Offset(brick, cell, row, slice);
+    return true;
+  }
+
+  static constexpr bool IsBricked = true; // runs inside one brick go to the SIMD classifier
+
+  /// Which brick holds a cell.
+  int BrickOf(const int cell[3]) const { return this->Lookup.Brick(cell); }
+
+  /**
+   * The brick that holds `cell`, as one flat array: its voxels, strides, the cell at its corner and
+   * its voxel count. False if its samples are known empty (a transparent brick) or it is absent (then
+   * faulted in if this source fetches, else recorded as missing).
+   */
+  bool BrickArray(const int cell[3], const T*& voxels, std::ptrdiff_t& row, std::ptrdiff_t& slice,
+    int corner[3], std::ptrdiff_t& count) const
+  {
+    const int brick = this->Lookup.Brick(cell);
+    const char* bytes = this->Resolve(brick);
+    if (!bytes)
+    {
+      return false;
+    }
+    voxels = reinterpret_cast<const T*>(bytes);
+    this->Lookup.Offset(brick, cell, row, slice);
+    this->Lookup.Corner(cell, corner);
+    count = this->Lookup.NumberOfVoxels(brick);
+    return true;
+  }
+
+  /// True if a sample found its brick absent (a bug in the prefetch; reported, never silent).
+  bool HadMissingBrick() const { return this->Missing; }
+
+private:
+  /// A brick's voxels, or null if its samples are empty (transparent) or it is absent (faulted in if
+  /// this source fetches, else recorded as missing).
+  const char* Resolve(int brick) const
+  {
     if (this->States[brick] == NodeState::Transparent)
     {
-      return false; // every sample in it reads opacity 0: leave it unread
+      return nullptr; // every sample in it reads opacity 0: leave it unread
     }
     const char* voxels = this->Table[brick];
     if (!voxels)
@@ -124,17 +178,11 @@ public:
       if (!voxels)
       {
         this->Missing = true;
-        return false;
       }
     }
-    corner = reinterpret_cast<const T*>(voxels) + this->Lookup.Offset(brick, cell, row, slice);
-    return true;
+    return voxels;
   }
 
-  /// True if a sample found its brick absent (a bug in the prefetch; reported, never silent).
-  bool HadMissingBrick() const { return this->Missing; }
-
-private:
   const BrickLookup& Lookup;
   const std::vector<const char*>& Table;
   const std::vector<NodeState>& States;

@@ -128,6 +128,17 @@ struct IsFlatSource<Source, std::void_t<decltype(Source::IsFlat)>>
 {
 };
 
+/// Whether a source is bricks (orc::BrickedVolume), whose runs inside one brick the classifier takes.
+template <typename Source, typename = void>
+struct IsBrickedSource : std::false_type
+{
+};
+template <typename Source>
+struct IsBrickedSource<Source, std::void_t<decltype(Source::IsBricked)>>
+  : std::integral_constant<bool, Source::IsBricked>
+{
+};
+
 template <typename T, typename Source = FlatVolume<T>>
 class RayMarcher
 {
@@ -175,8 +186,12 @@ public:
       // The classifier's lanes index voxel bytes in 32 bits.
       this->UsesClassifier =
         source.GetNumberOfVoxels() < (std::int64_t(1) << 31) / std::int64_t(sizeof(T));
-      this->Lanes = ClassifierLanes();
     }
+    else if constexpr (IsBrickedSource<Source>::value)
+    {
+      this->UsesClassifier = true; // bricks are small (BrickSize cubed)
+    }
+    this->Lanes = ClassifierLanes();
   }
 
   /// One ray in flight: its chord, what it has composited, and where its walk is.
@@ -580,6 +595,10 @@ private:
         {
           finished = this->MarchFlatRun(c, k, full, s);
         }
+        else if constexpr (IsBrickedSource<Source>::value)
+        {
+          finished = this->MarchBrickedRun(c, k, full, s);
+        }
       }
       else
       {
@@ -606,6 +625,75 @@ private:
    */
   bool MarchFlatRun(const Chord& c, std::int64_t& k, std::int64_t last, Composite& s) const
   {
+    SampleRun run = this->RunOf(c);
+    run.Voxels = this->Voxels.GetVoxels();
+    run.RowStride = this->Voxels.GetRowStride();
+    run.SliceStride = this->Voxels.GetSliceStride();
+    run.LastWord = static_cast<std::int32_t>(this->Voxels.GetNumberOfVoxels() * sizeof(T) - 4);
+    std::fill(run.CellOrigin, run.CellOrigin + 3, 0);
+    return this->ClassifyAndComposite(run, k, last, s);
+  }
+
+  /**
+   * Samples k..last over bricks: split where the samples change brick (by bisection: a sample's cell
+   * is monotone in k, so the samples in one brick are consecutive), each piece classified in SIMD
+   * lanes straight from its brick, and the pieces in transparent (or absent) bricks skipped, as
+   * Sample() skips each of their samples. k ends after the last sample composited.
+   */
+  bool MarchBrickedRun(const Chord& c, std::int64_t& k, std::int64_t last, Composite& s) const
+  {
+    SampleRun run = this->RunOf(c);
+    while (k <= last)
+    {
+      int cell[3], lastCell[3];
+      double p[3];
+      this->Locate(c, SampleT(c, k), cell, p);
+      const int brick = this->Voxels.BrickOf(cell);
+      std::int64_t lo = k, hi = last; // sample lo is in the brick; find the last one that is
+      this->Locate(c, SampleT(c, hi), lastCell, p);
+      if (this->Voxels.BrickOf(lastCell) != brick)
+      {
+        while (hi - lo > 1)
+        {
+          const std::int64_t middle = lo + (hi - lo) / 2;
+          this->Locate(c, SampleT(c, middle), lastCell, p);
+          (this->Voxels.BrickOf(lastCell) == brick ? lo : hi) = middle;
+        }
+        hi = lo;
+      }
+      const T* voxels;
+      std::ptrdiff_t count;
+      if (!this->Voxels.BrickArray(cell, voxels, run.RowStride, run.SliceStride, run.CellOrigin, count))
+      {
+        k = hi + 1; // empty: every sample in the brick reads opacity 0
+        continue;
+      }
+      const std::ptrdiff_t bytes = count * static_cast<std::ptrdiff_t>(sizeof(T));
+      if (bytes >= (std::ptrdiff_t(1) << 31)) // a huge brick: lanes index bytes in 32 bits
+      {
+        for (; k <= hi; ++k)
+        {
+          if (this->Sample<false>(c, c.Enter + (static_cast<double>(k) + 0.5) * c.Step, s))
+          {
+            ++k;
+            return true;
+          }
+        }
+        continue;
+      }
+      run.Voxels = voxels;
+      run.LastWord = static_cast<std::int32_t>(bytes - 4);
+      if (this->ClassifyAndComposite(run, k, hi, s))
+      {
+        return true;
+      }
+    }
+    return false;
+  }
+
+  /// The run's ray and table; the caller gives the voxels.
+  SampleRun RunOf(const Chord& c) const
+  {
     SampleRun run;
     for (int a = 0; a < 3; ++a)
     {
@@ -616,16 +704,21 @@ private:
     }
     run.Enter = c.Enter;
     run.Step = c.Step;
-    run.Voxels = this->Voxels.GetVoxels();
-    run.RowStride = this->Voxels.GetRowStride();
-    run.SliceStride = this->Voxels.GetSliceStride();
-    run.LastWord = static_cast<std::int32_t>(this->Voxels.GetNumberOfVoxels() * sizeof(T) - 4);
     run.Entries = this->Entries;
     run.WideEntries = this->WideEntries;
     run.Lowest = this->Lowest;
     run.Scale = this->Scale;
     run.Top = this->Top;
     run.TopEntry = this->TopEntry;
+    return run;
+  }
+
+  /**
+   * Samples k..last of the run, classified in batches by the SIMD classifier and composited here in
+   * order; k ends after the last sample composited. True if the ray finished.
+   */
+  bool ClassifyAndComposite(const SampleRun& run, std::int64_t& k, std::int64_t last, Composite& s) const
+  {
     // Batches grow from one vector to MaxSamples: samples classified past the termination are wasted.
     ClassifiedSamples batch;
     int batchSize = this->Lanes;

@@ -19,8 +19,15 @@ namespace HWY_NAMESPACE
 {
 namespace hn = hwy::HWY_NAMESPACE;
 
-template <class D>
-using Corners = hn::Vec<D>[8];
+/// Where each lane's cell's corner voxel is in the run's voxels (cells counted from CellOrigin).
+template <class DI>
+HWY_INLINE hn::Vec<DI> CornerIndex(DI di, const SampleRun& run, const hn::Vec<DI>* cell)
+{
+  const auto local = [&](int a) { return hn::Sub(cell[a], hn::Set(di, run.CellOrigin[a])); };
+  return hn::Add(local(0),
+    hn::Add(hn::Mul(local(1), hn::Set(di, static_cast<std::int32_t>(run.RowStride))),
+      hn::Mul(local(2), hn::Set(di, static_cast<std::int32_t>(run.SliceStride)))));
+}
 
 /// How a cell's eight corners are read: by pairs of x neighbours in one 32-bit gather for 8- and
 /// 16-bit voxels, by 8 gathers for 32-bit ints and floats and for doubles, else one by one.
@@ -164,9 +171,7 @@ void Classify(const SampleRun& run, std::int64_t first, int count, ClassifiedSam
       cell[a] = hn::Min(hn::DemoteTo(di, x), hn::Set(di, run.LastCell[a]));
       place[a] = hn::Sub(x, hn::PromoteTo(d, cell[a]));
     }
-    const auto index = hn::Add(cell[0],
-      hn::Add(hn::Mul(cell[1], hn::Set(di, static_cast<std::int32_t>(run.RowStride))),
-        hn::Mul(cell[2], hn::Set(di, static_cast<std::int32_t>(run.SliceStride)))));
+    const auto index = CornerIndex(di, run, cell);
     hn::Store(index, di, cornerIndex + j);
 
     // The trilinear value.
@@ -239,7 +244,7 @@ void ClassifyNarrow(const SampleRun& run, std::int64_t first, int count, Classif
       int i = static_cast<int>(x);
       i = i < run.LastCell[a] ? i : run.LastCell[a];
       place[a] = x - i;
-      index += i * (a == 0 ? 1 : a == 1 ? run.RowStride : run.SliceStride);
+      index += (i - run.CellOrigin[a]) * (a == 0 ? 1 : a == 1 ? run.RowStride : run.SliceStride);
     }
     float rgba[4] = { 0, 0, 0, 0 };
     if (!SampleInSinglePrecision(voxels + index, run.RowStride, run.SliceStride, place, run.Entries,
@@ -286,9 +291,7 @@ void ClassifyNarrow(const SampleRun& run, std::int64_t first, int count, Classif
       cell[a] = hn::Combine(di, cells[1], cells[0]);
       place[a] = hn::Combine(df, places[1], places[0]);
     }
-    const auto index = hn::Add(cell[0],
-      hn::Add(hn::Mul(cell[1], hn::Set(di, static_cast<std::int32_t>(run.RowStride))),
-        hn::Mul(cell[2], hn::Set(di, static_cast<std::int32_t>(run.SliceStride)))));
+    const auto index = CornerIndex(di, run, cell);
 
     // The corners, and the trilinear value.
     hn::Vec<decltype(df)> corner[8];

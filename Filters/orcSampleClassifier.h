@@ -42,6 +42,7 @@ struct SampleRun
   // The volume: voxels x fastest, clamped to [0, Upper] per axis, cells [0, Dims - 2].
   const void* Voxels;               // fewer than 2^31 of them: lanes index them in 32 bits
   std::ptrdiff_t RowStride, SliceStride;
+  int CellOrigin[3];                // the cell at Voxels: 0 for the whole volume, a brick's corner
   std::int32_t LastWord;            // byte offset of the last 32-bit word in the voxels
   int LastCell[3]; // Dims - 2
   double Upper[3]; // Dims - 1
