@@ -1,0 +1,241 @@
+// The parts of the shared buffer and of the ray set-up on their own: the brick layout, the brick store's
+// LRU cache (budget, pinning, recency), the task queue's schedules and stealing, and the camera's rays.
+#include "orcBrickStore.h"
+#include "orcRayCamera.h"
+#include "orcTaskQueue.h"
+
+#include "vtkCamera.h"
+#include "vtkMatrix4x4.h"
+#include "vtkNew.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <set>
+#include <vector>
+
+namespace
+{
+
+std::vector<char> Bytes(std::size_t n, char value)
+{
+  return std::vector<char>(n, value);
+}
+
+} // namespace
+
+TEST(BrickLayout, BricksTileTheCellsWithAOneVoxelApron)
+{
+  const int dims[3] = { 37, 20, 9 }; // cells 36 x 19 x 8
+  orc::BrickLayout layout;
+  layout.Initialize(dims, 16);
+  ASSERT_EQ(layout.GetBrickDims()[0], 3);
+  ASSERT_EQ(layout.GetBrickDims()[1], 2);
+  ASSERT_EQ(layout.GetBrickDims()[2], 1);
+  // Every voxel lies in some brick's box; every cell's 8 corners lie in one brick's box.
+  std::vector<int> covered(static_cast<std::size_t>(dims[0]) * dims[1] * dims[2], 0);
+  std::size_t voxels = 0;
+  for (int b = 0; b < layout.GetNumberOfBricks(); ++b)
+  {
+    int box[6];
+    layout.VoxelBox(b, box);
+    const std::size_t count = static_cast<std::size_t>(box[1] - box[0] + 1) * (box[3] - box[2] + 1) *
+      (box[5] - box[4] + 1);
+    EXPECT_EQ(layout.VoxelCount(b), count);
+    voxels += count;
+    for (int k = 0; k < 3; ++k)
+    {
+      EXPECT_GE(box[2 * k], 0);
+      EXPECT_LE(box[2 * k + 1], dims[k] - 1);
+      EXPECT_LE(box[2 * k + 1] - box[2 * k], 16); // 16 cells: 17 voxels at most
+    }
+    for (int z = box[4]; z <= box[5]; ++z)
+      for (int y = box[2]; y <= box[3]; ++y)
+        for (int x = box[0]; x <= box[1]; ++x)
+          covered[(static_cast<std::size_t>(z) * dims[1] + y) * dims[0] + x] = 1;
+  }
+  EXPECT_EQ(std::count(covered.begin(), covered.end(), 1), static_cast<long>(covered.size()));
+  EXPECT_GT(voxels, covered.size()); // the aprons are shared
+}
+
+TEST(BrickStore, OwnsRoundRobinAndKeepsTheCacheWithinItsBudgetLeastRecentlyUsedFirst)
+{
+  const int dims[3] = { 33, 33, 33 }; // 2 x 2 x 2 bricks of 16 cells: 17^3 voxels each
+  orc::BrickLayout layout;
+  layout.Initialize(dims, 16);
+  orc::BrickStore store;
+  const std::size_t brick = layout.VoxelCount(0);
+  store.Initialize(layout, 1, 3, 1, 2 * brick); // rank 1 of 3, room for two bricks
+  EXPECT_TRUE(store.IsOwn(1));
+  EXPECT_TRUE(store.IsOwn(4));
+  EXPECT_FALSE(store.IsOwn(0));
+  EXPECT_EQ(store.Owner(5), 2);
+  store.StoreOwn(1, Bytes(store.BrickBytes(1), 1));
+  EXPECT_EQ(store.GetOwnBytes(), store.BrickBytes(1));
+  ASSERT_NE(store.Find(1), nullptr);
+  EXPECT_EQ(store.Find(0), nullptr);
+
+  ASSERT_TRUE(store.Insert(0, Bytes(store.BrickBytes(0), 10)));
+  ASSERT_TRUE(store.Insert(2, Bytes(store.BrickBytes(2), 12)));
+  EXPECT_EQ(store.GetCacheBytes(), 2 * brick);
+  ASSERT_NE(store.Find(0), nullptr); // 0 is now the most recently used: 2 goes first
+  ASSERT_TRUE(store.Insert(3, Bytes(store.BrickBytes(3), 13)));
+  EXPECT_EQ(store.GetEvictions(), 1);
+  EXPECT_EQ(store.Find(2), nullptr);
+  ASSERT_NE(store.Find(0), nullptr);
+  EXPECT_EQ(store.Find(0)[0], 10);
+  EXPECT_EQ(store.Table()[3], store.Find(3));
+  EXPECT_EQ(store.Table()[2], nullptr);
+  EXPECT_LE(store.GetPeakCacheBytes(), store.GetCacheBudget());
+
+  // Pinned bricks are never evicted: with both cached bricks pinned, a third does not fit.
+  std::vector<std::uint8_t> pinned(layout.GetNumberOfBricks(), 0);
+  pinned[0] = pinned[3] = 1;
+  EXPECT_FALSE(store.Insert(5, Bytes(store.BrickBytes(5), 15), &pinned));
+  EXPECT_NE(store.Find(0), nullptr);
+  EXPECT_NE(store.Find(3), nullptr);
+  EXPECT_EQ(store.Find(5), nullptr);
+  pinned[3] = 0;
+  EXPECT_TRUE(store.Insert(5, Bytes(store.BrickBytes(5), 15), &pinned));
+  EXPECT_EQ(store.Find(3), nullptr);
+  EXPECT_LE(store.GetCacheBytes(), store.GetCacheBudget());
+}
+
+TEST(BrickStore, ABrickLargerThanTheBudgetIsRefused)
+{
+  const int dims[3] = { 33, 17, 17 }; // two bricks
+  orc::BrickLayout layout;
+  layout.Initialize(dims, 16);
+  orc::BrickStore store;
+  store.Initialize(layout, 0, 2, 2, 100); // a remote brick of 17^3 shorts does not fit in 100 bytes
+  ASSERT_FALSE(store.IsOwn(1));
+  EXPECT_FALSE(store.Insert(1, Bytes(store.BrickBytes(1), 1)));
+  EXPECT_EQ(store.GetCacheBytes(), 0u);
+  EXPECT_EQ(store.Find(1), nullptr);
+}
+
+TEST(TaskQueue, SchedulesShareEveryTaskOnceAndThievesTakeTheBackHalf)
+{
+  const std::int64_t tasks = 23;
+  for (orc::Schedule schedule : { orc::Schedule::Contiguous, orc::Schedule::Interleaved,
+         orc::Schedule::Stealing, orc::Schedule::InterleavedStealing })
+  {
+    SCOPED_TRACE(static_cast<int>(schedule));
+    std::multiset<std::int64_t> all;
+    for (int rank = 0; rank < 4; ++rank)
+    {
+      orc::TaskQueue queue;
+      queue.Assign(schedule, tasks, rank, 4);
+      std::int64_t previous = -1;
+      while (!queue.Empty())
+      {
+        const std::int64_t t = queue.Take();
+        EXPECT_GT(t, previous); // in curve order
+        previous = t;
+        if (schedule == orc::Schedule::Interleaved || schedule == orc::Schedule::InterleavedStealing)
+        {
+          EXPECT_EQ(t % 4, rank); // round-robin
+        }
+        all.insert(t);
+      }
+    }
+    ASSERT_EQ(all.size(), static_cast<std::size_t>(tasks));
+    EXPECT_EQ(std::set<std::int64_t>(all.begin(), all.end()).size(), static_cast<std::size_t>(tasks));
+  }
+  EXPECT_TRUE(orc::TaskQueue::Steals(orc::Schedule::Stealing));
+  EXPECT_FALSE(orc::TaskQueue::Steals(orc::Schedule::Interleaved));
+
+  orc::TaskQueue victim, thief;
+  victim.Assign(orc::Schedule::Contiguous, 10, 0, 1); // 0..9
+  const std::vector<std::int64_t> given = victim.GiveHalf();
+  EXPECT_EQ(given, (std::vector<std::int64_t>{ 5, 6, 7, 8, 9 }));
+  EXPECT_EQ(victim.Size(), 5u);
+  thief.Add(given);
+  EXPECT_EQ(thief.Take(), 5);
+  orc::TaskQueue single;
+  single.Assign(orc::Schedule::Contiguous, 1, 0, 1);
+  EXPECT_TRUE(single.GiveHalf().empty()); // rounded down: the owner keeps its last task
+  EXPECT_EQ(single.Size(), 1u);
+}
+
+// The camera's rays against vtkCamera's own projection: a ray's points project to its pixel centre.
+TEST(RayCamera, RaysProjectToTheirPixelCentresAsVTKsCamera)
+{
+  for (bool parallel : { false, true })
+  {
+    SCOPED_TRACE(parallel ? "parallel" : "perspective");
+    vtkNew<vtkCamera> camera;
+    camera->SetPosition(3, -40, 12);
+    camera->SetFocalPoint(1, 2, 3);
+    camera->SetViewUp(0.2, 0.1, 1);
+    camera->SetViewAngle(35);
+    camera->SetParallelProjection(parallel);
+    camera->SetParallelScale(9);
+    const int width = 31, height = 17;
+    orc::RayCamera::View view;
+    camera->GetPosition(view.Position);
+    camera->GetFocalPoint(view.FocalPoint);
+    camera->GetViewUp(view.ViewUp);
+    view.ViewAngle = camera->GetViewAngle();
+    view.ParallelProjection = parallel;
+    view.ParallelScale = camera->GetParallelScale();
+    // A volume with origin and anisotropic spacing: rays come back in index space.
+    const double origin[3] = { -5, 2, 7 };
+    const double indexToWorld[9] = { 0.5, 0, 0, 0, 2, 0, 0, 0, 1.5 };
+    orc::RayCamera rays;
+    ASSERT_TRUE(rays.Configure(view, width, height, origin, indexToWorld));
+    camera->SetClippingRange(0.1, 1000);
+    vtkMatrix4x4* m = camera->GetCompositeProjectionTransformMatrix(double(width) / height, -1, 1);
+    for (int j = 0; j < height; j += 4)
+    {
+      for (int i = 0; i < width; i += 5)
+      {
+        const orc::Ray ray = rays.PixelRay(i, j);
+        for (double t : { 20.0, 45.0 })
+        {
+          double world[4] = { 1, 1, 1, 1 };
+          for (int k = 0; k < 3; ++k)
+          {
+            world[k] = ray.Origin[k] + t * ray.Direction[k]; // index space
+          }
+          world[0] = origin[0] + 0.5 * world[0];
+          world[1] = origin[1] + 2.0 * world[1];
+          world[2] = origin[2] + 1.5 * world[2];
+          double clip[4];
+          m->MultiplyPoint(world, clip);
+          const double x = (clip[0] / clip[3] + 1) * 0.5 * width, y = (clip[1] / clip[3] + 1) * 0.5 * height;
+          EXPECT_NEAR(x, i + 0.5, 1e-9);
+          EXPECT_NEAR(y, j + 0.5, 1e-9);
+        }
+        // t is world distance: a unit step in t moves one world unit.
+        const double step[3] = { 0.5 * ray.Direction[0], 2.0 * ray.Direction[1], 1.5 * ray.Direction[2] };
+        EXPECT_NEAR(std::sqrt(step[0] * step[0] + step[1] * step[1] + step[2] * step[2]), 1.0, 1e-12);
+      }
+    }
+  }
+}
+
+TEST(RayCamera, RefusesDegenerateViews)
+{
+  orc::RayCamera rays;
+  const double origin[3] = { 0, 0, 0 };
+  const double identity[9] = { 1, 0, 0, 0, 1, 0, 0, 0, 1 };
+  orc::RayCamera::View view;
+  EXPECT_TRUE(rays.Configure(view, 4, 4, origin, identity));
+  orc::RayCamera::View onFocus = view;
+  std::copy(onFocus.FocalPoint, onFocus.FocalPoint + 3, onFocus.Position);
+  EXPECT_FALSE(rays.Configure(onFocus, 4, 4, origin, identity));
+  orc::RayCamera::View upAlong = view;
+  upAlong.ViewUp[0] = 0;
+  upAlong.ViewUp[1] = 0;
+  upAlong.ViewUp[2] = 1; // along the view direction (0, 0, -1)
+  EXPECT_FALSE(rays.Configure(upAlong, 4, 4, origin, identity));
+  orc::RayCamera::View noAngle = view;
+  noAngle.ViewAngle = 0;
+  EXPECT_FALSE(rays.Configure(noAngle, 4, 4, origin, identity));
+  const double singular[9] = { 1, 0, 0, 0, 0, 0, 0, 0, 1 };
+  EXPECT_FALSE(rays.Configure(view, 4, 4, origin, singular));
+  EXPECT_FALSE(rays.Configure(view, 0, 4, origin, identity));
+}
