@@ -757,6 +757,10 @@ int Run(int argc, char* argv[], MPISession& mpi)
   stats["classification_seconds"] = FieldValue(first, "ClassificationSeconds");
   stats["march_seconds"] = FieldValue(first, "MarchSeconds");
   stats["render_seconds"] = FieldValue(first, "RenderSeconds");
+  if (mpi.Ranks() == 1)
+  {
+    stats["cpu_seconds"] = FieldValue(first, "CpuSeconds"); // no per-rank loop: the whole render
+  }
   for (double seconds : warm)
   {
     stats["repeat_seconds"].append(seconds);

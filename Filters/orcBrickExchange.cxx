@@ -1,5 +1,7 @@
 #include "orcBrickExchange.h"
 
+#include <ctime>
+
 #include "orcBrickStore.h"
 #include "orcTaskQueue.h"
 
@@ -19,8 +21,16 @@ const char* const* RankStatistics::Names()
   static const char* const names[Count] = { "rays", "samples", "tasks_done", "steals",
     "tasks_stolen", "tasks_given", "steal_requests", "bricks_fetched", "bytes_received",
     "bytes_sent", "cache_hits", "cache_misses", "evictions", "peak_brick_bytes", "own_brick_bytes",
-    "peak_cache_bytes", "busy_seconds", "idle_seconds", "faulted_tasks" };
+    "peak_cache_bytes", "busy_seconds", "idle_seconds", "faulted_tasks", "cpu_seconds",
+    "cpu_planning_seconds", "cpu_march_seconds", "cpu_exchange_seconds" };
   return names;
+}
+
+double ProcessCpuSeconds()
+{
+  timespec t;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
 struct BrickExchange::PendingSend

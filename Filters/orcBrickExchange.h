@@ -34,6 +34,9 @@ namespace orc
 class BrickStore;
 class TaskQueue;
 
+/// The CPU time this process has used so far, over all its threads (CLOCK_PROCESS_CPUTIME_ID).
+OCTREERAYCASTFILTERS_EXPORT double ProcessCpuSeconds();
+
 /// What one rank did: an array of named statistics, in the order they are gathered.
 struct OCTREERAYCASTFILTERS_EXPORT RankStatistics
 {
@@ -42,6 +45,10 @@ struct OCTREERAYCASTFILTERS_EXPORT RankStatistics
     Rays, Samples, TasksDone, Steals, TasksStolen, TasksGiven, StealRequests, BricksFetched,
     BytesReceived, BytesSent, CacheHits, CacheMisses, Evictions, PeakBrickBytes, OwnBrickBytes,
     PeakCacheBytes, BusySeconds, IdleSeconds, FaultedTasks,
+    CpuSeconds,         // CPU time of the rank's loop, all its threads (process CPU clock)
+    CpuPlanningSeconds, // of it: the dry runs that find the tasks' bricks
+    CpuMarchSeconds,    // of it: marching
+    CpuExchangeSeconds, // of it: the rest, serving other ranks and waiting for bricks
     Count
   };
   double Values[Count] = {};

@@ -261,11 +261,15 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
   vtkSMPThreadLocal<std::vector<std::uint8_t>> localMarks;
   const BrickLookup lookup(in.Layout);
   vtkNew<vtkTimerLog> timer;
-  const auto busy = [&](const std::function<void()>& work) {
+  const double cpuStart = ProcessCpuSeconds();
+  // Work on this rank's threads: its wall time is busy time, its CPU time goes to `cpu`.
+  const auto busy = [&](RankStatistics::Statistic cpu, const std::function<void()>& work) {
+    const double cpuBefore = ProcessCpuSeconds();
     timer->StartTimer();
     work();
     timer->StopTimer();
     statistics[orc::RankStatistics::BusySeconds] += timer->GetElapsedTime();
+    statistics[cpu] += ProcessCpuSeconds() - cpuBefore;
   };
 
   // The dry run: which bricks will a task's rays read?
@@ -273,7 +277,7 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
     TaskPlan p;
     p.Task = task;
     p.Needed.assign(bricks, 0);
-    busy([&] {
+    busy(RankStatistics::CpuPlanningSeconds, [&] {
       vtkSMPTools::For(static_cast<vtkIdType>(job.TaskBegin(task)),
         static_cast<vtkIdType>(job.TaskEnd(task)), 16, [&](vtkIdType b, vtkIdType e) {
           std::vector<std::uint8_t>& marks = localMarks.Local();
@@ -370,7 +374,7 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
       for (std::size_t first = job.TaskBegin(current.Task); first < end; first += chunk)
       {
         const std::size_t last = std::min(end, first + chunk);
-        busy([&] {
+        busy(RankStatistics::CpuMarchSeconds, [&] {
           vtkSMPTools::For(static_cast<vtkIdType>(first), static_cast<vtkIdType>(last), 16,
             [&](vtkIdType b, vtkIdType e) {
               MarchPixels(marcher, job, static_cast<std::size_t>(b), static_cast<std::size_t>(e),
@@ -386,7 +390,7 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
       // (nothing else is on its way: a next task is only asked for when both fit).
       ++statistics[orc::RankStatistics::FaultedTasks];
       exchange.SetPinned(nullptr);
-      busy([&] {
+      busy(RankStatistics::CpuMarchSeconds, [&] {
         MarchPixels(faultMarcher, job, job.TaskBegin(current.Task), job.TaskEnd(current.Task),
           counters.Local());
       });
@@ -404,6 +408,9 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
   }
   exchange.SetPinned(nullptr);
   exchange.Finish();
+  statistics[RankStatistics::CpuSeconds] = ProcessCpuSeconds() - cpuStart;
+  statistics[RankStatistics::CpuExchangeSeconds] = statistics[RankStatistics::CpuSeconds] -
+    statistics[RankStatistics::CpuPlanningSeconds] - statistics[RankStatistics::CpuMarchSeconds];
   statistics[orc::RankStatistics::Evictions] = static_cast<double>(in.Store.GetEvictions());
   statistics[orc::RankStatistics::OwnBrickBytes] = static_cast<double>(in.Store.GetOwnBytes());
   statistics[orc::RankStatistics::PeakCacheBytes] = static_cast<double>(in.Store.GetPeakCacheBytes());

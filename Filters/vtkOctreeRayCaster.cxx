@@ -567,6 +567,7 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
 {
   vtkNew<vtkTimerLog> renderTimer;
   renderTimer->StartTimer();
+  const double cpuStart = orc::ProcessCpuSeconds();
   vtkImageData* input = vtkImageData::GetData(inputVector[0]);
   vtkImageData* output = vtkImageData::GetData(outputVector);
   Internals& in = *this->Internal;
@@ -833,6 +834,7 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
   AddStatistic(fd, "ClassificationSeconds", in.ClassificationSeconds);
   AddStatistic(fd, "MarchSeconds", marchTimer->GetElapsedTime());
   AddStatistic(fd, "RenderSeconds", renderTimer->GetElapsedTime());
+  AddStatistic(fd, "CpuSeconds", orc::ProcessCpuSeconds() - cpuStart);
   AddCount(fd, "Threads", vtkSMPTools::GetEstimatedNumberOfThreads());
   AddCount(fd, "Ranks", ranks ? ranks->GetNumberOfProcesses() : 1);
   if (ranks)

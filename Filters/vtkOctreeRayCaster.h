@@ -30,9 +30,11 @@
  *
  * What the last render did is in the output's field data (one-tuple arrays): Rays, Samples,
  * Segments, TransparentNodesSkipped, EarlyTerminations, OctreeNodes, OctreeBuildSeconds,
- * ClassificationSeconds, MarchSeconds, RenderSeconds, Threads, Ranks; with several ranks also Bricks,
+ * ClassificationSeconds, MarchSeconds, RenderSeconds, CpuSeconds (this process's CPU time over the
+ * render, all threads), Threads, Ranks; with several ranks also Bricks,
  * CacheBudgetBytes, PerRank_<statistic> (one tuple per rank: tasks_done, steals, bricks_fetched,
- * bytes_received, cache_hits, cache_misses, busy_seconds, idle_seconds, peak_brick_bytes, ...) and
+ * bytes_received, cache_hits, cache_misses, busy_seconds, idle_seconds, peak_brick_bytes,
+ * cpu_seconds split into cpu_planning_seconds, cpu_march_seconds and cpu_exchange_seconds, ...) and
  * Total_<statistic>.
  *
  * Progress events are sent by the thread that runs RequestData while it marches (with SMP backends

@@ -44,7 +44,8 @@ if (OCTREERAYCAST_WRAP_PYTHON)
     ENVIRONMENT "${_orc_python_env}" TIMEOUT 120 PASS_REGULAR_EXPRESSION "wrote .* samples")
 endif ()
 
-# MPI: the same filter on 1, 2, 3, 4 and 8 ranks (more ranks than cores: oversubscribed).
+# MPI: the same filter on 2, 3, 4 and 8 ranks (more ranks than cores: oversubscribed). One rank runs
+# the serial path (no shared buffer below 2 processes), which the serial tests cover.
 add_executable(OctreeRayCastDistributedTests Cxx/TestDistributed.cxx)
 target_link_libraries(OctreeRayCastDistributedTests PRIVATE
   OctreeRayCast::Filters
@@ -57,7 +58,7 @@ set(OCTREERAYCAST_MPI_ENVIRONMENT
   OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
   OMPI_MCA_rmaps_base_oversubscribe=1 OMPI_MCA_btl_vader_single_copy_mechanism=none
   "OCTREERAYCAST_DATA_DIR=${OCTREERAYCAST_DATA_DIR}")
-foreach (ranks IN ITEMS 1 2 3 4 8)
+foreach (ranks IN ITEMS 2 3 4 8)
   add_test(NAME mpi.distributed.${ranks}
     COMMAND "${MPIEXEC_EXECUTABLE}" ${MPIEXEC_NUMPROC_FLAG} ${ranks} ${MPIEXEC_PREFLAGS}
       "$<TARGET_FILE:OctreeRayCastDistributedTests>" ${MPIEXEC_POSTFLAGS})
