@@ -46,7 +46,7 @@ struct OCTREERAYCASTFILTERS_EXPORT RankStatistics
     BytesReceived, BytesSent, CacheHits, CacheMisses, Evictions, PeakBrickBytes, OwnBrickBytes,
     PeakCacheBytes, BusySeconds, IdleSeconds, FaultedTasks,
     CpuSeconds,         // CPU time of the rank's loop, all its threads (process CPU clock)
-    CpuPlanningSeconds, // of it: the dry runs that find the tasks' bricks
+    CpuPlanningSeconds, // of it: finding the tasks' bricks (their footprints on the screen)
     CpuMarchSeconds,    // of it: marching
     CpuExchangeSeconds, // of it: the rest, serving other ranks and waiting for bricks
     Count

@@ -7,10 +7,10 @@
  * requests are served whenever this rank waits, and between chunks of a march. The next task's
  * bricks are asked for before the current task is marched, so that their transfer overlaps the work.
  *
- * The bricks a task needs are found by a dry run of its rays: the same octree walk and the same
- * sample positions as the real march, which records the brick of each sample instead of reading it.
- * Early termination can only take fewer samples, so the set is complete. A brick whose whole range is
- * transparent under the transfer function is neither recorded nor read: its samples are empty.
+ * The bricks a task needs are found from the screen, once per frame (BrickFootprints): a brick is
+ * needed by the tasks whose pixels its projection covers, which holds every brick their rays can
+ * reach, without marching them twice. A brick whose whole range is transparent under the transfer
+ * function is never needed nor read: its samples are empty.
  *
  * If a task's remote bricks cannot all fit in the cache at once, the task is marched on this thread
  * alone, and each missing brick is fetched when a sample first needs it (the paper's page-fault-like
@@ -37,6 +37,8 @@
 #include <algorithm>
 #include <atomic>
 #include <functional>
+#include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -110,7 +112,6 @@ template <typename T>
 class BrickedVolume
 {
 public:
-  static constexpr bool RecordsCells = false;
 
   BrickedVolume(const BrickLookup& lookup, const std::vector<const char*>& table,
     const std::vector<NodeState>& brickStates, const std::function<const char*(int)>* fault)
@@ -191,43 +192,90 @@ private:
 };
 
 /**
- * A RayMarcher source that reads nothing: the dry run of a task. The marcher walks the octree as
- * for real and reports the cells its samples fall in (RecordCells); this marks their bricks, except
- * bricks the transfer function makes transparent, which are never read.
+ * Which bricks a task's rays can reach, found once per frame on the screen instead of by marching:
+ * each non-transparent brick's voxel box is projected to the image (the bounding rectangle of its 8
+ * corners, widened by a pixel against rounding) and each task's pixels have a bounding rectangle; a
+ * task needs the bricks whose rectangles meet its own. A ray that passes through a brick's box has its
+ * pixel centre inside the box's projection, so the set holds every brick the task's samples read (a
+ * brick with a corner behind the eye counts as seen by every task). It holds more, too: bricks behind
+ * what stops the rays early, and the corners of the rectangles.
  */
-template <typename T>
-class BrickRecorder
+class BrickFootprints
 {
 public:
-  static constexpr bool RecordsCells = true;
-
-  BrickRecorder(const BrickLookup& lookup, const std::vector<NodeState>& brickStates,
-    std::vector<std::uint8_t>& marks)
-    : Lookup(lookup)
-    , States(brickStates)
-    , Marks(marks)
+  BrickFootprints(const BrickLayout& layout, const std::vector<NodeState>& states, const PixelJob& job)
   {
-  }
-  bool SameGroup(const int a[3], const int b[3]) const
-  {
-    return this->Lookup.Brick(a) == this->Lookup.Brick(b);
-  }
-  void Record(const int cell[3]) const
-  {
-    const int brick = this->Lookup.Brick(cell);
-    if (this->States[brick] != NodeState::Transparent)
+    const int bricks = layout.GetNumberOfBricks();
+    this->Bricks.resize(bricks);
+    for (int b = 0; b < bricks; ++b)
     {
-      this->Marks[brick] = 1;
+      Rectangle& r = this->Bricks[b];
+      if (states[b] == NodeState::Transparent)
+      {
+        r = Rectangle{ std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+          std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity() };
+        continue; // empty: meets no task, never read
+      }
+      int box[6];
+      layout.VoxelBox(b, box);
+      r = Rectangle{ std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+        std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity() };
+      for (int corner = 0; corner < 8; ++corner)
+      {
+        const double ijk[3] = { double(box[corner & 1]), double(box[2 + ((corner >> 1) & 1)]),
+          double(box[4 + ((corner >> 2) & 1)]) };
+        double pixel[2];
+        if (!job.Camera->ProjectIndexPoint(ijk, pixel))
+        {
+          r = Rectangle{ -std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+            -std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity() };
+          break;
+        }
+        r.X0 = std::min(r.X0, pixel[0] - 1.0);
+        r.X1 = std::max(r.X1, pixel[0] + 1.0);
+        r.Y0 = std::min(r.Y0, pixel[1] - 1.0);
+        r.Y1 = std::max(r.Y1, pixel[1] + 1.0);
+      }
+    }
+    const std::int64_t tasks = job.NumberOfTasks();
+    this->Tasks.resize(tasks);
+    for (std::int64_t t = 0; t < tasks; ++t)
+    {
+      Rectangle& r = this->Tasks[t];
+      r = Rectangle{ std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+        std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity() };
+      for (std::size_t p = job.TaskBegin(t); p < job.TaskEnd(t); ++p)
+      {
+        const double i = job.Order[p] % job.Width, j = job.Order[p] / job.Width;
+        r.X0 = std::min(r.X0, i);
+        r.X1 = std::max(r.X1, i);
+        r.Y0 = std::min(r.Y0, j);
+        r.Y1 = std::max(r.Y1, j);
+      }
+    }
+  }
+
+  /// Mark the bricks task `task` can read (never a transparent one).
+  void Needed(std::int64_t task, std::vector<std::uint8_t>& needed) const
+  {
+    const Rectangle& t = this->Tasks[task];
+    for (std::size_t b = 0; b < this->Bricks.size(); ++b)
+    {
+      const Rectangle& r = this->Bricks[b];
+      needed[b] = r.X0 <= t.X1 && r.X1 >= t.X0 && r.Y0 <= t.Y1 && r.Y1 >= t.Y0 ? 1 : 0;
     }
   }
 
 private:
-  const BrickLookup& Lookup;
-  const std::vector<NodeState>& States;
-  std::vector<std::uint8_t>& Marks;
+  struct Rectangle
+  {
+    double X0, X1, Y0, Y1; // pixel coordinates, pixel (i, j)'s centre at (i, j); empty if X0 > X1
+  };
+  std::vector<Rectangle> Bricks;
+  std::vector<Rectangle> Tasks;
 };
 
-/// What a task needs from the shared buffer, found by a dry run of its rays.
+/// What a task needs from the shared buffer, found from the bricks' footprints on the screen.
 struct TaskPlan
 {
   std::int64_t Task = -1;
@@ -258,7 +306,6 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
   BrickExchange exchange(ranks, in.Store, queue, statistics);
   const int bricks = in.Layout.GetNumberOfBricks();
   const std::size_t budget = in.Store.GetCacheBudget();
-  vtkSMPThreadLocal<std::vector<std::uint8_t>> localMarks;
   const BrickLookup lookup(in.Layout);
   vtkNew<vtkTimerLog> timer;
   const double cpuStart = ProcessCpuSeconds();
@@ -272,30 +319,15 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
     statistics[cpu] += ProcessCpuSeconds() - cpuBefore;
   };
 
-  // The dry run: which bricks will a task's rays read?
+  // Which bricks will a task's rays read? Their footprints on the screen tell, once per frame.
+  std::unique_ptr<BrickFootprints> footprints;
+  busy(RankStatistics::CpuPlanningSeconds,
+    [&] { footprints.reset(new BrickFootprints(in.Layout, in.BrickStates, job)); });
   const auto plan = [&](std::int64_t task) {
     TaskPlan p;
     p.Task = task;
     p.Needed.assign(bricks, 0);
-    busy(RankStatistics::CpuPlanningSeconds, [&] {
-      vtkSMPTools::For(static_cast<vtkIdType>(job.TaskBegin(task)),
-        static_cast<vtkIdType>(job.TaskEnd(task)), 16, [&](vtkIdType b, vtkIdType e) {
-          std::vector<std::uint8_t>& marks = localMarks.Local();
-          marks.resize(bricks);
-          const BrickRecorder<T> recorder(lookup, in.BrickStates, marks);
-          const RayMarcher<T, BrickRecorder<T>> dryRun(recorder, dims, table, octree, settings);
-          MarchCounters ignored;
-          MarchPixels(dryRun, job, static_cast<std::size_t>(b), static_cast<std::size_t>(e), ignored);
-        });
-      for (std::vector<std::uint8_t>& marks : localMarks)
-      {
-        for (int b = 0; b < static_cast<int>(marks.size()); ++b)
-        {
-          p.Needed[b] |= marks[b];
-          marks[b] = 0;
-        }
-      }
-    });
+    footprints->Needed(task, p.Needed);
     for (int b = 0; b < bricks; ++b)
     {
       p.RemoteBytes += p.Needed[b] && !in.Store.IsOwn(b) ? in.Store.BrickBytes(b) : 0;

@@ -1,5 +1,6 @@
 #include "orcRayCamera.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace orc
@@ -70,6 +71,7 @@ bool RayCamera::Configure(const View& view, int width, int height, const double 
   {
     return false;
   }
+  std::copy(indexToWorld, indexToWorld + 9, this->IndexToWorld);
   this->Width = width;
   this->Height = height;
   this->Parallel = view.ParallelProjection;
@@ -139,6 +141,32 @@ Ray RayCamera::PixelRay(int i, int j) const
   Apply(this->WorldToIndex, relative, ray.Origin);
   Apply(this->WorldToIndex, direction, ray.Direction);
   return ray;
+}
+
+bool RayCamera::ProjectIndexPoint(const double ijk[3], double pixel[2]) const
+{
+  double world[3];
+  Apply(this->IndexToWorld, ijk, world);
+  double d[3];
+  for (int k = 0; k < 3; ++k)
+  {
+    d[k] = this->WorldOrigin[k] + world[k] - this->Eye[k];
+  }
+  double u = Dot(d, this->Right), v = Dot(d, this->Up);
+  if (!this->Parallel)
+  {
+    const double z = Dot(d, this->Forward);
+    if (!(z > 0.0))
+    {
+      return false;
+    }
+    u /= z;
+    v /= z;
+  }
+  // PixelRay's u = (2 (i + 1/2) / W - 1) HalfWidth, solved for i (and likewise j).
+  pixel[0] = (u / this->HalfWidth + 1.0) * 0.5 * this->Width - 0.5;
+  pixel[1] = (v / this->HalfHeight + 1.0) * 0.5 * this->Height - 0.5;
+  return true;
 }
 
 } // namespace orc

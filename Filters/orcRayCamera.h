@@ -51,13 +51,20 @@ public:
   /// The primary ray through the centre of pixel (i, j).
   Ray PixelRay(int i, int j) const;
 
+  /**
+   * Where a point given in index space appears on the image: pixel coordinates (x, y) with pixel
+   * (i, j)'s centre at (i, j), the inverse of PixelRay. False if the point is not in front of the eye
+   * (perspective only), where no such place exists.
+   */
+  bool ProjectIndexPoint(const double ijk[3], double pixel[2]) const;
+
 private:
   double Eye[3], Forward[3], Right[3], Up[3];
   double HalfWidth = 0, HalfHeight = 0; // tangents for perspective, world lengths for parallel
   bool Parallel = false;
   int Width = 0, Height = 0;
   double WorldOrigin[3];
-  double WorldToIndex[9];
+  double WorldToIndex[9], IndexToWorld[9];
 };
 
 } // namespace orc

@@ -90,7 +90,6 @@ template <typename T>
 class FlatVolume
 {
 public:
-  static constexpr bool RecordsCells = false; // a source that is read (see RayMarcher::RecordCells)
   static constexpr bool IsFlat = true;        // one array: runs are classified in SIMD lanes
 
   FlatVolume(const T* voxels, const int dims[3])
@@ -570,53 +569,44 @@ private:
 
   /**
    * Take samples first..last (the ray's last sample, of its own length, included if it is among
-   * them), or for a dry-run source tell it their cells. True if the ray is finished after them.
+   * them). True if the ray is finished after them.
    */
   bool MarchRun(const Chord& c, std::int64_t first, std::int64_t last, Composite& composite,
     MarchCounters& counters) const
   {
-    if constexpr (Source::RecordsCells)
+    const std::int64_t lastOfRay = c.Count - 1;
+    const std::int64_t full = last < lastOfRay ? last : lastOfRay - 1; // samples of a whole step
+    // The state in locals: nothing the loop reads can alias it.
+    Composite s = composite;
+    std::int64_t k = first;
+    bool finished = false;
+    if (this->UsesClassifier)
     {
-      this->RecordCells(c, first, last);
-      composite.Next = last + 1;
-      return false;
+      if constexpr (IsFlatSource<Source>::value)
+      {
+        finished = this->MarchFlatRun(c, k, full, s);
+      }
+      else if constexpr (IsBrickedSource<Source>::value)
+      {
+        finished = this->MarchBrickedRun(c, k, full, s);
+      }
     }
     else
     {
-      const std::int64_t lastOfRay = c.Count - 1;
-      const std::int64_t full = last < lastOfRay ? last : lastOfRay - 1; // samples of a whole step
-      // The state in locals: nothing the loop reads can alias it.
-      Composite s = composite;
-      std::int64_t k = first;
-      bool finished = false;
-      if (this->UsesClassifier)
+      for (; k <= full && !finished; ++k)
       {
-        if constexpr (IsFlatSource<Source>::value)
-        {
-          finished = this->MarchFlatRun(c, k, full, s);
-        }
-        else if constexpr (IsBrickedSource<Source>::value)
-        {
-          finished = this->MarchBrickedRun(c, k, full, s);
-        }
+        finished = this->Sample<false>(c, c.Enter + (static_cast<double>(k) + 0.5) * c.Step, s);
       }
-      else
-      {
-        for (; k <= full && !finished; ++k)
-        {
-          finished = this->Sample<false>(c, c.Enter + (static_cast<double>(k) + 0.5) * c.Step, s);
-        }
-      }
-      if (!finished && last == lastOfRay && k == lastOfRay)
-      {
-        finished = this->Sample<true>(c, c.LastT, s);
-        ++k;
-      }
-      counters.Samples += k - first;
-      s.Next = k;
-      composite = s;
-      return finished;
     }
+    if (!finished && last == lastOfRay && k == lastOfRay)
+    {
+      finished = this->Sample<true>(c, c.LastT, s);
+      ++k;
+    }
+    counters.Samples += k - first;
+    s.Next = k;
+    composite = s;
+    return finished;
   }
 
   /**
@@ -751,28 +741,6 @@ private:
     s.Color[2] += weight * blue;
     s.Transmittance *= 1.0 - alpha;
     return 1.0 - s.Transmittance >= terminationOpacity || !(s.Transmittance > 0.0);
-  }
-
-  /**
-   * Give the source the cells of samples first..last, by bisection: a sample's cell index is
-   * monotone along each axis in k (positions are affine in k, and rounding and clamping keep order),
-   * so if the first and last samples of a run share a group of cells (a brick), so do all between.
-   */
-  void RecordCells(const Chord& c, std::int64_t first, std::int64_t last) const
-  {
-    int a[3], b[3];
-    double p[3];
-    this->Locate(c, SampleT(c, first), a, p);
-    this->Locate(c, SampleT(c, last), b, p);
-    if (this->Voxels.SameGroup(a, b) || last - first <= 1)
-    {
-      this->Voxels.Record(a);
-      this->Voxels.Record(b);
-      return;
-    }
-    const std::int64_t middle = first + (last - first) / 2;
-    this->RecordCells(c, first, middle);
-    this->RecordCells(c, middle, last);
   }
 
   /// Take the sample at t; true if the ray is finished after it. The last one has its own length.
