@@ -22,9 +22,10 @@
  * transmittance exactly as they were; so the image with the octree is bit for bit the image without
  * it, and early ray termination stops at the same sample in both.
  *
- * Runs of a flat volume are classified many samples at once by the SIMD classifier
- * (orcSampleClassifier.h), whose lanes round exactly as Sample() does, and composited here in order;
- * other sources (the bricks of the shared buffer) are sampled one at a time by Sample(). Compositing
+ * Runs are classified many samples at once by the SIMD classifier (orcSampleClassifier.h), whose
+ * lanes round exactly as Sample() does, and composited here in order: a flat volume's runs whole, the
+ * shared buffer's runs piece by piece, one piece per brick. Sample() takes the ray's last, shorter
+ * sample, and every sample of a volume too large for the classifier's 32-bit lanes. Compositing
  * is front to back in double precision: C += T α c, T *= 1 − α; the result is premultiplied colour C
  * and opacity 1 − T. The ray stops once 1 − T reaches the termination opacity, or when T is exactly 0.
  *
