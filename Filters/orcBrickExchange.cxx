@@ -22,7 +22,7 @@ const char* const* RankStatistics::Names()
     "tasks_stolen", "tasks_given", "steal_requests", "bricks_fetched", "bytes_received",
     "bytes_sent", "cache_hits", "cache_misses", "evictions", "peak_brick_bytes", "own_brick_bytes",
     "peak_cache_bytes", "busy_seconds", "idle_seconds", "faulted_tasks", "cpu_seconds",
-    "cpu_planning_seconds", "cpu_march_seconds", "cpu_exchange_seconds" };
+    "cpu_planning_seconds", "cpu_march_seconds", "cpu_serving_seconds", "cpu_waiting_seconds" };
   return names;
 }
 
@@ -149,6 +149,18 @@ void BrickExchange::WaitForOne()
 void BrickExchange::Handle(int source, std::vector<char>& message)
 {
   const Kind kind = static_cast<Kind>(Read<std::int32_t>(message, 0));
+  // Answering another rank (its bricks, its steal) is serving; the rest of the exchange is waiting.
+  const bool serves = kind == BrickRequest || kind == StealRequest;
+  const double cpuBefore = serves ? ProcessCpuSeconds() : 0.0;
+  this->HandleMessage(kind, source, message);
+  if (serves)
+  {
+    this->Statistics[RankStatistics::CpuServingSeconds] += ProcessCpuSeconds() - cpuBefore;
+  }
+}
+
+void BrickExchange::HandleMessage(Kind kind, int source, std::vector<char>& message)
+{
   switch (kind)
   {
     case BrickRequest:

@@ -48,7 +48,8 @@ struct OCTREERAYCASTFILTERS_EXPORT RankStatistics
     CpuSeconds,         // CPU time of the rank's loop, all its threads (process CPU clock)
     CpuPlanningSeconds, // of it: finding the tasks' bricks (their footprints on the screen)
     CpuMarchSeconds,    // of it: marching
-    CpuExchangeSeconds, // of it: the rest, serving other ranks and waiting for bricks
+    CpuServingSeconds,  // of it: answering other ranks (their bricks, their steals)
+    CpuWaitingSeconds,  // of it: the rest (waiting for bricks, steals and the end; receiving)
     Count
   };
   double Values[Count] = {};
@@ -98,7 +99,8 @@ private:
 
   bool ReceiveOne();
   void WaitForOne(); // receive one message, idling meanwhile
-  void Handle(int source, std::vector<char>& message);
+  void Handle(int source, std::vector<char>& message); // times the serving, then HandleMessage
+  void HandleMessage(Kind kind, int source, std::vector<char>& message);
   void Send(int destination, std::vector<char>&& message);
   void CompleteSends(bool wait);
 

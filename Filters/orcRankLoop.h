@@ -441,8 +441,9 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
   exchange.SetPinned(nullptr);
   exchange.Finish();
   statistics[RankStatistics::CpuSeconds] = ProcessCpuSeconds() - cpuStart;
-  statistics[RankStatistics::CpuExchangeSeconds] = statistics[RankStatistics::CpuSeconds] -
-    statistics[RankStatistics::CpuPlanningSeconds] - statistics[RankStatistics::CpuMarchSeconds];
+  statistics[RankStatistics::CpuWaitingSeconds] = statistics[RankStatistics::CpuSeconds] -
+    statistics[RankStatistics::CpuPlanningSeconds] - statistics[RankStatistics::CpuMarchSeconds] -
+    statistics[RankStatistics::CpuServingSeconds];
   statistics[orc::RankStatistics::Evictions] = static_cast<double>(in.Store.GetEvictions());
   statistics[orc::RankStatistics::OwnBrickBytes] = static_cast<double>(in.Store.GetOwnBytes());
   statistics[orc::RankStatistics::PeakCacheBytes] = static_cast<double>(in.Store.GetPeakCacheBytes());

@@ -34,7 +34,8 @@
  * render, all threads), Threads, Ranks; with several ranks also Bricks,
  * CacheBudgetBytes, PerRank_<statistic> (one tuple per rank: tasks_done, steals, bricks_fetched,
  * bytes_received, cache_hits, cache_misses, busy_seconds, idle_seconds, peak_brick_bytes,
- * cpu_seconds split into cpu_planning_seconds, cpu_march_seconds and cpu_exchange_seconds, ...) and
+ * cpu_seconds split into cpu_planning_seconds, cpu_march_seconds, cpu_serving_seconds and
+ * cpu_waiting_seconds, ...) and
  * Total_<statistic>.
  *
  * Progress events are sent by the thread that runs RequestData while it marches (with SMP backends

@@ -47,14 +47,17 @@ class MPIPrograms(unittest.TestCase):
                 self.assertEqual(len(report["per_rank"]), 3)
                 for key in ("bytes_received", "bricks_fetched", "cache_hits", "cache_misses", "steals",
                             "tasks_done", "busy_seconds", "idle_seconds", "peak_brick_bytes", "cpu_seconds",
-                            "cpu_planning_seconds", "cpu_march_seconds", "cpu_exchange_seconds"):
+                            "cpu_planning_seconds", "cpu_march_seconds", "cpu_serving_seconds",
+                            "cpu_waiting_seconds"):
                     self.assertIn(key, report)
                     self.assertIn(key, report["per_rank"][0])
                 for row in report["per_rank"]:  # CPU time, split into its parts
                     self.assertGreater(row["cpu_march_seconds"], 0)
                     self.assertGreater(row["cpu_planning_seconds"], 0)
+                    self.assertGreaterEqual(row["cpu_serving_seconds"], 0)
                     self.assertAlmostEqual(row["cpu_seconds"], row["cpu_planning_seconds"] +
-                                           row["cpu_march_seconds"] + row["cpu_exchange_seconds"], places=6)
+                                           row["cpu_march_seconds"] + row["cpu_serving_seconds"] +
+                                           row["cpu_waiting_seconds"], places=6)
                 self.assertEqual(sum(r["tasks_done"] for r in report["per_rank"]), report["tasks"])
                 self.assertGreater(report["bricks_fetched"], 0)
                 for row in report["per_rank"]:
