@@ -13,6 +13,7 @@
 
 #include "vtkCamera.h"
 #include "vtkColorTransferFunction.h"
+#include "vtkCommand.h"
 #include "vtkDataArray.h"
 #include "vtkDoubleArray.h"
 #include "vtkExtentTranslator.h"
@@ -43,7 +44,6 @@
 #include <limits>
 #include <sstream>
 #include <string>
-#include <thread>
 #include <vector>
 
 vtkStandardNewMacro(vtkOctreeRayCaster);
@@ -109,10 +109,12 @@ void ComputeOctreeLeaves(orc::MinMaxOctree& octree, const T* voxels)
 }
 
 /**
- * March every task, on this rank's threads: one parallel loop whose workers take tasks from one
- * counter, so no thread waits for another until the end. The worker on the calling thread (if the
- * SMP backend runs one there) reports progress and honours an abort; the others see the abort
- * between tasks. On one thread, the tasks are marched here. Returns true if the render was aborted.
+ * March every task, on this rank's threads, in parallel loops whose workers take tasks from one
+ * counter, so that no thread waits for another until a loop ends. With no progress observer there is
+ * one loop. With one, the tasks go in 20 loops, between which the calling thread reports progress and
+ * honours an abort (a worker on the calling thread is not guaranteed by every SMP backend, so the
+ * reports cannot come from inside a loop). On one thread, the tasks are marched here. Returns true if
+ * the render was aborted.
  */
 template <typename T>
 bool MarchAllTasks(vtkAlgorithm* self, const T* voxels, const int dims[3],
@@ -123,48 +125,43 @@ bool MarchAllTasks(vtkAlgorithm* self, const T* voxels, const int dims[3],
   const orc::FlatVolume<T> volume(voxels, dims);
   const orc::RayMarcher<T> marcher(volume, dims, table, octree, settings);
   const std::int64_t tasks = job.NumberOfTasks();
-  const std::int64_t reportEvery = std::max<std::int64_t>(1, tasks / 50);
-  const std::thread::id caller = std::this_thread::get_id();
-  std::atomic<std::int64_t> next{ 0 }, done{ 0 };
-  std::atomic<bool> aborted{ false };
+  std::atomic<std::int64_t> next{ 0 };
+  std::int64_t end = 0; // the current loop's tasks: next .. end - 1
   const auto work = [&]() {
     orc::MarchCounters& mine = counters.Local();
-    const bool reports = std::this_thread::get_id() == caller;
-    std::int64_t reported = 0;
-    while (!aborted)
+    for (std::int64_t task = next++; task < end; task = next++)
     {
-      const std::int64_t task = next++;
-      if (task >= tasks)
-      {
-        break;
-      }
       orc::MarchPixels(marcher, job, job.TaskBegin(task), job.TaskEnd(task), mine);
-      const std::int64_t finished = ++done;
-      if (reports && finished - reported >= reportEvery && finished < tasks)
-      {
-        reported = finished;
-        self->UpdateProgress(static_cast<double>(finished) / tasks);
-        if (self->GetAbortExecute())
-        {
-          aborted = true;
-        }
-      }
     }
   };
   const int threads = vtkSMPTools::GetEstimatedNumberOfThreads();
-  if (threads <= 1)
+  const std::int64_t loops =
+    self->HasObserver(vtkCommand::ProgressEvent) ? std::min<std::int64_t>(tasks, 20) : 1;
+  bool aborted = false;
+  for (std::int64_t loop = 0; loop < loops && !aborted; ++loop)
   {
-    work(); // here, not on a pool thread: "one thread" means this one
+    next = loop * tasks / loops;
+    end = (loop + 1) * tasks / loops;
+    if (threads <= 1)
+    {
+      work(); // here, not on a pool thread: "one thread" means this one
+    }
+    else
+    {
+      vtkSMPTools::For(0, threads, 1, [&](vtkIdType, vtkIdType) { work(); });
+    }
+    if (loop + 1 < loops)
+    {
+      self->UpdateProgress(static_cast<double>(end) / tasks);
+      aborted = self->GetAbortExecute() != 0;
+    }
   }
-  else
-  {
-    vtkSMPTools::For(0, threads, 1, [&](vtkIdType, vtkIdType) { work(); });
-  }
+  next = end; // the first task not marched
   if (aborted)
   {
     // Every task taken was marched whole; those never taken are left transparent.
     const float empty[4] = { 0, 0, 0, 0 };
-    const std::int64_t from = std::min(next.load(), tasks);
+    const std::int64_t from = next.load();
     for (std::size_t p = job.TaskBegin(from); p < job.Pixels; ++p)
     {
       const std::size_t at = 4 * static_cast<std::size_t>(job.Order[p]);

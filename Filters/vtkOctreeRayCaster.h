@@ -38,9 +38,9 @@
  * cpu_waiting_seconds, ...) and
  * Total_<statistic>.
  *
- * Progress events are sent by the thread that runs RequestData while it marches (with SMP backends
- * that march on that thread: TBB and Sequential; STDThread reports only the end). Setting
- * AbortExecute from a progress observer stops the march between tasks: the render then succeeds with
+ * When a progress observer listens, the march goes in 20 parts, and the thread that runs RequestData
+ * sends a progress event after each (without one, the march is a single parallel loop). Setting
+ * AbortExecute from a progress observer stops the march after the part: the render then succeeds with
  * a warning, and the pixels of the tasks not marched are left transparent.
  *
  * @warning Only the first component of the scalars is rendered, with a single (non-independent)
