@@ -58,36 +58,38 @@ void MinMaxOctree::InitializeOccupancy()
   ResetRanges(blocks, 0, blocks.Dims[2]);
 }
 
-void MinMaxOctree::ComputeLeavesFromOccupancy(int leafZBegin, int leafZEnd)
+void MinMaxOctree::Coarsen(const Level& fine, Level& coarse, int factor, int zBegin, int zEnd)
 {
-  Level& leaves = this->Levels[0];
-  const Level& blocks = this->Blocks;
-  const int per = this->LeafSize / BlockSize; // blocks per leaf edge
-  for (int c = leafZBegin; c < leafZEnd; ++c)
+  for (int c = zBegin; c < zEnd; ++c)
   {
-    for (int b = 0; b < leaves.Dims[1]; ++b)
+    for (int b = 0; b < coarse.Dims[1]; ++b)
     {
-      for (int a = 0; a < leaves.Dims[0]; ++a)
+      for (int a = 0; a < coarse.Dims[0]; ++a)
       {
         double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-        for (int z = c * per; z < std::min((c + 1) * per, blocks.Dims[2]); ++z)
+        for (int z = c * factor; z < std::min((c + 1) * factor, fine.Dims[2]); ++z)
         {
-          for (int y = b * per; y < std::min((b + 1) * per, blocks.Dims[1]); ++y)
+          for (int y = b * factor; y < std::min((b + 1) * factor, fine.Dims[1]); ++y)
           {
-            for (int x = a * per; x < std::min((a + 1) * per, blocks.Dims[0]); ++x)
+            for (int x = a * factor; x < std::min((a + 1) * factor, fine.Dims[0]); ++x)
             {
-              const size_t i = blocks.Index(x, y, z);
-              lo = std::min(lo, blocks.Min[i]);
-              hi = std::max(hi, blocks.Max[i]);
+              const size_t i = fine.Index(x, y, z);
+              lo = std::min(lo, fine.Min[i]);
+              hi = std::max(hi, fine.Max[i]);
             }
           }
         }
-        const size_t i = leaves.Index(a, b, c);
-        leaves.Min[i] = lo;
-        leaves.Max[i] = hi;
+        const size_t i = coarse.Index(a, b, c);
+        coarse.Min[i] = lo;
+        coarse.Max[i] = hi;
       }
     }
   }
+}
+
+void MinMaxOctree::ComputeLeavesFromOccupancy(int leafZBegin, int leafZEnd)
+{
+  Coarsen(this->Blocks, this->Levels[0], this->LeafSize / BlockSize, leafZBegin, leafZEnd);
 }
 
 void MinMaxOctree::ResetLeaves(int leafZBegin, int leafZEnd)
@@ -108,34 +110,7 @@ void MinMaxOctree::ComputeUpperLevels()
 {
   for (size_t l = 1; l < this->Levels.size(); ++l)
   {
-    const Level& below = this->Levels[l - 1];
-    Level& level = this->Levels[l];
-    for (int c = 0; c < level.Dims[2]; ++c)
-    {
-      for (int b = 0; b < level.Dims[1]; ++b)
-      {
-        for (int a = 0; a < level.Dims[0]; ++a)
-        {
-          double lo = std::numeric_limits<double>::infinity();
-          double hi = -lo;
-          for (int cz = 2 * c; cz < std::min(2 * c + 2, below.Dims[2]); ++cz)
-          {
-            for (int cy = 2 * b; cy < std::min(2 * b + 2, below.Dims[1]); ++cy)
-            {
-              for (int cx = 2 * a; cx < std::min(2 * a + 2, below.Dims[0]); ++cx)
-              {
-                const size_t i = below.Index(cx, cy, cz);
-                lo = std::min(lo, below.Min[i]);
-                hi = std::max(hi, below.Max[i]);
-              }
-            }
-          }
-          const size_t i = level.Index(a, b, c);
-          level.Min[i] = lo;
-          level.Max[i] = hi;
-        }
-      }
-    }
+    Coarsen(this->Levels[l - 1], this->Levels[l], 2, 0, this->Levels[l].Dims[2]);
   }
 }
 

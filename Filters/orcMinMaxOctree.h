@@ -153,6 +153,8 @@ public:
 private:
   static void ClassifyLevel(Level& level, const TransferFunctionTable& table);
   static void ResetRanges(Level& level, int zBegin, int zEnd);
+  /// Range the nodes of `coarse` with z index in [zBegin, zEnd), each over its factor^3 nodes of `fine`.
+  static void Coarsen(const Level& fine, Level& coarse, int factor, int zBegin, int zEnd);
   template <typename T>
   static void AccumulateRanges(Level& nodes, const int pointDims[3], const T* voxels,
     const int box[6], int zBegin, int zEnd);
