@@ -112,7 +112,6 @@ template <typename T>
 class BrickedVolume
 {
 public:
-
   BrickedVolume(const BrickLookup& lookup, const std::vector<const char*>& table,
     const std::vector<NodeState>& brickStates, const std::function<const char*(int)>* fault)
     : Lookup(lookup)
@@ -212,14 +211,12 @@ public:
       Rectangle& r = this->Bricks[b];
       if (states[b] == NodeState::Transparent)
       {
-        r = Rectangle{ std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
-          std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity() };
-        continue; // empty: meets no task, never read
+        r = Rectangle::Empty();
+        continue; // meets no task: never read
       }
       int box[6];
       layout.VoxelBox(b, box);
-      r = Rectangle{ std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
-        std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity() };
+      r = Rectangle::Empty();
       for (int corner = 0; corner < 8; ++corner)
       {
         const double ijk[3] = { double(box[corner & 1]), double(box[2 + ((corner >> 1) & 1)]),
@@ -227,14 +224,10 @@ public:
         double pixel[2];
         if (!job.Camera->ProjectIndexPoint(ijk, pixel))
         {
-          r = Rectangle{ -std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
-            -std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity() };
+          r = Rectangle::Everything();
           break;
         }
-        r.X0 = std::min(r.X0, pixel[0] - 1.0);
-        r.X1 = std::max(r.X1, pixel[0] + 1.0);
-        r.Y0 = std::min(r.Y0, pixel[1] - 1.0);
-        r.Y1 = std::max(r.Y1, pixel[1] + 1.0);
+        r.Add(pixel[0], pixel[1], 1.0);
       }
     }
     const std::int64_t tasks = job.NumberOfTasks();
@@ -242,15 +235,10 @@ public:
     for (std::int64_t t = 0; t < tasks; ++t)
     {
       Rectangle& r = this->Tasks[t];
-      r = Rectangle{ std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
-        std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity() };
+      r = Rectangle::Empty();
       for (std::size_t p = job.TaskBegin(t); p < job.TaskEnd(t); ++p)
       {
-        const double i = job.Order[p] % job.Width, j = job.Order[p] / job.Width;
-        r.X0 = std::min(r.X0, i);
-        r.X1 = std::max(r.X1, i);
-        r.Y0 = std::min(r.Y0, j);
-        r.Y1 = std::max(r.Y1, j);
+        r.Add(job.Order[p] % job.Width, job.Order[p] / job.Width, 0.0);
       }
     }
   }
@@ -261,15 +249,37 @@ public:
     const Rectangle& t = this->Tasks[task];
     for (std::size_t b = 0; b < this->Bricks.size(); ++b)
     {
-      const Rectangle& r = this->Bricks[b];
-      needed[b] = r.X0 <= t.X1 && r.X1 >= t.X0 && r.Y0 <= t.Y1 && r.Y1 >= t.Y0 ? 1 : 0;
+      needed[b] = this->Bricks[b].Meets(t) ? 1 : 0;
     }
   }
 
 private:
+  /// In pixel coordinates, pixel (i, j)'s centre at (i, j); empty if X0 > X1.
   struct Rectangle
   {
-    double X0, X1, Y0, Y1; // pixel coordinates, pixel (i, j)'s centre at (i, j); empty if X0 > X1
+    double X0, X1, Y0, Y1;
+    static Rectangle Empty()
+    {
+      const double inf = std::numeric_limits<double>::infinity();
+      return Rectangle{ inf, -inf, inf, -inf };
+    }
+    static Rectangle Everything()
+    {
+      const double inf = std::numeric_limits<double>::infinity();
+      return Rectangle{ -inf, inf, -inf, inf };
+    }
+    /// Widen to hold the square of half-side `margin` around (x, y).
+    void Add(double x, double y, double margin)
+    {
+      this->X0 = std::min(this->X0, x - margin);
+      this->X1 = std::max(this->X1, x + margin);
+      this->Y0 = std::min(this->Y0, y - margin);
+      this->Y1 = std::max(this->Y1, y + margin);
+    }
+    bool Meets(const Rectangle& o) const
+    {
+      return this->X0 <= o.X1 && this->X1 >= o.X0 && this->Y0 <= o.Y1 && this->Y1 >= o.Y0;
+    }
   };
   std::vector<Rectangle> Bricks;
   std::vector<Rectangle> Tasks;

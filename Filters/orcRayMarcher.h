@@ -878,6 +878,19 @@ struct PixelJob
   {
     return std::min(this->Pixels, this->TaskBegin(task) + this->SegmentLength);
   }
+  /// Put a pixel's premultiplied (r, g, b) and opacity wherever this job's results go.
+  void Write(std::int32_t pixel, const float rgba[4]) const
+  {
+    const std::size_t at = 4 * static_cast<std::size_t>(pixel);
+    if (this->Result)
+    {
+      std::copy(rgba, rgba + 4, this->Result + at);
+    }
+    if (this->Image)
+    {
+      PixelOverBackground(rgba, this->Background, this->Image + at);
+    }
+  }
 };
 
 /**
@@ -899,15 +912,7 @@ void MarchPixels(const RayMarcher<T, Source>& marcher, const PixelJob& job, std:
   const auto write = [&](int s) {
     float rgba[4];
     marcher.Finish(walks[s], rgba, counters);
-    const std::size_t at = 4 * static_cast<std::size_t>(pixels[s]);
-    if (job.Result)
-    {
-      std::copy(rgba, rgba + 4, job.Result + at);
-    }
-    if (job.Image)
-    {
-      PixelOverBackground(rgba, job.Background, job.Image + at);
-    }
+    job.Write(pixels[s], rgba);
   };
   // Put the next pixel's ray in slot s (finishing at once the rays that are done at their start).
   const auto start = [&](int s) {

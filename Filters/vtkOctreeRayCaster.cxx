@@ -156,23 +156,13 @@ bool MarchAllTasks(vtkAlgorithm* self, const T* voxels, const int dims[3],
       aborted = self->GetAbortExecute() != 0;
     }
   }
-  next = end; // the first task not marched
   if (aborted)
   {
-    // Every task taken was marched whole; those never taken are left transparent.
+    // The loops that ran marched every task up to `end`; the pixels of the others stay transparent.
     const float empty[4] = { 0, 0, 0, 0 };
-    const std::int64_t from = next.load();
-    for (std::size_t p = job.TaskBegin(from); p < job.Pixels; ++p)
+    for (std::size_t p = job.TaskBegin(end); p < job.Pixels; ++p)
     {
-      const std::size_t at = 4 * static_cast<std::size_t>(job.Order[p]);
-      if (job.Result)
-      {
-        std::copy(empty, empty + 4, job.Result + at);
-      }
-      if (job.Image)
-      {
-        orc::PixelOverBackground(empty, job.Background, job.Image + at);
-      }
+      job.Write(job.Order[p], empty);
     }
   }
   return aborted;
