@@ -160,6 +160,7 @@ public:
     {
       this->Dims[k] = dims[k];
       this->Upper[k] = dims[k] - 1.0;
+      this->LastCell[k] = dims[k] - 2;
     }
     if (octree)
     {
@@ -402,16 +403,7 @@ private:
   /// The cell of the point at t, and the point's place in it. Points are clamped into the volume.
   void Locate(const Chord& c, double t, int cell[3], double p[3]) const
   {
-    for (int a = 0; a < 3; ++a)
-    {
-      double x = c.Origin[a] + t * c.Direction[a];
-      x = x > 0.0 ? x : 0.0;
-      x = x < this->Upper[a] ? x : this->Upper[a];
-      int i = static_cast<int>(x);
-      i = i < this->Dims[a] - 2 ? i : this->Dims[a] - 2;
-      p[a] = x - i;
-      cell[a] = i;
-    }
+    LocateInVolume(c.Origin, c.Direction, t, this->Upper, this->LastCell, cell, p);
   }
 
   /// About the last sample whose position is at most t: a guess, which callers verify where it
@@ -690,7 +682,7 @@ private:
     {
       run.Origin[a] = c.Origin[a];
       run.Direction[a] = c.Direction[a];
-      run.LastCell[a] = this->Dims[a] - 2;
+      run.LastCell[a] = this->LastCell[a];
       run.Upper[a] = this->Upper[a];
     }
     run.Enter = c.Enter;
@@ -816,7 +808,8 @@ private:
 
   const Source& Voxels;
   int Dims[3];
-  double Upper[3]; // the volume's far corner in index space
+  double Upper[3];  // the volume's far corner in index space
+  int LastCell[3];  // the last cell along each axis: Dims - 2
   const float* Entries;
   const double* WideEntries;
   int TopEntry;

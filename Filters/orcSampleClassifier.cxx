@@ -229,23 +229,16 @@ template <typename T>
 void ClassifyNarrow(const SampleRun& run, std::int64_t first, int count, ClassifiedSamples& out)
 {
 #if HWY_TARGET == HWY_SCALAR
-  // One lane: the scalar arithmetic itself (points exactly as RayMarcher::Locate finds them).
+  // One lane: the scalar arithmetic itself.
   const T* voxels = static_cast<const T*>(run.Voxels);
   for (int j = 0; j < count; ++j)
   {
     const double t = run.Enter + (static_cast<double>(first + j) + 0.5) * run.Step;
-    std::ptrdiff_t index = 0;
+    int cell[3];
     double place[3];
-    for (int a = 0; a < 3; ++a)
-    {
-      double x = run.Origin[a] + t * run.Direction[a];
-      x = x > 0.0 ? x : 0.0;
-      x = x < run.Upper[a] ? x : run.Upper[a];
-      int i = static_cast<int>(x);
-      i = i < run.LastCell[a] ? i : run.LastCell[a];
-      place[a] = x - i;
-      index += (i - run.CellOrigin[a]) * (a == 0 ? 1 : a == 1 ? run.RowStride : run.SliceStride);
-    }
+    LocateInVolume(run.Origin, run.Direction, t, run.Upper, run.LastCell, cell, place);
+    const std::ptrdiff_t index = (cell[0] - run.CellOrigin[0]) +
+      (cell[1] - run.CellOrigin[1]) * run.RowStride + (cell[2] - run.CellOrigin[2]) * run.SliceStride;
     float rgba[4] = { 0, 0, 0, 0 };
     if (!SampleInSinglePrecision(voxels + index, run.RowStride, run.SliceStride, place, run.Entries,
           static_cast<float>(run.Lowest), static_cast<float>(run.Scale), static_cast<float>(run.Top),

@@ -64,6 +64,26 @@ struct ClassifiedSamples
 };
 
 /**
+ * The point at t on a ray (index space), clamped into the volume [0, upper]: its cell (clamped to
+ * lastCell) and its place in the cell. The march and the classifier's scalar lanes both call this, and
+ * the SIMD lanes do the same operations, so every path puts a sample in the same cell at the same place.
+ */
+inline void LocateInVolume(const double origin[3], const double direction[3], double t,
+  const double upper[3], const int lastCell[3], int cell[3], double place[3])
+{
+  for (int a = 0; a < 3; ++a)
+  {
+    double x = origin[a] + t * direction[a];
+    x = x > 0.0 ? x : 0.0;
+    x = x < upper[a] ? x : upper[a];
+    int i = static_cast<int>(x);
+    i = i < lastCell[a] ? i : lastCell[a];
+    place[a] = x - i;
+    cell[a] = i;
+  }
+}
+
+/**
  * Whether samples of T voxels are interpolated and classified in single precision: voxels that float
  * holds exactly (8- and 16-bit integers) and floats. Twice the lanes per vector; the points stay in
  * double precision, and single precision begins at a sample's place in its cell.
