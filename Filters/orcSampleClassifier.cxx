@@ -29,6 +29,26 @@ HWY_INLINE hn::Vec<DI> CornerIndex(DI di, const SampleRun& run, const hn::Vec<DI
       hn::Mul(local(2), hn::Set(di, static_cast<std::int32_t>(run.SliceStride)))));
 }
 
+/**
+ * The points of samples k, k + 1, ... (one per lane of d), clamped into the volume, their cells and
+ * their places in the cells: LocateInVolume, across lanes.
+ */
+template <class D, class DI>
+HWY_INLINE void LocateLanes(D d, DI di, const SampleRun& run, std::int64_t k, hn::Vec<DI>* cell,
+  hn::Vec<D>* place)
+{
+  const auto t = hn::Add(hn::Set(d, run.Enter),
+    hn::Mul(hn::Add(hn::Iota(d, static_cast<double>(k)), hn::Set(d, 0.5)), hn::Set(d, run.Step)));
+  for (int a = 0; a < 3; ++a)
+  {
+    // x > 0 ? x : 0, then x < upper ? x : upper, as LocateInVolume clamps (points are finite).
+    auto x = hn::Add(hn::Set(d, run.Origin[a]), hn::Mul(t, hn::Set(d, run.Direction[a])));
+    x = hn::Min(hn::Max(x, hn::Zero(d)), hn::Set(d, run.Upper[a]));
+    cell[a] = hn::Min(hn::DemoteTo(di, x), hn::Set(di, run.LastCell[a]));
+    place[a] = hn::Sub(x, hn::PromoteTo(d, cell[a]));
+  }
+}
+
 /// How a cell's eight corners are read: by pairs of x neighbours in one 32-bit gather for 8- and
 /// 16-bit voxels, by 8 gathers for 32-bit ints and floats and for doubles, else one by one.
 template <typename T>
@@ -153,24 +173,14 @@ void Classify(const SampleRun& run, std::int64_t first, int count, ClassifiedSam
   const int lanes = static_cast<int>(hn::Lanes(d));
   const int used = (count + lanes - 1) / lanes * lanes; // whole vectors; the extra lanes are unused
   const auto zero = hn::Zero(d);
-  const auto half = hn::Set(d, 0.5);
   const auto lerp = [](auto a, auto b, auto f) { return hn::Add(a, hn::Mul(f, hn::Sub(b, a))); };
   HWY_ALIGN std::int32_t cornerIndex[ClassifiedSamples::MaxSamples];
   for (int j = 0; j < used; j += lanes)
   {
     // The point, its cell and its place in the cell.
-    const auto k = hn::Iota(d, static_cast<double>(first + j));
-    const auto t = hn::Add(hn::Set(d, run.Enter), hn::Mul(hn::Add(k, half), hn::Set(d, run.Step)));
     hn::Vec<decltype(d)> place[3];
     hn::Vec<decltype(di)> cell[3];
-    for (int a = 0; a < 3; ++a)
-    {
-      // x > 0 ? x : 0, then x < upper ? x : upper, as the scalar march clamps (points are finite).
-      auto x = hn::Add(hn::Set(d, run.Origin[a]), hn::Mul(t, hn::Set(d, run.Direction[a])));
-      x = hn::Min(hn::Max(x, zero), hn::Set(d, run.Upper[a]));
-      cell[a] = hn::Min(hn::DemoteTo(di, x), hn::Set(di, run.LastCell[a]));
-      place[a] = hn::Sub(x, hn::PromoteTo(d, cell[a]));
-    }
+    LocateLanes(d, di, run, first + j, cell, place);
     const auto index = CornerIndex(di, run, cell);
     hn::Store(index, di, cornerIndex + j);
 
@@ -267,22 +277,16 @@ void ClassifyNarrow(const SampleRun& run, std::int64_t first, int count, Classif
     // The points, in double precision, a half vector at a time; cells and places joined.
     hn::Vec<decltype(di)> cell[3];
     hn::Vec<decltype(df)> place[3];
+    hn::Vec<decltype(dih)> cells[2][3];
+    hn::Vec<decltype(dd)> places[2][3];
+    for (int h = 0; h < 2; ++h)
+    {
+      LocateLanes(dd, dih, run, first + j + h * halfLanes, cells[h], places[h]);
+    }
     for (int a = 0; a < 3; ++a)
     {
-      hn::Vec<decltype(dih)> cells[2];
-      hn::Vec<decltype(dfh)> places[2];
-      for (int h = 0; h < 2; ++h)
-      {
-        const auto k = hn::Iota(dd, static_cast<double>(first + j + h * halfLanes));
-        const auto t = hn::Add(hn::Set(dd, run.Enter),
-          hn::Mul(hn::Add(k, hn::Set(dd, 0.5)), hn::Set(dd, run.Step)));
-        auto x = hn::Add(hn::Set(dd, run.Origin[a]), hn::Mul(t, hn::Set(dd, run.Direction[a])));
-        x = hn::Min(hn::Max(x, hn::Zero(dd)), hn::Set(dd, run.Upper[a]));
-        cells[h] = hn::Min(hn::DemoteTo(dih, x), hn::Set(dih, run.LastCell[a]));
-        places[h] = hn::DemoteTo(dfh, hn::Sub(x, hn::PromoteTo(dd, cells[h])));
-      }
-      cell[a] = hn::Combine(di, cells[1], cells[0]);
-      place[a] = hn::Combine(df, places[1], places[0]);
+      cell[a] = hn::Combine(di, cells[1][a], cells[0][a]);
+      place[a] = hn::Combine(df, hn::DemoteTo(dfh, places[1][a]), hn::DemoteTo(dfh, places[0][a]));
     }
     const auto index = CornerIndex(di, run, cell);
 
