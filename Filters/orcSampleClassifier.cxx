@@ -229,11 +229,115 @@ void Classify(const SampleRun& run, std::int64_t first, int count, ClassifiedSam
   }
 }
 
+#if HWY_TARGET != HWY_SCALAR
 /**
- * Single-precision classification (orc::SampledInSinglePrecision), twice the lanes: each vector's
- * points are found as two halves of doubles, their cells and places (rounded to float) joined; then
- * corners, trilinear value, table coordinate and entries in float, as SampleInSinglePrecision does.
- * Results are widened to double (exactly) for compositing.
+ * One vector of single-precision samples (orc::SampledInSinglePrecision), first + j onward, one per
+ * lane of df: the points found as two halves of doubles, their cells and places (rounded to float)
+ * joined; then corners, trilinear value, table coordinate and entries in float, as
+ * SampleInSinglePrecision does. Results are widened to double (exactly) for compositing.
+ */
+template <typename T, class DF>
+HWY_INLINE void ClassifyNarrowVector(
+  DF df, const SampleRun& run, std::int64_t first, int j, ClassifiedSamples& out)
+{
+  const hn::RebindToSigned<DF> di;
+  const hn::Half<DF> dfh;
+  const hn::Rebind<double, decltype(dfh)> dd;
+  const hn::Rebind<std::int32_t, decltype(dd)> dih;
+  const int halfLanes = static_cast<int>(hn::Lanes(dd));
+  const auto zero = hn::Zero(df);
+  const auto lerp = [](auto a, auto b, auto f) { return hn::Add(a, hn::Mul(f, hn::Sub(b, a))); };
+
+  // The points, in double precision, a half vector at a time; cells and places joined.
+  hn::Vec<decltype(di)> cell[3];
+  hn::Vec<DF> place[3];
+  hn::Vec<decltype(dih)> cells[2][3];
+  hn::Vec<decltype(dd)> places[2][3];
+  for (int h = 0; h < 2; ++h)
+  {
+    LocateLanes(dd, dih, run, first + j + h * halfLanes, cells[h], places[h]);
+  }
+  for (int a = 0; a < 3; ++a)
+  {
+    cell[a] = hn::Combine(di, cells[1][a], cells[0][a]);
+    place[a] = hn::Combine(df, hn::DemoteTo(dfh, places[1][a]), hn::DemoteTo(dfh, places[0][a]));
+  }
+  const auto index = CornerIndex(di, run, cell);
+
+  // The corners, and the trilinear value.
+  hn::Vec<DF> corner[8];
+  const std::int32_t sy = static_cast<std::int32_t>(run.RowStride);
+  const std::int32_t sz = static_cast<std::int32_t>(run.SliceStride);
+  const std::int32_t rowOffsets[4] = { 0, sy, sz, sy + sz };
+  if constexpr (std::is_same<T, float>::value)
+  {
+    const float* v = static_cast<const float*>(run.Voxels);
+    for (int r = 0; r < 4; ++r)
+    {
+      const auto at = hn::Add(index, hn::Set(di, rowOffsets[r]));
+      corner[2 * r] = hn::GatherIndex(df, v, at);
+      corner[2 * r + 1] = hn::GatherIndex(df, v, hn::Add(at, hn::Set(di, 1)));
+    }
+  }
+  else
+  {
+    constexpr std::int32_t size = sizeof(T);
+    const auto bytes = size == 2 ? hn::ShiftLeft<1>(index) : index;
+    for (int r = 0; r < 4; ++r)
+    {
+      hn::Vec<decltype(di)> a, b;
+      GatherPair<T>(di, run, hn::Add(bytes, hn::Set(di, rowOffsets[r] * size)), a, b);
+      corner[2 * r] = hn::ConvertTo(df, a);
+      corner[2 * r + 1] = hn::ConvertTo(df, b);
+    }
+  }
+  const auto c00 = lerp(corner[0], corner[1], place[0]);
+  const auto c10 = lerp(corner[2], corner[3], place[0]);
+  const auto c01 = lerp(corner[4], corner[5], place[0]);
+  const auto c11 = lerp(corner[6], corner[7], place[0]);
+  const auto v = lerp(lerp(c00, c10, place[1]), lerp(c01, c11, place[1]), place[2]);
+
+  // Its place in the table (a NaN goes to 0 here, and is emptied below), then the entries.
+  auto x = hn::Mul(hn::Sub(v, hn::Set(df, static_cast<float>(run.Lowest))),
+    hn::Set(df, static_cast<float>(run.Scale)));
+  x = hn::Min(hn::Max(x, zero), hn::Set(df, static_cast<float>(run.Top)));
+  const auto e = hn::Min(hn::ConvertTo(di, x), hn::Set(di, run.TopEntry));
+  const auto f = hn::Sub(x, hn::ConvertTo(df, e));
+  const auto entry = hn::ShiftLeft<2>(e);
+  const auto empty = hn::Ne(v, v);
+  const auto between = [&](int c) {
+    const auto below = hn::GatherIndex(df, run.Entries, hn::Add(entry, hn::Set(di, c)));
+    const auto above = hn::GatherIndex(df, run.Entries, hn::Add(entry, hn::Set(di, c + 4)));
+    return hn::IfThenZeroElse(empty, lerp(below, above, f));
+  };
+  const auto store = [&](hn::Vec<DF> w, double* to) {
+    hn::Store(hn::PromoteTo(dd, hn::LowerHalf(dfh, w)), dd, to + j);
+    hn::Store(hn::PromoteTo(dd, hn::UpperHalf(dfh, w)), dd, to + j + halfLanes);
+  };
+  const auto alpha = between(3);
+  store(alpha, out.Alpha);
+  double* const colours[3] = { out.Red, out.Green, out.Blue };
+  if (hn::AllTrue(df, hn::Eq(alpha, zero)))
+  {
+    // No lane has any opacity (as in the empty parts of a translucent leaf): the colour of a sample
+    // of opacity 0 is never used.
+    for (double* colour : colours)
+    {
+      store(zero, colour);
+    }
+    return;
+  }
+  for (int c = 0; c < 3; ++c)
+  {
+    store(between(c), colours[c]);
+  }
+}
+#endif
+
+/**
+ * Single-precision classification: whole vectors of twice the lanes of double, or, for a batch that
+ * fits in half a vector (a segment's first, which the ray may not outlive), half a vector, whose
+ * gathers cost half as much.
  */
 template <typename T>
 void ClassifyNarrow(const SampleRun& run, std::int64_t first, int count, ClassifiedSamples& out)
@@ -263,98 +367,17 @@ void ClassifyNarrow(const SampleRun& run, std::int64_t first, int count, Classif
   }
 #else
   const hn::ScalableTag<float> df;
-  const hn::RebindToSigned<decltype(df)> di;
-  const hn::Half<decltype(df)> dfh;
-  const hn::Rebind<double, decltype(dfh)> dd;
-  const hn::Rebind<std::int32_t, decltype(dd)> dih;
-  const int lanes = static_cast<int>(hn::Lanes(df));
-  const int halfLanes = static_cast<int>(hn::Lanes(dd));
-  const int used = (count + lanes - 1) / lanes * lanes; // whole vectors; the extra lanes are unused
-  const auto zero = hn::Zero(df);
-  const auto lerp = [](auto a, auto b, auto f) { return hn::Add(a, hn::Mul(f, hn::Sub(b, a))); };
-  for (int j = 0; j < used; j += lanes)
+  const hn::Half<decltype(df)> half;
+
+  if (count <= static_cast<int>(hn::Lanes(half)))
   {
-    // The points, in double precision, a half vector at a time; cells and places joined.
-    hn::Vec<decltype(di)> cell[3];
-    hn::Vec<decltype(df)> place[3];
-    hn::Vec<decltype(dih)> cells[2][3];
-    hn::Vec<decltype(dd)> places[2][3];
-    for (int h = 0; h < 2; ++h)
-    {
-      LocateLanes(dd, dih, run, first + j + h * halfLanes, cells[h], places[h]);
-    }
-    for (int a = 0; a < 3; ++a)
-    {
-      cell[a] = hn::Combine(di, cells[1][a], cells[0][a]);
-      place[a] = hn::Combine(df, hn::DemoteTo(dfh, places[1][a]), hn::DemoteTo(dfh, places[0][a]));
-    }
-    const auto index = CornerIndex(di, run, cell);
-
-    // The corners, and the trilinear value.
-    hn::Vec<decltype(df)> corner[8];
-    const std::int32_t sy = static_cast<std::int32_t>(run.RowStride);
-    const std::int32_t sz = static_cast<std::int32_t>(run.SliceStride);
-    const std::int32_t rowOffsets[4] = { 0, sy, sz, sy + sz };
-    if constexpr (std::is_same<T, float>::value)
-    {
-      const float* v = static_cast<const float*>(run.Voxels);
-      for (int r = 0; r < 4; ++r)
-      {
-        const auto at = hn::Add(index, hn::Set(di, rowOffsets[r]));
-        corner[2 * r] = hn::GatherIndex(df, v, at);
-        corner[2 * r + 1] = hn::GatherIndex(df, v, hn::Add(at, hn::Set(di, 1)));
-      }
-    }
-    else
-    {
-      constexpr std::int32_t size = sizeof(T);
-      const auto bytes = size == 2 ? hn::ShiftLeft<1>(index) : index;
-      for (int r = 0; r < 4; ++r)
-      {
-        hn::Vec<decltype(di)> a, b;
-        GatherPair<T>(di, run, hn::Add(bytes, hn::Set(di, rowOffsets[r] * size)), a, b);
-        corner[2 * r] = hn::ConvertTo(df, a);
-        corner[2 * r + 1] = hn::ConvertTo(df, b);
-      }
-    }
-    const auto c00 = lerp(corner[0], corner[1], place[0]);
-    const auto c10 = lerp(corner[2], corner[3], place[0]);
-    const auto c01 = lerp(corner[4], corner[5], place[0]);
-    const auto c11 = lerp(corner[6], corner[7], place[0]);
-    const auto v = lerp(lerp(c00, c10, place[1]), lerp(c01, c11, place[1]), place[2]);
-
-    // Its place in the table (a NaN goes to 0 here, and is emptied below), then the entries.
-    auto x = hn::Mul(hn::Sub(v, hn::Set(df, static_cast<float>(run.Lowest))),
-      hn::Set(df, static_cast<float>(run.Scale)));
-    x = hn::Min(hn::Max(x, zero), hn::Set(df, static_cast<float>(run.Top)));
-    const auto e = hn::Min(hn::ConvertTo(di, x), hn::Set(di, run.TopEntry));
-    const auto f = hn::Sub(x, hn::ConvertTo(df, e));
-    const auto entry = hn::ShiftLeft<2>(e);
-    const auto empty = hn::Ne(v, v);
-    const auto between = [&](int c) {
-      const auto below = hn::GatherIndex(df, run.Entries, hn::Add(entry, hn::Set(di, c)));
-      const auto above = hn::GatherIndex(df, run.Entries, hn::Add(entry, hn::Set(di, c + 4)));
-      return hn::IfThenZeroElse(empty, lerp(below, above, f));
-    };
-    const auto store = [&](hn::Vec<decltype(df)> w, double* to) {
-      hn::Store(hn::PromoteTo(dd, hn::LowerHalf(dfh, w)), dd, to + j);
-      hn::Store(hn::PromoteTo(dd, hn::UpperHalf(dfh, w)), dd, to + j + halfLanes);
-    };
-    const auto alpha = between(3);
-    store(alpha, out.Alpha);
-    double* const colours[3] = { out.Red, out.Green, out.Blue };
-    if (hn::AllTrue(df, hn::Eq(alpha, zero)))
-    {
-      for (double* colour : colours)
-      {
-        store(zero, colour);
-      }
-      continue;
-    }
-    for (int c = 0; c < 3; ++c)
-    {
-      store(between(c), colours[c]);
-    }
+    ClassifyNarrowVector<T>(half, run, first, 0, out);
+    return;
+  }
+  const int lanes = static_cast<int>(hn::Lanes(df));
+  for (int j = 0; j < count; j += lanes) // whole vectors; the extra lanes are unused
+  {
+    ClassifyNarrowVector<T>(df, run, first, j, out);
   }
 #endif
 }
