@@ -69,6 +69,13 @@ transfer function:
   --unit-distance U           scalar opacity unit distance, world units (1)
   --array NAME                point array to render (default: the active scalars)
 
+lighting (a white headlight: colour = (Ka + Kd |n.l|) C + Ks |n.l|^P, n the field's normal):
+  --shade                     light the samples (one rank only)
+  --ambient KA                ambient coefficient (0.1, as vtkVolumeProperty)
+  --diffuse KD                diffuse coefficient (0.7)
+  --specular KS               specular coefficient (0.2)
+  --specular-power P          specular power (10)
+
 ray casting:
   --sample-distance S         world distance between samples (half the smallest spacing)
   --leaf K                    octree leaf size in cells; 0 turns the octree off (8)
@@ -133,7 +140,8 @@ public:
       { "--no-early-termination", 0 }, { "--termination-opacity", 1 }, { "--threads", 1 },
       { "--segment-length", 1 }, { "--traversal", 1 }, { "--float-output", 1 }, { "--stats", 1 },
       { "--schedule", 1 }, { "--brick", 1 }, { "--cache-fraction", 1 }, { "--repeat", 1 }, { "--instruction-set", 1 },
-      { "--help", 0 } };
+      { "--shade", 0 }, { "--ambient", 1 }, { "--diffuse", 1 }, { "--specular", 1 },
+      { "--specular-power", 1 }, { "--help", 0 } };
     for (int i = 1; i < argc; ++i)
     {
       const std::string arg = argv[i];
@@ -413,6 +421,22 @@ int Run(int argc, char* argv[], MPISession& mpi)
       return Fail(error.empty() ? "--unit-distance must be positive" : error);
     }
     property->SetScalarOpacityUnitDistance(value[0]);
+  }
+  property->SetShade(options.Has("--shade") ? 1 : 0);
+  using Coefficient = void (vtkVolumeProperty::*)(double);
+  const std::pair<const char*, Coefficient> coefficients[] = { { "--ambient", &vtkVolumeProperty::SetAmbient },
+    { "--diffuse", &vtkVolumeProperty::SetDiffuse }, { "--specular", &vtkVolumeProperty::SetSpecular },
+    { "--specular-power", &vtkVolumeProperty::SetSpecularPower } };
+  for (const auto& coefficient : coefficients)
+  {
+    if (options.Has(coefficient.first))
+    {
+      if (!options.Numbers(coefficient.first, value, error) || !(value[0] >= 0))
+      {
+        return Fail(error.empty() ? std::string(coefficient.first) + " must be at least 0" : error);
+      }
+      (property->*coefficient.second)(value[0]);
+    }
   }
 
   // The caster.
@@ -705,6 +729,7 @@ int Run(int argc, char* argv[], MPISession& mpi)
   stats["image_size"].append(size[1]);
   stats["leaf_size"] = caster->GetLeafSize();
   stats["early_termination"] = caster->GetEarlyRayTermination();
+  stats["shade"] = caster->GetVolumeProperty()->GetShade() != 0;
   stats["ranks"] = mpi.Ranks();
   stats["instruction_set"] = orc::ClassifierTarget();
   if (mpi.Ranks() > 1)

@@ -16,6 +16,7 @@ set(nowrap_classes
 set(nowrap_headers
   orcRankLoop.h
   orcRayMarcher.h
+  orcShading.h
   orcSharedBuffer.h)
 
 vtk_module_add_module(OctreeRayCast::Filters

@@ -143,6 +143,19 @@ Ray RayCamera::PixelRay(int i, int j) const
   return ray;
 }
 
+void RayCamera::GetTowardsCamera(double towards[3]) const
+{
+  for (int k = 0; k < 3; ++k)
+  {
+    towards[k] = -this->Forward[k];
+  }
+}
+
+void RayCamera::GetWorldToIndex(double m[9]) const
+{
+  std::copy(this->WorldToIndex, this->WorldToIndex + 9, m);
+}
+
 bool RayCamera::ProjectIndexPoint(const double ijk[3], double pixel[2]) const
 {
   double world[3];

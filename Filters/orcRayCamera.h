@@ -58,6 +58,12 @@ public:
    */
   bool ProjectIndexPoint(const double ijk[3], double pixel[2]) const;
 
+  /// The unit vector, in world space, opposite the direction of projection: towards a headlight.
+  void GetTowardsCamera(double towards[3]) const;
+
+  /// The map from world to index space (linear part): the inverse of direction times spacing.
+  void GetWorldToIndex(double m[9]) const;
+
 private:
   double Eye[3], Forward[3], Right[3], Up[3];
   double HalfWidth = 0, HalfHeight = 0; // tangents for perspective, world lengths for parallel

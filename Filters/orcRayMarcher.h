@@ -45,6 +45,7 @@
 #include "orcMinMaxOctree.h"
 #include "orcRayCamera.h"
 #include "orcSampleClassifier.h"
+#include "orcShading.h"
 #include "orcTransferFunctionTable.h"
 
 #include <algorithm>
@@ -60,6 +61,7 @@ struct MarchSettings
 {
   double Step = 1.0;               // world distance between samples
   double TerminationOpacity = 2.0; // stop once opacity reaches this; above 1: only at T == 0
+  ShadingModel Shading;            // off by default; needs a flat volume (its gradient's stencil)
 };
 
 /// What marching did; summed over rays by the caller.
@@ -705,23 +707,75 @@ private:
     // Batches grow from one vector to MaxSamples: samples classified past the termination are wasted.
     ClassifiedSamples batch;
     int batchSize = this->Lanes;
+    const bool shaded = this->Settings.Shading.On;
     while (k <= last)
     {
       const int count = static_cast<int>(std::min<std::int64_t>(batchSize, last - k + 1));
       batchSize = std::min(2 * batchSize, static_cast<int>(ClassifiedSamples::MaxSamples));
       ClassifySamples<T>(run, k, count, batch);
-      for (int j = 0; j < count; ++j)
+      const int used = shaded ? this->CompositeLitBatch(run, k, count, batch, s)
+                              : this->CompositeBatch(count, batch, s);
+      k += used < 0 ? -used : count;
+      if (used < 0)
       {
-        if (CompositeSample(s, batch.Alpha[j], batch.Red[j], batch.Green[j], batch.Blue[j],
-              this->Settings.TerminationOpacity))
-        {
-          k += j + 1;
-          return true;
-        }
+        return true;
       }
-      k += count;
     }
     return false;
+  }
+
+  /// Composite a classified batch in order; -(samples used) if the ray finished in it, else count.
+  int CompositeBatch(int count, const ClassifiedSamples& batch, Composite& s) const
+  {
+    for (int j = 0; j < count; ++j)
+    {
+      if (CompositeSample(s, batch.Alpha[j], batch.Red[j], batch.Green[j], batch.Blue[j],
+            this->Settings.TerminationOpacity))
+      {
+        return -(j + 1);
+      }
+    }
+    return count;
+  }
+
+  /**
+   * CompositeBatch for lit samples, in two passes with the same arithmetic in the same order:
+   * opacity first (each sample's weight, and where the ray finishes), then the lighting of the
+   * samples used, which are independent of each other and so overlap in the processor, and their
+   * colours. Samples past the termination are never lit.
+   */
+  int CompositeLitBatch(const SampleRun& run, std::int64_t k, int count, ClassifiedSamples& batch,
+    Composite& s) const
+  {
+    double weight[ClassifiedSamples::MaxSamples];
+    int used = count;
+    bool finished = false;
+    for (int j = 0; j < count && !finished; ++j)
+    {
+      weight[j] = s.Transmittance * batch.Alpha[j];
+      s.Transmittance *= 1.0 - batch.Alpha[j];
+      finished = 1.0 - s.Transmittance >= this->Settings.TerminationOpacity || !(s.Transmittance > 0.0);
+      used = finished ? j + 1 : used;
+    }
+    for (int j = 0; j < used; ++j)
+    {
+      if (batch.Alpha[j] > 0.0)
+      {
+        // The sample's cell and place, found as the classifier found them.
+        const double t = run.Enter + (static_cast<double>(k + j) + 0.5) * run.Step;
+        int cell[3];
+        double place[3];
+        LocateInVolume(run.Origin, run.Direction, t, run.Upper, run.LastCell, cell, place);
+        this->LightSample(cell, place, batch.Red[j], batch.Green[j], batch.Blue[j]);
+      }
+    }
+    for (int j = 0; j < used; ++j)
+    {
+      s.Color[0] += weight[j] * batch.Red[j];
+      s.Color[1] += weight[j] * batch.Green[j];
+      s.Color[2] += weight[j] * batch.Blue[j];
+    }
+    return finished ? -used : count;
   }
 
   /// "Over", front to back; true if the ray is finished after it. Opacity 0 changes nothing.
@@ -790,9 +844,24 @@ private:
     {
       alpha = 1.0 - std::pow(1.0 - alpha, c.LastFraction);
     }
+    if (this->Settings.Shading.On && alpha > 0.0)
+    {
+      this->LightSample(cell, p, red, green, blue);
+    }
     // No test for alpha = 0: compositing it changes neither colour nor transmittance (the colours
     // are finite), and a branch that the data decides costs more than the arithmetic it saves.
     return CompositeSample(s, alpha, red, green, blue, this->Settings.TerminationOpacity);
+  }
+
+  /// Light a sample of opacity in place (orcShading.h): its gradient, then the headlight's model.
+  void LightSample(const int cell[3], const double place[3], double& red, double& green, double& blue) const
+  {
+    if constexpr (IsFlatSource<Source>::value)
+    {
+      double gradient[3];
+      InterpolatedGradient(this->Voxels.GetVoxels(), this->Dims, cell, place, gradient);
+      this->Settings.Shading.Light(this->Settings.Shading.Facing(gradient), red, green, blue);
+    }
   }
 
   static double Trilinear(const T* v, std::ptrdiff_t sy, std::ptrdiff_t sz, const double p[3])

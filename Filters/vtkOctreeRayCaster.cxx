@@ -388,6 +388,36 @@ double vtkOctreeRayCaster::GetScalarOpacityUnitDistance()
   return this->EditableProperty()->GetScalarOpacityUnitDistance();
 }
 
+void vtkOctreeRayCaster::SetShade(int shade)
+{
+  this->EditableProperty()->SetShade(shade);
+}
+
+int vtkOctreeRayCaster::GetShade()
+{
+  return this->EditableProperty()->GetShade();
+}
+
+void vtkOctreeRayCaster::SetAmbient(double ka)
+{
+  this->EditableProperty()->SetAmbient(ka);
+}
+
+void vtkOctreeRayCaster::SetDiffuse(double kd)
+{
+  this->EditableProperty()->SetDiffuse(kd);
+}
+
+void vtkOctreeRayCaster::SetSpecular(double ks)
+{
+  this->EditableProperty()->SetSpecular(ks);
+}
+
+void vtkOctreeRayCaster::SetSpecularPower(double p)
+{
+  this->EditableProperty()->SetSpecularPower(p);
+}
+
 void vtkOctreeRayCaster::SetCameraPosition(double x, double y, double z)
 {
   this->EditableCamera()->SetPosition(x, y, z);
@@ -670,6 +700,7 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
   orc::MarchSettings settings;
   settings.Step = setup.Step;
   settings.TerminationOpacity = this->EarlyRayTermination ? this->EarlyRayTerminationThreshold : 2.0;
+  this->SetUpShading(rays, settings.Shading);
   // One rank writes every pixel, straight to bytes (and floats, if asked for). Several ranks sum
   // their floats, so the pixels a rank does not compute must be 0.
   vtkNew<vtkFloatArray> rgba;
@@ -900,6 +931,12 @@ std::string vtkOctreeRayCaster::CheckInput(
     return problem.str();
   }
   const bool whole = std::equal(extent, extent + 6, setup.WholeExtent);
+  if (this->VolumeProperty->GetShade(0) && this->Controller &&
+    this->Controller->GetNumberOfProcesses() > 1)
+  {
+    // A gradient's stencil reaches a voxel past a brick's apron.
+    return "Shade is not supported on several ranks yet: render shaded volumes on one rank.";
+  }
   if (!whole && !(this->Controller && this->Controller->GetNumberOfProcesses() > 1))
   {
     return "The input holds only part of its whole extent; one rank renders whole volumes only.";
@@ -1011,6 +1048,21 @@ bool vtkOctreeRayCaster::SetUpRays(vtkImageData* input, const int wholeExtent[6]
   }
   input->TransformIndexToPhysicalPoint(wholeExtent[0], wholeExtent[2], wholeExtent[4], worldOrigin);
   return rays.Configure(view, width, height, worldOrigin, indexToWorld);
+}
+
+//------------------------------------------------------------------------------
+void vtkOctreeRayCaster::SetUpShading(const orc::RayCamera& rays, orc::ShadingModel& shading)
+{
+  vtkVolumeProperty* property = this->VolumeProperty;
+  shading.On = property->GetShade(0) != 0;
+  shading.Ambient = property->GetAmbient(0);
+  shading.Diffuse = property->GetDiffuse(0);
+  shading.Specular = property->GetSpecular(0);
+  shading.SpecularPower = property->GetSpecularPower(0);
+  double worldToIndex[9], towardsCamera[3];
+  rays.GetWorldToIndex(worldToIndex);
+  rays.GetTowardsCamera(towardsCamera);
+  shading.SetFrame(worldToIndex, towardsCamera);
 }
 
 //------------------------------------------------------------------------------

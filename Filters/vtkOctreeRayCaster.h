@@ -43,9 +43,14 @@
  * AbortExecute from a progress observer stops the march after the part: the render then succeeds with
  * a warning, and the pixels of the tasks not marched are left transparent.
  *
+ * With the property's Shade on, samples are lit by a white headlight with its Ambient, Diffuse,
+ * Specular and SpecularPower: colour = (Ka + Kd |n.l|) C + Ks |n.l|^P, with n the normal of the
+ * trilinear field in world space, from central differences (orcShading.h states the model).
+ *
  * @warning Only the first component of the scalars is rendered, with a single (non-independent)
- * transfer function; shading, gradient opacity, clipping planes, cropping and the camera's window
+ * transfer function; gradient opacity, clipping planes, cropping and the camera's window
  * centre and clipping range are not applied. Rays start at the camera position (t >= 0).
+ * Shading renders on one rank only: with several, the render fails with an error.
  *
  * @warning NaN voxels are treated as empty: a sample whose trilinear stencil touches one contributes
  * nothing. Infinite scalars are rejected.
@@ -72,6 +77,7 @@ class vtkVolumeProperty;
 namespace orc
 {
 class RayCamera;
+struct ShadingModel;
 }
 
 class OCTREERAYCASTFILTERS_EXPORT vtkOctreeRayCaster : public vtkImageAlgorithm
@@ -134,6 +140,21 @@ public:
   void RemoveAllScalarOpacityPoints();
   void SetScalarOpacityUnitDistance(double u);
   double GetScalarOpacityUnitDistance();
+  ///@}
+
+  ///@{
+  /**
+   * Lighting as numbers, for ParaView's properties and scripts: these edit the VolumeProperty's
+   * Shade, Ambient, Diffuse, Specular and SpecularPower (a property is made if none is set). With
+   * Shade on, samples are lit by a white headlight: colour = (Ka + Kd |n.l|) C + Ks |n.l|^P, n the
+   * normal of the trilinear field in world space (orcShading.h). One rank only, for now.
+   */
+  void SetShade(int shade);
+  int GetShade();
+  void SetAmbient(double ka);
+  void SetDiffuse(double kd);
+  void SetSpecular(double ks);
+  void SetSpecularPower(double p);
   ///@}
 
   ///@{
@@ -356,6 +377,8 @@ private:
   std::string CheckInput(vtkImageData* input, vtkInformationVector** inputVector, Setup& setup);
   void TabulateTransferFunction(const double range[2], double step, double unitDistance);
   bool SetUpRays(vtkImageData* input, const int wholeExtent[6], orc::RayCamera& rays);
+  /// The property's lighting, under a headlight of the view.
+  void SetUpShading(const orc::RayCamera& rays, orc::ShadingModel& shading);
   vtkSmartPointer<vtkUnsignedCharArray> CompositeOverBackground(vtkFloatArray* rgba);
   /// The private controller of the ranks (made collectively once), or null for one process.
   vtkMPIController* RankController();

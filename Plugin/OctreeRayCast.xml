@@ -52,6 +52,25 @@
         <Documentation>World distance over which a sample's opacity holds (as vtkVolumeProperty's).</Documentation>
       </DoubleVectorProperty>
 
+      <IntVectorProperty name="Shade" command="SetShade" number_of_elements="1" default_values="0">
+        <BooleanDomain name="bool"/>
+        <Documentation>Light the samples with a white headlight: colour = (Ambient + Diffuse |n.l|) C +
+          Specular |n.l|^SpecularPower, n the normal of the trilinear field. One rank only.</Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="Ambient" command="SetAmbient" number_of_elements="1" default_values="0.1">
+        <DoubleRangeDomain name="range" min="0" max="1"/>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="Diffuse" command="SetDiffuse" number_of_elements="1" default_values="0.7">
+        <DoubleRangeDomain name="range" min="0" max="1"/>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="Specular" command="SetSpecular" number_of_elements="1" default_values="0.2">
+        <DoubleRangeDomain name="range" min="0" max="1"/>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="SpecularPower" command="SetSpecularPower" number_of_elements="1"
+        default_values="10">
+        <DoubleRangeDomain name="range" min="0" max="128"/>
+      </DoubleVectorProperty>
+
       <IntVectorProperty name="AutoCamera" command="SetAutoCamera" number_of_elements="1" default_values="1">
         <BooleanDomain name="bool"/>
         <Documentation>Frame the volume as ResetCamera would, looking along the camera's direction; off: use the camera below as given.</Documentation>

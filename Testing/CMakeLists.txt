@@ -11,6 +11,7 @@ add_executable(OctreeRayCastTests
   Cxx/TestMinMaxOctree.cxx
   Cxx/TestOctreeEquivalence.cxx
   Cxx/TestProgressAndAbort.cxx
+  Cxx/TestShading.cxx
   Cxx/TestSharedBufferParts.cxx
   Cxx/TestTransferFunctionTable.cxx)
 target_link_libraries(OctreeRayCastTests PRIVATE

@@ -1,8 +1,10 @@
 """Render the CT head with the Octree Ray Cast filter from pvbatch, and save the image.
 
     PYTHONPATH=<python3-paraview>/usr/lib/python3/dist-packages \\
-      pvbatch Examples/ParaView/pvbatch_render.py PLUGIN.so IN.vti OUT.png [SIZE]
+      pvbatch Examples/ParaView/pvbatch_render.py PLUGIN.so IN.vti OUT.png [SIZE] [--shade]
     mpirun -np 2 pvbatch Examples/ParaView/pvbatch_render.py PLUGIN.so IN.vti OUT.png [SIZE]
+
+--shade lights the volume with VTK's default coefficients (one rank only).
 
 With several ranks, every rank runs the filter (bricks shared, tasks stolen) and the image is
 gathered to rank 0, which writes it. (ParaView's own PNG writer refuses image data in parallel
@@ -14,10 +16,11 @@ from paraview.simple import LoadPlugin, XMLImageDataReader
 from vtkmodules.vtkIOImage import vtkPNGWriter
 from vtkmodules.vtkImagingCore import vtkImageExtractComponents
 
-if len(sys.argv) not in (4, 5):
+arguments = [a for a in sys.argv[1:] if a != "--shade"]
+if len(arguments) not in (3, 4):
     sys.exit(__doc__)
-plugin, volume, image = sys.argv[1:4]
-size = int(sys.argv[4]) if len(sys.argv) == 5 else 512
+plugin, volume, image = arguments[:3]
+size = int(arguments[3]) if len(arguments) == 4 else 512
 LoadPlugin(plugin, remote=False, ns=globals())
 
 reader = XMLImageDataReader(FileName=[volume])
@@ -32,6 +35,7 @@ caster.AutoCamera = 1
 caster.CameraPosition = [0, 1, 0]  # framed from the front (+y), +z up
 caster.CameraFocalPoint = [0, 0, 0]
 caster.CameraViewUp = [0, 0, 1]
+caster.Shade = 1 if "--shade" in sys.argv[1:] else 0
 caster.UpdatePipeline()
 
 # pvbatch runs this script on rank 0, where the filter's output holds the gathered image.

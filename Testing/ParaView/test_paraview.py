@@ -38,9 +38,9 @@ def paraview_env(**extra):
 
 
 class ParaViewPlugin(unittest.TestCase):
-    def pvbatch(self, ranks, out):
+    def pvbatch(self, ranks, out, *extra):
         command = [A.pvbatch, os.path.join(A.examples, "pvbatch_render.py"), A.plugin,
-                   os.path.join(A.data, "cthead.vti"), out, "256"]
+                   os.path.join(A.data, "cthead.vti"), out, "256", *extra]
         if ranks > 1:
             command = [A.mpiexec, "-np", str(ranks), *command]
         return subprocess.run(command, capture_output=True, text=True, env=paraview_env(), timeout=300)
@@ -59,6 +59,18 @@ class ParaViewPlugin(unittest.TestCase):
             self.assertLessEqual(diff.max(), MAX_LEVELS)
             self.assertLessEqual((diff > 2).mean(), MAX_SHARE_OFF_BY_2)
         self.assertTrue((images[1] == images[2]).all(), "1 and 2 ranks differ")
+
+    def test_pvbatch_shaded_matches_the_standalone_shaded_baseline(self):
+        out = os.path.join(A.work, "pvbatch-shaded.png")
+        result = self.pvbatch(1, out, "--shade")
+        self.assertEqual(result.returncode, 0, result.stdout + result.stderr)
+        image = read_png(out)[..., :3]
+        diff = np.abs(image - read_png(os.path.join(A.baselines, "cthead-ct-bone-shaded-256.png"))[..., :3])
+        print(f"pvbatch, shaded: max difference {diff.max()} from the baseline", file=sys.stderr)
+        self.assertLessEqual(diff.max(), MAX_LEVELS)
+        self.assertLessEqual((diff > 2).mean(), MAX_SHARE_OFF_BY_2)
+        flat = read_png(os.path.join(A.baselines, "cthead-ct-bone-256.png"))[..., :3]
+        self.assertGreater(np.abs(image - flat).mean(), 1.0, "Shade changed nothing")
 
     def test_gui_loads_applies_and_shows(self):
         config = os.path.join(A.work, "config", "ParaView")

@@ -84,6 +84,12 @@ class MPIPrograms(unittest.TestCase):
         self.assertNotEqual(result.returncode, 0)
         self.assertIn("CacheFraction", result.stderr)
 
+    def test_orc_render_shade_on_several_ranks_is_a_clear_error(self):
+        # Shading is one rank only for now: every rank must stop with the reason, none hang.
+        result = mpirun(2, ORC_RENDER, CT_HEAD, self.path("shaded.png"), "--shade", "--size", "32", "32")
+        self.assertNotEqual(result.returncode, 0)
+        self.assertIn("Shade is not supported on several ranks", result.stderr)
+
     def test_python_example_with_mpi4py(self):
         env = dict(os.environ)
         one = subprocess.run([sys.executable, PYTHON_EXAMPLE, CT_HEAD, self.path("p1.png")],

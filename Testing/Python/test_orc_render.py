@@ -47,13 +47,15 @@ class OrcRender(unittest.TestCase):
         return os.path.join(self.tmp.name, name)
 
     def test_ct_head_matches_baseline(self):
-        for preset in ("ct-bone", "ct-skin-bone"):
-            with self.subTest(preset=preset):
-                out, stats = self.path(f"{preset}.png"), self.path(f"{preset}.json")
-                result = run(CT_HEAD, out, "--preset", preset, "--size", "256", "256", "--stats", stats)
+        for preset, lighting in (("ct-bone", ()), ("ct-skin-bone", ()), ("ct-bone", ("--shade",))):
+            name = preset + ("-shaded" if lighting else "")
+            with self.subTest(baseline=name):
+                out, stats = self.path(f"{name}.png"), self.path(f"{name}.json")
+                result = run(CT_HEAD, out, "--preset", preset, "--size", "256", "256", "--stats", stats,
+                             *lighting)
                 self.assertEqual(result.returncode, 0, result.stderr)
                 self.assertIn("wrote", result.stdout)
-                baseline = os.path.join(BASELINE_DIR, f"cthead-{preset}-256.png")
+                baseline = os.path.join(BASELINE_DIR, f"cthead-{name}-256.png")
                 if UPDATE:
                     os.replace(out, baseline)
                     continue
@@ -86,6 +88,18 @@ class OrcRender(unittest.TestCase):
         self.assertLessEqual(stats["rays"], 64 * 48)
         self.assertGreater(stats["samples"], stats["rays"])
 
+    def test_shade_lights_the_head_and_says_so(self):
+        flat, lit, stats = self.path("flat.png"), self.path("lit.png"), self.path("lit.json")
+        self.assertEqual(run(CT_HEAD, flat, "--size", "96", "96").returncode, 0)
+        result = run(CT_HEAD, lit, "--size", "96", "96", "--shade", "--ambient", "0.2", "--diffuse", "0.8",
+                     "--specular", "0.3", "--specular-power", "20", "--stats", stats)
+        self.assertEqual(result.returncode, 0, result.stderr)
+        with open(stats) as f:
+            self.assertTrue(json.load(f)["shade"])
+        a, b = read_png(flat).astype(int), read_png(lit).astype(int)
+        self.assertGreater(np.abs(a - b).mean(), 1.0)  # lighting changed the picture
+        self.assertEqual(b[:8, :8].max(), 0)           # and not the empty corners
+
     def test_transfer_function_file_and_float_output(self):
         tf = self.path("tf.json")
         with open(tf, "w") as f:
@@ -110,6 +124,8 @@ class OrcRender(unittest.TestCase):
             ([CT_HEAD, out, "--transfer-function", "/nonexistent.json"], "cannot open"),
             ([CT_HEAD, out, "--bogus"], "unknown option"),
             ([CT_HEAD, out, "--traversal", "zigzag"], "--traversal"),
+            ([CT_HEAD, out, "--shade", "--ambient", "-1"], "--ambient"),
+            ([CT_HEAD, out, "--specular-power", "x"], "not a number"),
             ([CT_HEAD, out, "--camera-position", "0", "0", "0", "--focal-point", "0", "0", "0"],
              "Degenerate view"),
             ([CT_HEAD, "/nonexistent-dir/x.png"], "could not write"),
