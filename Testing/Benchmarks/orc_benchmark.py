@@ -71,7 +71,10 @@ class Volume:
         self.voxel = min(abs(s) for s in self.spacing)
 
 
-def vtk_property(tf, unit):
+SHADING = (0.1, 0.7, 0.2, 10.0)  # vtkVolumeProperty's default ambient, diffuse, specular, power
+
+
+def vtk_property(tf, unit, shade=False):
     colors, opacities = tf
     ctf = vtk.vtkColorTransferFunction()
     for x, r, g, b in colors:
@@ -84,7 +87,11 @@ def vtk_property(tf, unit):
     prop.SetScalarOpacity(otf)
     prop.SetScalarOpacityUnitDistance(unit)
     prop.SetInterpolationTypeToLinear()  # VTK 9.7 defaults to nearest
-    prop.ShadeOff()
+    prop.SetShade(1 if shade else 0)
+    prop.SetAmbient(SHADING[0])
+    prop.SetDiffuse(SHADING[1])
+    prop.SetSpecular(SHADING[2])
+    prop.SetSpecularPower(SHADING[3])
     return prop
 
 
@@ -171,7 +178,7 @@ class Bench:
         return read_png(png), report
 
     # -- VTK's mappers, in this process ----------------------------------------------------------
-    def peer(self, kind, volume, tf, camera, step, threads=None, repeats=None):
+    def peer(self, kind, volume, tf, camera, step, threads=None, repeats=None, shade=False):
         repeats = self.repeats if repeats is None else repeats
         window = vtk.vtkRenderWindow()
         window.SetOffScreenRendering(1)
@@ -195,7 +202,7 @@ class Bench:
         mapper.SetInputData(volume.image)
         actor = vtk.vtkVolume()
         actor.SetMapper(mapper)
-        actor.SetProperty(vtk_property(tf, volume.voxel))
+        actor.SetProperty(vtk_property(tf, volume.voxel, shade))
         renderer.AddVolume(actor)
         renderer.GetActiveCamera().DeepCopy(camera)
         window.Render()  # warm: textures, tables, threads
@@ -406,8 +413,35 @@ class Bench:
         writer.SetInputData(image)
         writer.Write()
 
+    def shading(self):
+        """Shaded against flat, for this caster and both peers, each with VTK's default coefficients."""
+        lighting = ["--shade", "--ambient", str(SHADING[0]), "--diffuse", str(SHADING[1]),
+                    "--specular", str(SHADING[2]), "--specular-power", str(SHADING[3])]
+        fractions = [0.5] if self.quick else [1.0, 0.5]
+        rows = []
+        for vname, volume in self.volumes.items():
+            camera = front_camera(volume, self.size)
+            tf = TRANSFER_FUNCTIONS[vname]["bone"]
+            for fraction in fractions:
+                step = volume.voxel * fraction
+                row = {"volume": vname, "tf": "bone", "step_voxels": fraction}
+                for shade in (False, True):
+                    log(f"shading: {vname} step {fraction} voxel, shade {shade}")
+                    image, report = self.ours(volume, tf, camera, step,
+                                              ["--threads", str(self.threads), *(lighting if shade else [])])
+                    row[f"ours_{'shaded' if shade else 'flat'}"] = summary(report["repeat_seconds"])
+                    if shade and fraction == 0.5:
+                        self.save_image(image, f"{vname}-bone-shaded-ours.png")
+                    for kind in ("fixedpoint", "gpu"):
+                        image, times = self.peer(kind, volume, tf, camera, step, shade=shade)
+                        row[f"{kind}_{'shaded' if shade else 'flat'}"] = summary(times)
+                        if shade and fraction == 0.5:
+                            self.save_image(image, f"{vname}-bone-shaded-{kind}.png")
+                rows.append(row)
+        self.results["shading"] = rows
+
     STUDIES = ("speed_against_error", "leaf_sizes", "ranks", "cache_fractions", "orders_and_schedules",
-               "worst_case")
+               "worst_case", "shading")
 
     def run(self):
         os.makedirs(os.path.join(self.args.out, "images"), exist_ok=True)

@@ -267,6 +267,28 @@ def write(results, out):
               f"FixedPoint {ms(w['fixedpoint_seconds'])} ms for about {w['fixedpoint_estimated_samples']:,.0f} "
               f"samples (one per step along each chord) = **{w['fixedpoint_samples_per_second'] / 1e6:.1f} M "
               f"samples/s**.\n")
+    if results.get("shading"):
+        md.append("## 6b. Shading\n")
+        md.append("The bone transfer function lit with VTK's default coefficients (ambient 0.1, diffuse 0.7, "
+                  "specular 0.2, power 10) under each renderer's headlight, against the same render flat; the "
+                  "models differ in detail (this caster's is stated in `Filters/orcShading.h`), so only times "
+                  "are compared. Target (the shading issue): ours shaded / ours flat at most 1.6.\n\n")
+        rows = []
+        for r in results["shading"]:
+            cost = r["ours_shaded"]["median"] / r["ours_flat"]["median"]
+            rows.append([r["volume"], r["tf"], r["step_voxels"], ms(r["ours_flat"]), ms(r["ours_shaded"]),
+                         f"{cost:.2f}", ok(cost <= 1.6), ms(r["fixedpoint_shaded"]),
+                         f"{r['fixedpoint_shaded']['median'] / r['ours_shaded']['median']:.2f}",
+                         ms(r["gpu_shaded"]), f"{r['gpu_shaded']['median'] / r['ours_shaded']['median']:.2f}",
+                         f"{r['fixedpoint_shaded']['median'] / r['fixedpoint_flat']['median']:.2f}",
+                         f"{r['gpu_shaded']['median'] / r['gpu_flat']['median']:.2f}"])
+        md.append(table(["volume", "tf", "step", "ours flat ms", "ours shaded ms", "shaded / flat", "≤ 1.6",
+                         "FixedPoint shaded ms", "FixedPoint / ours", "GPU shaded ms", "GPU / ours",
+                         "FixedPoint shaded / flat", "GPU shaded / flat"], rows))
+        names = sorted({r["volume"] for r in results["shading"]})
+        md.append("Shaded at step 0.5 voxel: ours, FixedPoint, GPU\n\n" + "\n\n".join(
+            " ".join(f"![{k}](images/{v}-bone-shaded-{k}.png)" for k in ("ours", "fixedpoint", "gpu"))
+            for v in names) + "\n")
     md.append("## Images (step 0.5 voxel)\n")
     for r in sorted({(r["volume"], r["tf"]) for r in results["speed_error"]}):
         name = f"{r[0]}-{r[1]}"
