@@ -195,6 +195,12 @@ public:
       this->UsesClassifier = true; // bricks are small (BrickSize cubed)
     }
     this->Lanes = ClassifierLanes();
+    if (settings.Shading.On && IsFlatSource<Source>::value)
+    {
+      this->Shaded = true;
+      this->SingleLighting = settings.Shading.Terms<float>(dims);
+      this->DoubleLighting = settings.Shading.Terms<double>(dims);
+    }
   }
 
   /// One ray in flight: its chord, what it has composited, and where its walk is.
@@ -616,6 +622,8 @@ private:
     run.SliceStride = this->Voxels.GetSliceStride();
     run.LastWord = static_cast<std::int32_t>(this->Voxels.GetNumberOfVoxels() * sizeof(T) - 4);
     std::fill(run.CellOrigin, run.CellOrigin + 3, 0);
+    // Single-precision samples are lit in the classifier's lanes; the others as they are composited.
+    run.Lighting = this->Shaded && SampledInSinglePrecision<T>() ? &this->SingleLighting : nullptr;
     return this->ClassifyAndComposite(run, k, last, s);
   }
 
@@ -707,14 +715,14 @@ private:
     // Batches grow from one vector to MaxSamples: samples classified past the termination are wasted.
     ClassifiedSamples batch;
     int batchSize = this->Lanes;
-    const bool shaded = this->Settings.Shading.On;
+    const bool litHere = this->Shaded && !SampledInSinglePrecision<T>();
     while (k <= last)
     {
       const int count = static_cast<int>(std::min<std::int64_t>(batchSize, last - k + 1));
       batchSize = std::min(2 * batchSize, static_cast<int>(ClassifiedSamples::MaxSamples));
       ClassifySamples<T>(run, k, count, batch);
-      const int used = shaded ? this->CompositeLitBatch(run, k, count, batch, s)
-                              : this->CompositeBatch(count, batch, s);
+      const int used = litHere ? this->CompositeLitBatch(run, k, count, batch, s)
+                               : this->CompositeBatch(count, batch, s);
       k += used < 0 ? -used : count;
       if (used < 0)
       {
@@ -739,7 +747,7 @@ private:
   }
 
   /**
-   * CompositeBatch for lit samples, in two passes with the same arithmetic in the same order:
+   * CompositeBatch for samples lit here (double precision), in two passes with the same arithmetic in the same order:
    * opacity first (each sample's weight, and where the ray finishes), then the lighting of the
    * samples used, which are independent of each other and so overlap in the processor, and their
    * colours. Samples past the termination are never lit.
@@ -766,7 +774,11 @@ private:
         int cell[3];
         double place[3];
         LocateInVolume(run.Origin, run.Direction, t, run.Upper, run.LastCell, cell, place);
-        this->LightSample(cell, place, batch.Red[j], batch.Green[j], batch.Blue[j]);
+        double rgb[3] = { batch.Red[j], batch.Green[j], batch.Blue[j] };
+        this->LightWide(cell, place, rgb);
+        batch.Red[j] = rgb[0];
+        batch.Green[j] = rgb[1];
+        batch.Blue[j] = rgb[2];
       }
     }
     for (int j = 0; j < used; ++j)
@@ -812,6 +824,10 @@ private:
       {
         return false; // NaN stencil: empty
       }
+      if (this->Shaded && rgba[3] > 0.0f)
+      {
+        this->LightNarrow(cell, p, rgba);
+      }
       red = rgba[0];
       green = rgba[1];
       blue = rgba[2];
@@ -836,31 +852,41 @@ private:
       const float* lo = this->Entries + 4 * e;
       const auto between = [f](double a, double b) { return a + f * (b - a); }; // as the classifier
       alpha = between(lo[3], lo[7]);
-      red = between(lo[0], lo[4]);
-      green = between(lo[1], lo[5]);
-      blue = between(lo[2], lo[6]);
+      double rgb[3] = { between(lo[0], lo[4]), between(lo[1], lo[5]), between(lo[2], lo[6]) };
+      if (this->Shaded && alpha > 0.0)
+      {
+        this->LightWide(cell, p, rgb);
+      }
+      red = rgb[0];
+      green = rgb[1];
+      blue = rgb[2];
     }
     if (LastOfRay && c.LastFraction < 1.0)
     {
       alpha = 1.0 - std::pow(1.0 - alpha, c.LastFraction);
-    }
-    if (this->Settings.Shading.On && alpha > 0.0)
-    {
-      this->LightSample(cell, p, red, green, blue);
     }
     // No test for alpha = 0: compositing it changes neither colour nor transmittance (the colours
     // are finite), and a branch that the data decides costs more than the arithmetic it saves.
     return CompositeSample(s, alpha, red, green, blue, this->Settings.TerminationOpacity);
   }
 
-  /// Light a sample of opacity in place (orcShading.h): its gradient, then the headlight's model.
-  void LightSample(const int cell[3], const double place[3], double& red, double& green, double& blue) const
+  /// Light a double-precision sample's colour in place (orcShading.h), as CompositeLitBatch does.
+  void LightWide(const int cell[3], const double place[3], double rgb[3]) const
   {
     if constexpr (IsFlatSource<Source>::value)
     {
-      double gradient[3];
-      InterpolatedGradient(this->Voxels.GetVoxels(), this->Dims, cell, place, gradient);
-      this->Settings.Shading.Light(this->Settings.Shading.Facing(gradient), red, green, blue);
+      LightSampleColour(this->Voxels.GetVoxels(), this->DoubleLighting, cell, place, rgb);
+    }
+  }
+
+  /// Light a single-precision sample's colour in place, as the classifier's lanes do.
+  void LightNarrow(const int cell[3], const double place[3], float rgba[4]) const
+  {
+    if constexpr (IsFlatSource<Source>::value)
+    {
+      const float at[3] = { static_cast<float>(place[0]), static_cast<float>(place[1]),
+        static_cast<float>(place[2]) };
+      LightSampleColour(this->Voxels.GetVoxels(), this->SingleLighting, cell, at, rgba);
     }
   }
 
@@ -894,6 +920,9 @@ private:
   MarchSettings Settings;
   bool UsesClassifier = false; // runs are classified in SIMD lanes (flat volumes under 2 GiB)
   int Lanes = 1;               // the classifier's lanes (doubles per vector)
+  bool Shaded = false;         // samples are lit (a flat volume, Shade on)
+  LightingTerms<float> SingleLighting{};
+  LightingTerms<double> DoubleLighting{};
 };
 
 /// One composited pixel over an opaque background, to 8 bits: c + (1 - a) background, and a.

@@ -230,6 +230,143 @@ void Classify(const SampleRun& run, std::int64_t first, int count, ClassifiedSam
 }
 
 #if HWY_TARGET != HWY_SCALAR
+/// Each lane's voxel at element index `at` of the run's voxels and the one after it along x, as floats.
+template <typename T, class DF, class DI>
+HWY_INLINE void ReadPair(DF df, DI di, const SampleRun& run, hn::Vec<DI> at, hn::Vec<DF>& first,
+  hn::Vec<DF>& second)
+{
+  if constexpr (std::is_same<T, float>::value)
+  {
+    const float* v = static_cast<const float*>(run.Voxels);
+    first = hn::GatherIndex(df, v, at);
+    second = hn::GatherIndex(df, v, hn::Add(at, hn::Set(di, 1)));
+  }
+  else
+  {
+    hn::Vec<DI> a, b;
+    GatherPair<T>(di, run, sizeof(T) == 2 ? hn::ShiftLeft<1>(at) : at, a, b);
+    first = hn::ConvertTo(df, a);
+    second = hn::ConvertTo(df, b);
+  }
+}
+
+/**
+ * Light the lanes' colours (orc::LightSampleColour across lanes, operation by operation): the
+ * gradient from the voxels' central differences around each lane's cell, read as x pairs beside
+ * the cell's corners (`corner`, [2 (y + 2 z) + x]); |n.l|; then (Ka + Kd |n.l|) C + Ks |n.l|^P.
+ */
+template <typename T, class DF, class DI>
+HWY_INLINE void LightLanes(DF df, DI di, const SampleRun& run, hn::Vec<DI> index, const hn::Vec<DI>* cell,
+  const hn::Vec<DF>* place, const hn::Vec<DF>* corner, hn::Vec<DF>* rgb)
+{
+  const LightingTerms<float>& l = *run.Lighting;
+  const std::int32_t stride[3] = { 1, static_cast<std::int32_t>(run.RowStride),
+    static_cast<std::int32_t>(run.SliceStride) };
+  const auto lerp = [](auto a, auto b, auto f) { return hn::Add(a, hn::Mul(f, hn::Sub(b, a))); };
+  const auto half = hn::Set(df, 0.5f), one = hn::Set(df, 1.0f);
+  const auto voxel = [&](int x, int y, int z) { return corner[2 * (y + 2 * z) + x]; };
+  hn::Vec<DF> g[3];
+  for (int a = 0; a < 3; ++a)
+  {
+    const auto hasBefore = hn::Gt(cell[a], hn::Zero(di));
+    const auto hasAfter = hn::Lt(cell[a], hn::Set(di, l.Dims[a] - 2));
+    const auto nearScale = hn::IfThenElse(hn::RebindMask(df, hasBefore), half, one);
+    const auto farScale = hn::IfThenElse(hn::RebindMask(df, hasAfter), half, one);
+    // The element offsets of the voxel before the cell and of the one after it, along a, from a
+    // corner (where there is none, the corner itself, or the cell's far corner).
+    const auto before = hn::Neg(hn::IfThenElseZero(hasBefore, hn::Set(di, stride[a])));
+    const auto after = hn::IfThenElse(hasAfter, hn::Set(di, 2 * stride[a]), hn::Set(di, stride[a]));
+    hn::Vec<DF> edge[2][2]; // [along b][along c], with b, c the next two axes after a
+    const auto end = [&](hn::Vec<DF> v0, hn::Vec<DF> v1, hn::Vec<DF> previous, hn::Vec<DF> next) {
+      return lerp(hn::Mul(hn::Sub(v1, previous), nearScale), hn::Mul(hn::Sub(next, v0), farScale), place[a]);
+    };
+    for (int m = 0; m < 2; ++m)
+    {
+      for (int n = 0; n < 2; ++n)
+      {
+        hn::Vec<DF> previous, next, unused;
+        if (a == 0) // edges along x at (y, z) = (m, n): pairs beside the cell on its row
+        {
+          const auto row = hn::Add(index, hn::Set(di, m * stride[1] + n * stride[2]));
+          ReadPair<T>(df, di, run, hn::Add(row, before), previous, unused);
+          ReadPair<T>(df, di, run, hn::Add(hn::Add(row, after), hn::Set(di, -1)), unused, next);
+          edge[m][n] = end(voxel(0, m, n), voxel(1, m, n), previous, next);
+        }
+        else if (n == 0) // along y or z: one pair gives both x ends, for edges [m][0] and [m][1]
+        {
+          const int other = a == 1 ? m * stride[2] : m * stride[1]; // the z (for y) or y (for z) offset
+          const auto row = hn::Add(index, hn::Set(di, other));
+          hn::Vec<DF> previous1, next1;
+          ReadPair<T>(df, di, run, hn::Add(row, before), previous, previous1);
+          ReadPair<T>(df, di, run, hn::Add(row, after), next, next1);
+          if (a == 1) // edges along y: [z][x]
+          {
+            edge[m][0] = end(voxel(0, 0, m), voxel(0, 1, m), previous, next);
+            edge[m][1] = end(voxel(1, 0, m), voxel(1, 1, m), previous1, next1);
+          }
+          else // edges along z: [x][y], so this row (y = m) gives [0][m] and [1][m]
+          {
+            edge[0][m] = end(voxel(0, m, 0), voxel(0, m, 1), previous, next);
+            edge[1][m] = end(voxel(1, m, 0), voxel(1, m, 1), previous1, next1);
+          }
+        }
+      }
+    }
+    const int b = (a + 1) % 3, c = (a + 2) % 3;
+    g[a] = lerp(lerp(edge[0][0], edge[1][0], place[b]), lerp(edge[0][1], edge[1][1], place[b]), place[c]);
+  }
+
+  // |n.l|, as orc::Facing.
+  const float* m = l.GradientToWorld;
+  hn::Vec<DF> w[3];
+  for (int r = 0; r < 3; ++r)
+  {
+    w[r] = hn::Add(hn::Add(hn::Mul(hn::Set(df, m[3 * r]), g[0]), hn::Mul(hn::Set(df, m[3 * r + 1]), g[1])),
+      hn::Mul(hn::Set(df, m[3 * r + 2]), g[2]));
+  }
+  const auto squared = hn::Add(hn::Add(hn::Mul(w[0], w[0]), hn::Mul(w[1], w[1])), hn::Mul(w[2], w[2]));
+  const auto dot = hn::Add(hn::Add(hn::Mul(w[0], hn::Set(df, l.ToLight[0])), hn::Mul(w[1], hn::Set(df, l.ToLight[1]))),
+    hn::Mul(w[2], hn::Set(df, l.ToLight[2])));
+  auto facing = hn::Div(hn::Abs(dot), hn::Sqrt(squared));
+  facing = hn::IfThenElse(hn::Lt(facing, one), facing, one);
+  const auto valid =
+    hn::And(hn::Gt(squared, hn::Zero(df)), hn::Lt(squared, hn::Set(df, std::numeric_limits<float>::infinity())));
+  facing = hn::IfThenElse(valid, facing, one);
+
+  // (Ka + Kd |n.l|) C + Ks |n.l|^P, as orc::LightColour and orc::Highlight.
+  const auto lit = hn::Add(hn::Set(df, l.Ambient), hn::Mul(hn::Set(df, l.Diffuse), facing));
+  auto highlight = hn::Zero(df);
+  if (l.Specular > 0.0f)
+  {
+    auto power = hn::Zero(df);
+    if (l.WholePower >= 0)
+    {
+      power = one;
+      auto square = facing;
+      for (unsigned n = static_cast<unsigned>(l.WholePower); n != 0; n >>= 1)
+      {
+        power = (n & 1u) ? hn::Mul(power, square) : power;
+        square = hn::Mul(square, square);
+      }
+    }
+    else
+    {
+      HWY_ALIGN float lanes[ClassifiedSamples::MaxSamples];
+      hn::Store(facing, df, lanes);
+      for (std::size_t i = 0; i < hn::Lanes(df); ++i)
+      {
+        lanes[i] = std::pow(lanes[i], l.SpecularPower);
+      }
+      power = hn::Load(df, lanes);
+    }
+    highlight = hn::Mul(hn::Set(df, l.Specular), power);
+  }
+  for (int c = 0; c < 3; ++c)
+  {
+    rgb[c] = hn::Add(hn::Mul(lit, rgb[c]), highlight);
+  }
+}
+
 /**
  * One vector of single-precision samples (orc::SampledInSinglePrecision), first + j onward, one per
  * lane of df: the points found as two halves of doubles, their cells and places (rounded to float)
@@ -269,27 +406,9 @@ HWY_INLINE void ClassifyNarrowVector(
   const std::int32_t sy = static_cast<std::int32_t>(run.RowStride);
   const std::int32_t sz = static_cast<std::int32_t>(run.SliceStride);
   const std::int32_t rowOffsets[4] = { 0, sy, sz, sy + sz };
-  if constexpr (std::is_same<T, float>::value)
+  for (int r = 0; r < 4; ++r)
   {
-    const float* v = static_cast<const float*>(run.Voxels);
-    for (int r = 0; r < 4; ++r)
-    {
-      const auto at = hn::Add(index, hn::Set(di, rowOffsets[r]));
-      corner[2 * r] = hn::GatherIndex(df, v, at);
-      corner[2 * r + 1] = hn::GatherIndex(df, v, hn::Add(at, hn::Set(di, 1)));
-    }
-  }
-  else
-  {
-    constexpr std::int32_t size = sizeof(T);
-    const auto bytes = size == 2 ? hn::ShiftLeft<1>(index) : index;
-    for (int r = 0; r < 4; ++r)
-    {
-      hn::Vec<decltype(di)> a, b;
-      GatherPair<T>(di, run, hn::Add(bytes, hn::Set(di, rowOffsets[r] * size)), a, b);
-      corner[2 * r] = hn::ConvertTo(df, a);
-      corner[2 * r + 1] = hn::ConvertTo(df, b);
-    }
+    ReadPair<T>(df, di, run, hn::Add(index, hn::Set(di, rowOffsets[r])), corner[2 * r], corner[2 * r + 1]);
   }
   const auto c00 = lerp(corner[0], corner[1], place[0]);
   const auto c10 = lerp(corner[2], corner[3], place[0]);
@@ -327,9 +446,14 @@ HWY_INLINE void ClassifyNarrowVector(
     }
     return;
   }
+  hn::Vec<DF> rgb[3] = { between(0), between(1), between(2) };
+  if (run.Lighting)
+  {
+    LightLanes<T>(df, di, run, index, cell, place, corner, rgb);
+  }
   for (int c = 0; c < 3; ++c)
   {
-    store(between(c), colours[c]);
+    store(rgb[c], colours[c]);
   }
 }
 #endif
@@ -359,6 +483,12 @@ void ClassifyNarrow(const SampleRun& run, std::int64_t first, int count, Classif
           run.TopEntry, rgba))
     {
       rgba[0] = rgba[1] = rgba[2] = rgba[3] = 0.0f;
+    }
+    if (run.Lighting && rgba[3] > 0.0f)
+    {
+      const float at[3] = { static_cast<float>(place[0]), static_cast<float>(place[1]),
+        static_cast<float>(place[2]) };
+      LightSampleColour(voxels, *run.Lighting, cell, at, rgba);
     }
     out.Red[j] = rgba[0];
     out.Green[j] = rgba[1];

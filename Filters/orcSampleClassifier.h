@@ -21,6 +21,7 @@
 #define orcSampleClassifier_h
 
 #include "OctreeRayCastFiltersModule.h" // for export macro
+#include "orcShading.h"
 
 #include <cstddef>
 #include <cstdint>
@@ -51,6 +52,8 @@ struct SampleRun
   const double* WideEntries; // the same widened to double, for double-precision samples
   double Lowest, Scale, Top;
   int TopEntry; // entries - 2: a coordinate's lower entry
+  // Lighting, for single-precision samples of a flat volume (orcShading.h); null: colours as tabulated.
+  const LightingTerms<float>* Lighting = nullptr;
 };
 
 /// Classified samples: opacity and colour of up to MaxSamples samples.

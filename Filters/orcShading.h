@@ -31,17 +31,33 @@
 
 #include <cmath>
 #include <cstddef>
+#include <limits>
 
 namespace orc
 {
+
+/**
+ * The model's numbers in one precision R (float for the voxels that are sampled in single precision,
+ * double otherwise): the SIMD lanes and the scalar code both compute with these, operation by
+ * operation alike, so that every path lights a sample the same.
+ */
+template <typename R>
+struct LightingTerms
+{
+  R Ambient, Diffuse, Specular, SpecularPower;
+  R GradientToWorld[9]; // inverse transpose of index-to-world
+  R ToLight[3];         // world, unit
+  int WholePower;       // SpecularPower if it is a whole number up to 64 (powers by squaring), else -1
+  int Dims[3];          // the volume's voxels per axis: where central differences become one-sided
+};
 
 /// The lighting of one render: vtkVolumeProperty's coefficients and the headlight.
 struct ShadingModel
 {
   bool On = false;
   double Ambient = 0.1, Diffuse = 0.7, Specular = 0.2, SpecularPower = 10.0; // vtkVolumeProperty's
-  double GradientToWorld[9] = { 1, 0, 0, 0, 1, 0, 0, 0, 1 }; // inverse transpose of index-to-world
-  double ToLight[3] = { 0, 0, 1 };                            // world, unit
+  double GradientToWorld[9] = { 1, 0, 0, 0, 1, 0, 0, 0, 1 };
+  double ToLight[3] = { 0, 0, 1 };
 
   /**
    * Set the headlight and the index-to-world map: world = origin + M ijk. `toLight` is the unit
@@ -59,105 +75,118 @@ struct ShadingModel
     }
   }
 
-  /// |n.l| for an index-space gradient g; 1 where the gradient vanishes (or is not finite).
-  double Facing(const double g[3]) const
+  /// The terms in precision R, for a volume of `dims` voxels.
+  template <typename R>
+  LightingTerms<R> Terms(const int dims[3]) const
   {
-    const double* m = this->GradientToWorld;
-    const double w[3] = { m[0] * g[0] + m[1] * g[1] + m[2] * g[2],
-      m[3] * g[0] + m[4] * g[1] + m[5] * g[2], m[6] * g[0] + m[7] * g[1] + m[8] * g[2] };
-    const double squared = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
-    if (!(squared > 0.0) || !(squared < HUGE_VAL))
+    LightingTerms<R> t;
+    t.Ambient = static_cast<R>(this->Ambient);
+    t.Diffuse = static_cast<R>(this->Diffuse);
+    t.Specular = static_cast<R>(this->Specular);
+    t.SpecularPower = static_cast<R>(this->SpecularPower);
+    for (int k = 0; k < 9; ++k)
     {
-      return 1.0;
+      t.GradientToWorld[k] = static_cast<R>(this->GradientToWorld[k]);
     }
-    const double facing =
-      std::fabs(w[0] * this->ToLight[0] + w[1] * this->ToLight[1] + w[2] * this->ToLight[2]) /
-      std::sqrt(squared);
-    return facing < 1.0 ? facing : 1.0;
-  }
-
-  /// Light a sample's colour in place, given its |n.l|.
-  void Light(double facing, double& red, double& green, double& blue) const
-  {
-    const double lit = this->Ambient + this->Diffuse * facing;
-    const double highlight = this->Specular > 0.0 ? this->Specular * this->Highlight(facing) : 0.0;
-    red = lit * red + highlight;
-    green = lit * green + highlight;
-    blue = lit * blue + highlight;
-  }
-
-  /// facing^P: by squaring for a whole power up to 64 (VTK's default is 10), else std::pow.
-  double Highlight(double facing) const
-  {
+    for (int k = 0; k < 3; ++k)
+    {
+      t.ToLight[k] = static_cast<R>(this->ToLight[k]);
+      t.Dims[k] = dims[k];
+    }
     const double p = this->SpecularPower;
-    if (!(p >= 0.0 && p <= 64.0 && p == std::floor(p)))
-    {
-      return std::pow(facing, p);
-    }
-    double result = 1.0, power = facing;
-    for (unsigned n = static_cast<unsigned>(p); n != 0; n >>= 1)
-    {
-      if (n & 1u)
-      {
-        result *= power;
-      }
-      power *= power;
-    }
-    return result;
+    t.WholePower = p >= 0.0 && p <= 64.0 && p == std::floor(p) ? static_cast<int>(p) : -1;
+    return t;
   }
 };
 
+/// |n.l| for an index-space gradient g; 1 where the gradient vanishes (or is not finite).
+template <typename R>
+inline R Facing(const LightingTerms<R>& l, const R g[3])
+{
+  const R* m = l.GradientToWorld;
+  const R w[3] = { m[0] * g[0] + m[1] * g[1] + m[2] * g[2], m[3] * g[0] + m[4] * g[1] + m[5] * g[2],
+    m[6] * g[0] + m[7] * g[1] + m[8] * g[2] };
+  const R squared = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
+  const R dot = w[0] * l.ToLight[0] + w[1] * l.ToLight[1] + w[2] * l.ToLight[2];
+  R facing = std::fabs(dot) / std::sqrt(squared);
+  facing = facing < R(1) ? facing : R(1);
+  return squared > R(0) && squared < std::numeric_limits<R>::infinity() ? facing : R(1);
+}
+
+/// facing^P: by squaring for a whole power up to 64 (VTK's default is 10), else std::pow.
+template <typename R>
+inline R Highlight(const LightingTerms<R>& l, R facing)
+{
+  if (l.WholePower < 0)
+  {
+    return std::pow(facing, l.SpecularPower);
+  }
+  R result = 1, power = facing;
+  for (unsigned n = static_cast<unsigned>(l.WholePower); n != 0; n >>= 1)
+  {
+    result = (n & 1u) ? result * power : result;
+    power = power * power;
+  }
+  return result;
+}
+
+/// Light a colour in place, given the sample's |n.l|: (Ka + Kd |n.l|) C + Ks |n.l|^P.
+template <typename R>
+inline void LightColour(const LightingTerms<R>& l, R facing, R rgb[3])
+{
+  const R lit = l.Ambient + l.Diffuse * facing;
+  const R highlight = l.Specular > R(0) ? l.Specular * Highlight(l, facing) : R(0);
+  for (int c = 0; c < 3; ++c)
+  {
+    rgb[c] = lit * rgb[c] + highlight;
+  }
+}
+
 /**
- * The index-space gradient of the trilinear field at `place` in `cell` of a flat volume of `dims`
- * voxels (x fastest): the trilinear interpolation of the voxels' central differences, one-sided at
- * the volume's faces. Each of the 32 voxels of the stencil (the cell's 8 corners, and the 8 beyond
- * them on each side along each axis) is read once.
+ * The index-space gradient of the trilinear field at `place` in `cell` of a flat volume (x fastest):
+ * the trilinear interpolation of the voxels' central differences, one-sided at the volume's faces,
+ * in precision R. Along axis a (with b, c the next two), on each of the cell's four edges parallel
+ * to a, the near end's difference (v1 - before) s and the far end's (after - v0) s, s being 1/2, or 1
+ * where one-sided, are interpolated at place[a]; the four edges then bilinearly at place[b], place[c].
  */
-template <typename T>
+template <typename T, typename R>
 inline void InterpolatedGradient(
-  const T* voxels, const int dims[3], const int cell[3], const double place[3], double g[3])
+  const T* voxels, const int dims[3], const int cell[3], const R place[3], R g[3])
 {
   const std::ptrdiff_t stride[3] = { 1, dims[0], static_cast<std::ptrdiff_t>(dims[0]) * dims[1] };
   const T* origin = voxels + cell[0] * stride[0] + cell[1] * stride[1] + cell[2] * stride[2];
-  const auto lerp = [](double a, double b, double f) { return a + f * (b - a); };
-  double corner[2][2][2]; // [z][y][x]
-  for (int z = 0; z < 2; ++z)
-  {
-    for (int y = 0; y < 2; ++y)
-    {
-      for (int x = 0; x < 2; ++x)
-      {
-        corner[z][y][x] = static_cast<double>(origin[x + y * stride[1] + z * stride[2]]);
-      }
-    }
-  }
+  const auto lerp = [](R a, R b, R f) { return a + f * (b - a); };
   for (int a = 0; a < 3; ++a)
   {
     const int b = (a + 1) % 3, c = (a + 2) % 3;
     const std::ptrdiff_t s = stride[a];
-    // The voxels before the cell and after it along a, where they exist (else one-sided).
-    const bool hasBefore = cell[a] > 0, hasAfter = cell[a] + 2 <= dims[a] - 1;
-    const double nearScale = hasBefore ? 0.5 : 1.0, farScale = hasAfter ? 0.5 : 1.0;
-    double edge[2][2]; // the difference along a, on each of the cell's four edges parallel to a
+    const bool hasBefore = cell[a] > 0, hasAfter = cell[a] < dims[a] - 2;
+    const R nearScale = hasBefore ? R(0.5) : R(1), farScale = hasAfter ? R(0.5) : R(1);
+    R edge[2][2];
     for (int jb = 0; jb < 2; ++jb)
     {
       for (int jc = 0; jc < 2; ++jc)
       {
-        int at[3];
-        at[b] = jb;
-        at[c] = jc;
-        at[a] = 0;
-        const double v0 = corner[at[2]][at[1]][at[0]];
-        at[a] = 1;
-        const double v1 = corner[at[2]][at[1]][at[0]];
         const T* v = origin + jb * stride[b] + jc * stride[c];
-        const double before = hasBefore ? static_cast<double>(v[-s]) : v0;
-        const double after = hasAfter ? static_cast<double>(v[2 * s]) : v1;
-        edge[jb][jc] = lerp((v1 - before) * nearScale, (after - v0) * farScale, place[a]);
+        const R v0 = static_cast<R>(v[0]), v1 = static_cast<R>(v[s]);
+        const R before = hasBefore ? static_cast<R>(v[-s]) : v0;
+        const R after = hasAfter ? static_cast<R>(v[2 * s]) : v1;
+        const R nearEnd = (v1 - before) * nearScale, farEnd = (after - v0) * farScale;
+        edge[jb][jc] = lerp(nearEnd, farEnd, place[a]);
       }
     }
     g[a] = lerp(lerp(edge[0][0], edge[1][0], place[b]), lerp(edge[0][1], edge[1][1], place[b]), place[c]);
   }
+}
+
+/// Light the colour of a sample at `place` in `cell`: its gradient, |n.l|, then the model.
+template <typename T, typename R>
+inline void LightSampleColour(const T* voxels, const LightingTerms<R>& l, const int cell[3],
+  const R place[3], R rgb[3])
+{
+  R g[3];
+  InterpolatedGradient(voxels, l.Dims, cell, place, g);
+  LightColour(l, Facing(l, g), rgb);
 }
 
 } // namespace orc

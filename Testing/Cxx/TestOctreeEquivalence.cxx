@@ -198,7 +198,7 @@ TEST(OctreeEquivalence, ReusesTheOctreeWhenOnlyViewOrTransferFunctionChange)
 }
 
 // The SIMD classifier rounds as the scalar march does: every instruction set this CPU runs gives the
-// same image, bit for bit, for every voxel type (8- and 16-bit voxels are read by pairs, 32-bit ones
+// same image, bit for bit, flat and shaded, for every voxel type (8- and 16-bit voxels are read by pairs, 32-bit ones
 // and doubles by gathers, the rest one by one), and so does the bricked march of several ranks.
 TEST(OctreeEquivalence, ImageIndependentOfTheInstructionSet)
 {
@@ -221,14 +221,27 @@ TEST(OctreeEquivalence, ImageIndependentOfTheInstructionSet)
     double range[2];
     volume->GetScalarRange(range);
     vtkSmartPointer<vtkVolumeProperty> property = orctest::RandomProperty(rng, range[0], range[1]);
-    const std::vector<float> best = Render(volume, property, 4, true);
-    for (const std::string& target : targets)
+    std::vector<float> flat;
+    for (int shade : { 0, 1 }) // lit samples too: in the lanes (8-, 16-bit, float) or as composited
     {
-      SCOPED_TRACE(target);
-      ASSERT_TRUE(orc::ForceClassifierTarget(target));
-      EXPECT_EQ(orc::ClassifierTarget(), target);
-      ExpectBitIdentical(best, Render(volume, property, 4, true), "instruction set");
+      SCOPED_TRACE(shade ? "shaded" : "flat");
+      property->SetShade(shade);
+      const std::vector<float> best = Render(volume, property, 4, true);
+      for (const std::string& target : targets)
+      {
+        SCOPED_TRACE(target);
+        ASSERT_TRUE(orc::ForceClassifierTarget(target));
+        EXPECT_EQ(orc::ClassifierTarget(), target);
+        ExpectBitIdentical(best, Render(volume, property, 4, true), "instruction set");
+      }
+      ASSERT_TRUE(orc::ForceClassifierTarget(""));
+      ExpectBitIdentical(best, Render(volume, property, 0, true), "octree off");
+      if (shade)
+      {
+        EXPECT_NE(0, std::memcmp(best.data(), flat.data(), best.size() * sizeof(float)))
+          << "shading changed nothing";
+      }
+      flat = best;
     }
-    ASSERT_TRUE(orc::ForceClassifierTarget(""));
   }
 }

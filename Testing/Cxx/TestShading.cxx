@@ -17,7 +17,7 @@ constexpr int ImageSide = 128;
 constexpr double HalfView = 1.25 * Radius; // the parallel scale
 
 /// s = distance from the sphere's centre (world), sampled on [0, 64]^3 with the given spacing.
-vtkSmartPointer<vtkImageData> DistanceVolume(const double spacing[3])
+vtkSmartPointer<vtkImageData> DistanceVolume(const double spacing[3], int type = VTK_FLOAT)
 {
   int dims[3];
   for (int k = 0; k < 3; ++k)
@@ -27,7 +27,7 @@ vtkSmartPointer<vtkImageData> DistanceVolume(const double spacing[3])
   vtkSmartPointer<vtkImageData> volume = orctest::MakeVolume(dims, [&](int i, int j, int k) {
     const double x = i * spacing[0] - Centre, y = j * spacing[1] - Centre, z = k * spacing[2] - Centre;
     return std::sqrt(x * x + y * y + z * z);
-  });
+  }, type);
   volume->SetSpacing(spacing[0], spacing[1], spacing[2]);
   return volume;
 }
@@ -71,9 +71,9 @@ std::vector<float> RenderSphere(vtkImageData* volume, vtkVolumeProperty* propert
   return orctest::RenderRGBA(caster);
 }
 
-void ExpectLitLikeTheClosedForm(const double spacing[3])
+void ExpectLitLikeTheClosedForm(const double spacing[3], int type = VTK_FLOAT)
 {
-  vtkSmartPointer<vtkImageData> volume = DistanceVolume(spacing);
+  vtkSmartPointer<vtkImageData> volume = DistanceVolume(spacing, type);
   vtkSmartPointer<vtkVolumeProperty> property = LitSphereProperty();
   const std::vector<float> rgba = RenderSphere(volume, property);
   ASSERT_EQ(rgba.size(), 4u * ImageSide * ImageSide);
@@ -122,6 +122,13 @@ TEST(Shading, AnisotropicSpacingLightsTheWorldNormal)
   // In index space this sphere is an ellipsoid: only the world-space normal lights it as a sphere.
   const double spacing[3] = { 0.5, 1.0, 2.0 };
   ExpectLitLikeTheClosedForm(spacing);
+}
+
+TEST(Shading, DoubleVoxelsAreLitInDoublePrecisionAlike)
+{
+  // Doubles are lit as they are composited, in double precision; floats in the classifier's lanes.
+  const double spacing[3] = { 0.5, 1.0, 2.0 };
+  ExpectLitLikeTheClosedForm(spacing, VTK_DOUBLE);
 }
 
 TEST(Shading, ShadeOffIsTheFlatImage)
