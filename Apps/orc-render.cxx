@@ -70,7 +70,7 @@ transfer function:
   --array NAME                point array to render (default: the active scalars)
 
 lighting (a white headlight: colour = (Ka + Kd |n.l|) C + Ks |n.l|^P, n the field's normal):
-  --shade                     light the samples (one rank only)
+  --shade                     light the samples
   --ambient KA                ambient coefficient (0.1, as vtkVolumeProperty)
   --diffuse KD                diffuse coefficient (0.7)
   --specular KS               specular coefficient (0.2)

@@ -5,9 +5,10 @@
 namespace orc
 {
 
-void BrickLayout::Initialize(const int pointDims[3], int brickSize)
+void BrickLayout::Initialize(const int pointDims[3], int brickSize, int apron)
 {
   this->BrickSize = brickSize;
+  this->Apron = apron;
   for (int k = 0; k < 3; ++k)
   {
     this->PointDims[k] = pointDims[k];
@@ -21,8 +22,9 @@ void BrickLayout::VoxelBox(int brick, int box[6]) const
     brick / (this->BrickDims[0] * this->BrickDims[1]) };
   for (int k = 0; k < 3; ++k)
   {
-    box[2 * k] = index[k] * this->BrickSize;
-    box[2 * k + 1] = std::min(box[2 * k] + this->BrickSize, this->PointDims[k] - 1);
+    box[2 * k] = std::max(0, index[k] * this->BrickSize - this->Apron);
+    box[2 * k + 1] =
+      std::min(index[k] * this->BrickSize + this->BrickSize + this->Apron, this->PointDims[k] - 1);
   }
 }
 

@@ -4,7 +4,9 @@
  *
  * Section 2.4. The volume is cut into bricks of B x B x B cells; brick (a, b, c) holds the voxels
  * [aB, (a + 1)B] along x (and so on), clipped to the volume: one voxel of apron beyond its cells, so
- * the eight corners of any cell, and so every trilinear sample, lie in one brick. Bricks are owned
+ * the eight corners of any cell, and so every trilinear sample, lie in one brick. With shading, an
+ * apron of A = 1 more voxel on each side, [aB - A, (a + 1)B + A], holds every voxel of a sample's
+ * gradient (central differences reach one voxel past the cell) in the sample's brick too. Bricks are owned
  * round-robin (brick id modulo the number of ranks). A rank's memory is split as in the paper into a
  * local data area (its own bricks) and a cache of remote bricks, replaced least recently used, whose
  * size in bytes is a budget that is never exceeded.
@@ -30,8 +32,10 @@ namespace orc
 class OCTREERAYCASTFILTERS_EXPORT BrickLayout
 {
 public:
-  void Initialize(const int pointDims[3], int brickSize);
+  /// `apron`: voxels a brick holds beyond its cells' corners on each side (1 for shading's gradients).
+  void Initialize(const int pointDims[3], int brickSize, int apron = 0);
   int GetBrickSize() const { return this->BrickSize; }
+  int GetApron() const { return this->Apron; }
   const int* GetBrickDims() const { return this->BrickDims; } // bricks along each axis
   int GetNumberOfBricks() const { return this->BrickDims[0] * this->BrickDims[1] * this->BrickDims[2]; }
   /// Inclusive voxel bounds x0, x1, y0, y1, z0, z1 of a brick (apron included).
@@ -40,6 +44,7 @@ public:
 private:
   int PointDims[3] = { 0, 0, 0 };
   int BrickSize = 0;
+  int Apron = 0;
   int BrickDims[3] = { 0, 0, 0 };
 };
 

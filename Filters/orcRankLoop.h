@@ -52,7 +52,7 @@ public:
   explicit BrickLookup(const BrickLayout& layout)
   {
     const int* bricks = layout.GetBrickDims();
-    const int size = layout.GetBrickSize();
+    const int size = layout.GetBrickSize(), apron = layout.GetApron();
     for (int a = 0; a < 3; ++a)
     {
       const int cells = bricks[a] * size;
@@ -61,7 +61,7 @@ public:
       for (int i = 0; i < cells; ++i)
       {
         this->BrickOf[a][i] = i / size;
-        this->Local[a][i] = i % size;
+        this->Local[a][i] = i - std::max(0, i / size * size - apron); // from the brick's first voxel
       }
     }
     this->BricksX = bricks[0];

@@ -61,7 +61,7 @@ struct MarchSettings
 {
   double Step = 1.0;               // world distance between samples
   double TerminationOpacity = 2.0; // stop once opacity reaches this; above 1: only at T == 0
-  ShadingModel Shading;            // off by default; needs a flat volume (its gradient's stencil)
+  ShadingModel Shading;            // off by default; bricks need an apron of 1 (orc::BrickLayout)
 };
 
 /// What marching did; summed over rays by the caller.
@@ -195,7 +195,7 @@ public:
       this->UsesClassifier = true; // bricks are small (BrickSize cubed)
     }
     this->Lanes = ClassifierLanes();
-    if (settings.Shading.On && IsFlatSource<Source>::value)
+    if (settings.Shading.On)
     {
       this->Shaded = true;
       this->SingleLighting = settings.Shading.Terms<float>(dims);
@@ -656,6 +656,7 @@ private:
       }
       const T* voxels;
       std::ptrdiff_t count;
+      run.Lighting = this->Shaded && SampledInSinglePrecision<T>() ? &this->SingleLighting : nullptr;
       if (!this->Voxels.BrickArray(cell, voxels, run.RowStride, run.SliceStride, run.CellOrigin, count))
       {
         k = hi + 1; // empty: every sample in the brick reads opacity 0
@@ -870,23 +871,31 @@ private:
     return CompositeSample(s, alpha, red, green, blue, this->Settings.TerminationOpacity);
   }
 
-  /// Light a double-precision sample's colour in place (orcShading.h), as CompositeLitBatch does.
+  /**
+   * Light a double-precision sample's colour in place (orcShading.h), as CompositeLitBatch does.
+   * Only samples with opacity are lit, and their cell's voxels (with the apron a gradient reads) are
+   * always there: a flat volume, or a brick that is neither transparent nor absent.
+   */
   void LightWide(const int cell[3], const double place[3], double rgb[3]) const
   {
-    if constexpr (IsFlatSource<Source>::value)
+    const T* corner;
+    std::ptrdiff_t row, slice;
+    if (this->Voxels.Stencil(cell, corner, row, slice))
     {
-      LightSampleColour(this->Voxels.GetVoxels(), this->DoubleLighting, cell, place, rgb);
+      LightSampleColour(corner, row, slice, this->DoubleLighting, cell, place, rgb);
     }
   }
 
   /// Light a single-precision sample's colour in place, as the classifier's lanes do.
   void LightNarrow(const int cell[3], const double place[3], float rgba[4]) const
   {
-    if constexpr (IsFlatSource<Source>::value)
+    const T* corner;
+    std::ptrdiff_t row, slice;
+    if (this->Voxels.Stencil(cell, corner, row, slice))
     {
       const float at[3] = { static_cast<float>(place[0]), static_cast<float>(place[1]),
         static_cast<float>(place[2]) };
-      LightSampleColour(this->Voxels.GetVoxels(), this->SingleLighting, cell, at, rgba);
+      LightSampleColour(corner, row, slice, this->SingleLighting, cell, at, rgba);
     }
   }
 
@@ -920,7 +929,7 @@ private:
   MarchSettings Settings;
   bool UsesClassifier = false; // runs are classified in SIMD lanes (flat volumes under 2 GiB)
   int Lanes = 1;               // the classifier's lanes (doubles per vector)
-  bool Shaded = false;         // samples are lit (a flat volume, Shade on)
+  bool Shaded = false;         // samples are lit (Shade on)
   LightingTerms<float> SingleLighting{};
   LightingTerms<double> DoubleLighting{};
 };

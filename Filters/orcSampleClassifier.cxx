@@ -488,7 +488,7 @@ void ClassifyNarrow(const SampleRun& run, std::int64_t first, int count, Classif
     {
       const float at[3] = { static_cast<float>(place[0]), static_cast<float>(place[1]),
         static_cast<float>(place[2]) };
-      LightSampleColour(voxels, *run.Lighting, cell, at, rgba);
+      LightSampleColour(voxels + index, run.RowStride, run.SliceStride, *run.Lighting, cell, at, rgba);
     }
     out.Red[j] = rgba[0];
     out.Green[j] = rgba[1];

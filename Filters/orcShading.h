@@ -143,18 +143,20 @@ inline void LightColour(const LightingTerms<R>& l, R facing, R rgb[3])
 }
 
 /**
- * The index-space gradient of the trilinear field at `place` in `cell` of a flat volume (x fastest):
+ * The index-space gradient of the trilinear field at `place` in `cell`, whose corner voxel is
+ * `corner` in an array of the given row and slice strides (a flat volume, or a brick with a
+ * one-voxel apron: the voxels one before and one after the cell along each axis are read):
  * the trilinear interpolation of the voxels' central differences, one-sided at the volume's faces,
  * in precision R. Along axis a (with b, c the next two), on each of the cell's four edges parallel
  * to a, the near end's difference (v1 - before) s and the far end's (after - v0) s, s being 1/2, or 1
  * where one-sided, are interpolated at place[a]; the four edges then bilinearly at place[b], place[c].
  */
 template <typename T, typename R>
-inline void InterpolatedGradient(
-  const T* voxels, const int dims[3], const int cell[3], const R place[3], R g[3])
+inline void InterpolatedGradient(const T* corner, std::ptrdiff_t row, std::ptrdiff_t slice,
+  const int dims[3], const int cell[3], const R place[3], R g[3])
 {
-  const std::ptrdiff_t stride[3] = { 1, dims[0], static_cast<std::ptrdiff_t>(dims[0]) * dims[1] };
-  const T* origin = voxels + cell[0] * stride[0] + cell[1] * stride[1] + cell[2] * stride[2];
+  const std::ptrdiff_t stride[3] = { 1, row, slice };
+  const T* origin = corner;
   const auto lerp = [](R a, R b, R f) { return a + f * (b - a); };
   for (int a = 0; a < 3; ++a)
   {
@@ -181,11 +183,11 @@ inline void InterpolatedGradient(
 
 /// Light the colour of a sample at `place` in `cell`: its gradient, |n.l|, then the model.
 template <typename T, typename R>
-inline void LightSampleColour(const T* voxels, const LightingTerms<R>& l, const int cell[3],
-  const R place[3], R rgb[3])
+inline void LightSampleColour(const T* corner, std::ptrdiff_t row, std::ptrdiff_t slice,
+  const LightingTerms<R>& l, const int cell[3], const R place[3], R rgb[3])
 {
   R g[3];
-  InterpolatedGradient(voxels, l.Dims, cell, place, g);
+  InterpolatedGradient(corner, row, slice, l.Dims, cell, place, g);
   LightColour(l, Facing(l, g), rgb);
 }
 

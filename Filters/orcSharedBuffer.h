@@ -106,11 +106,11 @@ void CopyBox(const T* source, const int from[6], T* target, const int to[6], con
  */
 template <typename T>
 bool BuildSharedBuffer(SharedBuffer& in, MinMaxOctree& octree, vtkMPIController* ranks,
-  const T* voxels, const int piece[6], const int dims[3], int leafSize, int brickSize,
+  const T* voxels, const int piece[6], const int dims[3], int leafSize, int brickSize, int apron,
   double cacheFraction, std::string& problem)
 {
   const int rank = ranks->GetLocalProcessId(), count = ranks->GetNumberOfProcesses();
-  in.Layout.Initialize(dims, brickSize);
+  in.Layout.Initialize(dims, brickSize, apron);
   const int bricks = in.Layout.GetNumberOfBricks();
   const double volumeBytes = static_cast<double>(dims[0]) * dims[1] * dims[2] * sizeof(T);
   in.Store.Initialize(in.Layout, rank, count, sizeof(T),

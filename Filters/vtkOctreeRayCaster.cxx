@@ -62,12 +62,14 @@ struct OctreeKey
   int Dims[3] = { 0, 0, 0 };
   int LeafSize = -1;
   int BrickSize = 0;         // 0: no shared buffer (one rank)
+  int Apron = 0;             // the bricks' extra apron (1 when shaded: gradients reach past a cell)
   double CacheFraction = 0;
   int Piece[6] = { 0, 0, 0, 0, 0, 0 };
   bool operator==(const OctreeKey& o) const
   {
     return Array == o.Array && ArrayTime == o.ArrayTime && std::equal(Dims, Dims + 3, o.Dims) &&
-      LeafSize == o.LeafSize && BrickSize == o.BrickSize && CacheFraction == o.CacheFraction &&
+      LeafSize == o.LeafSize && BrickSize == o.BrickSize && Apron == o.Apron &&
+      CacheFraction == o.CacheFraction &&
       std::equal(Piece, Piece + 6, o.Piece);
   }
 };
@@ -622,6 +624,7 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
   std::copy(dims, dims + 3, octreeKey.Dims);
   octreeKey.LeafSize = this->LeafSize;
   octreeKey.BrickSize = ranks ? this->BrickSize : 0;
+  octreeKey.Apron = ranks && this->VolumeProperty->GetShade(0) ? 1 : 0;
   octreeKey.CacheFraction = ranks ? this->CacheFraction : 0.0;
   std::copy(setup.Piece, setup.Piece + 6, octreeKey.Piece);
   if (!(octreeKey == in.BuiltOctree))
@@ -634,7 +637,7 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
     {
       vtkTemplateMacro(built = ranks
           ? orc::BuildSharedBuffer(in.Buffer, in.Octree, ranks, static_cast<const VTK_TT*>(setup.Voxels), setup.Piece, dims,
-              this->LeafSize, this->BrickSize, this->CacheFraction, problem)
+              this->LeafSize, this->BrickSize, octreeKey.Apron, this->CacheFraction, problem)
           : BuildOctree(in, static_cast<const VTK_TT*>(setup.Voxels), dims, this->LeafSize));
     }
     if (!built)
@@ -931,12 +934,6 @@ std::string vtkOctreeRayCaster::CheckInput(
     return problem.str();
   }
   const bool whole = std::equal(extent, extent + 6, setup.WholeExtent);
-  if (this->VolumeProperty->GetShade(0) && this->Controller &&
-    this->Controller->GetNumberOfProcesses() > 1)
-  {
-    // A gradient's stencil reaches a voxel past a brick's apron.
-    return "Shade is not supported on several ranks yet: render shaded volumes on one rank.";
-  }
   if (!whole && !(this->Controller && this->Controller->GetNumberOfProcesses() > 1))
   {
     return "The input holds only part of its whole extent; one rank renders whole volumes only.";

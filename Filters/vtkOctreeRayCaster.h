@@ -50,7 +50,6 @@
  * @warning Only the first component of the scalars is rendered, with a single (non-independent)
  * transfer function; gradient opacity, clipping planes, cropping and the camera's window
  * centre and clipping range are not applied. Rays start at the camera position (t >= 0).
- * Shading renders on one rank only: with several, the render fails with an error.
  *
  * @warning NaN voxels are treated as empty: a sample whose trilinear stencil touches one contributes
  * nothing. Infinite scalars are rejected.
@@ -147,7 +146,7 @@ public:
    * Lighting as numbers, for ParaView's properties and scripts: these edit the VolumeProperty's
    * Shade, Ambient, Diffuse, Specular and SpecularPower (a property is made if none is set). With
    * Shade on, samples are lit by a white headlight: colour = (Ka + Kd |n.l|) C + Ks |n.l|^P, n the
-   * normal of the trilinear field in world space (orcShading.h). One rank only, for now.
+   * normal of the trilinear field in world space (orcShading.h).
    */
   void SetShade(int shade);
   int GetShade();

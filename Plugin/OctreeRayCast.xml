@@ -55,7 +55,7 @@
       <IntVectorProperty name="Shade" command="SetShade" number_of_elements="1" default_values="0">
         <BooleanDomain name="bool"/>
         <Documentation>Light the samples with a white headlight: colour = (Ambient + Diffuse |n.l|) C +
-          Specular |n.l|^SpecularPower, n the normal of the trilinear field. One rank only.</Documentation>
+          Specular |n.l|^SpecularPower, n the normal of the trilinear field.</Documentation>
       </IntVectorProperty>
       <DoubleVectorProperty name="Ambient" command="SetAmbient" number_of_elements="1" default_values="0.1">
         <DoubleRangeDomain name="range" min="0" max="1"/>

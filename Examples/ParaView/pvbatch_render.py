@@ -4,7 +4,7 @@
       pvbatch Examples/ParaView/pvbatch_render.py PLUGIN.so IN.vti OUT.png [SIZE] [--shade]
     mpirun -np 2 pvbatch Examples/ParaView/pvbatch_render.py PLUGIN.so IN.vti OUT.png [SIZE]
 
---shade lights the volume with VTK's default coefficients (one rank only).
+--shade lights the volume with VTK's default coefficients.
 
 With several ranks, every rank runs the filter (bricks shared, tasks stolen) and the image is
 gathered to rank 0, which writes it. (ParaView's own PNG writer refuses image data in parallel

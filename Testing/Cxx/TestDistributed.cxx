@@ -194,6 +194,46 @@ TEST(Distributed, EachRankReadsOnlyItsPieceOfTheVolume)
   }
 }
 
+TEST(Distributed, ShadedRendersAreBitIdenticalToTheSerialOnes)
+{
+  // Gradients read a voxel past a sample's cell: bricks then keep an apron of one more voxel, so a
+  // lit sample's stencil lies in its own brick, whatever the brick size and wherever the pieces end.
+  vtkSmartPointer<vtkImageData> head = orctest::ReadDataset("cthead");
+  ASSERT_TRUE(head) << "run Data/fetch_data.py first";
+  vtkSmartPointer<vtkVolumeProperty> bone = orctest::CTBoneProperty();
+  bone->ShadeOn(); // VTK's default coefficients, specular included
+  const int dims[3] = { 37, 29, 33 };
+  vtkSmartPointer<vtkImageData> blobs = BlobVolume(dims); // floats: lit in the classifier's lanes
+  vtkSmartPointer<vtkImageData> doubles = orctest::MakeVolume(dims, [&](int i, int j, int k) {
+    return blobs->GetPointData()->GetScalars()->GetTuple1(i + dims[0] * (j + dims[1] * k));
+  }, VTK_DOUBLE); // lit as composited, in double precision
+  vtkSmartPointer<vtkVolumeProperty> blob = BlobProperty();
+  blob->ShadeOn();
+  blob->SetSpecularPower(7.5); // not a whole power: std::pow
+  const std::pair<vtkImageData*, vtkVolumeProperty*> scenes[] = { { head, bone }, { blobs, blob },
+    { doubles, blob } };
+  for (const auto& scene : scenes)
+  {
+    const Render serial = RenderWith(scene.first, scene.second, true);
+    for (int brick : { 13, 7 })
+    {
+      SCOPED_TRACE(testing::Message() << "ranks " << NumberOfRanks() << " brick " << brick << " type "
+                                      << scene.first->GetScalarTypeAsString());
+      const Render distributed = RenderWith(scene.first, scene.second, false, [&](vtkOctreeRayCaster* c) {
+        c->SetBrickSize(brick);
+        c->SetCacheFraction(0.5);
+      });
+      ExpectBitIdentical(serial.RGBA, distributed.RGBA);
+    }
+  }
+  // And lighting is on: the flat render of the head differs.
+  bone->ShadeOff();
+  const Render flat = RenderWith(head, bone, false);
+  bone->ShadeOn();
+  const Render lit = RenderWith(head, bone, false);
+  EXPECT_NE(0, std::memcmp(flat.RGBA.data(), lit.RGBA.data(), flat.RGBA.size() * sizeof(float)));
+}
+
 TEST(Distributed, BrickCountNotAMultipleOfRanksAndMoreRanksThanBricks)
 {
   const int odd[3] = { 36, 8, 50 }; // bricks of 7: 5 x 1 x 7 = 35

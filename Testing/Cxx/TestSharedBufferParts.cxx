@@ -60,6 +60,28 @@ TEST(BrickLayout, BricksTileTheCellsWithAOneVoxelApron)
   EXPECT_GT(voxels, covered.size()); // the aprons are shared
 }
 
+TEST(BrickLayout, AShadingApronHoldsEveryGradientStencilOfTheBricksCells)
+{
+  // With an apron of 1, brick (a) holds voxels [16a - 1, 16a + 17] clipped: for each of its cells
+  // i, the voxels i - 1 .. i + 2 a central-difference gradient reads (where the volume has them).
+  const int dims[3] = { 37, 20, 9 };
+  orc::BrickLayout layout;
+  layout.Initialize(dims, 16, 1);
+  EXPECT_EQ(layout.GetApron(), 1);
+  for (int b = 0; b < layout.GetNumberOfBricks(); ++b)
+  {
+    int box[6];
+    layout.VoxelBox(b, box);
+    const int index[3] = { b % 3, (b / 3) % 2, b / 6 };
+    for (int k = 0; k < 3; ++k)
+    {
+      const int firstCell = 16 * index[k], lastCell = std::min(16 * index[k] + 15, dims[k] - 2);
+      EXPECT_EQ(box[2 * k], std::max(0, firstCell - 1)) << "brick " << b << " axis " << k;
+      EXPECT_EQ(box[2 * k + 1], std::min(lastCell + 2, dims[k] - 1)) << "brick " << b << " axis " << k;
+    }
+  }
+}
+
 TEST(BrickStore, OwnsRoundRobinAndKeepsTheCacheWithinItsBudgetLeastRecentlyUsedFirst)
 {
   const int dims[3] = { 33, 33, 33 }; // 2 x 2 x 2 bricks of 16 cells: 17^3 voxels each

@@ -84,11 +84,13 @@ class MPIPrograms(unittest.TestCase):
         self.assertNotEqual(result.returncode, 0)
         self.assertIn("CacheFraction", result.stderr)
 
-    def test_orc_render_shade_on_several_ranks_is_a_clear_error(self):
-        # Shading is one rank only for now: every rank must stop with the reason, none hang.
-        result = mpirun(2, ORC_RENDER, CT_HEAD, self.path("shaded.png"), "--shade", "--size", "32", "32")
-        self.assertNotEqual(result.returncode, 0)
-        self.assertIn("Shade is not supported on several ranks", result.stderr)
+    def test_orc_render_shaded_on_1_and_2_ranks(self):
+        args = ["--size", "96", "96", "--shade", "--specular", "0.4"]
+        one = subprocess.run([ORC_RENDER, CT_HEAD, self.path("lit1.png"), *args], capture_output=True, text=True)
+        self.assertEqual(one.returncode, 0, one.stderr)
+        two = mpirun(2, ORC_RENDER, CT_HEAD, self.path("lit2.png"), *args, "--brick", "20")
+        self.assertEqual(two.returncode, 0, two.stderr)
+        self.assertTrue(filecmp.cmp(self.path("lit1.png"), self.path("lit2.png"), shallow=False))
 
     def test_python_example_with_mpi4py(self):
         env = dict(os.environ)
