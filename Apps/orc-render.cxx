@@ -79,6 +79,8 @@ lighting (a white headlight: colour = (Ka + Kd |n.l|) C + Ks |n.l|^P, n the fiel
 ray casting:
   --sample-distance S         world distance between samples (half the smallest spacing)
   --leaf K                    octree leaf size in cells; 0 turns the octree off (8)
+  --blend MODE                composite (default), maximum, minimum or average: compositing, or an
+                              intensity projection (the transfer function at the ray's value)
   --no-early-termination      march every ray to its end
   --termination-opacity A     stop a ray once its opacity reaches A (0.998046875)
   --threads N                 worker threads (vtkSMPTools default)
@@ -138,7 +140,7 @@ public:
       { "--png-alpha", 0 }, { "--preset", 1 }, { "--transfer-function", 1 },
       { "--unit-distance", 1 }, { "--array", 1 }, { "--sample-distance", 1 }, { "--leaf", 1 },
       { "--no-early-termination", 0 }, { "--termination-opacity", 1 }, { "--threads", 1 },
-      { "--segment-length", 1 }, { "--traversal", 1 }, { "--float-output", 1 }, { "--stats", 1 },
+      { "--segment-length", 1 }, { "--traversal", 1 }, { "--blend", 1 }, { "--float-output", 1 }, { "--stats", 1 },
       { "--schedule", 1 }, { "--brick", 1 }, { "--cache-fraction", 1 }, { "--repeat", 1 }, { "--instruction-set", 1 },
       { "--shade", 0 }, { "--ambient", 1 }, { "--diffuse", 1 }, { "--specular", 1 },
       { "--specular-power", 1 }, { "--help", 0 } };
@@ -519,6 +521,20 @@ int Run(int argc, char* argv[], MPISession& mpi)
     }
     caster->SetPixelOrder(t == "hilbert" ? vtkOctreeRayCaster::HILBERT : vtkOctreeRayCaster::SCANLINE);
   }
+  if (options.Has("--blend"))
+  {
+    static const std::map<std::string, int> blends = {
+      { "composite", vtkOctreeRayCaster::COMPOSITE_BLEND },
+      { "maximum", vtkOctreeRayCaster::MAXIMUM_INTENSITY_BLEND },
+      { "minimum", vtkOctreeRayCaster::MINIMUM_INTENSITY_BLEND },
+      { "average", vtkOctreeRayCaster::AVERAGE_INTENSITY_BLEND } };
+    const auto blend = blends.find(options.Text("--blend"));
+    if (blend == blends.end())
+    {
+      return Fail("--blend must be composite, maximum, minimum or average");
+    }
+    caster->SetBlendMode(blend->second);
+  }
   if (options.Has("--schedule"))
   {
     static const std::map<std::string, int> schedules = {
@@ -730,6 +746,8 @@ int Run(int argc, char* argv[], MPISession& mpi)
   stats["leaf_size"] = caster->GetLeafSize();
   stats["early_termination"] = caster->GetEarlyRayTermination();
   stats["shade"] = caster->GetVolumeProperty()->GetShade() != 0;
+  static const char* const blendNames[] = { "composite", "maximum", "minimum", "average" };
+  stats["blend_mode"] = blendNames[caster->GetBlendMode()];
   stats["ranks"] = mpi.Ranks();
   stats["instruction_set"] = orc::ClassifierTarget();
   if (mpi.Ranks() > 1)

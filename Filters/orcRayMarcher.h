@@ -57,11 +57,21 @@
 namespace orc
 {
 
+/// How a ray's samples make its pixel: vtkVolumeMapper's blend modes of the same names.
+enum class BlendMode
+{
+  Composite = 0, // "over", front to back, with the transfer function's opacity (the paper's)
+  Maximum = 1,   // the transfer function at the largest sample value along the ray
+  Minimum = 2,   // at the smallest
+  Average = 3    // at the chord's average value (samples weighted by their intervals' lengths)
+};
+
 struct MarchSettings
 {
   double Step = 1.0;               // world distance between samples
   double TerminationOpacity = 2.0; // stop once opacity reaches this; above 1: only at T == 0
   ShadingModel Shading;            // off by default; bricks need an apron of 1 (orc::BrickLayout)
+  BlendMode Blend = BlendMode::Composite;
 };
 
 /// What marching did; summed over rays by the caller.
@@ -177,6 +187,9 @@ public:
       octree->GetVisibleBox(this->VisibleBox.Lo, this->VisibleBox.Hi);
       this->LeafReach = octree->GetLeafReach();
       this->LeafSize = octree->GetLeafSize();
+      const MinMaxOctree::Level& root = octree->GetLevel(octree->GetNumberOfLevels() - 1);
+      this->VolumeMin = root.Min[0];
+      this->VolumeMax = root.Max[0];
       if (octree->HasOccupancy())
       {
         const MinMaxOctree::Level& blocks = octree->GetOccupancy();
@@ -226,12 +239,19 @@ public:
     w.RunStart = -1;
     w.RunLength = 16;
     w.Finished = false;
+    w.Sum = w.Weight = 0.0;
     if (!this->SetUpChord(ray, w.C))
     {
       return false;
     }
     ++counters.Rays;
     w.Last = w.C.Count - 1;
+    if (this->Settings.Blend != BlendMode::Composite)
+    {
+      w.Extreme = this->Settings.Blend == BlendMode::Maximum ? -std::numeric_limits<double>::infinity()
+                                                             : std::numeric_limits<double>::infinity();
+      return true; // every sample may matter, whatever the transfer function
+    }
     if (!this->Octree)
     {
       ++counters.Segments;
@@ -258,6 +278,10 @@ public:
     // one look per small block. Runs grow from 16 to 64 samples: most opaque rays end within the
     // first, and the walk need not run far ahead of a ray that is about to terminate.
     constexpr std::int64_t MinimumStretch = 16, LongestRun = 64;
+    if (this->Settings.Blend != BlendMode::Composite)
+    {
+      return this->StepProjection(w, counters);
+    }
     const Chord& c = w.C;
     if (w.K > w.Last)
     {
@@ -305,6 +329,11 @@ public:
   /// The finished ray's premultiplied (r, g, b) and opacity.
   void Finish(const RayWalk& w, float rgba[4], MarchCounters& counters) const
   {
+    if (this->Settings.Blend != BlendMode::Composite)
+    {
+      this->FinishProjection(w, rgba, counters);
+      return;
+    }
     if (w.Finished && w.Comp.Next < w.C.Count)
     {
       ++counters.EarlyTerminations;
@@ -343,6 +372,8 @@ public:
     std::int64_t RunStart = -1;    // the segment's samples not yet marched: RunStart .. K - 1
     std::int64_t RunLength = 16;
     bool Finished = false; // stopped early (or transmittance 0)
+    // The intensity projections: the extreme value so far, or the length-weighted sum and weight.
+    double Extreme = 0, Sum = 0, Weight = 0;
   };
 
 private:
@@ -791,6 +822,182 @@ private:
     return finished ? -used : count;
   }
 
+  // -- The intensity projections (BlendMode Maximum, Minimum, Average) --------------------------
+  //
+  // The same samples as compositing takes, each a trilinear value in double precision clamped to its
+  // cell's corner range (which it lies in exactly; the clamp makes rounding unable to step out, so
+  // that a node's range bounds its samples' values bit for bit). The octree skips, for the maximum, a
+  // node whose maximum is at most the ray's largest value so far (it cannot raise it), likewise for
+  // the minimum; and the ray stops once it holds the volume's own extreme. So the result is the same
+  // with the octree on or off. The average takes every sample, in order, each weighted by its
+  // interval's length (the last one's is shorter). The transfer function is read once, at the
+  // result, with the table's opacity as given (not corrected for the step): what one sample of
+  // that value would show, as vtkGPUVolumeRayCastMapper shows it.
+
+  /// One step of a projection's walk; false once the ray is finished.
+  bool StepProjection(RayWalk& w, MarchCounters& counters) const
+  {
+    constexpr std::int64_t MinimumStretch = 16;
+    const Chord& c = w.C;
+    if (w.K > w.Last)
+    {
+      return false;
+    }
+    const bool maximum = this->Settings.Blend == BlendMode::Maximum;
+    if (this->Settings.Blend == BlendMode::Average || !this->Octree)
+    {
+      ++counters.Segments;
+      this->TakeValues(c, w.K, w.Last, w, counters);
+      w.K = w.Last + 1;
+      return false;
+    }
+    int cell[3];
+    double p[3];
+    this->Locate(c, SampleT(c, w.K), cell, p);
+    NodeBox box;
+    if (this->FindUnchangingNode(cell, w.Extreme, maximum, box))
+    {
+      ++counters.TransparentNodesSkipped;
+      w.K = this->LastSampleInside(c, box, w.K, LastSampleBefore(c, ExitT(c, box))) + 1;
+      return true;
+    }
+    ++counters.Segments;
+    const std::int64_t end =
+      std::min(w.Last, std::max(w.K + MinimumStretch - 1, LastSampleBefore(c, ExitT(c, box))));
+    this->TakeValues(c, w.K, end, w, counters);
+    w.K = end + 1;
+    const bool extreme = maximum ? w.Extreme >= this->VolumeMax : w.Extreme <= this->VolumeMin;
+    w.Finished = extreme && w.K <= w.Last;
+    return !extreme;
+  }
+
+  /**
+   * The largest node around `cell` whose samples cannot change the ray's extreme (its maximum at most
+   * the ray's largest value, for the maximum; its minimum at least the smallest, for the minimum):
+   * from the cell's occupancy block (or leaf) up through the levels while that holds. False (with the
+   * finest node's box) if even that node may change it.
+   */
+  bool FindUnchangingNode(const int cell[3], double extreme, bool maximum, NodeBox& box) const
+  {
+    const auto unchanging = [&](const MinMaxOctree::Level& level, const int node[3]) {
+      const std::size_t i = level.Index(node[0], node[1], node[2]);
+      return level.Min[i] > level.Max[i] || (maximum ? level.Max[i] <= extreme : level.Min[i] >= extreme);
+    };
+    const auto boxOf = [&](const int node[3], int span) {
+      for (int a = 0; a < 3; ++a)
+      {
+        box.Lo[a] = node[a] * span;
+        box.Hi[a] = std::min(box.Lo[a] + span, this->Dims[a] - 1);
+      }
+    };
+    int leaf[3] = { this->LeafOfCell[0][cell[0]], this->LeafOfCell[1][cell[1]], this->LeafOfCell[2][cell[2]] };
+    if (this->Octree->HasOccupancy())
+    {
+      const int block[3] = { cell[0] >> MinMaxOctree::BlockShift, cell[1] >> MinMaxOctree::BlockShift,
+        cell[2] >> MinMaxOctree::BlockShift };
+      boxOf(block, MinMaxOctree::BlockSize);
+      if (!unchanging(this->Octree->GetOccupancy(), block))
+      {
+        return false;
+      }
+    }
+    if (!unchanging(this->Octree->GetLevel(0), leaf))
+    {
+      if (this->Octree->HasOccupancy())
+      {
+        return true; // the block alone
+      }
+      boxOf(leaf, this->LeafSize);
+      return false;
+    }
+    int level = 0;
+    for (; level + 1 < this->Octree->GetNumberOfLevels(); ++level)
+    {
+      const int parent[3] = { leaf[0] >> (level + 1), leaf[1] >> (level + 1), leaf[2] >> (level + 1) };
+      if (!unchanging(this->Octree->GetLevel(level + 1), parent))
+      {
+        break;
+      }
+    }
+    const int node[3] = { leaf[0] >> level, leaf[1] >> level, leaf[2] >> level };
+    boxOf(node, this->LeafSize << level);
+    return true;
+  }
+
+  /// Take the values of samples first..last into the ray's extreme, or its sum.
+  void TakeValues(const Chord& c, std::int64_t first, std::int64_t last, RayWalk& w,
+    MarchCounters& counters) const
+  {
+    const BlendMode mode = this->Settings.Blend;
+    for (std::int64_t k = first; k <= last; ++k)
+    {
+      double value;
+      if (!this->ClampedValue(c, SampleT(c, k), value))
+      {
+        continue; // NaN, or a brick known empty
+      }
+      const double weight = k == c.Count - 1 ? c.LastFraction : 1.0;
+      w.Extreme = mode == BlendMode::Maximum ? (value > w.Extreme ? value : w.Extreme)
+                                             : (value < w.Extreme ? value : w.Extreme);
+      w.Sum += weight * value;
+      w.Weight += weight;
+    }
+    counters.Samples += last - first + 1;
+  }
+
+  /// The trilinear value at t, clamped to its cell's corner range; false for a NaN (or absent) one.
+  bool ClampedValue(const Chord& c, double t, double& value) const
+  {
+    double p[3];
+    int cell[3];
+    this->Locate(c, t, cell, p);
+    const T* v;
+    std::ptrdiff_t sy, sz;
+    if (!this->Voxels.Stencil(cell, v, sy, sz))
+    {
+      return false;
+    }
+    value = Trilinear(v, sy, sz, p);
+    if (!(value == value))
+    {
+      return false;
+    }
+    const double corners[8] = { static_cast<double>(v[0]), static_cast<double>(v[1]),
+      static_cast<double>(v[sy]), static_cast<double>(v[sy + 1]), static_cast<double>(v[sz]),
+      static_cast<double>(v[sz + 1]), static_cast<double>(v[sz + sy]), static_cast<double>(v[sz + sy + 1]) };
+    const auto range = std::minmax_element(corners, corners + 8);
+    value = value < *range.first ? *range.first : (value > *range.second ? *range.second : value);
+    return true;
+  }
+
+  /// The projection's pixel: the table at the ray's value, premultiplied; transparent if it has none.
+  void FinishProjection(const RayWalk& w, float rgba[4], MarchCounters& counters) const
+  {
+    if (w.Finished)
+    {
+      ++counters.EarlyTerminations;
+    }
+    std::fill(rgba, rgba + 4, 0.0f);
+    if (!(w.Weight > 0.0))
+    {
+      return;
+    }
+    const double value = this->Settings.Blend == BlendMode::Average ? w.Sum / w.Weight : w.Extreme;
+    double x = (value - this->Lowest) * this->Scale;
+    x = x > 0.0 ? x : 0.0;
+    x = x < this->Top ? x : this->Top;
+    int e = static_cast<int>(x);
+    e = e < this->TopEntry ? e : this->TopEntry;
+    const double f = x - e;
+    const double* lo = this->WideEntries + 4 * static_cast<std::ptrdiff_t>(e);
+    const double alpha = lo[3] + f * (lo[7] - lo[3]);
+    for (int k = 0; k < 3; ++k)
+    {
+      rgba[k] = static_cast<float>(alpha * (lo[k] + f * (lo[k + 4] - lo[k])));
+    }
+    rgba[3] = static_cast<float>(alpha);
+  }
+
   /// "Over", front to back; true if the ray is finished after it. Opacity 0 changes nothing.
   static bool CompositeSample(
     Composite& s, double alpha, double red, double green, double blue, double terminationOpacity)
@@ -930,6 +1137,8 @@ private:
   bool UsesClassifier = false; // runs are classified in SIMD lanes (flat volumes under 2 GiB)
   int Lanes = 1;               // the classifier's lanes (doubles per vector)
   bool Shaded = false;         // samples are lit (Shade on)
+  double VolumeMin = -std::numeric_limits<double>::infinity(); // the octree's root range, if any
+  double VolumeMax = std::numeric_limits<double>::infinity();
   LightingTerms<float> SingleLighting{};
   LightingTerms<double> DoubleLighting{};
 };

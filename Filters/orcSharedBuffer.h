@@ -45,6 +45,16 @@ struct SharedBuffer
     this->BrickStates.clear();
   }
 
+  /// Every brick with a value visible, whatever its opacity (what the intensity projections read).
+  void ShowEveryBrick()
+  {
+    for (size_t b = 0; b < this->BrickStates.size(); ++b)
+    {
+      this->BrickStates[b] =
+        this->BrickMin[b] > this->BrickMax[b] ? NodeState::Transparent : NodeState::Translucent;
+    }
+  }
+
   void ClassifyBricks(const TransferFunctionTable& table)
   {
     this->BrickStates.resize(this->BrickMin.size());

@@ -81,10 +81,11 @@ struct TableKey
   double Range[2] = { 0, 0 };
   double Step = 0;
   int Size = 0;
+  int BlendMode = 0; // composite classifies nodes and bricks by opacity; projections see all
   bool operator==(const TableKey& o) const
   {
     return PropertyTime == o.PropertyTime && Range[0] == o.Range[0] && Range[1] == o.Range[1] &&
-      Step == o.Step && Size == o.Size;
+      Step == o.Step && Size == o.Size && BlendMode == o.BlendMode;
   }
 };
 
@@ -295,6 +296,7 @@ vtkOctreeRayCaster::vtkOctreeRayCaster()
   , NumberOfThreads(0)
   , SegmentLength(256)
   , PixelOrder(HILBERT)
+  , BlendMode(COMPOSITE_BLEND)
   , AutoCamera(false)
   , Controller(nullptr)
   , BrickSize(32)
@@ -624,7 +626,8 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
   std::copy(dims, dims + 3, octreeKey.Dims);
   octreeKey.LeafSize = this->LeafSize;
   octreeKey.BrickSize = ranks ? this->BrickSize : 0;
-  octreeKey.Apron = ranks && this->VolumeProperty->GetShade(0) ? 1 : 0;
+  octreeKey.Apron =
+    ranks && this->VolumeProperty->GetShade(0) && this->BlendMode == COMPOSITE_BLEND ? 1 : 0;
   octreeKey.CacheFraction = ranks ? this->CacheFraction : 0.0;
   std::copy(setup.Piece, setup.Piece + 6, octreeKey.Piece);
   if (!(octreeKey == in.BuiltOctree))
@@ -660,6 +663,12 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
   tableKey.Range[1] = setup.Range[1] > setup.Range[0] ? setup.Range[1] : setup.Range[0] + 1.0;
   tableKey.Step = setup.Step;
   tableKey.Size = this->TransferFunctionTableSize;
+  tableKey.BlendMode = this->BlendMode;
+  const bool composite = this->BlendMode == COMPOSITE_BLEND;
+  if (!composite)
+  {
+    tableKey.Step = setup.UnitDistance; // a projection reads the opacity as given, uncorrected
+  }
   if (!(tableKey == in.BuiltTable))
   {
     this->TabulateTransferFunction(tableKey.Range, tableKey.Step, setup.UnitDistance);
@@ -674,6 +683,10 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
       in.Octree.Classify(in.Table);
     }
     in.Buffer.ClassifyBricks(in.Table);
+    if (!composite)
+    {
+      in.Buffer.ShowEveryBrick(); // a projection's value may lie where the opacity is 0
+    }
     in.Classified = true;
   }
   classifyTimer->StopTimer();
@@ -704,6 +717,8 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
   settings.Step = setup.Step;
   settings.TerminationOpacity = this->EarlyRayTermination ? this->EarlyRayTerminationThreshold : 2.0;
   this->SetUpShading(rays, settings.Shading);
+  settings.Shading.On = settings.Shading.On && composite; // projections are not lit
+  settings.Blend = static_cast<orc::BlendMode>(this->BlendMode);
   // One rank writes every pixel, straight to bytes (and floats, if asked for). Several ranks sum
   // their floats, so the pixels a rank does not compute must be 0.
   vtkNew<vtkFloatArray> rgba;
@@ -1118,6 +1133,9 @@ void vtkOctreeRayCaster::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "NumberOfThreads: " << this->NumberOfThreads << "\n";
   os << indent << "SegmentLength: " << this->SegmentLength << "\n";
   os << indent << "PixelOrder: " << (this->PixelOrder == HILBERT ? "Hilbert" : "Scanline") << "\n";
+  static const char* const blends[] = { "Composite", "MaximumIntensity", "MinimumIntensity",
+    "AverageIntensity" };
+  os << indent << "BlendMode: " << blends[this->BlendMode] << "\n";
   os << indent << "AutoCamera: " << this->AutoCamera << "\n";
   os << indent << "Controller: " << this->Controller << "\n";
   os << indent << "BrickSize: " << this->BrickSize << "\n";

@@ -43,6 +43,9 @@
  * AbortExecute from a progress observer stops the march after the part: the render then succeeds with
  * a warning, and the pixels of the tasks not marched are left transparent.
  *
+ * BlendMode chooses compositing (the paper's, default) or a maximum, minimum or average intensity
+ * projection, as vtkVolumeMapper names them.
+ *
  * With the property's Shade on, samples are lit by a white headlight with its Ambient, Diffuse,
  * Specular and SpecularPower: colour = (Ka + Kd |n.l|) C + Ks |n.l|^P, with n the normal of the
  * trilinear field in world space, from central differences (orcShading.h states the model).
@@ -93,6 +96,15 @@ public:
     INTERLEAVED = 1,         ///< static: task t to rank t mod N (round-robin)
     STEALING = 2,            ///< contiguous, then idle ranks steal from busy ones
     INTERLEAVED_STEALING = 3 ///< round-robin, then stealing: the paper's best (default)
+  };
+
+  /// How a ray's samples make its pixel: vtkVolumeMapper's blend modes, with its values.
+  enum BlendModes
+  {
+    COMPOSITE_BLEND = 0,         ///< "over", front to back (default)
+    MAXIMUM_INTENSITY_BLEND = 1, ///< the transfer function at the ray's largest sample value
+    MINIMUM_INTENSITY_BLEND = 2, ///< at its smallest
+    AVERAGE_INTENSITY_BLEND = 3  ///< at its average (samples weighted by their intervals)
   };
 
   /// Pixel orders of the image, for the comparison the paper makes.
@@ -248,6 +260,23 @@ public:
 
   ///@{
   /**
+   * How a ray's samples make its pixel, as vtkVolumeMapper's blend modes (values included): compositing
+   * (default), or the maximum, minimum or average intensity projection. A projection reads the
+   * transfer function once, at the ray's value, with its opacity as given (uncorrected for the
+   * step), and is not lit. The octree skips, for the maximum (minimum), nodes whose maximum
+   * (minimum) cannot raise (lower) the ray's value, and stops a ray holding the volume's extreme;
+   * the average takes every sample.
+   */
+  vtkSetClampMacro(BlendMode, int, COMPOSITE_BLEND, AVERAGE_INTENSITY_BLEND);
+  vtkGetMacro(BlendMode, int);
+  void SetBlendModeToComposite() { this->SetBlendMode(COMPOSITE_BLEND); }
+  void SetBlendModeToMaximumIntensity() { this->SetBlendMode(MAXIMUM_INTENSITY_BLEND); }
+  void SetBlendModeToMinimumIntensity() { this->SetBlendMode(MINIMUM_INTENSITY_BLEND); }
+  void SetBlendModeToAverageIntensity() { this->SetBlendMode(AVERAGE_INTENSITY_BLEND); }
+  ///@}
+
+  ///@{
+  /**
    * Order in which pixels are visited: HILBERT (default) or SCANLINE.
    */
   vtkSetClampMacro(PixelOrder, int, HILBERT, SCANLINE);
@@ -350,6 +379,7 @@ protected:
   int NumberOfThreads;
   int SegmentLength;
   int PixelOrder;
+  int BlendMode;
   bool AutoCamera;
   vtkMultiProcessController* Controller;
   int BrickSize;

@@ -52,6 +52,16 @@
         <Documentation>World distance over which a sample's opacity holds (as vtkVolumeProperty's).</Documentation>
       </DoubleVectorProperty>
 
+      <IntVectorProperty name="BlendMode" command="SetBlendMode" number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Composite"/>
+          <Entry value="1" text="Maximum Intensity"/>
+          <Entry value="2" text="Minimum Intensity"/>
+          <Entry value="3" text="Average Intensity"/>
+        </EnumerationDomain>
+        <Documentation>Compositing, or an intensity projection: the transfer function (opacity as given)
+          at the ray's largest, smallest or average value, as vtkVolumeMapper's blend modes.</Documentation>
+      </IntVectorProperty>
       <IntVectorProperty name="Shade" command="SetShade" number_of_elements="1" default_values="0">
         <BooleanDomain name="bool"/>
         <Documentation>Light the samples with a white headlight: colour = (Ambient + Diffuse |n.l|) C +

@@ -7,6 +7,7 @@ set(OCTREERAYCAST_DATA_DIR "$ENV{HOME}/.cache/octreeraycast" CACHE PATH
 add_executable(OctreeRayCastTests
   Cxx/TestAccuracy.cxx
   Cxx/TestBadInput.cxx
+  Cxx/TestBlendModes.cxx
   Cxx/TestHilbertCurve.cxx
   Cxx/TestMinMaxOctree.cxx
   Cxx/TestOctreeEquivalence.cxx

@@ -234,6 +234,26 @@ TEST(Distributed, ShadedRendersAreBitIdenticalToTheSerialOnes)
   EXPECT_NE(0, std::memcmp(flat.RGBA.data(), lit.RGBA.data(), flat.RGBA.size() * sizeof(float)));
 }
 
+TEST(Distributed, IntensityProjectionsAreBitIdenticalToTheSerialOnes)
+{
+  // A projection reads bricks whatever their opacity (the maximum may lie where it is 0).
+  vtkSmartPointer<vtkImageData> head = orctest::ReadDataset("cthead");
+  ASSERT_TRUE(head) << "run Data/fetch_data.py first";
+  vtkSmartPointer<vtkVolumeProperty> property = orctest::CTBoneProperty();
+  for (int mode : { vtkOctreeRayCaster::MAXIMUM_INTENSITY_BLEND, vtkOctreeRayCaster::MINIMUM_INTENSITY_BLEND,
+         vtkOctreeRayCaster::AVERAGE_INTENSITY_BLEND })
+  {
+    SCOPED_TRACE(testing::Message() << "ranks " << NumberOfRanks() << " blend mode " << mode);
+    const auto configure = [&](vtkOctreeRayCaster* c) {
+      c->SetBlendMode(mode);
+      c->SetBrickSize(24);
+    };
+    const Render serial = RenderWith(head, property, true, configure);
+    const Render distributed = RenderWith(head, property, false, configure);
+    ExpectBitIdentical(serial.RGBA, distributed.RGBA);
+  }
+}
+
 TEST(Distributed, BrickCountNotAMultipleOfRanksAndMoreRanksThanBricks)
 {
   const int odd[3] = { 36, 8, 50 }; // bricks of 7: 5 x 1 x 7 = 35

@@ -100,6 +100,20 @@ class OrcRender(unittest.TestCase):
         self.assertGreater(np.abs(a - b).mean(), 1.0)  # lighting changed the picture
         self.assertEqual(b[:8, :8].max(), 0)           # and not the empty corners
 
+    def test_blend_modes_project_the_head(self):
+        images = {}
+        for mode in ("composite", "maximum", "minimum", "average"):
+            out, stats = self.path(f"{mode}.png"), self.path(f"{mode}.json")
+            result = run(CT_HEAD, out, "--size", "64", "64", "--blend", mode, "--stats", stats)
+            self.assertEqual(result.returncode, 0, result.stderr)
+            with open(stats) as f:
+                self.assertEqual(json.load(f)["blend_mode"], mode)
+            images[mode] = read_png(out).astype(int)
+        # The maximum shows the skull brightest; each projection is its own picture.
+        self.assertGreater(images["maximum"].mean(), images["average"].mean())
+        for a, b in (("composite", "maximum"), ("maximum", "minimum"), ("maximum", "average")):
+            self.assertGreater(np.abs(images[a] - images[b]).mean(), 1.0, f"{a} and {b} look alike")
+
     def test_transfer_function_file_and_float_output(self):
         tf = self.path("tf.json")
         with open(tf, "w") as f:
@@ -125,6 +139,7 @@ class OrcRender(unittest.TestCase):
             ([CT_HEAD, out, "--bogus"], "unknown option"),
             ([CT_HEAD, out, "--traversal", "zigzag"], "--traversal"),
             ([CT_HEAD, out, "--shade", "--ambient", "-1"], "--ambient"),
+            ([CT_HEAD, out, "--blend", "brightest"], "--blend"),
             ([CT_HEAD, out, "--specular-power", "x"], "not a number"),
             ([CT_HEAD, out, "--camera-position", "0", "0", "0", "--focal-point", "0", "0", "0"],
              "Degenerate view"),
