@@ -46,11 +46,14 @@ endif ()
 find_package(VTK 9.1 REQUIRED COMPONENTS
   CommonCore CommonDataModel CommonExecutionModel CommonSystem RenderingCore
   CommonTransforms ImagingCore ParallelCore ParallelMPI IOImage IOXML IOLegacy jsoncpp
+  CommonMath RenderingVolume RenderingOpenGL2 RenderingVolumeOpenGL2 InteractionStyle RenderingUI
+  FiltersSources
   OPTIONAL_COMPONENTS Python WrappingPythonCore)
 
 vtk_module_scan(
   MODULE_FILES        "${CMAKE_CURRENT_SOURCE_DIR}/Filters/vtk.module"
-  REQUEST_MODULES     OctreeRayCast::Filters
+                      "${CMAKE_CURRENT_SOURCE_DIR}/Rendering/vtk.module"
+  REQUEST_MODULES     OctreeRayCast::Filters OctreeRayCast::Rendering
   PROVIDES_MODULES    octreeraycast_modules
   ENABLE_TESTS        OFF)
 

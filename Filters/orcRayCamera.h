@@ -17,6 +17,8 @@
 
 #include "OctreeRayCastFiltersModule.h" // for export macro
 
+#include <cmath> // for HUGE_VAL
+
 namespace orc
 {
 
@@ -24,6 +26,7 @@ struct Ray
 {
   double Origin[3];    // index space
   double Direction[3]; // index space, per unit of world distance
+  double End = HUGE_VAL; // where the ray stops (world distance), as at an opaque surface drawn there
 };
 
 class OCTREERAYCASTFILTERS_EXPORT RayCamera

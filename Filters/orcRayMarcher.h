@@ -390,7 +390,7 @@ private:
 
   bool SetUpChord(const Ray& ray, Chord& c) const
   {
-    double t0 = 0.0, t1 = std::numeric_limits<double>::infinity();
+    double t0 = 0.0, t1 = ray.End;
     for (int k = 0; k < 3; ++k)
     {
       const double o = ray.Origin[k], d = ray.Direction[k];
@@ -1174,6 +1174,7 @@ struct PixelJob
   float* Result;
   unsigned char* Image = nullptr;
   double Background[3] = { 0, 0, 0 };
+  const float* RayEnds = nullptr; // per pixel, where its ray stops (world distance); null: nowhere
 
   std::int64_t NumberOfTasks() const
   {
@@ -1228,7 +1229,11 @@ void MarchPixels(const RayMarcher<T, Source>& marcher, const PixelJob& job, std:
     while (next < last)
     {
       pixels[s] = job.Order[next++];
-      const Ray ray = job.Camera->PixelRay(pixels[s] % job.Width, pixels[s] / job.Width);
+      Ray ray = job.Camera->PixelRay(pixels[s] % job.Width, pixels[s] / job.Width);
+      if (job.RayEnds)
+      {
+        ray.End = job.RayEnds[pixels[s]];
+      }
       if (marcher.Begin(ray, walks[s], counters))
       {
         going[s] = true;

@@ -50,6 +50,7 @@ vtkStandardNewMacro(vtkOctreeRayCaster);
 vtkCxxSetObjectMacro(vtkOctreeRayCaster, Camera, vtkCamera);
 vtkCxxSetObjectMacro(vtkOctreeRayCaster, VolumeProperty, vtkVolumeProperty);
 vtkCxxSetObjectMacro(vtkOctreeRayCaster, Controller, vtkMultiProcessController);
+vtkCxxSetObjectMacro(vtkOctreeRayCaster, RayEnds, vtkFloatArray);
 
 namespace
 {
@@ -299,6 +300,7 @@ vtkOctreeRayCaster::vtkOctreeRayCaster()
   , BlendMode(COMPOSITE_BLEND)
   , AutoCamera(false)
   , Controller(nullptr)
+  , RayEnds(nullptr)
   , BrickSize(32)
   , CacheFraction(0.2)
   , Schedule(INTERLEAVED_STEALING)
@@ -317,6 +319,7 @@ vtkOctreeRayCaster::~vtkOctreeRayCaster()
   this->SetCamera(nullptr);
   this->SetVolumeProperty(nullptr);
   this->SetController(nullptr);
+  this->SetRayEnds(nullptr);
 }
 
 //------------------------------------------------------------------------------
@@ -331,6 +334,10 @@ vtkMTimeType vtkOctreeRayCaster::GetMTime()
   if (this->VolumeProperty)
   {
     t = std::max(t, TransferFunctionTime(this->VolumeProperty));
+  }
+  if (this->RayEnds)
+  {
+    t = std::max(t, this->RayEnds->GetMTime());
   }
   return t;
 }
@@ -728,6 +735,10 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
   image->SetName("Image");
   image->SetNumberOfComponents(4);
   orc::PixelJob job{ &rays, in.Order.data(), pixels, width, this->SegmentLength, nullptr };
+  if (this->RayEnds)
+  {
+    job.RayEnds = this->RayEnds->GetPointer(0);
+  }
   std::copy(this->Background, this->Background + 3, job.Background);
   if (ranks || this->FloatOutput)
   {
@@ -913,6 +924,14 @@ std::string vtkOctreeRayCaster::CheckInput(
   if (width < 1 || height < 1)
   {
     problem << "ImageSize must be at least 1 x 1, not " << width << " x " << height << ".";
+    return problem.str();
+  }
+  if (this->RayEnds &&
+    (this->RayEnds->GetNumberOfComponents() != 1 ||
+      this->RayEnds->GetNumberOfTuples() != static_cast<vtkIdType>(width) * height))
+  {
+    problem << "RayEnds must hold one value per pixel (" << width << " x " << height << "), not "
+            << this->RayEnds->GetNumberOfTuples() << " x " << this->RayEnds->GetNumberOfComponents() << ".";
     return problem.str();
   }
   if (!this->VolumeProperty)

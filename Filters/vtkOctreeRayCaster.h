@@ -352,6 +352,17 @@ public:
    */
   static void ComputePieceExtent(int rank, int ranks, const int whole[6], int piece[6]);
 
+  ///@{
+  /**
+   * Where each pixel's ray stops, as at an opaque surface drawn there: one float per pixel (row 0 at
+   * the bottom), a world distance along the ray (from the eye, or from the image plane for a parallel
+   * projection); +inf where it does not. vtkOctreeRayCastVolumeMapper sets it from the z-buffer.
+   * Default none.
+   */
+  virtual void SetRayEnds(vtkFloatArray*);
+  vtkGetObjectMacro(RayEnds, vtkFloatArray);
+  ///@}
+
   /// The camera the last render used (the set one, or the framed default).
   vtkCamera* GetLastCamera();
 
@@ -382,6 +393,7 @@ protected:
   int BlendMode;
   bool AutoCamera;
   vtkMultiProcessController* Controller;
+  vtkFloatArray* RayEnds;
   int BrickSize;
   double CacheFraction;
   int Schedule;

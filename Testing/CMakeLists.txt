@@ -24,6 +24,21 @@ target_compile_definitions(OctreeRayCastTests PRIVATE
 vtk_module_autoinit(TARGETS OctreeRayCastTests MODULES VTK::RenderingCore)
 gtest_discover_tests(OctreeRayCastTests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
+# The volume mapper in a render window, under Xvfb (Debian's VTK renders through X).
+find_program(XVFB_RUN_EXECUTABLE xvfb-run REQUIRED)
+add_executable(OctreeRayCastRenderingTests Cxx/TestVolumeMapper.cxx)
+target_link_libraries(OctreeRayCastRenderingTests PRIVATE
+  OctreeRayCast::Rendering OctreeRayCast::Filters
+  VTK::CommonCore VTK::CommonDataModel VTK::FiltersSources VTK::RenderingCore VTK::RenderingOpenGL2
+  VTK::RenderingVolume VTK::RenderingVolumeOpenGL2 VTK::IOXML GTest::gtest GTest::gtest_main)
+target_compile_definitions(OctreeRayCastRenderingTests PRIVATE
+  ORC_DEFAULT_DATA_DIR="${OCTREERAYCAST_DATA_DIR}")
+vtk_module_autoinit(TARGETS OctreeRayCastRenderingTests MODULES
+  VTK::RenderingCore VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2)
+add_test(NAME rendering.volume_mapper
+  COMMAND "${XVFB_RUN_EXECUTABLE}" -a -s "-screen 0 1024x768x24" "$<TARGET_FILE:OctreeRayCastRenderingTests>")
+set_tests_properties(rendering.volume_mapper PROPERTIES TIMEOUT 300)
+
 # Python: the wrapped module in an ordinary VTK pipeline, and the command line on the real CT head.
 if (OCTREERAYCAST_WRAP_PYTHON)
   set(_orc_python_env

@@ -30,7 +30,7 @@ install() { # apt-get install [options] packages..., only what is missing
 }
 
 install cmake g++ make ninja-build pkg-config libvtk9-dev python3-vtk9 python3-numpy \
-        libopenmpi-dev openmpi-bin python3-mpi4py libgtest-dev libhwy-dev
+        libopenmpi-dev openmpi-bin python3-mpi4py libgtest-dev libhwy-dev xvfb xauth
 command -v npm >/dev/null 2>&1 || install npm   # fetches the vtk.js volumes
 
 if [ ! -f "$build_dir/build.ninja" ]; then

@@ -1,0 +1,246 @@
+#include "vtkOctreeRayCastVolumeMapper.h"
+
+#include "vtkOctreeRayCaster.h"
+
+#include "vtkCallbackCommand.h"
+#include "vtkCamera.h"
+#include "vtkCommand.h"
+#include "vtkFloatArray.h"
+#include "vtkImageData.h"
+#include "vtkMatrix4x4.h"
+#include "vtkMultiProcessController.h"
+#include "vtkObjectFactory.h"
+#include "vtkOpenGLRenderWindow.h"
+#include "vtkOpenGLState.h"
+#include "vtkPointData.h"
+#include "vtkRenderWindow.h"
+#include "vtkRenderer.h"
+#include "vtkUnsignedCharArray.h"
+#include "vtkVolume.h"
+#include "vtkVolumeProperty.h"
+#include "vtk_glew.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+vtkStandardNewMacro(vtkOctreeRayCastVolumeMapper);
+
+namespace
+{
+
+/// Apply a 4x4 matrix to a point (w = 1) or a direction (w = 0); points are divided by their w.
+void Transform(vtkMatrix4x4* m, const double in[3], double w, double out[3])
+{
+  const double v[4] = { in[0], in[1], in[2], w };
+  double r[4];
+  m->MultiplyPoint(v, r);
+  const double scale = w != 0.0 && r[3] != 0.0 ? 1.0 / r[3] : 1.0;
+  for (int k = 0; k < 3; ++k)
+  {
+    out[k] = r[k] * scale;
+  }
+}
+
+double Length(const double v[3])
+{
+  return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+}
+
+/// The caster's progress, passed on; and the window's wish to abort, passed back.
+void OnCasterProgress(vtkObject* caller, unsigned long, void* clientData, void* callData)
+{
+  auto* mapper = static_cast<vtkOctreeRayCastVolumeMapper*>(clientData);
+  auto* caster = static_cast<vtkOctreeRayCaster*>(caller);
+  double progress = callData ? *static_cast<double*>(callData) : 0.0;
+  mapper->InvokeEvent(vtkCommand::VolumeMapperRenderProgressEvent, &progress);
+  if (mapper->WindowAsksToAbort())
+  {
+    caster->SetAbortExecute(1);
+  }
+}
+
+} // namespace
+
+//------------------------------------------------------------------------------
+vtkOctreeRayCastVolumeMapper::vtkOctreeRayCastVolumeMapper()
+  : SampleDistance(0.0)
+{
+  this->Caster->SetAutoCamera(false);
+  this->Caster->SetCamera(this->LocalCamera);
+  this->RayEnds->SetNumberOfComponents(1);
+  this->RayEnds->SetName("RayEnds");
+  vtkNew<vtkCallbackCommand> progress;
+  progress->SetCallback(OnCasterProgress);
+  progress->SetClientData(this);
+  this->Caster->AddObserver(vtkCommand::ProgressEvent, progress);
+}
+
+vtkOctreeRayCastVolumeMapper::~vtkOctreeRayCastVolumeMapper() = default;
+
+vtkOctreeRayCaster* vtkOctreeRayCastVolumeMapper::GetCaster()
+{
+  return this->Caster;
+}
+
+bool vtkOctreeRayCastVolumeMapper::WindowAsksToAbort()
+{
+  vtkRenderWindow* window = this->ProgressRenderer ? this->ProgressRenderer->GetRenderWindow() : nullptr;
+  return window && window->CheckAbortStatus() != 0;
+}
+
+//------------------------------------------------------------------------------
+void vtkOctreeRayCastVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
+{
+  if (this->GetInputAlgorithm())
+  {
+    this->GetInputAlgorithm()->Update();
+  }
+  vtkImageData* input = vtkImageData::SafeDownCast(this->GetInput());
+  if (!input || !volume->GetProperty())
+  {
+    vtkErrorMacro("Nothing to render: the mapper needs image data as input and the volume a property.");
+    return;
+  }
+  if (renderer->GetSelector())
+  {
+    return; // a selection pass: the volume draws nothing to select
+  }
+  int size[2], origin[2];
+  renderer->GetTiledSizeAndOrigin(&size[0], &size[1], &origin[0], &origin[1]);
+  if (size[0] < 1 || size[1] < 1)
+  {
+    return;
+  }
+
+  // 1. The caster's input, property, view and settings.
+  this->Caster->SetInputData(input);
+  this->Caster->SetVolumeProperty(volume->GetProperty());
+  this->Caster->SetImageSize(size[0], size[1]);
+  this->Caster->SetBlendMode(std::min(this->BlendMode, static_cast<int>(vtkOctreeRayCaster::AVERAGE_INTENSITY_BLEND)));
+  this->Caster->SetSampleDistance(this->SampleDistance);
+  this->SetUpCamera(renderer, volume);
+
+  // 2. Where each ray ends: at what is drawn already.
+  this->CaptureRayEnds(renderer, volume, size, origin);
+  this->Caster->SetRayEnds(this->RayEnds);
+
+  // 3. Cast (collectively, with several processes), then draw on the process that holds the image.
+  this->ProgressRenderer = renderer;
+  this->Caster->Modified(); // every process takes part in every frame
+  this->Caster->Update();
+  this->ProgressRenderer = nullptr;
+  vtkMultiProcessController* ranks = this->Caster->GetController();
+  const bool holdsImage = !ranks || ranks->GetNumberOfProcesses() < 2 || ranks->GetLocalProcessId() == 0;
+  if (holdsImage)
+  {
+    this->DrawImage(renderer, size, origin);
+  }
+}
+
+//------------------------------------------------------------------------------
+void vtkOctreeRayCastVolumeMapper::SetUpCamera(vtkRenderer* renderer, vtkVolume* volume)
+{
+  vtkCamera* camera = renderer->GetActiveCamera();
+  vtkNew<vtkMatrix4x4> toLocal;
+  vtkMatrix4x4::Invert(volume->GetMatrix(), toLocal);
+  double position[3], focal[3], up[3];
+  Transform(toLocal, camera->GetPosition(), 1.0, position);
+  Transform(toLocal, camera->GetFocalPoint(), 1.0, focal);
+  Transform(toLocal, camera->GetViewUp(), 0.0, up);
+  vtkCamera* local = this->LocalCamera;
+  local->SetPosition(position);
+  local->SetFocalPoint(focal);
+  local->SetViewUp(up);
+  local->SetViewAngle(camera->GetViewAngle());
+  local->SetUseHorizontalViewAngle(camera->GetUseHorizontalViewAngle());
+  local->SetParallelProjection(camera->GetParallelProjection());
+  // A uniform scale s in the matrix shrinks lengths by 1/s in the volume's frame.
+  const double unitUp[3] = { camera->GetViewUp()[0], camera->GetViewUp()[1], camera->GetViewUp()[2] };
+  double localUp[3];
+  Transform(toLocal, unitUp, 0.0, localUp);
+  local->SetParallelScale(camera->GetParallelScale() * Length(localUp) / std::max(Length(unitUp), 1e-300));
+}
+
+//------------------------------------------------------------------------------
+void vtkOctreeRayCastVolumeMapper::CaptureRayEnds(
+  vtkRenderer* renderer, vtkVolume* volume, const int size[2], const int origin[2])
+{
+  const vtkIdType pixels = static_cast<vtkIdType>(size[0]) * size[1];
+  this->RayEnds->SetNumberOfTuples(pixels);
+  float* ends = this->RayEnds->GetPointer(0);
+  std::vector<float> depth(static_cast<std::size_t>(pixels), 1.0f);
+  renderer->GetRenderWindow()->GetZbufferData(
+    origin[0], origin[1], origin[0] + size[0] - 1, origin[1] + size[1] - 1, depth.data());
+
+  // Normalized device coordinates to the world, then to the volume's frame.
+  vtkCamera* camera = renderer->GetActiveCamera();
+  vtkNew<vtkMatrix4x4> toWorld;
+  toWorld->DeepCopy(camera->GetCompositeProjectionTransformMatrix(
+    static_cast<double>(size[0]) / size[1], -1.0, 1.0));
+  toWorld->Invert();
+  vtkNew<vtkMatrix4x4> toLocal;
+  vtkMatrix4x4::Invert(volume->GetMatrix(), toLocal);
+  vtkNew<vtkMatrix4x4> ndcToLocal;
+  vtkMatrix4x4::Multiply4x4(toLocal, toWorld, ndcToLocal);
+  vtkCamera* local = this->LocalCamera;
+  const double* eye = local->GetPosition();
+  double forward[3];
+  local->GetDirectionOfProjection(forward);
+  const bool parallel = local->GetParallelProjection() != 0;
+  for (int j = 0; j < size[1]; ++j)
+  {
+    for (int i = 0; i < size[0]; ++i)
+    {
+      const vtkIdType p = static_cast<vtkIdType>(j) * size[0] + i;
+      if (!(depth[p] < 1.0f))
+      {
+        ends[p] = std::numeric_limits<float>::infinity(); // nothing drawn: the far plane
+        continue;
+      }
+      // The pixel's centre at the drawn depth, in the volume's frame; its distance along the ray.
+      const double ndc[3] = { 2.0 * (i + 0.5) / size[0] - 1.0, 2.0 * (j + 0.5) / size[1] - 1.0,
+        2.0 * depth[p] - 1.0 };
+      double point[3];
+      Transform(ndcToLocal, ndc, 1.0, point);
+      const double d[3] = { point[0] - eye[0], point[1] - eye[1], point[2] - eye[2] };
+      ends[p] = static_cast<float>(
+        parallel ? d[0] * forward[0] + d[1] * forward[1] + d[2] * forward[2] : Length(d));
+    }
+  }
+  this->RayEnds->Modified();
+}
+
+//------------------------------------------------------------------------------
+void vtkOctreeRayCastVolumeMapper::DrawImage(vtkRenderer* renderer, const int size[2], const int origin[2])
+{
+  auto* window = vtkOpenGLRenderWindow::SafeDownCast(renderer->GetRenderWindow());
+  vtkImageData* output = this->Caster->GetOutput();
+  auto* image = output ? vtkUnsignedCharArray::SafeDownCast(output->GetPointData()->GetArray("Image"))
+                       : nullptr;
+  if (!window || !image || image->GetNumberOfTuples() != static_cast<vtkIdType>(size[0]) * size[1])
+  {
+    vtkErrorMacro("The render produced no image to draw (see the caster's error), or the window is "
+                  "not an OpenGL one.");
+    return;
+  }
+  // Over a black background, the caster's bytes are premultiplied colour and opacity: blend them
+  // over the window as (1, 1 - alpha), pixel for pixel.
+  vtkOpenGLState* state = window->GetState();
+  vtkOpenGLState::ScopedglBlendFuncSeparate blendFunction(state);
+  vtkOpenGLState::ScopedglEnableDisable blend(state, GL_BLEND);
+  state->vtkglEnable(GL_BLEND);
+  state->vtkglBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+  window->DrawPixels(origin[0], origin[1], origin[0] + size[0] - 1, origin[1] + size[1] - 1, 0, 0,
+    size[0] - 1, size[1] - 1, size[0], size[1], 4, VTK_UNSIGNED_CHAR, image->GetPointer(0));
+}
+
+//------------------------------------------------------------------------------
+void vtkOctreeRayCastVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "SampleDistance: " << this->SampleDistance << "\n";
+  os << indent << "Caster:\n";
+  this->Caster->PrintSelf(os, indent.GetNextIndent());
+}

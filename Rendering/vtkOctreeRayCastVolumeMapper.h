@@ -1,0 +1,97 @@
+/**
+ * @class   vtkOctreeRayCastVolumeMapper
+ * @brief   a volume mapper that renders with vtkOctreeRayCaster: octree-classified parallel ray casting
+ *
+ * vtkOctreeRayCastVolumeMapper puts the caster of Yu, Li and Liu (vtkOctreeRayCaster) behind
+ * vtkVolumeMapper, so that a VTK program changes one line to use it:
+ * `volume->SetMapper(vtkOctreeRayCastVolumeMapper::New())`. On each render it takes
+ *  - the view from the renderer: its active camera, and the image size and origin of the renderer's
+ *    tile (vtkRenderer::GetTiledSizeAndOrigin);
+ *  - the volume's matrix (vtkProp3D::GetMatrix): the camera is taken into the volume's own frame,
+ *    which is exact for rotations, translations and uniform scales;
+ *  - the vtkVolume's property (transfer function, unit distance, shading), and this mapper's blend
+ *    mode, sample distance and octree settings;
+ *  - the depth of what is drawn already: the z-buffer is read before casting, as
+ *    vtkFixedPointVolumeRayCastMapper does, and each ray ends at the opaque surface drawn there, so
+ *    that geometry in front hides the volume and the volume beside it is unchanged.
+ *
+ * It casts the rays (the caster keeps its octree and tables between renders, so a new camera only
+ * re-marches), and draws the premultiplied RGBA into the window pixel for pixel with
+ * vtkOpenGLRenderWindow::DrawPixels and blending (1, 1 - alpha): the window shows exactly the
+ * caster's image. Progress events of the caster are passed on as VolumeMapperRenderProgressEvent,
+ * and a render that the window asks to abort (vtkRenderWindow::CheckAbortStatus) stops the march.
+ *
+ * With a vtkMultiProcessController of several processes (the caster's Controller), every process
+ * renders collectively, as the filter does, and the image is drawn on process 0.
+ *
+ * @warning Not yet: the camera's near clipping plane (rays start at the eye), non-uniform scales in
+ * the volume's matrix, and coarser images during interaction (the window's desired update rate).
+ *
+ * @sa vtkOctreeRayCaster vtkVolumeMapper vtkFixedPointVolumeRayCastMapper vtkGPUVolumeRayCastMapper
+ */
+#ifndef vtkOctreeRayCastVolumeMapper_h
+#define vtkOctreeRayCastVolumeMapper_h
+
+#include "OctreeRayCastRenderingModule.h" // for export macro
+#include "vtkNew.h"                       // for vtkNew
+#include "vtkVolumeMapper.h"
+
+class vtkCamera;
+class vtkFloatArray;
+class vtkOctreeRayCaster;
+
+class OCTREERAYCASTRENDERING_EXPORT vtkOctreeRayCastVolumeMapper : public vtkVolumeMapper
+{
+public:
+  static vtkOctreeRayCastVolumeMapper* New();
+  vtkTypeMacro(vtkOctreeRayCastVolumeMapper, vtkVolumeMapper);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  ///@{
+  /**
+   * Distance between samples along a ray, world units; 0 (default) for half the smallest spacing.
+   */
+  vtkSetClampMacro(SampleDistance, double, 0.0, VTK_DOUBLE_MAX);
+  vtkGetMacro(SampleDistance, double);
+  ///@}
+
+  /**
+   * The caster itself, for the settings this mapper does not repeat (leaf size, early termination,
+   * threads, controller, bricks, schedule, ...). Its input, property, camera, image size, blend
+   * mode, sample distance and ray ends are set by the mapper on every render.
+   */
+  vtkOctreeRayCaster* GetCaster();
+
+  /// Cast the rays of the renderer's view and draw the image into its window.
+  void Render(vtkRenderer* renderer, vtkVolume* volume) override;
+
+  /// True while a render is in progress and its window asks to abort it (read by the caster's progress).
+  bool WindowAsksToAbort();
+
+  /// Nothing to release: the image is drawn from memory each frame.
+  void ReleaseGraphicsResources(vtkWindow*) override {}
+
+protected:
+  vtkOctreeRayCastVolumeMapper();
+  ~vtkOctreeRayCastVolumeMapper() override;
+
+  double SampleDistance;
+
+private:
+  vtkOctreeRayCastVolumeMapper(const vtkOctreeRayCastVolumeMapper&) = delete;
+  void operator=(const vtkOctreeRayCastVolumeMapper&) = delete;
+
+  /// The renderer's camera, taken into the volume's frame by the inverse of its matrix.
+  void SetUpCamera(vtkRenderer* renderer, vtkVolume* volume);
+  /// Each pixel's ray end, from the depth of what the window holds there (+inf where nothing is).
+  void CaptureRayEnds(vtkRenderer* renderer, vtkVolume* volume, const int size[2], const int origin[2]);
+  /// Draw the caster's premultiplied RGBA into the renderer's tile, blended over what is there.
+  void DrawImage(vtkRenderer* renderer, const int size[2], const int origin[2]);
+
+  vtkNew<vtkOctreeRayCaster> Caster;
+  vtkNew<vtkCamera> LocalCamera;
+  vtkNew<vtkFloatArray> RayEnds;
+  vtkRenderer* ProgressRenderer = nullptr; // the renderer of the render in progress
+};
+
+#endif

@@ -1,0 +1,222 @@
+// vtkOctreeRayCastVolumeMapper in a render window (run under xvfb-run): the window shows the filter's
+// image exactly, opaque geometry in front hides the volume and leaves the rest unchanged, the
+// volume's matrix is honoured, and a new camera re-marches without rebuilding the octree.
+#include "orcTestHelpers.h"
+#include "vtkOctreeRayCastVolumeMapper.h"
+
+#include "vtkActor.h"
+#include "vtkCubeSource.h"
+#include "vtkMatrix4x4.h"
+#include "vtkPolyDataMapper.h"
+#include "vtkProperty.h"
+#include "vtkRenderWindow.h"
+#include "vtkRenderer.h"
+#include "vtkUnsignedCharArray.h"
+#include "vtkVolume.h"
+#include "vtkWindowToImageFilter.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace
+{
+
+constexpr int Width = 200, Height = 160;
+
+struct Scene
+{
+  vtkNew<vtkRenderWindow> Window;
+  vtkNew<vtkRenderer> Renderer;
+  vtkNew<vtkVolume> Volume;
+  vtkNew<vtkOctreeRayCastVolumeMapper> Mapper;
+
+  Scene(vtkImageData* data, vtkVolumeProperty* property)
+  {
+    this->Window->SetOffScreenRendering(1);
+    this->Window->SetSize(Width, Height);
+    this->Window->SetMultiSamples(0);
+    this->Window->AddRenderer(this->Renderer);
+    this->Renderer->SetBackground(0, 0, 0);
+    this->Mapper->SetInputData(data);
+    this->Volume->SetMapper(this->Mapper);
+    this->Volume->SetProperty(property);
+    this->Renderer->AddVolume(this->Volume);
+  }
+
+  /// The window's RGB after a render, row 0 at the bottom.
+  std::vector<int> Shot()
+  {
+    this->Window->Render();
+    vtkNew<vtkWindowToImageFilter> grab;
+    grab->SetInput(this->Window);
+    grab->SetInputBufferTypeToRGB();
+    grab->ReadFrontBufferOff();
+    grab->Update();
+    vtkDataArray* a = grab->GetOutput()->GetPointData()->GetScalars();
+    std::vector<int> rgb(static_cast<std::size_t>(a->GetNumberOfValues()));
+    for (vtkIdType k = 0; k < a->GetNumberOfValues(); ++k)
+    {
+      rgb[k] = static_cast<int>(a->GetVariantValue(k).ToDouble());
+    }
+    return rgb;
+  }
+};
+
+/// The filter's image of the same view: RGB over black, row 0 at the bottom.
+std::vector<int> FilterImage(vtkImageData* data, vtkVolumeProperty* property, vtkCamera* camera)
+{
+  vtkNew<vtkOctreeRayCaster> caster;
+  caster->SetInputData(data);
+  caster->SetVolumeProperty(property);
+  caster->SetCamera(camera);
+  caster->SetImageSize(Width, Height);
+  caster->Update();
+  auto* image =
+    vtkUnsignedCharArray::SafeDownCast(caster->GetOutput()->GetPointData()->GetArray("Image"));
+  std::vector<int> rgb;
+  for (vtkIdType p = 0; p < image->GetNumberOfTuples(); ++p)
+  {
+    for (int c = 0; c < 3; ++c)
+    {
+      rgb.push_back(image->GetValue(4 * p + c));
+    }
+  }
+  return rgb;
+}
+
+int LargestDifference(const std::vector<int>& a, const std::vector<int>& b)
+{
+  EXPECT_EQ(a.size(), b.size());
+  int worst = 0;
+  for (std::size_t k = 0; k < std::min(a.size(), b.size()); ++k)
+  {
+    worst = std::max(worst, std::abs(a[k] - b[k]));
+  }
+  return worst;
+}
+
+vtkSmartPointer<vtkImageData> Head()
+{
+  vtkSmartPointer<vtkImageData> head = orctest::ReadDataset("cthead");
+  EXPECT_TRUE(head) << "run Data/fetch_data.py first";
+  return head;
+}
+
+} // namespace
+
+TEST(VolumeMapper, TheWindowShowsTheFiltersImage)
+{
+  vtkSmartPointer<vtkImageData> head = Head();
+  ASSERT_TRUE(head);
+  vtkSmartPointer<vtkVolumeProperty> property = orctest::CTBoneProperty();
+  Scene scene(head, property);
+  scene.Renderer->ResetCamera();
+  scene.Renderer->GetActiveCamera()->Azimuth(30);
+  scene.Renderer->GetActiveCamera()->Elevation(15);
+  scene.Renderer->ResetCameraClippingRange();
+  const std::vector<int> shot = scene.Shot();
+  const std::vector<int> expected = FilterImage(head, property, scene.Renderer->GetActiveCamera());
+  const int worst = LargestDifference(shot, expected);
+  std::cout << "window against the filter: largest difference " << worst << " levels\n";
+  EXPECT_LE(worst, 2);
+  double sum = 0;
+  for (int v : shot)
+  {
+    sum += v;
+  }
+  EXPECT_GT(sum / shot.size(), 10.0) << "the window shows nothing";
+
+  // A new camera re-marches: the octree is kept (its build time is the first render's).
+  const double built = orctest::Statistic(scene.Mapper->GetCaster(), "OctreeBuildSeconds");
+  scene.Renderer->GetActiveCamera()->Azimuth(40);
+  scene.Shot();
+  EXPECT_EQ(orctest::Statistic(scene.Mapper->GetCaster(), "OctreeBuildSeconds"), built);
+}
+
+TEST(VolumeMapper, OpaqueGeometryInFrontHidesTheVolumeAndNothingElse)
+{
+  vtkSmartPointer<vtkImageData> head = Head();
+  ASSERT_TRUE(head);
+  vtkSmartPointer<vtkVolumeProperty> property = orctest::CTBoneProperty();
+  Scene scene(head, property);
+  scene.Renderer->ResetCamera();
+  vtkCamera* camera = scene.Renderer->GetActiveCamera();
+  const std::vector<int> volumeOnly = scene.Shot();
+
+  // A small cube between the camera and the volume's centre, off to one side.
+  double bounds[6];
+  head->GetBounds(bounds);
+  const double* eye = camera->GetPosition();
+  const double centre[3] = { (bounds[0] + bounds[1]) / 2, (bounds[2] + bounds[3]) / 2,
+    (bounds[4] + bounds[5]) / 2 };
+  vtkNew<vtkCubeSource> cube;
+  cube->SetCenter(0.35 * centre[0] + 0.65 * eye[0] + 5, 0.35 * centre[1] + 0.65 * eye[1],
+    0.35 * centre[2] + 0.65 * eye[2]);
+  cube->SetXLength(30);
+  cube->SetYLength(30);
+  cube->SetZLength(30);
+  vtkNew<vtkPolyDataMapper> cubeMapper;
+  cubeMapper->SetInputConnection(cube->GetOutputPort());
+  vtkNew<vtkActor> actor;
+  actor->SetMapper(cubeMapper);
+  actor->GetProperty()->SetColor(0.1, 0.9, 0.2);
+  actor->GetProperty()->LightingOff();
+  scene.Renderer->AddActor(actor);
+  scene.Renderer->ResetCameraClippingRange();
+  const std::vector<int> both = scene.Shot();
+  scene.Volume->VisibilityOff();
+  const std::vector<int> cubeOnly = scene.Shot();
+
+  int covered = 0, hiddenVolume = 0, worstCovered = 0, worstBeside = 0;
+  for (std::size_t p = 0; p < both.size() / 3; ++p)
+  {
+    const bool isCube = cubeOnly[3 * p + 1] > 100;
+    for (int c = 0; c < 3; ++c)
+    {
+      const int d = std::abs(both[3 * p + c] - (isCube ? cubeOnly : volumeOnly)[3 * p + c]);
+      (isCube ? worstCovered : worstBeside) = std::max(isCube ? worstCovered : worstBeside, d);
+    }
+    covered += isCube ? 1 : 0;
+    hiddenVolume += isCube && volumeOnly[3 * p] + volumeOnly[3 * p + 1] + volumeOnly[3 * p + 2] > 30 ? 1 : 0;
+  }
+  std::cout << "cube covers " << covered << " pixels, " << hiddenVolume << " of them over the volume; "
+            << "largest difference: under the cube " << worstCovered << ", beside it " << worstBeside << "\n";
+  EXPECT_GT(hiddenVolume, 100) << "the cube should stand in front of the volume";
+  EXPECT_LE(worstCovered, 2) << "the volume shows through an opaque cube in front of it";
+  EXPECT_LE(worstBeside, 2) << "the cube changed the volume beside it";
+}
+
+TEST(VolumeMapper, TheVolumesMatrixIsHonoured)
+{
+  vtkSmartPointer<vtkImageData> head = Head();
+  ASSERT_TRUE(head);
+  vtkSmartPointer<vtkVolumeProperty> property = orctest::CTBoneProperty();
+  Scene still(head, property);
+  still.Renderer->ResetCamera();
+  const std::vector<int> reference = still.Shot();
+
+  // Moved and turned, with the camera moved and turned alike: the same picture.
+  Scene moved(head, property);
+  moved.Volume->SetOrigin(120, 120, 80);
+  moved.Volume->RotateZ(35);
+  moved.Volume->SetPosition(40, -25, 10);
+  vtkMatrix4x4* m = moved.Volume->GetMatrix();
+  vtkCamera* from = still.Renderer->GetActiveCamera();
+  vtkCamera* to = moved.Renderer->GetActiveCamera();
+  double p[4] = { from->GetPosition()[0], from->GetPosition()[1], from->GetPosition()[2], 1 };
+  double f[4] = { from->GetFocalPoint()[0], from->GetFocalPoint()[1], from->GetFocalPoint()[2], 1 };
+  double u[4] = { from->GetViewUp()[0], from->GetViewUp()[1], from->GetViewUp()[2], 0 };
+  double q[4];
+  m->MultiplyPoint(p, q);
+  to->SetPosition(q[0], q[1], q[2]);
+  m->MultiplyPoint(f, q);
+  to->SetFocalPoint(q[0], q[1], q[2]);
+  m->MultiplyPoint(u, q);
+  to->SetViewUp(q[0], q[1], q[2]);
+  to->SetViewAngle(from->GetViewAngle());
+  moved.Renderer->ResetCameraClippingRange();
+  const int worst = LargestDifference(moved.Shot(), reference);
+  std::cout << "moved and turned volume: largest difference " << worst << " levels\n";
+  EXPECT_LE(worst, 2);
+}
