@@ -1,7 +1,18 @@
-add_executable(orc-render orc-render.cxx orcTransferFunctionPresets.cxx)
+add_executable(orc-render orc-render.cxx orcTransferFunctionPresets.cxx orcVolumeReader.cxx)
 target_link_libraries(orc-render PRIVATE
   OctreeRayCast::Filters
   VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore VTK::IOImage VTK::IOXML VTK::IOLegacy
   VTK::ImagingCore VTK::ParallelMPI VTK::jsoncpp)
 vtk_module_autoinit(TARGETS orc-render MODULES VTK::RenderingCore)
 install(TARGETS orc-render RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}")
+
+# orc-view: a window to turn and zoom, with the volume mapper.
+add_executable(orc-view orc-view.cxx orcTransferFunctionPresets.cxx orcVolumeReader.cxx)
+target_link_libraries(orc-view PRIVATE
+  OctreeRayCast::Rendering OctreeRayCast::Filters
+  VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore VTK::RenderingOpenGL2 VTK::RenderingUI
+  VTK::RenderingVolume VTK::RenderingVolumeOpenGL2 VTK::InteractionStyle VTK::IOImage VTK::IOXML
+  VTK::IOLegacy VTK::ImagingCore VTK::jsoncpp)
+vtk_module_autoinit(TARGETS orc-view MODULES VTK::RenderingCore VTK::RenderingOpenGL2
+  VTK::RenderingUI VTK::RenderingVolumeOpenGL2 VTK::InteractionStyle)
+install(TARGETS orc-view RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}")

@@ -6,26 +6,23 @@
 #include "orcBrickExchange.h" // for orc::RankStatistics::Names
 #include "orcSampleClassifier.h" // for the instruction set
 #include "orcTransferFunctionPresets.h"
+#include "orcVolumeReader.h"
 #include "vtkOctreeRayCaster.h"
 
 #include "vtkCallbackCommand.h"
 #include "vtkCamera.h"
 #include "vtkCommand.h"
-#include "vtkDICOMImageReader.h"
 #include "vtkDataArray.h"
 #include "vtkFieldData.h"
 #include "vtkImageData.h"
 #include "vtkImageExtractComponents.h"
 #include "vtkInformation.h"
 #include "vtkMPIController.h"
-#include "vtkMetaImageReader.h"
-#include "vtkNIFTIImageReader.h"
 #include "vtkNew.h"
 #include "vtkPNGWriter.h"
 #include "vtkPointData.h"
 #include "vtkSmartPointer.h"
 #include "vtkStreamingDemandDrivenPipeline.h"
-#include "vtkStructuredPointsReader.h"
 #include "vtkVolumeProperty.h"
 #include "vtkXMLImageDataReader.h"
 #include "vtkXMLImageDataWriter.h"
@@ -198,51 +195,6 @@ private:
   std::map<std::string, std::vector<std::string>> Values;
 };
 
-vtkSmartPointer<vtkAlgorithm> MakeReader(const std::string& path, std::string& error)
-{
-  if (!vtksys::SystemTools::FileExists(path))
-  {
-    error = "no such file or folder: " + path;
-    return nullptr;
-  }
-  if (vtksys::SystemTools::FileIsDirectory(path))
-  {
-    auto reader = vtkSmartPointer<vtkDICOMImageReader>::New();
-    reader->SetDirectoryName(path.c_str());
-    return reader;
-  }
-  const std::string lower = vtksys::SystemTools::LowerCase(path);
-  auto endsWith = [&](const std::string& suffix) {
-    return lower.size() >= suffix.size() &&
-      lower.compare(lower.size() - suffix.size(), suffix.size(), suffix) == 0;
-  };
-  if (endsWith(".vti"))
-  {
-    auto reader = vtkSmartPointer<vtkXMLImageDataReader>::New();
-    reader->SetFileName(path.c_str());
-    return reader;
-  }
-  if (endsWith(".mha") || endsWith(".mhd"))
-  {
-    auto reader = vtkSmartPointer<vtkMetaImageReader>::New();
-    reader->SetFileName(path.c_str());
-    return reader;
-  }
-  if (endsWith(".nii") || endsWith(".nii.gz"))
-  {
-    auto reader = vtkSmartPointer<vtkNIFTIImageReader>::New();
-    reader->SetFileName(path.c_str());
-    return reader;
-  }
-  if (endsWith(".vtk"))
-  {
-    auto reader = vtkSmartPointer<vtkStructuredPointsReader>::New();
-    reader->SetFileName(path.c_str());
-    return reader;
-  }
-  error = "unknown input format (expected .vti, .mha, .mhd, .nii, .nii.gz, .vtk or a DICOM folder): " + path;
-  return nullptr;
-}
 
 double FieldValue(vtkFieldData* fd, const char* name)
 {
@@ -383,7 +335,7 @@ int Run(int argc, char* argv[], MPISession& mpi)
   // Read this rank's piece only (the whole volume on one rank): the extent the caster will ask
   // for, so that the render reuses it. What the input is, is recorded now; the reader's output may
   // be re-executed or cropped by the render, so nothing of it is held across caster->Update().
-  vtkSmartPointer<vtkAlgorithm> reader = MakeReader(inputPath, error);
+  vtkSmartPointer<vtkAlgorithm> reader = orc::MakeVolumeReader(inputPath, error);
   if (!reader)
   {
     return Fail(error);

@@ -49,7 +49,12 @@ if (OCTREERAYCAST_WRAP_PYTHON)
   add_test(NAME orc-render.cthead
     COMMAND "${Python3_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/Python/test_orc_render.py"
       "$<TARGET_FILE:orc-render>" "${OCTREERAYCAST_DATA_DIR}" "${CMAKE_CURRENT_SOURCE_DIR}/Data")
-  set_tests_properties(python.pipeline orc-render.cthead PROPERTIES
+  add_test(NAME viewers
+    COMMAND "${XVFB_RUN_EXECUTABLE}" -a -s "-screen 0 1024x768x24"
+      "${Python3_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/Python/test_viewers.py"
+      "$<TARGET_FILE:orc-view>" "$<TARGET_FILE:orc-render>"
+      "${PROJECT_SOURCE_DIR}/Examples/Python/orc_view.py" "${OCTREERAYCAST_DATA_DIR}")
+  set_tests_properties(python.pipeline orc-render.cthead viewers PROPERTIES
     ENVIRONMENT "${_orc_python_env}" TIMEOUT 300)
 endif ()
 
