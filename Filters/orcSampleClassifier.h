@@ -29,6 +29,14 @@
 #include <type_traits>
 #include <vector>
 
+/// Inlined wherever it is called: for the few small functions of the walk's and the sample's chain,
+/// whose calls the compiler would otherwise keep once they have many callers.
+#if defined(__GNUC__) || defined(__clang__)
+#define ORC_ALWAYS_INLINE inline __attribute__((always_inline))
+#else
+#define ORC_ALWAYS_INLINE inline
+#endif
+
 namespace orc
 {
 
@@ -71,7 +79,7 @@ struct ClassifiedSamples
  * lastCell) and its place in the cell. The march and the classifier's scalar lanes both call this, and
  * the SIMD lanes do the same operations, so every path puts a sample in the same cell at the same place.
  */
-inline void LocateInVolume(const double origin[3], const double direction[3], double t,
+ORC_ALWAYS_INLINE void LocateInVolume(const double origin[3], const double direction[3], double t,
   const double upper[3], const int lastCell[3], int cell[3], double place[3])
 {
   for (int a = 0; a < 3; ++a)

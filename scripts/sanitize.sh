@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# The C++ and MPI tests under a sanitizer, in a tree of their own; non-zero exit if a test fails or a
+# sanitizer reports anything.
+#   scripts/sanitize.sh address    AddressSanitizer + UndefinedBehaviorSanitizer: every C++ test (the
+#                                  GoogleTest suites, the volume mapper under Xvfb, 2 to 8 MPI ranks)
+#   scripts/sanitize.sh thread     ThreadSanitizer: the threaded tests, on vtkSMPTools' STDThread backend
+# Python-driven tests are left out: they would need the sanitizer's runtime preloaded into Python.
+# Nothing of the project's is suppressed. Open MPI's and VTK's own allocations are not leak-checked
+# (detect_leaks=0); TSan's suppressions name only Open MPI and VTK's thread pool internals.
+set -euo pipefail
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+kind=${1:?usage: sanitize.sh address|thread}
+"$here/scripts/setup.sh" >/dev/null # packages and data
+case $kind in
+  address) flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer" ;;
+  thread) flags="-fsanitize=thread" ;;
+  *) echo "sanitize.sh: unknown sanitizer $kind (address or thread)" >&2; exit 2 ;;
+esac
+tree=${SANITIZE_BUILD_DIR:-$here/build-$kind}
+if [ ! -f "$tree/build.ninja" ]; then
+  cmake -S "$here" -B "$tree" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DOCTREERAYCAST_WRAP_PYTHON=OFF \
+    -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_C_FLAGS="$flags" \
+    -DCMAKE_EXE_LINKER_FLAGS="$flags" -DCMAKE_SHARED_LINKER_FLAGS="$flags" >/dev/null
+fi
+log=$tree/build.log
+cmake --build "$tree" -- -j"$(nproc)" >"$log" 2>&1 || { cat "$log" >&2; echo "sanitize.sh: build failed" >&2; exit 1; }
+
+export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$here/scripts/tsan.supp"
+cd "$tree"
+if [ "$kind" = address ]; then
+  exec ctest --output-on-failure -j2 -E "^(python|orc-render|viewers|example|mpi.programs|install|benchmark)"
+else
+  # The threaded tests: threads, pixel orders and tasks on every backend, and the shaded head on 2 threads.
+  export VTK_SMP_BACKEND_IN_USE=STDThread
+  exec ctest --output-on-failure -R "ImageIndependentOfThreadsOrderAndTasks|ShadedCTHead|ProjectionsOfTheCTHead|Progress"
+fi
