@@ -652,6 +652,7 @@ private:
     run.RowStride = this->Voxels.GetRowStride();
     run.SliceStride = this->Voxels.GetSliceStride();
     run.LastWord = static_cast<std::int32_t>(this->Voxels.GetNumberOfVoxels() * sizeof(T) - 4);
+    run.LastPair = static_cast<std::int32_t>(this->Voxels.GetNumberOfVoxels() - 2);
     std::fill(run.CellOrigin, run.CellOrigin + 3, 0);
     // Single-precision samples are lit in the classifier's lanes; the others as they are composited.
     run.Lighting = this->Shaded && SampledInSinglePrecision<T>() ? &this->SingleLighting : nullptr;
@@ -708,6 +709,7 @@ private:
       }
       run.Voxels = voxels;
       run.LastWord = static_cast<std::int32_t>(bytes - 4);
+      run.LastPair = static_cast<std::int32_t>(count - 2);
       if (this->ClassifyAndComposite(run, k, hi, s))
       {
         return true;

@@ -181,7 +181,10 @@ void Classify(const SampleRun& run, std::int64_t first, int count, ClassifiedSam
     hn::Vec<decltype(d)> place[3];
     hn::Vec<decltype(di)> cell[3];
     LocateLanes(d, di, run, first + j, cell, place);
-    const auto index = CornerIndex(di, run, cell);
+    // Clamped so that a lane past the run's end (unused) reads nothing outside a brick's array; a
+    // used lane's eight corners are always inside it.
+    const auto index = hn::Min(hn::Max(CornerIndex(di, run, cell), hn::Zero(di)),
+      hn::Set(di, run.LastPair - static_cast<std::int32_t>(run.RowStride + run.SliceStride)));
     hn::Store(index, di, cornerIndex + j);
 
     // The trilinear value.
@@ -230,11 +233,16 @@ void Classify(const SampleRun& run, std::int64_t first, int count, ClassifiedSam
 }
 
 #if HWY_TARGET != HWY_SCALAR
-/// Each lane's voxel at element index `at` of the run's voxels and the one after it along x, as floats.
+/**
+ * Each lane's voxel at element index `at` of the run's voxels and the one after it along x, as
+ * floats. Indices are clamped into the array: a lane past the run's end (unused) may point outside a
+ * brick, and must read nothing outside it (a used lane's index is always inside).
+ */
 template <typename T, class DF, class DI>
 HWY_INLINE void ReadPair(DF df, DI di, const SampleRun& run, hn::Vec<DI> at, hn::Vec<DF>& first,
   hn::Vec<DF>& second)
 {
+  at = hn::Min(hn::Max(at, hn::Zero(di)), hn::Set(di, run.LastPair));
   if constexpr (std::is_same<T, float>::value)
   {
     const float* v = static_cast<const float*>(run.Voxels);

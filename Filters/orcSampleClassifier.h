@@ -53,6 +53,7 @@ struct SampleRun
   std::ptrdiff_t RowStride, SliceStride;
   int CellOrigin[3];                // the cell at Voxels: 0 for the whole volume, a brick's corner
   std::int32_t LastWord;            // byte offset of the last 32-bit word in the voxels
+  std::int32_t LastPair;            // element index of the last x pair (voxel count - 2)
   int LastCell[3]; // Dims - 2
   double Upper[3]; // Dims - 1
   // The transfer-function table: (r, g, b, a) entries, coordinate (v - Lowest) Scale in [0, Top].

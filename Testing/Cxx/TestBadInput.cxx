@@ -25,9 +25,12 @@ std::string RenderError(vtkOctreeRayCaster* caster)
     if (m->empty())
       *m = static_cast<const char*>(call);
   });
-  caster->AddObserver(vtkCommand::ErrorEvent, observer);
-  caster->GetExecutive()->AddObserver(vtkCommand::ErrorEvent, observer);
+  const unsigned long onCaster = caster->AddObserver(vtkCommand::ErrorEvent, observer);
+  const unsigned long onExecutive = caster->GetExecutive()->AddObserver(vtkCommand::ErrorEvent, observer);
   caster->Update();
+  // The message lives here only: a later render must not write to it (AddressSanitizer caught one).
+  caster->RemoveObserver(onCaster);
+  caster->GetExecutive()->RemoveObserver(onExecutive);
   return message;
 }
 
