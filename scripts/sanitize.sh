@@ -6,7 +6,8 @@
 #   scripts/sanitize.sh thread     ThreadSanitizer: the threaded tests, on vtkSMPTools' STDThread backend
 # Python-driven tests are left out: they would need the sanitizer's runtime preloaded into Python.
 # Nothing of the project's is suppressed. Open MPI's and VTK's own allocations are not leak-checked
-# (detect_leaks=0); TSan's suppressions name only Open MPI and VTK's thread pool internals.
+# (detect_leaks=0). scripts/tsan.supp holds no entries: any ever needed may name only code outside the
+# project (Open MPI, VTK, TBB).
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 kind=${1:?usage: sanitize.sh address|thread}
