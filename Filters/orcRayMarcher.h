@@ -29,6 +29,12 @@
  * is front to back in double precision: C += T α c, T *= 1 − α; the result is premultiplied colour C
  * and opacity 1 − T. The ray stops once 1 − T reaches the termination opacity, or when T is exactly 0.
  *
+ * With shading on (MarchSettings::Shading, orcShading.h), samples with opacity are lit before they
+ * are composited: in the classifier's lanes for single-precision samples, here for the others. The
+ * intensity projections (BlendMode) walk the same samples for their maximum, minimum or average, with
+ * the octree skipping nodes whose range cannot change the result (the section after compositing).
+ * A ray may end early, at Ray::End (an opaque surface drawn there, from a z-buffer).
+ *
  * The walk is a state (RayWalk) advanced by Step(), so that MarchPixels can keep a few independent
  * rays in flight and interleave their steps.
  *
@@ -781,8 +787,8 @@ private:
   }
 
   /**
-   * CompositeBatch for samples lit here (double precision), in two passes with the same arithmetic in the same order:
-   * opacity first (each sample's weight, and where the ray finishes), then the lighting of the
+   * CompositeBatch for samples lit here (double precision), in two passes with the same arithmetic in
+   * the same order: opacity first (each sample's weight, and where the ray finishes), then the lighting of the
    * samples used, which are independent of each other and so overlap in the processor, and their
    * colours. Samples past the termination are never lit.
    */
