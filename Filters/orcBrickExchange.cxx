@@ -10,6 +10,7 @@
 #include "vtkTimerLog.h"
 
 #include <chrono>
+#include <cstdlib>
 #include <cstring>
 #include <thread>
 
@@ -24,6 +25,12 @@ const char* const* RankStatistics::Names()
     "peak_cache_bytes", "busy_seconds", "idle_seconds", "faulted_tasks", "cpu_seconds",
     "cpu_planning_seconds", "cpu_march_seconds", "cpu_serving_seconds", "cpu_waiting_seconds" };
   return names;
+}
+
+int TestSwitch(const char* name)
+{
+  const char* value = std::getenv(name);
+  return value && *value ? std::atoi(value) : -1;
 }
 
 double ProcessCpuSeconds()
@@ -68,6 +75,8 @@ BrickExchange::BrickExchange(
   , Statistics(statistics)
   , Rank(controller->GetLocalProcessId())
   , Ranks(controller->GetNumberOfProcesses())
+  , DelayMicroseconds(TestSwitch("ORC_TEST_MESSAGE_DELAY_US"))
+  , DelayState(0x9E3779B97F4A7C15ull * static_cast<std::uint64_t>(this->Rank + 1))
 {
 }
 
@@ -148,6 +157,15 @@ void BrickExchange::WaitForOne()
 
 void BrickExchange::Handle(int source, std::vector<char>& message)
 {
+  if (this->DelayMicroseconds > 0)
+  {
+    // The fault tests' random delay (xorshift: no shared state between threads or ranks).
+    this->DelayState ^= this->DelayState << 13;
+    this->DelayState ^= this->DelayState >> 7;
+    this->DelayState ^= this->DelayState << 17;
+    std::this_thread::sleep_for(std::chrono::microseconds(
+      static_cast<long>(this->DelayState % static_cast<std::uint64_t>(this->DelayMicroseconds + 1))));
+  }
   const Kind kind = static_cast<Kind>(Read<std::int32_t>(message, 0));
   // Answering another rank (its bricks, its steal) is serving; the rest of the exchange is waiting.
   const bool serves = kind == BrickRequest || kind == StealRequest;

@@ -37,6 +37,14 @@ class TaskQueue;
 /// The CPU time this process has used so far, over all its threads (CLOCK_PROCESS_CPUTIME_ID).
 OCTREERAYCASTFILTERS_EXPORT double ProcessCpuSeconds();
 
+/**
+ * A fault-injection switch for the tests, from the environment: the integer value of variable
+ * `name`, or -1 where it is unset. ORC_TEST_FAIL_RANK=r makes rank r fail after its first task, as
+ * an error in the middle of a render would; ORC_TEST_MESSAGE_DELAY_US=n delays the handling of each
+ * message by a random 0..n microseconds. Neither is meant for use outside the tests.
+ */
+OCTREERAYCASTFILTERS_EXPORT int TestSwitch(const char* name);
+
 /// What one rank did: an array of named statistics, in the order they are gathered.
 struct OCTREERAYCASTFILTERS_EXPORT RankStatistics
 {
@@ -114,6 +122,8 @@ private:
   bool AwaitingReply = false;
   std::vector<std::int64_t> Reply;
   int DoneRanks = 0;
+  int DelayMicroseconds = -1; // ORC_TEST_MESSAGE_DELAY_US: random delays before handling messages
+  std::uint64_t DelayState = 0;
   struct PendingSend;
   std::list<std::unique_ptr<PendingSend>> Sends;
 };

@@ -387,6 +387,8 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
   const std::size_t chunk = 64; // pixels marched between two polls
 
   std::vector<std::uint8_t> pinned(bricks);
+  const bool injectFault = TestSwitch("ORC_TEST_FAIL_RANK") == ranks->GetLocalProcessId();
+  std::string problem;
   TaskPlan current = planNext();
   bool requested = false; // current's bricks already asked for, while the previous task ran
   while (current.Task >= 0)
@@ -442,6 +444,17 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
     ++statistics[orc::RankStatistics::TasksDone];
     self->UpdateProgress(std::min(0.99, statistics[orc::RankStatistics::TasksDone] / share));
     current = std::move(next);
+    if (injectFault)
+    {
+      problem = "Injected fault (ORC_TEST_FAIL_RANK): this rank stops after its first task.";
+      break; // as an error in the middle of a render: the others must still finish
+    }
+  }
+  if (!problem.empty())
+  {
+    exchange.SetPinned(nullptr);
+    exchange.Finish();
+    return problem;
   }
   if (prefetched.HadMissingBrick())
   {

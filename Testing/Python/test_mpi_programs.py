@@ -6,9 +6,11 @@ usage: test_mpi_programs.py MPIEXEC ORC_RENDER CXX_EXAMPLE PYTHON_EXAMPLE DATA_D
 import filecmp
 import json
 import os
+import signal
 import subprocess
 import sys
 import tempfile
+import time
 import unittest
 
 MPIEXEC, ORC_RENDER, CXX_EXAMPLE, PYTHON_EXAMPLE, DATA_DIR = sys.argv[1:6]
@@ -91,6 +93,67 @@ class MPIPrograms(unittest.TestCase):
         two = mpirun(2, ORC_RENDER, CT_HEAD, self.path("lit2.png"), *args, "--brick", "20")
         self.assertEqual(two.returncode, 0, two.stderr)
         self.assertTrue(filecmp.cmp(self.path("lit1.png"), self.path("lit2.png"), shallow=False))
+
+    def test_a_killed_rank_ends_every_rank_in_bounded_time(self):
+        # kill -9 of one rank mid-render: the others must not wait for it forever.
+        out = self.path("killed.png")
+        job = subprocess.Popen([MPIEXEC, "-np", "3", ORC_RENDER, CT_HEAD, out, "--size", "256", "256",
+                                "--threads", "1", "--repeat", "400"],
+                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        try:
+            ranks = []
+            for _ in range(200):  # until the ranks run (at most 20 s)
+                time.sleep(0.1)
+                ranks = [pid for pid in os.listdir("/proc") if pid.isdigit() and self.is_rank_of(pid, out)]
+                if len(ranks) == 3:
+                    break
+            self.assertEqual(len(ranks), 3, "the three ranks did not start")
+            time.sleep(2.0)  # into the renders
+            self.assertIsNone(job.poll(), "the render ended before the kill")
+            os.kill(int(max(ranks, key=int)), signal.SIGKILL)
+            started = time.monotonic()
+            code = job.wait(timeout=60)
+            print(f"killed one of 3 ranks: mpiexec ended in {time.monotonic() - started:.1f} s with {code}",
+                  file=sys.stderr)
+            self.assertNotEqual(code, 0)
+        finally:
+            if job.poll() is None:
+                job.kill()
+                job.wait()
+
+    def test_an_error_on_one_rank_mid_render_ends_every_rank(self):
+        # The test switch makes rank 1 fail after its first task; every rank must end with an error.
+        env = dict(os.environ, ORC_TEST_FAIL_RANK="1")
+        for schedule in ("interleaved-stealing", "interleaved"):
+            with self.subTest(schedule=schedule):
+                started = time.monotonic()
+                result = subprocess.run([MPIEXEC, "-np", "3", ORC_RENDER, CT_HEAD, self.path("fault.png"),
+                                         "--size", "128", "128", "--brick", "16", "--schedule", schedule],
+                                        capture_output=True, text=True, env=env, timeout=120)
+                self.assertNotEqual(result.returncode, 0)
+                self.assertIn("Injected fault", result.stderr)
+                self.assertLess(time.monotonic() - started, 60)
+
+    def test_random_message_delays_change_no_pixel(self):
+        args = ["--size", "128", "96", "--brick", "16", "--cache-fraction", "0.1", "--threads", "1"]
+        calm, delayed = self.path("calm.png"), self.path("delayed.png")
+        self.assertEqual(mpirun(3, ORC_RENDER, CT_HEAD, calm, *args).returncode, 0)
+        env = dict(os.environ, ORC_TEST_MESSAGE_DELAY_US="400")
+        result = subprocess.run([MPIEXEC, "-np", "3", ORC_RENDER, CT_HEAD, delayed, *args],
+                                capture_output=True, text=True, env=env, timeout=240)
+        self.assertEqual(result.returncode, 0, result.stderr)
+        self.assertTrue(filecmp.cmp(calm, delayed, shallow=False))
+
+    @staticmethod
+    def is_rank_of(pid, out):
+        try:
+            with open(f"/proc/{pid}/comm") as f:
+                if f.read().strip() != "orc-render":
+                    return False
+            with open(f"/proc/{pid}/cmdline", "rb") as f:
+                return out.encode() in f.read()
+        except OSError:
+            return False
 
     def test_python_example_with_mpi4py(self):
         env = dict(os.environ)
