@@ -5,6 +5,8 @@
 #include "vtkOctreeRayCastVolumeMapper.h"
 
 #include "vtkActor.h"
+#include "vtkCallbackCommand.h"
+#include "vtkCommand.h"
 #include "vtkCubeSource.h"
 #include "vtkMatrix4x4.h"
 #include "vtkPolyDataMapper.h"
@@ -219,4 +221,42 @@ TEST(VolumeMapper, TheVolumesMatrixIsHonoured)
   const int worst = LargestDifference(moved.Shot(), reference);
   std::cout << "moved and turned volume: largest difference " << worst << " levels\n";
   EXPECT_LE(worst, 2);
+}
+
+TEST(VolumeMapper, ReportsProgressAndStopsWhenTheWindowAsksToAbort)
+{
+  vtkSmartPointer<vtkImageData> head = Head();
+  ASSERT_TRUE(head);
+  vtkSmartPointer<vtkVolumeProperty> property = orctest::CTBoneProperty();
+  Scene scene(head, property);
+  scene.Renderer->ResetCamera();
+  int reports = 0;
+  vtkNew<vtkCallbackCommand> progress;
+  progress->SetClientData(&reports);
+  progress->SetCallback([](vtkObject*, unsigned long, void* client, void*) { ++*static_cast<int*>(client); });
+  scene.Mapper->AddObserver(vtkCommand::VolumeMapperRenderProgressEvent, progress);
+  const std::vector<int> whole = scene.Shot();
+  EXPECT_GT(reports, 5) << "the mapper passed on too few progress reports";
+
+  // The window asks to abort once the march has begun (at its first progress report, as an event
+  // loop would set AbortRender when the user moves on; set earlier, the whole frame would stop before
+  // the volume): the march stops early.
+  struct Asking
+  {
+    vtkRenderWindow* Window;
+  } asking{ scene.Window };
+  vtkNew<vtkCallbackCommand> ask;
+  ask->SetClientData(&asking);
+  ask->SetCallback([](vtkObject*, unsigned long, void* client, void*) {
+    static_cast<Asking*>(client)->Window->SetAbortRender(1);
+  });
+  const unsigned long startTag = scene.Mapper->AddObserver(vtkCommand::VolumeMapperRenderProgressEvent, ask);
+  scene.Mapper->GetCaster()->GlobalWarningDisplayOff(); // the caster warns of the partial image
+  const double wholeRays = orctest::Statistic(scene.Mapper->GetCaster(), "Rays");
+  scene.Window->Render();
+  scene.Mapper->RemoveObserver(startTag);
+  const double partialRays = orctest::Statistic(scene.Mapper->GetCaster(), "Rays");
+  std::cout << "aborted frame: " << partialRays << " rays of the whole frame's " << wholeRays << "\n";
+  EXPECT_LT(partialRays, 0.5 * wholeRays) << "the abort did not stop the march";
+  EXPECT_EQ(LargestDifference(scene.Shot(), whole), 0);
 }
