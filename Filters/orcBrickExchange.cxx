@@ -291,6 +291,16 @@ bool BrickExchange::Steal()
   return false;
 }
 
+bool BrickExchange::HasLeftoverMessage()
+{
+  this->Controller->Barrier();
+  vtkMPICommunicator* comm = vtkMPICommunicator::SafeDownCast(this->Controller->GetCommunicator());
+  int flag = 0, source = -1, size = 0;
+  comm->Iprobe(vtkMultiProcessController::ANY_SOURCE, Tag, &flag, &source,
+    static_cast<const char*>(nullptr), &size);
+  return flag != 0;
+}
+
 void BrickExchange::Finish()
 {
   for (int k = 1; k < this->Ranks; ++k)

@@ -94,6 +94,12 @@ public:
   /// Announce that this rank's work is done, then serve until every rank has announced it.
   void Finish();
 
+  /**
+   * After every rank's Finish() (collective: a barrier first): true if a message of the exchange is
+   * still waiting here, which would be a flaw of the protocol (a reply nobody awaited).
+   */
+  bool HasLeftoverMessage();
+
 private:
   enum Kind : std::int32_t
   {

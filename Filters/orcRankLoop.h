@@ -450,19 +450,22 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
       break; // as an error in the middle of a render: the others must still finish
     }
   }
+  // Every rank ends the same way, whatever went wrong on it, so that no rank waits for another.
+  exchange.SetPinned(nullptr);
+  exchange.Finish();
+  const bool leftover = exchange.HasLeftoverMessage(); // collective
   if (!problem.empty())
   {
-    exchange.SetPinned(nullptr);
-    exchange.Finish();
     return problem;
   }
   if (prefetched.HadMissingBrick())
   {
-    exchange.Finish();
     return "Internal error: a brick was missing during a prefetched march.";
   }
-  exchange.SetPinned(nullptr);
-  exchange.Finish();
+  if (leftover)
+  {
+    return "Internal error: a message of the shared buffer was left over after the render.";
+  }
   statistics[RankStatistics::CpuSeconds] = ProcessCpuSeconds() - cpuStart;
   statistics[RankStatistics::CpuWaitingSeconds] = statistics[RankStatistics::CpuSeconds] -
     statistics[RankStatistics::CpuPlanningSeconds] - statistics[RankStatistics::CpuMarchSeconds] -

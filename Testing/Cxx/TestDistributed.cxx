@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include <limits>
 
 #include <cstring>
@@ -252,6 +254,52 @@ TEST(Distributed, IntensityProjectionsAreBitIdenticalToTheSerialOnes)
     const Render distributed = RenderWith(head, property, false, configure);
     ExpectBitIdentical(serial.RGBA, distributed.RGBA);
   }
+}
+
+/// This process's resident memory, bytes (from /proc/self/statm).
+double ResidentBytes()
+{
+  std::ifstream statm("/proc/self/statm");
+  double pages = 0, resident = 0;
+  statm >> pages >> resident;
+  return resident * 4096.0;
+}
+
+TEST(Distributed, AHundredRendersDoNotGrowMemoryOrLeaveMessages)
+{
+  // Each render ends with a probe for messages of the exchange left over (an error if any); here
+  // 100 renders with a turning camera, after 10 to warm up, must not grow the resident memory.
+  vtkSmartPointer<vtkImageData> head = orctest::ReadDataset("cthead");
+  ASSERT_TRUE(head) << "run Data/fetch_data.py first";
+  vtkSmartPointer<vtkVolumeProperty> property = orctest::CTBoneProperty();
+  vtkNew<vtkCamera> camera;
+  vtkNew<vtkOctreeRayCaster> caster;
+  caster->SetInputData(head);
+  caster->SetVolumeProperty(property);
+  caster->SetImageSize(48, 48);
+  caster->SetSegmentLength(64);
+  caster->SetBrickSize(24);
+  caster->SetCacheFraction(0.1); // evictions too
+  caster->GatherToAllOn();
+  caster->SetCamera(camera);
+  caster->SetAutoCamera(true);
+  caster->SetController(Ranks());
+  double before = 0;
+  for (int frame = 0; frame < 110; ++frame)
+  {
+    camera->SetPosition(std::cos(0.3 * frame), std::sin(0.3 * frame), 0.2);
+    camera->SetFocalPoint(0, 0, 0);
+    camera->SetViewUp(0, 0, 1);
+    caster->Update();
+    ASSERT_EQ(caster->GetOutput()->GetNumberOfPoints(), 48 * 48) << "frame " << frame << " failed";
+    if (frame == 9)
+    {
+      before = ResidentBytes();
+    }
+  }
+  const double growth = ResidentBytes() - before;
+  std::cout << "rank " << Rank() << ": resident memory grew " << growth / 1e6 << " MB over 100 renders\n";
+  EXPECT_LT(growth, 4e6);
 }
 
 TEST(Distributed, BrickCountNotAMultipleOfRanksAndMoreRanksThanBricks)
