@@ -299,7 +299,12 @@ TEST(Distributed, AHundredRendersDoNotGrowMemoryOrLeaveMessages)
   }
   const double growth = ResidentBytes() - before;
   std::cout << "rank " << Rank() << ": resident memory grew " << growth / 1e6 << " MB over 100 renders\n";
+#if defined(__SANITIZE_ADDRESS__)
+  // AddressSanitizer's quarantine and shadow memory make the resident size swing by tens of MB; it
+  // checks the renders' memory itself (and the leftover probe runs either way).
+#else
   EXPECT_LT(growth, 4e6);
+#endif
 }
 
 TEST(Distributed, BrickCountNotAMultipleOfRanksAndMoreRanksThanBricks)
