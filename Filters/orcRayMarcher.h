@@ -802,7 +802,7 @@ private:
     {
       weight[j] = s.Transmittance * batch.Alpha[j];
       s.Transmittance *= 1.0 - batch.Alpha[j];
-      finished = 1.0 - s.Transmittance >= this->Settings.TerminationOpacity || !(s.Transmittance > 0.0);
+      finished = Finished(s, this->Settings.TerminationOpacity);
       used = finished ? j + 1 : used;
     }
     for (int j = 0; j < used; ++j)
@@ -991,6 +991,19 @@ private:
       return;
     }
     const double value = this->Settings.Blend == BlendMode::Average ? w.Sum / w.Weight : w.Extreme;
+    double alpha, rgb[3];
+    this->TableAt(value, alpha, rgb);
+    for (int k = 0; k < 3; ++k)
+    {
+      rgba[k] = static_cast<float>(alpha * rgb[k]);
+    }
+    rgba[3] = static_cast<float>(alpha);
+  }
+
+  /// The table's opacity and colour at a scalar value, in double precision (as the classifier's
+  /// double lanes read it): its coordinate clamped to the table, then between the two entries.
+  void TableAt(double value, double& alpha, double rgb[3]) const
+  {
     double x = (value - this->Lowest) * this->Scale;
     x = x > 0.0 ? x : 0.0;
     x = x < this->Top ? x : this->Top;
@@ -998,12 +1011,12 @@ private:
     e = e < this->TopEntry ? e : this->TopEntry;
     const double f = x - e;
     const double* lo = this->WideEntries + 4 * static_cast<std::ptrdiff_t>(e);
-    const double alpha = lo[3] + f * (lo[7] - lo[3]);
+    const auto between = [f](double a, double b) { return a + f * (b - a); }; // as the classifier
+    alpha = between(lo[3], lo[7]);
     for (int k = 0; k < 3; ++k)
     {
-      rgba[k] = static_cast<float>(alpha * (lo[k] + f * (lo[k + 4] - lo[k])));
+      rgb[k] = between(lo[k], lo[k + 4]);
     }
-    rgba[3] = static_cast<float>(alpha);
   }
 
   /// "Over", front to back; true if the ray is finished after it. Opacity 0 changes nothing.
@@ -1015,6 +1028,12 @@ private:
     s.Color[1] += weight * green;
     s.Color[2] += weight * blue;
     s.Transmittance *= 1.0 - alpha;
+    return Finished(s, terminationOpacity);
+  }
+
+  /// Whether a ray is finished: its opacity reached the termination opacity, or nothing shows through.
+  static bool Finished(const Composite& s, double terminationOpacity)
+  {
     return 1.0 - s.Transmittance >= terminationOpacity || !(s.Transmittance > 0.0);
   }
 
@@ -1059,16 +1078,8 @@ private:
           return false; // NaN stencil: empty
         }
       }
-      double x = (value - this->Lowest) * this->Scale;
-      x = x > 0.0 ? x : 0.0;
-      x = x < this->Top ? x : this->Top;
-      int e = static_cast<int>(x);
-      e = e < this->TopEntry ? e : this->TopEntry;
-      const double f = x - e;
-      const float* lo = this->Entries + 4 * e;
-      const auto between = [f](double a, double b) { return a + f * (b - a); }; // as the classifier
-      alpha = between(lo[3], lo[7]);
-      double rgb[3] = { between(lo[0], lo[4]), between(lo[1], lo[5]), between(lo[2], lo[6]) };
+      double rgb[3];
+      this->TableAt(value, alpha, rgb);
       if (this->Shaded && alpha > 0.0)
       {
         this->LightWide(cell, p, rgb);
