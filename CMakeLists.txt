@@ -1,4 +1,6 @@
-cmake_minimum_required(VERSION 3.16)
+# SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+# SPDX-License-Identifier: BSD-3-Clause
+cmake_minimum_required(VERSION 3.18) # find_program(... REQUIRED)
 project(OctreeRayCast VERSION 0.1.0 LANGUAGES C CXX)
 
 # One project, two kinds of build tree from the same Filters/ sources:

@@ -1,7 +1,9 @@
+# SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+# SPDX-License-Identifier: BSD-3-Clause
 add_executable(orc-render orc-render.cxx orcTransferFunctionPresets.cxx orcVolumeReader.cxx)
 target_link_libraries(orc-render PRIVATE
   OctreeRayCast::Filters
-  VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore VTK::IOImage VTK::IOXML VTK::IOLegacy
+  VTK::CommonCore VTK::CommonDataModel VTK::CommonSystem VTK::RenderingCore VTK::IOImage VTK::IOXML VTK::IOLegacy
   VTK::ImagingCore VTK::ParallelMPI VTK::jsoncpp)
 vtk_module_autoinit(TARGETS orc-render MODULES VTK::RenderingCore)
 install(TARGETS orc-render RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}")
@@ -10,7 +12,7 @@ install(TARGETS orc-render RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}")
 add_executable(orc-view orc-view.cxx orcTransferFunctionPresets.cxx orcVolumeReader.cxx)
 target_link_libraries(orc-view PRIVATE
   OctreeRayCast::Rendering OctreeRayCast::Filters
-  VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore VTK::RenderingOpenGL2 VTK::RenderingUI
+  VTK::CommonCore VTK::CommonDataModel VTK::CommonSystem VTK::RenderingCore VTK::RenderingOpenGL2 VTK::RenderingUI
   VTK::RenderingVolume VTK::RenderingVolumeOpenGL2 VTK::InteractionStyle VTK::IOImage VTK::IOXML
   VTK::IOLegacy VTK::ImagingCore VTK::jsoncpp)
 vtk_module_autoinit(TARGETS orc-view MODULES VTK::RenderingCore VTK::RenderingOpenGL2

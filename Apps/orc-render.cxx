@@ -1,3 +1,5 @@
+// SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+// SPDX-License-Identifier: BSD-3-Clause
 // orc-render: render a volume file to a PNG with vtkOctreeRayCaster.
 //
 // The reading, writing and camera work are VTK's; this file only turns options into a pipeline
@@ -13,6 +15,7 @@
 #include "vtkCamera.h"
 #include "vtkCommand.h"
 #include "vtkDataArray.h"
+#include "vtkExecutive.h"
 #include "vtkFieldData.h"
 #include "vtkImageData.h"
 #include "vtkImageExtractComponents.h"
@@ -29,6 +32,7 @@
 #include "vtk_jsoncpp.h"
 #include "vtksys/SystemTools.hxx"
 
+#include <algorithm>
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
@@ -99,29 +103,56 @@ output:
   --help                      this text
 )";
 
-/// Records VTK errors raised by the pipeline and prints them.
+/**
+ * Records the VTK errors raised by the pipeline, instead of VTK printing them over several lines, so
+ * that orc-render ends with one line that says what went wrong: the first error is the cause (the
+ * executive's "returned failure for request" that follows it is a consequence).
+ */
 struct ErrorObserver
 {
   bool Failed = false;
-  static void Callback(vtkObject* caller, unsigned long, void* clientData, void* callData)
+  std::string First; // the first error's text, without VTK's file, line and object prefix
+
+  static void Callback(vtkObject*, unsigned long, void* clientData, void* callData)
   {
     auto* self = static_cast<ErrorObserver*>(clientData);
     self->Failed = true;
-    std::cerr << "orc-render: error in " << caller->GetClassName() << ": "
-              << static_cast<const char*>(callData) << "\n";
+    if (self->First.empty() && callData)
+    {
+      self->First = OneLine(static_cast<const char*>(callData));
+    }
   }
-  void Watch(vtkObject* object)
+  /// The text of a VTK error message ("ERROR: In FILE, line N\nCLASS (0x...): TEXT\n\n").
+  static std::string OneLine(std::string message)
+  {
+    const std::size_t object = message.find("): ");
+    if (message.compare(0, 6, "ERROR:") == 0 && object != std::string::npos)
+    {
+      message.erase(0, object + 3);
+    }
+    std::replace(message.begin(), message.end(), '\n', ' ');
+    message.erase(message.find_last_not_of(' ') + 1);
+    return message;
+  }
+  /// `what`, followed by the first error if there was one.
+  std::string Explain(const std::string& what) const
+  {
+    return this->First.empty() ? what : what + ": " + this->First;
+  }
+  /// Observe an algorithm and its executive.
+  void Watch(vtkAlgorithm* algorithm)
   {
     vtkNew<vtkCallbackCommand> command;
     command->SetCallback(&ErrorObserver::Callback);
     command->SetClientData(this);
-    object->AddObserver(vtkCommand::ErrorEvent, command);
+    algorithm->AddObserver(vtkCommand::ErrorEvent, command);
+    algorithm->GetExecutive()->AddObserver(vtkCommand::ErrorEvent, command);
   }
 };
 
 int Fail(const std::string& message)
 {
-  std::cerr << "orc-render: " << message << "\n";
+  std::cerr << "orc-render: " + message + "\n"; // one write: ranks' lines do not interleave
   return 2;
 }
 
@@ -286,7 +317,7 @@ bool DescribeInput(vtkAlgorithm* reader, const Options& options, MPISession& mpi
   mpi.AllReduce(&failed, &worst, vtkCommunicator::MAX_OP);
   if (worst == 1)
   {
-    error = "could not read a volume from " + path;
+    error = errors.Explain("could not read a volume from " + path);
     return false;
   }
   if (worst == 2)
@@ -640,7 +671,7 @@ int Run(int argc, char* argv[], MPISession& mpi)
   vtkImageData* image = caster->GetOutput();
   if (errors.Failed || !image)
   {
-    return Fail("rendering failed");
+    return Fail(errors.Explain("rendering failed"));
   }
   if (mpi.Rank() != 0)
   {
@@ -648,7 +679,7 @@ int Run(int argc, char* argv[], MPISession& mpi)
   }
   if (image->GetNumberOfPoints() == 0)
   {
-    return Fail("rendering failed");
+    return Fail(errors.Explain("rendering failed"));
   }
 
   // Write.
@@ -669,7 +700,7 @@ int Run(int argc, char* argv[], MPISession& mpi)
   png->Write();
   if (errors.Failed || png->GetErrorCode() != 0)
   {
-    return Fail("could not write " + outputPath);
+    return Fail(errors.Explain("could not write " + outputPath));
   }
   if (options.Has("--float-output"))
   {
@@ -679,7 +710,7 @@ int Run(int argc, char* argv[], MPISession& mpi)
     writer->SetInputData(image);
     if (!writer->Write() || errors.Failed)
     {
-      return Fail("could not write " + options.Text("--float-output"));
+      return Fail(errors.Explain("could not write " + options.Text("--float-output")));
     }
   }
 

@@ -1,3 +1,5 @@
+// SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+// SPDX-License-Identifier: BSD-3-Clause
 // orc-view: look at a volume in a window you can turn and zoom, rendered by
 // vtkOctreeRayCastVolumeMapper. The window, the interaction and the reading are VTK's; this file only
 // puts them together and maps a few keys:

@@ -1,15 +1,43 @@
+// SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+// SPDX-License-Identifier: BSD-3-Clause
 #include "orcVolumeReader.h"
 
 #include "vtkAlgorithm.h"
+#include "vtkNew.h"
 #include "vtkDICOMImageReader.h"
 #include "vtkMetaImageReader.h"
 #include "vtkNIFTIImageReader.h"
 #include "vtkStructuredPointsReader.h"
 #include "vtkXMLImageDataReader.h"
+#include "vtkXMLPImageDataReader.h"
+#include "vtkDirectory.h"
 #include "vtksys/SystemTools.hxx"
 
 namespace orc
 {
+namespace
+{
+
+/// True if some file in `folder` is one the DICOM reader can read.
+bool HoldsDICOMFile(const std::string& folder, vtkDICOMImageReader* reader)
+{
+  vtkNew<vtkDirectory> directory;
+  if (!directory->Open(folder.c_str()))
+  {
+    return false;
+  }
+  for (vtkIdType i = 0; i < directory->GetNumberOfFiles(); ++i)
+  {
+    const std::string file = folder + "/" + directory->GetFile(i);
+    if (!vtksys::SystemTools::FileIsDirectory(file) && reader->CanReadFile(file.c_str()))
+    {
+      return true;
+    }
+  }
+  return false;
+}
+
+} // namespace
 
 vtkSmartPointer<vtkAlgorithm> MakeVolumeReader(const std::string& path, std::string& error)
 {
@@ -21,6 +49,11 @@ vtkSmartPointer<vtkAlgorithm> MakeVolumeReader(const std::string& path, std::str
   if (vtksys::SystemTools::FileIsDirectory(path))
   {
     auto reader = vtkSmartPointer<vtkDICOMImageReader>::New();
+    if (!HoldsDICOMFile(path, reader))
+    {
+      error = "no DICOM files in folder " + path;
+      return nullptr;
+    }
     reader->SetDirectoryName(path.c_str());
     return reader;
   }
@@ -32,6 +65,12 @@ vtkSmartPointer<vtkAlgorithm> MakeVolumeReader(const std::string& path, std::str
   if (endsWith(".vti"))
   {
     auto reader = vtkSmartPointer<vtkXMLImageDataReader>::New();
+    reader->SetFileName(path.c_str());
+    return reader;
+  }
+  if (endsWith(".pvti"))
+  {
+    auto reader = vtkSmartPointer<vtkXMLPImageDataReader>::New();
     reader->SetFileName(path.c_str());
     return reader;
   }
@@ -53,7 +92,7 @@ vtkSmartPointer<vtkAlgorithm> MakeVolumeReader(const std::string& path, std::str
     reader->SetFileName(path.c_str());
     return reader;
   }
-  error = "unknown input format (expected .vti, .mha, .mhd, .nii, .nii.gz, .vtk or a DICOM folder): " + path;
+  error = "unknown input format (expected .vti, .pvti, .mha, .mhd, .nii, .nii.gz, .vtk or a DICOM folder): " + path;
   return nullptr;
 }
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+# SPDX-License-Identifier: BSD-3-Clause
 # Examples, built in the tree and run by ctest.
 add_executable(orc-distributed-example Cxx/DistributedRender.cxx)
 target_link_libraries(orc-distributed-example PRIVATE

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+# SPDX-License-Identifier: BSD-3-Clause
 # The caster's parts, one idea per unit. Those named orc* are free of VTK types and not wrapped;
 # vtkOctreeRayCaster is the VTK face over them.
 set(classes
@@ -6,6 +8,7 @@ set(classes
 set(nowrap_classes
   orcBrickExchange
   orcBrickStore
+  orcExchangeMessage
   orcHilbertCurve
   orcMinMaxOctree
   orcRayCamera

@@ -1,8 +1,11 @@
+// SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+// SPDX-License-Identifier: BSD-3-Clause
 #include "orcBrickExchange.h"
 
 #include <ctime>
 
 #include "orcBrickStore.h"
+#include "orcExchangeMessage.h"
 #include "orcTaskQueue.h"
 
 #include "vtkMPICommunicator.h"
@@ -46,27 +49,6 @@ struct BrickExchange::PendingSend
   vtkMPICommunicator::Request Request;
 };
 
-namespace
-{
-
-template <typename V>
-void Append(std::vector<char>& buffer, const V& value)
-{
-  const std::size_t at = buffer.size();
-  buffer.resize(at + sizeof(V));
-  std::memcpy(buffer.data() + at, &value, sizeof(V));
-}
-
-template <typename V>
-V Read(const std::vector<char>& buffer, std::size_t offset)
-{
-  V value;
-  std::memcpy(&value, buffer.data() + offset, sizeof(V));
-  return value;
-}
-
-} // namespace
-
 BrickExchange::BrickExchange(
   vtkMPIController* controller, BrickStore& store, TaskQueue& queue, RankStatistics& statistics)
   : Controller(controller)
@@ -77,6 +59,8 @@ BrickExchange::BrickExchange(
   , Ranks(controller->GetNumberOfProcesses())
   , DelayMicroseconds(TestSwitch("ORC_TEST_MESSAGE_DELAY_US"))
   , DelayState(0x9E3779B97F4A7C15ull * static_cast<std::uint64_t>(this->Rank + 1))
+  , DoneFrom(this->Ranks, 0)
+  , ClosedFrom(this->Ranks, 0)
 {
 }
 
@@ -155,7 +139,7 @@ void BrickExchange::WaitForOne()
   this->Statistics[orc::RankStatistics::IdleSeconds] += timer->GetElapsedTime();
 }
 
-void BrickExchange::Handle(int source, std::vector<char>& message)
+void BrickExchange::Handle(int source, const std::vector<char>& buffer)
 {
   if (this->DelayMicroseconds > 0)
   {
@@ -166,102 +150,155 @@ void BrickExchange::Handle(int source, std::vector<char>& message)
     std::this_thread::sleep_for(std::chrono::microseconds(
       static_cast<long>(this->DelayState % static_cast<std::uint64_t>(this->DelayMicroseconds + 1))));
   }
-  const Kind kind = static_cast<Kind>(Read<std::int32_t>(message, 0));
+  ExchangeMessage message;
+  MessageLimits limits;
+  limits.Store = &this->Store;
+  limits.Tasks = this->Queue.GetNumberOfTasks();
+  std::string problem;
+  if (!DecodeExchangeMessage(buffer.data(), buffer.size(), limits, message, problem) ||
+    !(problem = this->OutOfPlace(source, message)).empty())
+  {
+    this->Abort("rank " + std::to_string(this->Rank) + " received a malformed message from rank " +
+      std::to_string(source) + ": " + problem + ".");
+    return;
+  }
   // Answering another rank (its bricks, its steal) is serving; the rest of the exchange is waiting.
-  const bool serves = kind == BrickRequest || kind == StealRequest;
+  const bool serves =
+    message.Kind == MessageKind::BrickRequest || message.Kind == MessageKind::StealRequest;
   const double cpuBefore = serves ? ProcessCpuSeconds() : 0.0;
-  this->HandleMessage(kind, source, message);
+  this->HandleMessage(source, message);
   if (serves)
   {
     this->Statistics[RankStatistics::CpuServingSeconds] += ProcessCpuSeconds() - cpuBefore;
   }
 }
 
-void BrickExchange::HandleMessage(Kind kind, int source, std::vector<char>& message)
+std::string BrickExchange::OutOfPlace(int source, const ExchangeMessage& message) const
 {
-  switch (kind)
+  switch (message.Kind)
   {
-    case BrickRequest:
-    {
-      for (std::size_t at = 4; at + 4 <= message.size(); at += 4)
+    case MessageKind::Done:
+      return this->DoneFrom[source] ? "a second Done" : "";
+    case MessageKind::Closed:
+      return this->ClosedFrom[source] ? "a second Closed"
+        : !this->DoneFrom[source]     ? "Closed before Done"
+                                      : "";
+    default:
+      break;
+  }
+  if (this->Aborted())
+  {
+    return ""; // after an abort, replies to abandoned waits still arrive
+  }
+  if (message.Kind == MessageKind::BrickData && this->Outstanding <= 0)
+  {
+    return "brick data that nobody asked for";
+  }
+  if (message.Kind == MessageKind::StealReply && !this->AwaitingReply)
+  {
+    return "a steal reply that nobody awaited";
+  }
+  return "";
+}
+
+void BrickExchange::HandleMessage(int source, const ExchangeMessage& message)
+{
+  switch (message.Kind)
+  {
+    case MessageKind::BrickRequest:
+      for (int brick : message.Bricks)
       {
-        const std::int32_t brick = Read<std::int32_t>(message, at);
-        const char* voxels = this->Store.Find(brick);
-        const std::size_t bytes = this->Store.BrickBytes(brick);
-        std::vector<char> reply;
-        Append(reply, static_cast<std::int32_t>(BrickData));
-        Append(reply, brick);
-        reply.resize(8 + bytes);
-        std::memcpy(reply.data() + 8, voxels, bytes);
-        this->Send(source, std::move(reply));
+        this->Send(source, EncodeBrickData(brick, this->Store.Find(brick), this->Store.BrickBytes(brick)));
       }
       break;
-    }
-    case BrickData:
-    {
-      const std::int32_t brick = Read<std::int32_t>(message, 4);
-      std::vector<char> voxels(message.begin() + 8, message.end());
-      this->Statistics[orc::RankStatistics::BytesReceived] += message.size();
+    case MessageKind::BrickData:
+      this->Statistics[orc::RankStatistics::BytesReceived] += 8 + message.VoxelBytes;
       ++this->Statistics[orc::RankStatistics::BricksFetched];
-      this->Store.Insert(brick, std::move(voxels), this->Pinned);
+      this->Store.Insert(message.Bricks[0],
+        std::vector<char>(message.Voxels, message.Voxels + message.VoxelBytes), this->Pinned);
       --this->Outstanding;
       break;
-    }
-    case StealRequest:
+    case MessageKind::StealRequest:
     {
       ++this->Statistics[orc::RankStatistics::StealRequests];
       const std::vector<std::int64_t> given = this->Queue.GiveHalf();
       this->Statistics[orc::RankStatistics::TasksGiven] += given.size();
-      std::vector<char> reply;
-      Append(reply, static_cast<std::int32_t>(StealReply));
-      for (std::int64_t t : given)
-      {
-        Append(reply, t);
-      }
-      this->Send(source, std::move(reply));
+      this->Send(source, EncodeStealReply(given));
       break;
     }
-    case StealReply:
-    {
-      this->Reply.clear();
-      for (std::size_t at = 4; at + 8 <= message.size(); at += 8)
-      {
-        this->Reply.push_back(Read<std::int64_t>(message, at));
-      }
+    case MessageKind::StealReply:
+      this->Reply = message.Tasks;
       this->AwaitingReply = false;
       break;
-    }
-    case Done:
+    case MessageKind::Done:
+      this->DoneFrom[source] = 1;
       ++this->DoneRanks;
+      break;
+    case MessageKind::Closed:
+      this->ClosedFrom[source] = 1;
+      ++this->ClosedRanks;
+      break;
+    case MessageKind::Abort:
+      if (this->Problem.empty())
+      {
+        this->Problem = message.Reason; // the first fault's reason, as its rank wrote it
+      }
       break;
   }
 }
 
+void BrickExchange::Abort(const std::string& reason)
+{
+  if (!this->Problem.empty())
+  {
+    return; // one abort per rank: the first reason stands
+  }
+  this->Problem = reason;
+  this->SendToAll(EncodeAbort(reason));
+}
+
+void BrickExchange::SendToAll(const std::vector<char>& message)
+{
+  for (int k = 1; k < this->Ranks; ++k)
+  {
+    this->Send((this->Rank + k) % this->Ranks, std::vector<char>(message));
+  }
+}
+
+void BrickExchange::SendMalformedMessage(int variant)
+{
+  std::vector<char> message;
+  switch (variant)
+  {
+    case 1: message = EncodeBrickRequest({ this->Store.GetNumberOfBricks() }); break;
+    case 2: message = EncodeBrickData(0, "abc", 3); break;
+    case 3: message = EncodeSignal(static_cast<MessageKind>(99)); break;
+    case 4: message = { 1, 0 }; break;
+    default: message = EncodeStealReply({ -1 }); break;
+  }
+  this->Send((this->Rank + 1) % this->Ranks, std::move(message));
+}
+
 void BrickExchange::RequestBricks(const std::vector<int>& bricks)
 {
-  std::vector<std::vector<char>> requests(this->Ranks);
+  std::vector<std::vector<int>> byOwner(this->Ranks);
   for (int brick : bricks)
   {
-    std::vector<char>& request = requests[this->Store.Owner(brick)];
-    if (request.empty())
-    {
-      Append(request, static_cast<std::int32_t>(BrickRequest));
-    }
-    Append(request, static_cast<std::int32_t>(brick));
+    byOwner[this->Store.Owner(brick)].push_back(brick);
     ++this->Outstanding;
   }
   for (int owner = 0; owner < this->Ranks; ++owner)
   {
-    if (!requests[owner].empty())
+    if (!byOwner[owner].empty())
     {
-      this->Send(owner, std::move(requests[owner]));
+      this->Send(owner, EncodeBrickRequest(byOwner[owner]));
     }
   }
 }
 
 void BrickExchange::AwaitBricks()
 {
-  while (this->Outstanding > 0)
+  while (this->Outstanding > 0 && !this->Aborted())
   {
     this->WaitForOne();
   }
@@ -269,16 +306,18 @@ void BrickExchange::AwaitBricks()
 
 bool BrickExchange::Steal()
 {
-  for (int k = 1; k < this->Ranks; ++k)
+  for (int k = 1; k < this->Ranks && !this->Aborted(); ++k)
   {
     const int victim = (this->Rank + k) % this->Ranks;
-    std::vector<char> request;
-    Append(request, static_cast<std::int32_t>(StealRequest));
     this->AwaitingReply = true;
-    this->Send(victim, std::move(request));
-    while (this->AwaitingReply)
+    this->Send(victim, EncodeSignal(MessageKind::StealRequest));
+    while (this->AwaitingReply && !this->Aborted())
     {
       this->WaitForOne();
+    }
+    if (this->Aborted())
+    {
+      return false;
     }
     if (!this->Reply.empty())
     {
@@ -303,13 +342,15 @@ bool BrickExchange::HasLeftoverMessage()
 
 void BrickExchange::Finish()
 {
-  for (int k = 1; k < this->Ranks; ++k)
-  {
-    std::vector<char> done;
-    Append(done, static_cast<std::int32_t>(Done));
-    this->Send((this->Rank + k) % this->Ranks, std::move(done));
-  }
+  this->SendToAll(EncodeSignal(MessageKind::Done));
   while (this->DoneRanks < this->Ranks - 1)
+  {
+    this->WaitForOne();
+  }
+  // Every request meant for this rank has arrived (each came before its sender's Done) and has been
+  // answered: nothing more will be sent from here.
+  this->SendToAll(EncodeSignal(MessageKind::Closed));
+  while (this->ClosedRanks < this->Ranks - 1)
   {
     this->WaitForOne();
   }

@@ -1,3 +1,5 @@
+// SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+// SPDX-License-Identifier: BSD-3-Clause
 /**
  * @class   orc::BrickExchange
  * @brief   the messages between ranks: brick fetches, task stealing, termination
@@ -13,17 +15,32 @@
  * to thieves, so once a rank has found all queues empty in turn it can never be needed for work
  * again, only for bricks. No global lock-step per task is needed.
  *
+ * The end has two rounds. Done says a rank will ask for nothing more; once a rank has every other
+ * rank's Done, every request meant for it has arrived and been answered, and it says Closed. A rank
+ * leaves when it has every other rank's Closed: by then every reply meant for it has arrived, so no
+ * message is left over, even from a render that stopped early.
+ *
+ * Faults: a received message is checked (orc::DecodeExchangeMessage) and against the protocol's
+ * state (no brick data or steal reply that nobody awaits, one Done and one Closed per rank). A
+ * malformed one, or Abort() on this rank, sends Abort to every rank; from then on no wait waits for
+ * work or bricks, each rank's loop stops at its next poll, and all end, through the two rounds, with
+ * the first rank's reason as their error.
+ *
  * Every message is one buffer on one tag (kind, then payload), so the order of messages between two
  * ranks is kept (MPI's non-overtaking rule).
+ *
+ * @sa orc::DecodeExchangeMessage
  */
 #ifndef orcBrickExchange_h
 #define orcBrickExchange_h
 
 #include "OctreeRayCastFiltersModule.h" // for export macro
+#include "orcExchangeMessage.h"
 
 #include <cstdint>
 #include <list>
 #include <memory>
+#include <string>
 #include <vector>
 
 class vtkMPIController;
@@ -91,8 +108,21 @@ public:
   /// Serve whatever has arrived, without waiting.
   void Poll();
 
-  /// Announce that this rank's work is done, then serve until every rank has announced it.
+  /// Announce that this rank's work is done, then serve until every rank has closed (see above).
   void Finish();
+
+  /// Stop the render on every rank, for `reason` (the first reason is kept).
+  void Abort(const std::string& reason);
+  /// True once this rank or another has aborted the render; then GetProblem() says why.
+  bool Aborted() const { return !this->Problem.empty(); }
+  const std::string& GetProblem() const { return this->Problem; }
+
+  /**
+   * For the fault tests (ORC_TEST_CORRUPT_MESSAGE): send the next rank a malformed message of
+   * `variant` 1-5 (a request for a brick it does not own, brick data of the wrong size, an unknown
+   * kind, a message too short for a kind, a steal reply with a task that does not exist).
+   */
+  void SendMalformedMessage(int variant);
 
   /**
    * After every rank's Finish() (collective: a barrier first): true if a message of the exchange is
@@ -101,21 +131,16 @@ public:
   bool HasLeftoverMessage();
 
 private:
-  enum Kind : std::int32_t
-  {
-    BrickRequest = 1,
-    BrickData = 2,
-    StealRequest = 3,
-    StealReply = 4,
-    Done = 5
-  };
   static constexpr int Tag = 100;
 
   bool ReceiveOne();
   void WaitForOne(); // receive one message, idling meanwhile
-  void Handle(int source, std::vector<char>& message); // times the serving, then HandleMessage
-  void HandleMessage(Kind kind, int source, std::vector<char>& message);
+  void Handle(int source, const std::vector<char>& buffer); // checks, times the serving, then HandleMessage
+  void HandleMessage(int source, const ExchangeMessage& message);
+  /// Why a well-formed message is out of place in the protocol's state, or "".
+  std::string OutOfPlace(int source, const ExchangeMessage& message) const;
   void Send(int destination, std::vector<char>&& message);
+  void SendToAll(const std::vector<char>& message);
   void CompleteSends(bool wait);
 
   vtkMPIController* Controller;
@@ -127,7 +152,9 @@ private:
   const std::vector<std::uint8_t>* Pinned = nullptr;
   bool AwaitingReply = false;
   std::vector<std::int64_t> Reply;
-  int DoneRanks = 0;
+  int DoneRanks = 0, ClosedRanks = 0;
+  std::vector<std::uint8_t> DoneFrom, ClosedFrom; // by rank
+  std::string Problem;                           // why the render was aborted; "" if it was not
   int DelayMicroseconds = -1; // ORC_TEST_MESSAGE_DELAY_US: random delays before handling messages
   std::uint64_t DelayState = 0;
   struct PendingSend;

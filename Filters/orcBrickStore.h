@@ -1,3 +1,5 @@
+// SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+// SPDX-License-Identifier: BSD-3-Clause
 /**
  * @class   orc::BrickStore
  * @brief   the paper's distributed shared buffer, one rank's part: its own bricks and an LRU cache
@@ -54,6 +56,7 @@ public:
   void Initialize(const BrickLayout& layout, int rank, int ranks, std::size_t elementSize,
     std::size_t cacheBudget);
 
+  int GetNumberOfBricks() const { return this->Layout.GetNumberOfBricks(); }
   int Owner(int brick) const { return brick % this->Ranks; }
   bool IsOwn(int brick) const { return this->Owner(brick) == this->Rank; }
   std::size_t BrickBytes(int brick) const { return this->Layout.VoxelCount(brick) * this->ElementSize; }

@@ -1,3 +1,5 @@
+// SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+// SPDX-License-Identifier: BSD-3-Clause
 /**
  * @class   orc::MinMaxOctree
  * @brief   min-max octree over the cells of a volume (Wilhelms and Van Gelder 1990)

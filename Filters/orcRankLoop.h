@@ -1,3 +1,5 @@
+// SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+// SPDX-License-Identifier: BSD-3-Clause
 /**
  * @brief   one rank's render loop over the distributed shared buffer (the paper's section 2.5)
  *
@@ -375,6 +377,10 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
   };
 
   const std::function<const char*(int)> fault = [&](int brick) -> const char* {
+    if (exchange.Aborted())
+    {
+      return nullptr; // the render is stopping: ask for nothing more
+    }
     ++statistics[orc::RankStatistics::CacheMisses];
     exchange.RequestBricks({ brick });
     exchange.AwaitBricks();
@@ -388,10 +394,10 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
 
   std::vector<std::uint8_t> pinned(bricks);
   const bool injectFault = TestSwitch("ORC_TEST_FAIL_RANK") == ranks->GetLocalProcessId();
-  std::string problem;
+  const int malformedMessage = ranks->GetLocalProcessId() == 0 ? TestSwitch("ORC_TEST_CORRUPT_MESSAGE") : -1;
   TaskPlan current = planNext();
   bool requested = false; // current's bricks already asked for, while the previous task ran
-  while (current.Task >= 0)
+  while (current.Task >= 0 && !exchange.Aborted())
   {
     TaskPlan next;
     if (current.RemoteBytes <= budget)
@@ -415,7 +421,8 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
         request(next);
       }
       const std::size_t end = job.TaskEnd(current.Task);
-      for (std::size_t first = job.TaskBegin(current.Task); first < end; first += chunk)
+      for (std::size_t first = job.TaskBegin(current.Task); first < end && !exchange.Aborted();
+           first += chunk)
       {
         const std::size_t last = std::min(end, first + chunk);
         busy(RankStatistics::CpuMarchSeconds, [&] {
@@ -444,19 +451,25 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
     ++statistics[orc::RankStatistics::TasksDone];
     self->UpdateProgress(std::min(0.99, statistics[orc::RankStatistics::TasksDone] / share));
     current = std::move(next);
+    if (malformedMessage > 0 && statistics[orc::RankStatistics::TasksDone] == 1)
+    {
+      exchange.SendMalformedMessage(malformedMessage); // the next rank is to abort the render
+    }
     if (injectFault)
     {
-      problem = "Injected fault (ORC_TEST_FAIL_RANK): this rank stops after its first task.";
-      break; // as an error in the middle of a render: the others must still finish
+      // As an error in the middle of a render: every other rank is told, and stops too.
+      exchange.Abort("rank " + std::to_string(ranks->GetLocalProcessId()) +
+        ": injected fault (ORC_TEST_FAIL_RANK), this rank stops after its first task.");
+      break;
     }
   }
   // Every rank ends the same way, whatever went wrong on it, so that no rank waits for another.
   exchange.SetPinned(nullptr);
   exchange.Finish();
   const bool leftover = exchange.HasLeftoverMessage(); // collective
-  if (!problem.empty())
+  if (exchange.Aborted())
   {
-    return problem;
+    return "The render was aborted: " + exchange.GetProblem();
   }
   if (prefetched.HadMissingBrick())
   {

@@ -1,3 +1,5 @@
+// SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+// SPDX-License-Identifier: BSD-3-Clause
 /**
  * @class   orc::RayCamera
  * @brief   primary rays of a vtkCamera-like view, expressed in the volume's index space

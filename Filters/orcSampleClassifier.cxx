@@ -1,3 +1,5 @@
+// SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+// SPDX-License-Identifier: BSD-3-Clause
 // The sample classifier, compiled once per instruction set by Highway (foreach_target re-includes this
 // file), and dispatched at run time. See orcSampleClassifier.h for what it computes and why its lanes
 // round exactly as RayMarcher::Sample does.

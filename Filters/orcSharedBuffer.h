@@ -1,3 +1,5 @@
+// SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+// SPDX-License-Identifier: BSD-3-Clause
 /**
  * @brief   building the distributed shared buffer, collectively (the paper's section 2.4)
  *

@@ -1,3 +1,5 @@
+// SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+// SPDX-License-Identifier: BSD-3-Clause
 #include "orcTaskQueue.h"
 
 namespace orc
@@ -6,6 +8,7 @@ namespace orc
 void TaskQueue::Assign(Schedule schedule, std::int64_t tasks, int rank, int ranks)
 {
   this->Tasks.clear();
+  this->TaskCount = tasks;
   if (schedule == Schedule::Interleaved || schedule == Schedule::InterleavedStealing)
   {
     for (std::int64_t t = rank; t < tasks; t += ranks)

@@ -1,3 +1,5 @@
+// SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+// SPDX-License-Identifier: BSD-3-Clause
 /**
  * @class   orc::TaskQueue
  * @brief   one rank's queue of image tasks, and the schedules that fill it (the paper's section 2.3)
@@ -44,9 +46,12 @@ public:
   /// The back half of the queue (rounded down), for a thief.
   std::vector<std::int64_t> GiveHalf();
   void Add(const std::vector<std::int64_t>& tasks);
+  /// The tasks of the whole render, over all ranks: ids 0 .. GetNumberOfTasks() - 1.
+  std::int64_t GetNumberOfTasks() const { return this->TaskCount; }
 
 private:
   std::deque<std::int64_t> Tasks;
+  std::int64_t TaskCount = 0;
 };
 
 } // namespace orc

@@ -1,3 +1,5 @@
+// SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+// SPDX-License-Identifier: BSD-3-Clause
 /**
  * @class   orc::TransferFunctionTable
  * @brief   tabulated transfer function and the summed-area table that classifies scalar ranges

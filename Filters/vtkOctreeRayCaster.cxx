@@ -1,3 +1,5 @@
+// SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+// SPDX-License-Identifier: BSD-3-Clause
 #include "vtkOctreeRayCaster.h"
 
 #include "orcHilbertCurve.h"
@@ -234,6 +236,51 @@ struct vtkOctreeRayCaster::Setup
 
 namespace
 {
+
+/// True when the array to process is chosen by a name that is empty (nothing chosen yet).
+bool NamesNoArray(vtkInformation* chosen)
+{
+  if (!chosen || !chosen->Has(vtkDataObject::FIELD_NAME()))
+  {
+    return false;
+  }
+  const char* name = chosen->Get(vtkDataObject::FIELD_NAME());
+  return !name || !*name;
+}
+
+/// Why the input's placement in the world cannot be rendered, or "": spacing, origin and direction
+/// must be finite, the spacing non-zero and the direction matrix invertible.
+std::string CheckGeometry(vtkImageData* input)
+{
+  const double* spacing = input->GetSpacing();
+  const double* origin = input->GetOrigin();
+  std::ostringstream problem;
+  for (int k = 0; k < 3; ++k)
+  {
+    if (!std::isfinite(spacing[k]) || spacing[k] == 0.0)
+    {
+      problem << "The input's spacing (" << spacing[0] << ", " << spacing[1] << ", " << spacing[2]
+              << ") must be finite and non-zero.";
+      return problem.str();
+    }
+    if (!std::isfinite(origin[k]))
+    {
+      problem << "The input's origin (" << origin[0] << ", " << origin[1] << ", " << origin[2]
+              << ") is not finite.";
+      return problem.str();
+    }
+  }
+  vtkMatrix3x3* direction = input->GetDirectionMatrix();
+  const double determinant = direction->Determinant();
+  // Direction matrices are rotations or reflections (|det| = 1); far from that, no axes are left.
+  if (!std::isfinite(determinant) || std::fabs(determinant) < 1e-6)
+  {
+    problem << "The input's direction matrix is singular (determinant " << determinant
+            << "): its three axes must be independent.";
+    return problem.str();
+  }
+  return std::string();
+}
 
 /// The serial octree: leaves in parallel over z, from the whole volume.
 template <typename T>
@@ -940,6 +987,12 @@ std::string vtkOctreeRayCaster::CheckInput(
   }
   int association = -1;
   vtkDataArray* scalars = this->GetInputArrayToProcess(0, inputVector, association);
+  if (!scalars && input && NamesNoArray(this->GetInputArrayInformation(0)))
+  {
+    // No array chosen (ParaView's selection is empty until the reader has run): the active scalars.
+    scalars = input->GetPointData()->GetScalars();
+    association = vtkDataObject::FIELD_ASSOCIATION_POINTS;
+  }
   inputVector[0]->GetInformationObject(0)->Get(
     vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), setup.WholeExtent);
   int extent[6];
@@ -999,6 +1052,11 @@ std::string vtkOctreeRayCaster::CheckInput(
   {
     problem << "ScalarOpacityUnitDistance must be positive, not " << setup.UnitDistance << ".";
     return problem.str();
+  }
+  const std::string geometry = CheckGeometry(input);
+  if (!geometry.empty())
+  {
+    return geometry;
   }
   const double* spacing = input->GetSpacing();
   setup.Step = this->SampleDistance > 0.0

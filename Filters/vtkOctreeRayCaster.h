@@ -1,3 +1,5 @@
+// SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+// SPDX-License-Identifier: BSD-3-Clause
 /**
  * @class   vtkOctreeRayCaster
  * @brief   render a volume to an RGBA image by octree-classified ray casting

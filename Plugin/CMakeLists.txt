@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+# SPDX-License-Identifier: BSD-3-Clause
 # The ParaView plugin: the same OctreeRayCast::Filters and ::Rendering modules, built against
 # ParaView's own VTK, with the server-manager XML that makes vtkOctreeRayCaster the filter
 # "Octree Ray Cast" (and, in pvpython, vtkOctreeRayCastVolumeMapper available to VTK code).

@@ -1,3 +1,5 @@
+<!-- SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers -->
+<!-- SPDX-License-Identifier: BSD-3-Clause -->
 <ServerManagerConfiguration>
   <ProxyGroup name="filters">
     <SourceProxy name="OctreeRayCast" class="vtkOctreeRayCaster" label="Octree Ray Cast">

@@ -1,3 +1,5 @@
+// SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+// SPDX-License-Identifier: BSD-3-Clause
 /**
  * @class   vtkOctreeRayCastVolumeMapper
  * @brief   a volume mapper that renders with vtkOctreeRayCaster: octree-classified parallel ray casting

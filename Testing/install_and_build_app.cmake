@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+# SPDX-License-Identifier: BSD-3-Clause
 # ctest: install the build tree into a fresh prefix, build Examples/Installed against it with
 # find_package(OctreeRayCast), and run the application on a real volume.
 #   cmake -DBUILD=... -DSOURCE=... -DWORK=... -DVOLUME=... -P install_and_build_app.cmake

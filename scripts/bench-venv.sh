@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+# SPDX-License-Identifier: BSD-3-Clause
 # Make (once) the benchmark venv: the PyPI vtk wheel for VTK's own mappers, numpy, scipy, matplotlib.
 # Prints the venv's python. With --check, makes nothing (no network): fails if the venv is not there.
 set -euo pipefail

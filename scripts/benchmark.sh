@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+# SPDX-License-Identifier: BSD-3-Clause
 # The benchmarks: OctreeRayCast beside VTK's FixedPoint and GPU (llvmpipe) mappers, and the paper's
 # tables. Sets up the project, a venv with the PyPI vtk wheel, numpy, scipy and matplotlib, and writes
 # the report to docs/benchmarks (or the folder given). --quick: a tiny run that proves the harness.

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+# SPDX-License-Identifier: BSD-3-Clause
 # The main job: set up, then render the real CT head to a PNG and say what the render did.
 #   scripts/render-ct-head.sh [OUTPUT.png] [orc-render options...]
 set -euo pipefail

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+# SPDX-License-Identifier: BSD-3-Clause
 # The C++ and MPI tests under a sanitizer, in a tree of their own; non-zero exit if a test fails or a
 # sanitizer reports anything.
 #   scripts/sanitize.sh address    AddressSanitizer + UndefinedBehaviorSanitizer: every C++ test (the

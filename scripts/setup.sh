@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+# SPDX-License-Identifier: BSD-3-Clause
 # Set up everything OctreeRayCast needs on a Debian 12 machine, then build it and fetch the data.
 # Idempotent: packages already installed, an up-to-date build and fetched volumes cost seconds.
 #

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+# SPDX-License-Identifier: BSD-3-Clause
 # Set up both trees, then run every test (ctest in ./build and in ./build-paraview).
 # Exits non-zero if any test fails.
 set -euo pipefail

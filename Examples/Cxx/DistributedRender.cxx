@@ -1,3 +1,5 @@
+// SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+// SPDX-License-Identifier: BSD-3-Clause
 // A C++ VTK application that renders a volume on every rank of an MPI job with vtkOctreeRayCaster:
 //
 //   mpirun -np 4 orc-distributed-example IN.vti OUT.png

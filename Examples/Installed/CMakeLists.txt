@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+# SPDX-License-Identifier: BSD-3-Clause
 # A C++ VTK application built against an installed OctreeRayCast:
 #   cmake --install build --prefix /opt/octreeraycast
 #   cmake -S Examples/Installed -B app-build -DCMAKE_PREFIX_PATH=/opt/octreeraycast && cmake --build app-build

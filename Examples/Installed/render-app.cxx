@@ -1,3 +1,5 @@
+// SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+// SPDX-License-Identifier: BSD-3-Clause
 // The smallest application of the installed module: render a .vti volume to a PNG.
 //   render-app IN.vti OUT.png
 #include <vtkColorTransferFunction.h>

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+# SPDX-License-Identifier: BSD-3-Clause
 """Run inside the ParaView GUI (paraview --script=THIS --exit): load the plugin, apply "Octree Ray
 Cast" to a volume, show the rendered image in the render view and save a screenshot.
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+# SPDX-License-Identifier: BSD-3-Clause
 """Render the CT head with the Octree Ray Cast filter from pvbatch, and save the image.
 
     PYTHONPATH=<python3-paraview>/usr/lib/python3/dist-packages \\

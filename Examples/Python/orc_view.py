@@ -1,4 +1,6 @@
 #!/usr/bin/python3
+# SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+# SPDX-License-Identifier: BSD-3-Clause
 """Look at a volume in a window you can turn and zoom, rendered by vtkOctreeRayCastVolumeMapper.
 
     PYTHONPATH=build/lib/python3/dist-packages /usr/bin/python3 Examples/Python/orc_view.py \\

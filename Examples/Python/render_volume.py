@@ -1,4 +1,6 @@
 #!/usr/bin/python3
+# SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+# SPDX-License-Identifier: BSD-3-Clause
 """Render a .vti volume with vtkOctreeRayCaster in an ordinary VTK pipeline.
 
     PYTHONPATH=build/lib/python3/dist-packages /usr/bin/python3 Examples/Python/render_volume.py \

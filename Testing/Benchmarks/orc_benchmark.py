@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+# SPDX-License-Identifier: BSD-3-Clause
 """Benchmarks of OctreeRayCast beside VTK's own mappers, and the paper's tables.
 
 Run with the benchmark venv's Python (PyPI vtk for the peers, numpy, scipy, matplotlib), normally

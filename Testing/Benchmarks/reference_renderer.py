@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+# SPDX-License-Identifier: BSD-3-Clause
 """A float64 reference volume renderer for the benchmarks, written with numpy and scipy only.
 
 It shares no code with the caster (nor with VTK's mappers): rays come from vtkCamera's composite

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+# SPDX-License-Identifier: BSD-3-Clause
 """Write the benchmark report (Markdown tables and matplotlib plots) from results.json."""
 import os
 

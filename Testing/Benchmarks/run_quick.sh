@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+# SPDX-License-Identifier: BSD-3-Clause
 # ctest: the benchmark harness, once, tiny (64x64, few settings), to prove that it works end to end.
 #   run_quick.sh ORC_RENDER MPIEXEC DATA_DIR OUT_DIR
 set -euo pipefail

@@ -1,3 +1,5 @@
+// SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+// SPDX-License-Identifier: BSD-3-Clause
 // Accuracy against references that share no code with the caster.
 #include "orcReferenceRenderer.h"
 #include "orcTestHelpers.h"

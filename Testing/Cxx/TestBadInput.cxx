@@ -1,3 +1,5 @@
+// SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+// SPDX-License-Identifier: BSD-3-Clause
 // Bad input gets a clear error through VTK's error mechanism: no crash, no hang, no silent image.
 #include "orcTestHelpers.h"
 
@@ -9,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
 #include <limits>
 
 namespace
@@ -144,4 +147,59 @@ TEST(BadInput, DegenerateCameraAndUnitDistance)
   second->SetInputData(SmallVolume());
   second->SetVolumeProperty(property);
   EXPECT_NE(RenderError(second).find("ScalarOpacityUnitDistance"), std::string::npos);
+}
+
+TEST(BadInput, NonFiniteOrSingularPlacementInTheWorld)
+{
+  const double inf = std::numeric_limits<double>::infinity();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  struct Case
+  {
+    std::function<void(vtkImageData*)> Change;
+    const char* Message;
+  };
+  const Case cases[] = {
+    { [&](vtkImageData* v) { v->SetSpacing(1, nan, 1); }, "spacing" },
+    { [&](vtkImageData* v) { v->SetSpacing(inf, 1, 1); }, "spacing" },
+    { [&](vtkImageData* v) { v->SetSpacing(1, 1, 0); }, "spacing" },
+    { [&](vtkImageData* v) { v->SetOrigin(0, -inf, 0); }, "origin" },
+    { [&](vtkImageData* v) { v->SetOrigin(nan, 0, 0); }, "origin" },
+    { [&](vtkImageData* v) { v->SetDirectionMatrix(1, 0, 0, 1, 0, 0, 0, 0, 1); }, "singular" },
+    { [&](vtkImageData* v) { v->SetDirectionMatrix(1, 0, 0, 0, nan, 0, 0, 0, 1); }, "singular" },
+  };
+  for (const Case& c : cases)
+  {
+    vtkSmartPointer<vtkImageData> volume = SmallVolume();
+    c.Change(volume);
+    vtkNew<vtkOctreeRayCaster> caster;
+    caster->SetInputData(volume);
+    caster->SetVolumeProperty(SimpleProperty());
+    EXPECT_NE(RenderError(caster).find(c.Message), std::string::npos) << c.Message;
+  }
+  // A reflection (det -1) and a rotation are placements, not faults.
+  vtkSmartPointer<vtkImageData> mirrored = SmallVolume();
+  mirrored->SetDirectionMatrix(-1, 0, 0, 0, 0, 1, 0, 1, 0);
+  vtkNew<vtkOctreeRayCaster> caster;
+  caster->SetInputData(mirrored);
+  caster->SetVolumeProperty(SimpleProperty());
+  EXPECT_EQ(RenderError(caster), "");
+}
+
+TEST(BadInput, NoArrayChosenRendersTheActiveScalars)
+{
+  // ParaView's array selection is an empty name until the reader has run.
+  vtkNew<vtkOctreeRayCaster> byName, active;
+  for (vtkOctreeRayCaster* c : { byName.Get(), active.Get() })
+  {
+    c->SetInputData(SmallVolume());
+    c->SetVolumeProperty(SimpleProperty());
+    c->SetImageSize(16, 16);
+    c->FloatOutputOn();
+  }
+  byName->SetInputArrayToProcess(0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, "");
+  EXPECT_EQ(RenderError(byName), "");
+  EXPECT_EQ(orctest::RenderRGBA(byName), orctest::RenderRGBA(active));
+  // A name that is given and missing is still an error.
+  byName->SetInputArrayToProcess(0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, "missing");
+  EXPECT_NE(RenderError(byName).find("no scalars"), std::string::npos);
 }

@@ -1,3 +1,5 @@
+// SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+// SPDX-License-Identifier: BSD-3-Clause
 // The intensity projections (BlendMode): maximum, minimum and average against their closed forms on a
 // volume whose values along each ray are known exactly, and the same with the octree on or off, on
 // any number of threads, on the real CT head.

@@ -1,3 +1,5 @@
+// SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+// SPDX-License-Identifier: BSD-3-Clause
 // The distributed shared buffer and task stealing over MPI: run by ctest under mpiexec with 1, 2,
 // 3, 4 and 8 ranks. Every rank runs every test; a test fails if it fails on any rank.
 #include "orcTestHelpers.h"

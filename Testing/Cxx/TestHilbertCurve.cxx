@@ -1,3 +1,5 @@
+// SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+// SPDX-License-Identifier: BSD-3-Clause
 // Pixel orders: a bijection onto the image, and consecutive pixels are neighbours.
 #include "orcHilbertCurve.h"
 

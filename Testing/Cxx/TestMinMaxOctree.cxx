@@ -1,3 +1,5 @@
+// SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+// SPDX-License-Identifier: BSD-3-Clause
 // The min-max octree against brute force: every node's range over the voxels it covers.
 #include "orcMinMaxOctree.h"
 

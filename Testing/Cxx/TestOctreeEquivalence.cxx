@@ -1,3 +1,5 @@
+// SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+// SPDX-License-Identifier: BSD-3-Clause
 // The image does not depend on the octree, the leaf size, the threads or the task order: bit for bit.
 #include "orcTestHelpers.h"
 

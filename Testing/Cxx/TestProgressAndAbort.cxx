@@ -1,3 +1,5 @@
+// SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+// SPDX-License-Identifier: BSD-3-Clause
 // The filter reports progress as it marches, and stops when asked to abort.
 #include "orcTestHelpers.h"
 

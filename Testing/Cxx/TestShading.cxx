@@ -1,3 +1,5 @@
+// SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+// SPDX-License-Identifier: BSD-3-Clause
 // Shading (orcShading.h): an opaque sphere against the closed form of its diffuse lighting, with
 // isotropic and anisotropic spacing, and a shaded real CT head that stays bit for bit the same with
 // the octree on or off and on any number of threads.

@@ -1,6 +1,9 @@
+// SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+// SPDX-License-Identifier: BSD-3-Clause
 // The parts of the shared buffer and of the ray set-up on their own: the brick layout, the brick store's
 // LRU cache (budget, pinning, recency), the task queue's schedules and stealing, and the camera's rays.
 #include "orcBrickStore.h"
+#include "orcExchangeMessage.h"
 #include "orcRayCamera.h"
 #include "orcTaskQueue.h"
 
@@ -12,6 +15,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numeric>
 #include <set>
 #include <vector>
@@ -260,4 +264,103 @@ TEST(RayCamera, RefusesDegenerateViews)
   const double singular[9] = { 1, 0, 0, 0, 0, 0, 0, 0, 1 };
   EXPECT_FALSE(rays.Configure(view, 4, 4, origin, singular));
   EXPECT_FALSE(rays.Configure(view, 0, 4, origin, identity));
+}
+
+namespace
+{
+
+/// Decodes `buffer` as rank 1 of 3 would, for a 40 x 30 x 20 volume of int16 in bricks of 8.
+struct Receiver
+{
+  orc::BrickStore Store;
+  orc::MessageLimits Limits;
+  Receiver()
+  {
+    const int dims[3] = { 40, 30, 20 };
+    orc::BrickLayout layout;
+    layout.Initialize(dims, 8);
+    this->Store.Initialize(layout, 1, 3, 2, 1 << 20);
+    this->Limits.Store = &this->Store;
+    this->Limits.Tasks = 100;
+  }
+  std::string Problem(const std::vector<char>& buffer, orc::ExchangeMessage& message) const
+  {
+    std::string problem;
+    const bool ok = orc::DecodeExchangeMessage(buffer.data(), buffer.size(), this->Limits, message, problem);
+    return ok ? std::string() : problem.empty() ? std::string("(no reason given)") : problem;
+  }
+};
+
+} // namespace
+
+TEST(ExchangeMessage, EveryKindDecodesAsItWasEncoded)
+{
+  Receiver rank1;
+  orc::ExchangeMessage m;
+  EXPECT_EQ(rank1.Problem(orc::EncodeBrickRequest({ 1, 4, 7 }), m), "");
+  EXPECT_EQ(m.Kind, orc::MessageKind::BrickRequest);
+  EXPECT_EQ(m.Bricks, std::vector<int>({ 1, 4, 7 }));
+
+  const std::vector<char> voxels(rank1.Store.BrickBytes(2), 'v');
+  EXPECT_EQ(rank1.Problem(orc::EncodeBrickData(2, voxels.data(), voxels.size()), m), "");
+  EXPECT_EQ(m.Kind, orc::MessageKind::BrickData);
+  ASSERT_EQ(m.VoxelBytes, voxels.size());
+  EXPECT_EQ(std::memcmp(m.Voxels, voxels.data(), voxels.size()), 0);
+
+  EXPECT_EQ(rank1.Problem(orc::EncodeStealReply({ 0, 99, 42 }), m), "");
+  EXPECT_EQ(m.Tasks, std::vector<std::int64_t>({ 0, 99, 42 }));
+  EXPECT_EQ(rank1.Problem(orc::EncodeStealReply({}), m), ""); // nothing to give
+  EXPECT_TRUE(m.Tasks.empty());
+
+  for (orc::MessageKind signal :
+    { orc::MessageKind::StealRequest, orc::MessageKind::Done, orc::MessageKind::Closed })
+  {
+    EXPECT_EQ(rank1.Problem(orc::EncodeSignal(signal), m), "");
+    EXPECT_EQ(m.Kind, signal);
+  }
+  EXPECT_EQ(rank1.Problem(orc::EncodeAbort("out of memory"), m), "");
+  EXPECT_EQ(m.Reason, "out of memory");
+  EXPECT_EQ(orc::EncodeAbort(std::string(5000, 'x')).size(), 4 + orc::MaxAbortReason);
+}
+
+TEST(ExchangeMessage, MalformedMessagesAreRefusedWithAReason)
+{
+  Receiver rank1;
+  orc::ExchangeMessage m;
+  const int bricks = rank1.Store.GetNumberOfBricks();
+  const std::vector<char> brickOf2(rank1.Store.BrickBytes(2), 0);
+  std::vector<char> requestPlusByte = orc::EncodeBrickRequest({ 1 });
+  requestPlusByte.push_back(0);
+  std::vector<char> stealReplyCut = orc::EncodeStealReply({ 5 });
+  stealReplyCut.pop_back();
+  std::vector<char> doneWithPayload = orc::EncodeSignal(orc::MessageKind::Done);
+  doneWithPayload.push_back(1);
+  const struct
+  {
+    std::vector<char> Buffer;
+    const char* Reason;
+  } cases[] = {
+    { {}, "too short for its kind" },
+    { { 2, 0, 0 }, "too short for its kind" },
+    { orc::EncodeSignal(static_cast<orc::MessageKind>(0)), "unknown kind 0" },
+    { orc::EncodeSignal(static_cast<orc::MessageKind>(-7)), "unknown kind -7" },
+    { orc::EncodeBrickRequest({}), "at least one" },
+    { requestPlusByte, "whole number of ids" },
+    { orc::EncodeBrickRequest({ 1, 2 }), "brick 2, which this rank does not own" },
+    { orc::EncodeBrickRequest({ -2 }), "brick -2" },
+    { orc::EncodeBrickRequest({ bricks + 1 }), "which this rank does not own" },
+    { { 2, 0, 0, 0, 2, 0 }, "too short for a brick id" },
+    { orc::EncodeBrickData(1, brickOf2.data(), rank1.Store.BrickBytes(1)), "not another rank's brick" },
+    { orc::EncodeBrickData(bricks, brickOf2.data(), 0), "not another rank's brick" },
+    { orc::EncodeBrickData(2, brickOf2.data(), brickOf2.size() - 1), "bytes instead of" },
+    { orc::EncodeStealReply({ 100 }), "task 100 of 100" },
+    { orc::EncodeStealReply({ -1 }), "task -1" },
+    { stealReplyCut, "whole task ids" },
+    { doneWithPayload, "payload" },
+  };
+  for (const auto& c : cases)
+  {
+    const std::string problem = rank1.Problem(c.Buffer, m);
+    EXPECT_NE(problem.find(c.Reason), std::string::npos) << "expected '" << c.Reason << "', got '" << problem << "'";
+  }
 }

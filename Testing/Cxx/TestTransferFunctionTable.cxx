@@ -1,3 +1,5 @@
+// SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+// SPDX-License-Identifier: BSD-3-Clause
 // The summed-area table's O(1) classification against brute force over random transfer functions.
 #include "orcTransferFunctionTable.h"
 

@@ -1,3 +1,5 @@
+// SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+// SPDX-License-Identifier: BSD-3-Clause
 // vtkOctreeRayCastVolumeMapper in a render window (run under xvfb-run): the window shows the filter's
 // image exactly, opaque geometry in front hides the volume and leaves the rest unchanged, the
 // volume's matrix is honoured, and a new camera re-marches without rebuilding the octree.

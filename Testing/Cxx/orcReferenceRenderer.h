@@ -1,3 +1,5 @@
+// SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+// SPDX-License-Identifier: BSD-3-Clause
 /**
  * A deliberately plain float64 volume renderer for the accuracy tests. It shares no code with the
  * caster: its rays come from vtkCamera's own projection matrix, points go to index space through

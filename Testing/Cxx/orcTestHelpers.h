@@ -1,3 +1,5 @@
+// SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+// SPDX-License-Identifier: BSD-3-Clause
 // Shared helpers of the C++ tests: volumes, transfer functions, rendering to float RGBA.
 #ifndef orcTestHelpers_h
 #define orcTestHelpers_h

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+# SPDX-License-Identifier: BSD-3-Clause
 # Tests of the ParaView plugin tree: pvbatch on 1 and 2 ranks against the standalone tree's
 # baseline, and the plugin in the ParaView GUI under Xvfb.
 find_program(PVBATCH_EXECUTABLE pvbatch REQUIRED)

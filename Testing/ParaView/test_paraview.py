@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+# SPDX-License-Identifier: BSD-3-Clause
 """The ParaView plugin: pvbatch on 1 and 2 ranks renders the CT head as the standalone build does
 (the committed baseline, same tolerance), and the ParaView GUI loads the plugin, applies the filter
 to the CT head and shows its image (under Xvfb).

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+# SPDX-License-Identifier: BSD-3-Clause
 """The programs under mpiexec: orc-render, the Python example (mpi4py) and the C++ example give the
 same image on 1 and N ranks, and orc-render reports every rank.
 
@@ -131,7 +133,28 @@ class MPIPrograms(unittest.TestCase):
                                          "--size", "128", "128", "--brick", "16", "--schedule", schedule],
                                         capture_output=True, text=True, env=env, timeout=120)
                 self.assertNotEqual(result.returncode, 0)
-                self.assertIn("Injected fault", result.stderr)
+                self.assertIn("injected fault", result.stderr)
+                # every rank says so, in one line
+                self.assertEqual(result.stderr.count("The render was aborted: rank 1: injected fault"), 3,
+                                 result.stderr)
+                self.assertLess(time.monotonic() - started, 60)
+
+    def test_a_malformed_message_aborts_every_rank(self):
+        # The test switch makes rank 0 send rank 1 one malformed message after its first task: rank 1
+        # must find it malformed (never read past it) and every rank end with that error.
+        for variant, what in ((1, "a request for brick"), (2, "bytes instead of"), (3, "unknown kind 99"),
+                              (4, "too short for its kind"), (5, "steal reply")):
+            with self.subTest(variant=variant):
+                env = dict(os.environ, ORC_TEST_CORRUPT_MESSAGE=str(variant))
+                started = time.monotonic()
+                result = subprocess.run([MPIEXEC, "-np", "3", ORC_RENDER, CT_HEAD, self.path("malformed.png"),
+                                         "--size", "128", "128", "--brick", "16"],
+                                        capture_output=True, text=True, env=env, timeout=120)
+                self.assertNotEqual(result.returncode, 0)
+                reason = "rank 1 received a malformed message from rank 0: "
+                self.assertEqual(result.stderr.count(reason), 3, result.stderr)
+                self.assertIn(what, result.stderr)
+                self.assertFalse(os.path.exists(self.path("malformed.png")))
                 self.assertLess(time.monotonic() - started, 60)
 
     def test_random_message_delays_change_no_pixel(self):

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+# SPDX-License-Identifier: BSD-3-Clause
 """orc-render on the real CT head: the baseline image, the statistics, and clear errors.
 
 usage: test_orc_render.py ORC_RENDER DATA_DIR BASELINE_DIR [--update-baseline]
@@ -158,6 +160,88 @@ class OrcRender(unittest.TestCase):
                 result = run(*args)
                 self.assertNotEqual(result.returncode, 0)
                 self.assertIn(message, result.stderr)
+
+    def write_volume(self, name, change=None, writer=None):
+        """An 8x8x8 float ramp, changed by `change(image)`, written as `name`; its path."""
+        from vtkmodules.vtkCommonDataModel import vtkImageData
+        from vtkmodules.vtkIOXML import vtkXMLImageDataWriter
+        image = vtkImageData()
+        image.SetDimensions(8, 8, 8)
+        values = numpy_support.numpy_to_vtk(np.arange(512, dtype=np.float32), deep=1)
+        values.SetName("ramp")
+        image.GetPointData().SetScalars(values)
+        if change:
+            change(image)
+        w = (writer or vtkXMLImageDataWriter)()
+        w.SetFileName(self.path(name))
+        w.SetInputData(image)
+        w.Write()
+        return self.path(name)
+
+    def test_bad_input_fails_in_one_line_and_writes_nothing(self):
+        """Each bad input ends with exit 2, one line naming the problem, and no image."""
+        import struct
+        from vtkmodules.vtkIOImage import vtkNIFTIImageWriter
+        from vtkmodules.vtkIOParallelXML import vtkXMLPImageDataWriter
+
+        def vectors(image):
+            v = numpy_support.numpy_to_vtk(np.zeros((512, 3), dtype=np.float32), deep=1)
+            v.SetName("v")
+            image.GetPointData().SetScalars(v)
+
+        def cell_data_only(image):
+            image.GetPointData().RemoveArray("ramp")
+            c = numpy_support.numpy_to_vtk(np.zeros(343, dtype=np.float32), deep=1)
+            c.SetName("c")
+            image.GetCellData().AddArray(c)
+
+        good = self.write_volume("good.vti")
+        multi = self.write_volume("multi.vti", vectors)
+        no_scalars = self.write_volume("no-scalars.vti", cell_data_only)
+        singular = self.write_volume("singular.vti", lambda im: im.SetDirectionMatrix(1, 0, 0, 1, 0, 0, 0, 0, 1))
+        # NIfTI keeps a NaN voxel size as it is (the XML and MetaImage readers refuse it themselves).
+        with open(self.write_volume("good.nii", writer=vtkNIFTIImageWriter), "rb") as f:
+            nifti = bytearray(f.read())
+        nifti[84:88] = struct.pack("<f", float("nan"))  # pixdim[2], the y spacing
+        nan_spacing = self.path("nan-spacing.nii")
+        with open(nan_spacing, "wb") as f:
+            f.write(nifti)
+        empty_folder = self.path("empty-dicom")
+        os.makedirs(empty_folder, exist_ok=True)
+        from vtkmodules.vtkImagingCore import vtkRTAnalyticSource
+        source = vtkRTAnalyticSource()  # a source, so that the writer's two pieces are two halves
+        source.SetWholeExtent(0, 7, 0, 7, 0, 7)
+        pieces_writer = vtkXMLPImageDataWriter()
+        pieces_writer.SetNumberOfPieces(2)
+        pieces_writer.SetEndPiece(1)  # this process writes both pieces
+        pieces_writer.SetFileName(self.path("pieces.pvti"))
+        pieces_writer.SetInputConnection(source.GetOutputPort())
+        pieces_writer.Write()
+        pieces = self.path("pieces.pvti")
+        os.remove(self.path("pieces_1.vti"))
+        cases = [
+            ([multi], "3 components"),
+            ([no_scalars], "no point scalars"),
+            ([good, "--array", "nope"], "no point array named 'nope'"),
+            ([singular], "direction matrix is singular"),
+            ([nan_spacing], "spacing (1, nan, 1) must be finite"),
+            ([good, "--brick", "0"], "--brick"),
+            ([good, "--cache-fraction", "2"], "--cache-fraction"),
+            ([good, "--leaf", "-1"], "--leaf"),
+            ([good, "--threads", "0"], "--threads"),
+            ([empty_folder], "no DICOM files"),
+            ([pieces], "piece 1 cannot be read"),
+        ]
+        for args, message in cases:
+            with self.subTest(args=args):
+                out = self.path("never-written.png")
+                result = run(args[0], out, "--preset", "ramp", *args[1:])
+                self.assertEqual(result.returncode, 2, result.stderr)
+                lines = [line for line in result.stderr.splitlines() if line.strip()]
+                self.assertEqual(len(lines), 1, result.stderr)
+                self.assertTrue(lines[0].startswith("orc-render: "), lines[0])
+                self.assertIn(message, lines[0])
+                self.assertFalse(os.path.exists(out))
 
     def test_help(self):
         result = run("--help")

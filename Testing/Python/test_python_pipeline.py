@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+# SPDX-License-Identifier: BSD-3-Clause
 """vtkOctreeRayCaster from /usr/bin/python3: an ordinary VTK pipeline, errors and statistics."""
 import sys
 import unittest

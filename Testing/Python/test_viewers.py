@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+# SPDX-License-Identifier: BSD-3-Clause
 """orc-view and Examples/Python/orc_view.py (run under xvfb-run): their screenshots show what orc-render
 renders for the same view (the mapper draws the caster's image pixel for pixel), and bad command lines
 exit non-zero with a message.

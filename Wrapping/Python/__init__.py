@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+# SPDX-License-Identifier: BSD-3-Clause
 """OctreeRayCast: octree-classified parallel volume ray casting for VTK.
 
     from octreeraycast import vtkOctreeRayCaster            # the filter: vtkImageData in, RGBA image out
