@@ -10,6 +10,7 @@ option(OCTREERAYCAST_BUILD_PARAVIEW_PLUGIN "Build the ParaView plugin instead of
 option(OCTREERAYCAST_WRAP_PYTHON "Wrap the module for Python (package octreeraycast)" ON)
 option(BUILD_TESTING "Build the tests" ON)
 option(BUILD_SHARED_LIBS "Build shared libraries" ON)
+option(OCTREERAYCAST_FUZZ "Build the libFuzzer targets (clang; see scripts/fuzz.sh)" OFF)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -97,6 +98,9 @@ add_subdirectory(Examples)
 if (BUILD_TESTING)
   enable_testing()
   add_subdirectory(Testing)
+endif ()
+if (OCTREERAYCAST_FUZZ)
+  add_subdirectory(Testing/Fuzz)
 endif ()
 
 # The CMake package, for applications: find_package(OctreeRayCast).

@@ -8,7 +8,9 @@
 #include "vtkVolumeProperty.h"
 #include "vtk_jsoncpp.h"
 
+#include <cmath>
 #include <fstream>
+#include <memory>
 #include <sstream>
 
 namespace orc
@@ -47,6 +49,35 @@ const std::vector<Preset>& Presets()
   return presets;
 }
 
+/**
+ * True if `list` is a non-empty array of groups of four finite numbers: a position, then three values
+ * in [0, 1] (colour channels, or opacity, midpoint and sharpness). Else false with `error`.
+ */
+bool CheckPoints(const Json::Value& list, const std::string& what, const char* layout, std::string& error)
+{
+  if (!list.isArray() || list.size() < 4 || list.size() % 4 != 0)
+  {
+    error = what + " must be a list of " + layout + " groups";
+    return false;
+  }
+  for (Json::ArrayIndex i = 0; i < list.size(); ++i)
+  {
+    const Json::Value& v = list[i];
+    if (!v.isNumeric() || !std::isfinite(v.asDouble()))
+    {
+      error = what + " holds a value that is not a finite number";
+      return false;
+    }
+    const double value = v.asDouble();
+    if (i % 4 != 0 && !(value >= 0.0 && value <= 1.0))
+    {
+      error = what + " holds " + std::to_string(value) + " where " + layout + " needs a value in [0, 1]";
+      return false;
+    }
+  }
+  return true;
+}
+
 } // namespace
 
 std::vector<std::string> PresetNames()
@@ -62,6 +93,12 @@ std::vector<std::string> PresetNames()
 bool LoadPreset(
   const std::string& name, const double range[2], vtkVolumeProperty* property, std::string& error)
 {
+  if (!std::isfinite(range[0]) || !std::isfinite(range[1]) || range[0] > range[1])
+  {
+    error = "a preset needs a finite scalar range, not [" + std::to_string(range[0]) + ", " +
+      std::to_string(range[1]) + "]";
+    return false;
+  }
   for (const Preset& p : Presets())
   {
     if (name != p.Name)
@@ -91,79 +128,69 @@ bool LoadPreset(
 bool LoadTransferFunctionFile(
   const std::string& path, vtkVolumeProperty* property, std::string& error)
 {
-  std::ifstream file(path);
+  std::ifstream file(path, std::ios::binary);
   if (!file)
   {
     error = "cannot open transfer function file '" + path + "'";
     return false;
   }
+  std::ostringstream text;
+  text << file.rdbuf();
+  return ParseTransferFunction(text.str(), path, property, error);
+}
+
+bool ParseTransferFunction(const std::string& text, const std::string& origin,
+  vtkVolumeProperty* property, std::string& error)
+{
+  const std::string where = "'" + origin + "'";
   Json::Value root;
   Json::CharReaderBuilder builder;
   std::string parseErrors;
-  if (!Json::parseFromStream(builder, file, &root, &parseErrors))
+  const std::unique_ptr<Json::CharReader> reader(builder.newCharReader());
+  if (!reader->parse(text.data(), text.data() + text.size(), &root, &parseErrors))
   {
-    error = "'" + path + "' is not valid JSON: " + parseErrors;
+    error = where + " is not valid JSON: " + parseErrors;
     return false;
   }
   if (root.isArray())
   {
     if (root.empty())
     {
-      error = "'" + path + "' holds an empty list of presets";
+      error = where + " holds an empty list of presets";
       return false;
     }
-    root = root[0];
+    root = Json::Value(root[0]);
   }
   if (!root.isObject())
   {
-    error = "'" + path + "' is not a ParaView colour-map preset (expected an object)";
+    error = where + " is not a ParaView colour-map preset (expected an object)";
     return false;
   }
   const Json::Value& rgb = root["RGBPoints"];
   const Json::Value& points = root["Points"];
-  if (!rgb.isArray() || rgb.size() < 4 || rgb.size() % 4 != 0)
+  if (!CheckPoints(rgb, where + ": RGBPoints", "x, r, g, b", error) ||
+    !CheckPoints(points, where + ": Points (opacity)", "x, alpha, midpoint, sharpness", error))
   {
-    error = "'" + path + "': RGBPoints must be a list of x, r, g, b quadruples";
     return false;
   }
-  if (!points.isArray() || points.size() < 4 || points.size() % 4 != 0)
-  {
-    error = "'" + path + "': Points (opacity) must be a list of x, alpha, midpoint, sharpness";
-    return false;
-  }
-  for (const Json::Value& v : rgb)
-  {
-    if (!v.isNumeric())
-    {
-      error = "'" + path + "': RGBPoints holds a value that is not a number";
-      return false;
-    }
-  }
-  for (const Json::Value& v : points)
-  {
-    if (!v.isNumeric())
-    {
-      error = "'" + path + "': Points holds a value that is not a number";
-      return false;
-    }
-  }
+  const Json::Value& space = root["ColorSpace"];
+  const std::string spaceName = space.isNull() ? "RGB" : space.isString() ? space.asString() : "";
   vtkNew<vtkColorTransferFunction> color;
-  const std::string space = root.get("ColorSpace", "RGB").asString();
-  if (space == "HSV")
+  if (spaceName == "HSV")
   {
     color->SetColorSpaceToHSV();
   }
-  else if (space == "Lab" || space == "CIELAB")
+  else if (spaceName == "Lab" || spaceName == "CIELAB")
   {
     color->SetColorSpaceToLab();
   }
-  else if (space == "Diverging")
+  else if (spaceName == "Diverging")
   {
     color->SetColorSpaceToDiverging();
   }
-  else if (space != "RGB")
+  else if (spaceName != "RGB")
   {
-    error = "'" + path + "': unknown ColorSpace '" + space + "'";
+    error = where + ": ColorSpace must be RGB, HSV, Lab or Diverging";
     return false;
   }
   for (Json::ArrayIndex i = 0; i < rgb.size(); i += 4)

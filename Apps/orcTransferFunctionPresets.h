@@ -22,13 +22,22 @@ namespace orc
 std::vector<std::string> PresetNames();
 
 /// Fill the property's colour and opacity from a named preset; `range` is the data's scalar range,
-/// which relative presets scale to. False with a message in `error` for an unknown name.
+/// which relative presets scale to. False with a message in `error` for an unknown name or a range
+/// that is not finite and ordered.
 bool LoadPreset(const std::string& name, const double range[2], vtkVolumeProperty* property,
   std::string& error);
 
 /// Fill the property from a ParaView colour-map JSON file. False with a message in `error`.
 bool LoadTransferFunctionFile(
   const std::string& path, vtkVolumeProperty* property, std::string& error);
+
+/**
+ * Fill the property from the text of a ParaView colour-map JSON file; `origin` names it in messages.
+ * Every value must be a finite number; colours, opacities, midpoints and sharpnesses lie in [0, 1].
+ * False with a message in `error` (and the property unchanged) for anything else.
+ */
+bool ParseTransferFunction(const std::string& text, const std::string& origin,
+  vtkVolumeProperty* property, std::string& error);
 
 } // namespace orc
 

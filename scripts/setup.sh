@@ -6,13 +6,20 @@
 #
 #   scripts/setup.sh              install packages, configure + build ./build, fetch data
 #   scripts/setup.sh --paraview   the same, and the ParaView plugin tree ./build-paraview
+#   scripts/setup.sh --fuzz       the same, and clang with libFuzzer (for scripts/fuzz.sh)
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build_dir=${BUILD_DIR:-$here/build}
 paraview_dir=${PARAVIEW_BUILD_DIR:-$here/build-paraview}
 data=${OCTREERAYCAST_DATA_DIR:-$HOME/.cache/octreeraycast}
-with_paraview=0
-[ "${1:-}" = "--paraview" ] && with_paraview=1
+with_paraview=0 with_fuzz=0
+for a in "$@"; do
+  case $a in
+    --paraview) with_paraview=1 ;;
+    --fuzz) with_fuzz=1 ;;
+    *) echo "setup.sh: unknown option $a (--paraview, --fuzz)" >&2; exit 2 ;;
+  esac
+done
 sudo=; [ "$(id -u)" -eq 0 ] || sudo=sudo
 
 missing() { # the packages of "$@" not installed
@@ -34,6 +41,7 @@ install() { # apt-get install [options] packages..., only what is missing
 install cmake g++ make ninja-build pkg-config libvtk9-dev python3-vtk9 python3-numpy \
         libopenmpi-dev openmpi-bin python3-mpi4py libgtest-dev libhwy-dev xvfb xauth
 command -v npm >/dev/null 2>&1 || install npm   # fetches the vtk.js volumes
+if ((with_fuzz)); then install clang libclang-rt-14-dev; fi # libFuzzer
 
 if [ ! -f "$build_dir/build.ninja" ]; then
   echo "[setup] configuring $build_dir" >&2

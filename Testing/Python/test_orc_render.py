@@ -151,6 +151,14 @@ class OrcRender(unittest.TestCase):
         with open(bad_json, "w") as f:
             f.write('{"RGBPoints": [0, 1, 1]}')
         cases.append(([CT_HEAD, out, "--transfer-function", bad_json], "RGBPoints"))
+        for name, text, message in (
+                ("colour-out-of-range.json", '{"RGBPoints": [0, 2, 0, 0], "Points": [0, 1, 0.5, 0]}', "in [0, 1]"),
+                ("infinite.json", '{"RGBPoints": [1e999, 0, 0, 0], "Points": [0, 1, 0.5, 0]}', "finite"),
+                ("space-not-text.json", '{"ColorSpace": [1], "RGBPoints": [0, 0, 0, 0], "Points": [0, 1, 0.5, 0]}',
+                 "ColorSpace")):
+            with open(self.path(name), "w") as f:
+                f.write(text)
+            cases.append(([CT_HEAD, out, "--transfer-function", self.path(name)], message))
         not_volume = self.path("not-a-volume.vti")
         with open(not_volume, "w") as f:
             f.write("this is not XML")
