@@ -29,7 +29,8 @@ find_package(MPI REQUIRED COMPONENTS C CXX)
 if (OCTREERAYCAST_BUILD_PARAVIEW_PLUGIN)
   # ParaView 5.11 ships its own VTK: this tree builds the same Filters/ sources against it.
   # (Asking for these components spares find_package(ParaView) a search for Qt's CMake files.)
-  find_package(ParaView REQUIRED COMPONENTS RemotingCore RemotingServerManager RemotingApplication)
+  find_package(ParaView REQUIRED COMPONENTS RemotingCore RemotingServerManager RemotingApplication
+    RemotingViews)
   # The Rendering module links ParaView's VTK::RenderingOpenGL2, whose link interface names targets
   # of X11, GLEW and OpenGL: find them (with VTK's own find modules) as VTK's config would.
   list(APPEND CMAKE_MODULE_PATH "${ParaView_DIR}/vtk")

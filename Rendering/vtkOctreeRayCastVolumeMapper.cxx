@@ -8,7 +8,9 @@
 #include "vtkCamera.h"
 #include "vtkCommand.h"
 #include "vtkFloatArray.h"
+#include "vtkCellData.h"
 #include "vtkImageData.h"
+#include "vtkInformation.h"
 #include "vtkMatrix4x4.h"
 #include "vtkMultiProcessController.h"
 #include "vtkObjectFactory.h"
@@ -17,6 +19,7 @@
 #include "vtkPointData.h"
 #include "vtkRenderWindow.h"
 #include "vtkRenderer.h"
+#include "vtkStreamingDemandDrivenPipeline.h"
 #include "vtkUnsignedCharArray.h"
 #include "vtkVolume.h"
 #include "vtkVolumeProperty.h"
@@ -117,7 +120,15 @@ void vtkOctreeRayCastVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volu
   }
 
   // 1. The caster's input, property, view and settings.
-  this->Caster->SetInputData(input);
+  if (this->GetInputAlgorithm())
+  {
+    this->Caster->SetInputConnection(this->GetInputConnection(0, 0)); // keeps the whole extent
+  }
+  else
+  {
+    this->Caster->SetInputData(input);
+  }
+  this->SelectCasterScalars();
   this->Caster->SetVolumeProperty(volume->GetProperty());
   this->Caster->SetImageSize(size[0], size[1]);
   this->Caster->SetBlendMode(std::min(this->BlendMode, static_cast<int>(vtkOctreeRayCaster::AVERAGE_INTENSITY_BLEND)));
@@ -139,6 +150,55 @@ void vtkOctreeRayCastVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volu
   {
     this->DrawImage(renderer, size, origin);
   }
+}
+
+//------------------------------------------------------------------------------
+void vtkOctreeRayCastVolumeMapper::SelectCasterScalars()
+{
+  const bool pointField = this->ScalarMode == VTK_SCALAR_MODE_USE_POINT_FIELD_DATA;
+  const bool cellField = this->ScalarMode == VTK_SCALAR_MODE_USE_CELL_FIELD_DATA;
+  const int association =
+    cellField ? vtkDataObject::FIELD_ASSOCIATION_CELLS : vtkDataObject::FIELD_ASSOCIATION_POINTS;
+  if ((pointField || cellField) && this->ArrayAccessMode == VTK_GET_ARRAY_BY_NAME && this->ArrayName &&
+    this->ArrayName[0])
+  {
+    this->Caster->SetInputArrayToProcess(0, 0, 0, association, this->ArrayName);
+  }
+  else if ((pointField || cellField) && this->ArrayAccessMode == VTK_GET_ARRAY_BY_ID)
+  {
+    vtkDataSet* input = this->GetInput();
+    vtkDataSetAttributes* data = cellField
+      ? static_cast<vtkDataSetAttributes*>(input->GetCellData())
+      : static_cast<vtkDataSetAttributes*>(input->GetPointData());
+    vtkAbstractArray* array = data->GetAbstractArray(this->ArrayId);
+    this->Caster->SetInputArrayToProcess(
+      0, 0, 0, association, array && array->GetName() ? array->GetName() : "");
+  }
+  else
+  {
+    // The default mode, or a field mode with no array chosen yet: the active point scalars.
+    this->Caster->SetInputArrayToProcess(
+      0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, vtkDataSetAttributes::SCALARS);
+  }
+}
+
+//------------------------------------------------------------------------------
+double* vtkOctreeRayCastVolumeMapper::GetBounds()
+{
+  vtkImageData* input = vtkImageData::SafeDownCast(this->GetInput());
+  vtkInformation* info = this->GetInputAlgorithm() ? this->GetInputInformation() : nullptr;
+  if (!input || !info || !info->Has(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()))
+  {
+    return this->Superclass::GetBounds();
+  }
+  int whole[6];
+  info->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), whole);
+  if (whole[1] < whole[0] || whole[3] < whole[2] || whole[5] < whole[4])
+  {
+    return this->Superclass::GetBounds();
+  }
+  vtkOctreeRayCaster::ComputeWorldBounds(input, whole, this->Bounds);
+  return this->Bounds;
 }
 
 //------------------------------------------------------------------------------

@@ -13,6 +13,8 @@
  *    which is exact for rotations, translations and uniform scales;
  *  - the vtkVolume's property (transfer function, unit distance, shading), and this mapper's blend
  *    mode, sample distance and octree settings;
+ *  - the scalars chosen as for any vtkVolumeMapper (SelectScalarArray with a point-field scalar mode,
+ *    as ParaView's representations do), or else the input's active point scalars;
  *  - the depth of what is drawn already: the z-buffer is read before casting, as
  *    vtkFixedPointVolumeRayCastMapper does, and each ray ends at the opaque surface drawn there, so
  *    that geometry in front hides the volume and the volume beside it is unchanged.
@@ -70,6 +72,13 @@ public:
   /// True while a render is in progress and its window asks to abort it (read by the caster's progress).
   bool WindowAsksToAbort();
 
+  /**
+   * The bounds of the whole volume (its whole extent), on every process, also where the input is
+   * one process's piece: IceT and the renderer's clipping range must see the whole.
+   */
+  double* GetBounds() VTK_SIZEHINT(6) override;
+  using vtkAbstractVolumeMapper::GetBounds;
+
   /// Nothing to release: the image is drawn from memory each frame.
   void ReleaseGraphicsResources(vtkWindow*) override {}
 
@@ -87,6 +96,8 @@ private:
   void SetUpCamera(vtkRenderer* renderer, vtkVolume* volume);
   /// Each pixel's ray end, from the depth of what the window holds there (+inf where nothing is).
   void CaptureRayEnds(vtkRenderer* renderer, vtkVolume* volume, const int size[2], const int origin[2]);
+  /// Tell the caster which array to render: the one selected on this mapper, or the active scalars.
+  void SelectCasterScalars();
   /// Draw the caster's premultiplied RGBA into the renderer's tile, blended over what is there.
   void DrawImage(vtkRenderer* renderer, const int size[2], const int origin[2]);
 

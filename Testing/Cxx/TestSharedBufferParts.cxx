@@ -302,7 +302,9 @@ TEST(ExchangeMessage, EveryKindDecodesAsItWasEncoded)
   EXPECT_EQ(m.Bricks, std::vector<int>({ 1, 4, 7 }));
 
   const std::vector<char> voxels(rank1.Store.BrickBytes(2), 'v');
-  EXPECT_EQ(rank1.Problem(orc::EncodeBrickData(2, voxels.data(), voxels.size()), m), "");
+  const std::vector<char> brickData = orc::EncodeBrickData(2, voxels.data(), voxels.size());
+  EXPECT_EQ(rank1.Problem(brickData, m), ""); // m.Voxels points into brickData
+  EXPECT_EQ(m.Voxels, brickData.data() + 8);
   EXPECT_EQ(m.Kind, orc::MessageKind::BrickData);
   ASSERT_EQ(m.VoxelBytes, voxels.size());
   EXPECT_EQ(std::memcmp(m.Voxels, voxels.data(), voxels.size()), 0);

@@ -11,6 +11,7 @@ import argparse
 import json
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import unittest
@@ -73,6 +74,70 @@ class ParaViewPlugin(unittest.TestCase):
         self.assertLessEqual((diff > 2).mean(), MAX_SHARE_OFF_BY_2)
         flat = read_png(os.path.join(A.baselines, "cthead-ct-bone-256.png"))[..., :3]
         self.assertGreater(np.abs(image - flat).mean(), 1.0, "Shade changed nothing")
+
+    def volume(self, out, *extra, ranks=1):
+        """pvbatch_volume.py: the CT head in a render view, saved as `out`; the screenshot."""
+        command = [A.pvbatch, os.path.join(A.examples, "pvbatch_volume.py"), A.plugin,
+                   os.path.join(A.data, "cthead.vti"), out, "256", *extra]
+        if ranks > 1:
+            command = [A.mpiexec, "-np", str(ranks), *command]
+        result = subprocess.run([A.xvfb_run, "-a", *command], capture_output=True, text=True,
+                                env=paraview_env(), timeout=300)
+        self.assertEqual(result.returncode, 0, result.stdout + result.stderr)
+        return result.stdout, read_png(out)[..., :3]
+
+    def test_representation_agrees_with_paraview_volume(self):
+        # Both integrate the same volume with the same colour map and camera: at least 30 dB apart.
+        pictures = {}
+        for azimuth in ("0", "30"):
+            ours_log, ours = self.volume(os.path.join(A.work, f"orc-{azimuth}.png"), "--azimuth", azimuth)
+            self.assertRegex(ours_log, r"Octree Ray Cast Volume: [1-9][0-9]* samples on 1 rank")
+            _, stock = self.volume(os.path.join(A.work, f"stock-{azimuth}.png"), "--azimuth", azimuth, "--stock")
+            mse = ((ours.astype(float) - stock) ** 2).mean()
+            psnr = 10 * np.log10(255.0 ** 2 / max(mse, 1e-12))
+            print(f"representation at azimuth {azimuth}: {psnr:.1f} dB against ParaView's Volume, "
+                  f"max difference {np.abs(ours - stock).max()}", file=sys.stderr)
+            self.assertGreaterEqual(psnr, 30.0)
+            self.assertGreater(ours.mean(), 5.0, "nothing rendered")
+            pictures[azimuth] = ours
+        self.assertGreater(np.abs(pictures["0"] - pictures["30"]).mean(), 1.0, "turning changed nothing")
+
+    def test_representation_on_two_ranks_and_in_pvserver_equals_one_rank(self):
+        _, one = self.volume(os.path.join(A.work, "orc-1.png"))
+        log, two = self.volume(os.path.join(A.work, "orc-2.png"), ranks=2)
+        self.assertIn("on 2 rank(s)", log)
+        self.assertTrue((one == two).all(), "1 and 2 ranks differ")
+        # pvserver on 2 ranks, pvpython connected as its client: the same screenshot.
+        usr = os.path.dirname(os.path.dirname(os.path.dirname(A.paraview_pythonpath)))  # .../usr
+        pvpython = os.path.join(usr, "bin", "pvpython")
+        shim = os.path.join(A.work, "pvpython_shim.py")
+        with open(shim, "w") as f:  # Debian's pvpython puts VTK 9.1's Python package first: drop it
+            f.write("import os, runpy, sys\n"
+                    "sys.path = [p for p in sys.path if os.path.realpath(p) != '/usr/lib/python3/dist-packages']\n"
+                    "script = sys.argv[1]\nsys.argv = sys.argv[1:]\nrunpy.run_path(script, run_name='__main__')\n")
+        port = str(11200 + os.getpid() % 500)
+        pvserver = os.path.join(os.path.dirname(A.pvbatch), "pvserver")
+        server = subprocess.Popen([A.xvfb_run, "-a", A.mpiexec, "-np", "2", pvserver, f"--server-port={port}"],
+                                  stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=paraview_env(),
+                                  start_new_session=True)
+        try:
+            for line in server.stdout:  # wait until it listens
+                if "Accepting connection" in line:
+                    break
+            out = os.path.join(A.work, "orc-pvserver.png")
+            client = subprocess.run([A.xvfb_run, "-a", pvpython, shim, os.path.join(A.examples, "pvbatch_volume.py"),
+                                     A.plugin, os.path.join(A.data, "cthead.vti"), out, "256",
+                                     "--connect", f"localhost:{port}"],
+                                    capture_output=True, text=True, env=paraview_env(), timeout=300)
+            self.assertEqual(client.returncode, 0, client.stdout + client.stderr)
+            self.assertIn("rendered on the server", client.stdout)
+            self.assertTrue((read_png(out)[..., :3] == one).all(), "pvserver's image differs from pvbatch's")
+        finally:
+            try:
+                server.wait(timeout=60)  # the server ends when its client disconnects
+            except subprocess.TimeoutExpired:
+                os.killpg(server.pid, signal.SIGKILL)
+                server.wait()
 
     def test_gui_loads_applies_and_shows(self):
         config = os.path.join(A.work, "config", "ParaView")

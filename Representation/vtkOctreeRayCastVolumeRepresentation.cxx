@@ -1,0 +1,109 @@
+// SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+// SPDX-License-Identifier: BSD-3-Clause
+#include "vtkOctreeRayCastVolumeRepresentation.h"
+
+#include "vtkOctreeRayCastVolumeMapper.h"
+#include "vtkOctreeRayCaster.h"
+
+#include "vtkDataArray.h"
+#include "vtkDataObject.h"
+#include "vtkFieldData.h"
+#include "vtkImageData.h"
+#include "vtkInformation.h"
+#include "vtkObjectFactory.h"
+#include "vtkPVView.h"
+#include "vtkTrivialProducer.h"
+
+vtkStandardNewMacro(vtkOctreeRayCastVolumeRepresentation);
+
+//------------------------------------------------------------------------------
+vtkOctreeRayCastVolumeRepresentation::vtkOctreeRayCastVolumeRepresentation()
+{
+  this->VolumeMapper = vtkSmartPointer<vtkOctreeRayCastVolumeMapper>::New();
+}
+
+vtkOctreeRayCastVolumeRepresentation::~vtkOctreeRayCastVolumeRepresentation() = default;
+
+vtkOctreeRayCastVolumeMapper* vtkOctreeRayCastVolumeRepresentation::GetOctreeRayCastMapper()
+{
+  return vtkOctreeRayCastVolumeMapper::SafeDownCast(this->VolumeMapper);
+}
+
+//------------------------------------------------------------------------------
+int vtkOctreeRayCastVolumeRepresentation::ProcessViewRequest(
+  vtkInformationRequestKey* request, vtkInformation* inInfo, vtkInformation* outInfo)
+{
+  if (!this->Superclass::ProcessViewRequest(request, inInfo, outInfo))
+  {
+    return 0;
+  }
+  if (request == vtkPVView::REQUEST_RENDER() && this->Cache)
+  {
+    // The view hands the mapper this rank's piece as if it were all there is; the caster needs to
+    // know the whole extent to put the ranks' pieces together.
+    this->Piece->SetOutput(this->Cache);
+    this->Piece->SetWholeExtent(this->WholeExtent);
+    this->VolumeMapper->SetInputConnection(this->Piece->GetOutputPort());
+  }
+  return 1;
+}
+
+//------------------------------------------------------------------------------
+void vtkOctreeRayCastVolumeRepresentation::SetLeafSize(int size)
+{
+  this->GetOctreeRayCastMapper()->GetCaster()->SetLeafSize(size);
+}
+
+void vtkOctreeRayCastVolumeRepresentation::SetSampleDistance(double distance)
+{
+  this->GetOctreeRayCastMapper()->SetSampleDistance(distance);
+}
+
+void vtkOctreeRayCastVolumeRepresentation::SetEarlyRayTermination(bool on)
+{
+  this->GetOctreeRayCastMapper()->GetCaster()->SetEarlyRayTermination(on);
+}
+
+void vtkOctreeRayCastVolumeRepresentation::SetSchedule(int schedule)
+{
+  this->GetOctreeRayCastMapper()->GetCaster()->SetSchedule(schedule);
+}
+
+void vtkOctreeRayCastVolumeRepresentation::SetBrickSize(int size)
+{
+  this->GetOctreeRayCastMapper()->GetCaster()->SetBrickSize(size);
+}
+
+void vtkOctreeRayCastVolumeRepresentation::SetCacheFraction(double fraction)
+{
+  this->GetOctreeRayCastMapper()->GetCaster()->SetCacheFraction(fraction);
+}
+
+//------------------------------------------------------------------------------
+namespace
+{
+double LastFrameValue(vtkOctreeRayCastVolumeMapper* mapper, const char* name)
+{
+  vtkImageData* image = mapper->GetCaster()->GetOutput();
+  vtkDataArray* value = image ? image->GetFieldData()->GetArray(name) : nullptr;
+  return value && value->GetNumberOfTuples() > 0 ? value->GetTuple1(0) : 0.0;
+}
+} // namespace
+
+double vtkOctreeRayCastVolumeRepresentation::GetRenderedSamples()
+{
+  return LastFrameValue(this->GetOctreeRayCastMapper(), "Samples");
+}
+
+int vtkOctreeRayCastVolumeRepresentation::GetRenderedRanks()
+{
+  return static_cast<int>(LastFrameValue(this->GetOctreeRayCastMapper(), "Ranks"));
+}
+
+//------------------------------------------------------------------------------
+void vtkOctreeRayCastVolumeRepresentation::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "Mapper:\n";
+  this->VolumeMapper->PrintSelf(os, indent.GetNextIndent());
+}
