@@ -28,10 +28,13 @@
  * With a vtkMultiProcessController of several processes (the caster's Controller), every process
  * renders collectively, as the filter does, and the image is drawn on process 0.
  *
+ * In ParaView it is the mapper of the representation "Octree Ray Cast Volume"
+ * (vtkOctreeRayCastVolumeRepresentation), which hands it each rank's piece with the whole extent.
+ *
  * @warning Not yet: the camera's near clipping plane (rays start at the eye), non-uniform scales in
  * the volume's matrix, and coarser images during interaction (the window's desired update rate).
  *
- * @sa vtkOctreeRayCaster vtkVolumeMapper vtkFixedPointVolumeRayCastMapper vtkGPUVolumeRayCastMapper
+ * @sa vtkOctreeRayCastVolumeRepresentation vtkOctreeRayCaster vtkVolumeMapper vtkFixedPointVolumeRayCastMapper vtkGPUVolumeRayCastMapper
  */
 #ifndef vtkOctreeRayCastVolumeMapper_h
 #define vtkOctreeRayCastVolumeMapper_h

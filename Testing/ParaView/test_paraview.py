@@ -11,7 +11,6 @@ import argparse
 import json
 import os
 import shutil
-import signal
 import subprocess
 import sys
 import unittest
@@ -75,6 +74,24 @@ class ParaViewPlugin(unittest.TestCase):
         flat = read_png(os.path.join(A.baselines, "cthead-ct-bone-256.png"))[..., :3]
         self.assertGreater(np.abs(image - flat).mean(), 1.0, "Shade changed nothing")
 
+    def test_filter_renders_the_active_scalars_when_no_array_is_chosen(self):
+        # OctreeRayCast(Input=reader) before the reader has run: the array selection is empty.
+        script = os.path.join(A.work, "no_array.py")
+        with open(script, "w") as f:
+            f.write("import sys\n"
+                    "from paraview.simple import LoadPlugin, XMLImageDataReader\n"
+                    "LoadPlugin(sys.argv[1], remote=False, ns=globals())\n"
+                    "caster = OctreeRayCast(Input=XMLImageDataReader(FileName=[sys.argv[2]]))\n"
+                    "caster.ImageSize = [64, 64]\n"
+                    "caster.UpdatePipeline()\n"
+                    "out = caster.GetClientSideObject().GetOutputDataObject(0)\n"
+                    "print('samples', int(out.GetFieldData().GetArray('Samples').GetTuple1(0)))\n")
+        result = subprocess.run([A.pvbatch, script, A.plugin, os.path.join(A.data, "cthead.vti")],
+                                capture_output=True, text=True, env=paraview_env(), timeout=300)
+        self.assertEqual(result.returncode, 0, result.stdout + result.stderr)
+        self.assertRegex(result.stdout, r"samples [1-9]")
+        self.assertNotIn("no scalars", result.stdout + result.stderr)
+
     def volume(self, out, *extra, ranks=1):
         """pvbatch_volume.py: the CT head in a render view, saved as `out`; the screenshot."""
         command = [A.pvbatch, os.path.join(A.examples, "pvbatch_volume.py"), A.plugin,
@@ -109,35 +126,54 @@ class ParaViewPlugin(unittest.TestCase):
         self.assertTrue((one == two).all(), "1 and 2 ranks differ")
         # pvserver on 2 ranks, pvpython connected as its client: the same screenshot.
         usr = os.path.dirname(os.path.dirname(os.path.dirname(A.paraview_pythonpath)))  # .../usr
-        pvpython = os.path.join(usr, "bin", "pvpython")
-        shim = os.path.join(A.work, "pvpython_shim.py")
-        with open(shim, "w") as f:  # Debian's pvpython puts VTK 9.1's Python package first: drop it
-            f.write("import os, runpy, sys\n"
-                    "sys.path = [p for p in sys.path if os.path.realpath(p) != '/usr/lib/python3/dist-packages']\n"
-                    "script = sys.argv[1]\nsys.argv = sys.argv[1:]\nrunpy.run_path(script, run_name='__main__')\n")
-        port = str(11200 + os.getpid() % 500)
-        pvserver = os.path.join(os.path.dirname(A.pvbatch), "pvserver")
-        server = subprocess.Popen([A.xvfb_run, "-a", A.mpiexec, "-np", "2", pvserver, f"--server-port={port}"],
-                                  stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=paraview_env(),
-                                  start_new_session=True)
-        try:
-            for line in server.stdout:  # wait until it listens
-                if "Accepting connection" in line:
-                    break
-            out = os.path.join(A.work, "orc-pvserver.png")
-            client = subprocess.run([A.xvfb_run, "-a", pvpython, shim, os.path.join(A.examples, "pvbatch_volume.py"),
-                                     A.plugin, os.path.join(A.data, "cthead.vti"), out, "256",
-                                     "--connect", f"localhost:{port}"],
-                                    capture_output=True, text=True, env=paraview_env(), timeout=300)
-            self.assertEqual(client.returncode, 0, client.stdout + client.stderr)
-            self.assertIn("rendered on the server", client.stdout)
-            self.assertTrue((read_png(out)[..., :3] == one).all(), "pvserver's image differs from pvbatch's")
-        finally:
-            try:
-                server.wait(timeout=60)  # the server ends when its client disconnects
-            except subprocess.TimeoutExpired:
-                os.killpg(server.pid, signal.SIGKILL)
-                server.wait()
+        out = os.path.join(A.work, "orc-pvserver.png")
+        client = subprocess.run(
+            [A.xvfb_run, "-a", sys.executable, os.path.join(os.path.dirname(__file__), "client_server.py"),
+             A.mpiexec, "2", os.path.join(os.path.dirname(A.pvbatch), "pvserver"),
+             os.path.join(usr, "bin", "pvpython"), str(11200 + os.getpid() % 500),
+             os.path.join(A.examples, "pvbatch_volume.py"), A.plugin, os.path.join(A.data, "cthead.vti"), out, "256"],
+            capture_output=True, text=True, env=paraview_env(), timeout=300)
+        self.assertEqual(client.returncode, 0, client.stdout + client.stderr)
+        self.assertIn("rendered on the server", client.stdout)
+        self.assertNotIn("remote rendering which, however, is not available", client.stdout + client.stderr)
+        self.assertTrue((read_png(out)[..., :3] == one).all(), "pvserver's image differs from pvbatch's")
+
+    def run_gui(self, script, **variables):
+        """The ParaView GUI under Xvfb running `script` with --exit; the JSON report it writes."""
+        config = os.path.join(A.work, "config", "ParaView")
+        os.makedirs(config, exist_ok=True)
+        with open(os.path.join(config, "ParaView5.11.0.ini"), "w") as f:
+            f.write("[General]\nGeneralSettings.ShowWelcomeDialog=0\n")
+        report = os.path.join(A.work, os.path.splitext(script)[0] + ".json")
+        if os.path.exists(report):
+            os.remove(report)
+        env = paraview_env(XDG_CONFIG_HOME=os.path.dirname(config), ORC_PLUGIN=A.plugin,
+                           ORC_VOLUME=os.path.join(A.data, "cthead.vti"), ORC_REPORT=report, **variables)
+        result = subprocess.run([A.xvfb_run, "-a", "-s", "-screen 0 1280x800x24", A.paraview,
+                                 f"--script={os.path.join(A.examples, script)}", "--exit"],
+                                capture_output=True, text=True, env=env, timeout=300)
+        self.assertEqual(result.returncode, 0, result.stdout + result.stderr)
+        with open(report) as f:
+            facts = json.load(f)
+        self.assertNotIn("error", facts)
+        return facts
+
+    def test_gui_shows_turns_and_recolours_the_representation(self):
+        facts = self.run_gui("gui_volume_representation.py", ORC_SCREENSHOTS=os.path.join(A.work, "gui-volume"))
+        self.assertEqual(facts["representation"], "Octree Ray Cast Volume")
+        self.assertGreater(facts["samples"], 0)
+        shown, turned, preset = (read_png(p)[..., :3] for p in facts["screenshots"])
+        for picture in (shown, turned, preset):
+            h, w = picture.shape[:2]
+            middle, corner = picture[h // 3: 2 * h // 3, w // 3: 2 * w // 3], picture[:20, :20]
+            self.assertGreater(np.abs(middle - corner.mean(axis=(0, 1))).mean(), 20, "no volume in the view")
+        self.assertGreater(np.abs(shown - turned).mean(), 1.0, "turning the camera changed nothing")
+        # ct-bone is warm (red over blue); Cool to Warm maps the soft tissue to blue.
+        h, w = shown.shape[:2]
+        def warmth(picture):
+            middle = picture[h // 3: 2 * h // 3, w // 3: 2 * w // 3]
+            return middle[..., 0].mean() - middle[..., 2].mean()
+        self.assertGreater(warmth(turned) - warmth(preset), 10, "the preset changed no colour")
 
     def test_gui_loads_applies_and_shows(self):
         config = os.path.join(A.work, "config", "ParaView")
