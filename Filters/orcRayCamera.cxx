@@ -77,6 +77,12 @@ bool RayCamera::Configure(const View& view, int width, int height, const double 
   this->Width = width;
   this->Height = height;
   this->Parallel = view.ParallelProjection;
+  this->Near = view.ClipToRange ? view.ClippingRange[0] : 0.0;
+  this->Far = view.ClipToRange ? view.ClippingRange[1] : HUGE_VAL;
+  if (view.ClipToRange && !(this->Near >= 0.0 && this->Far > this->Near))
+  {
+    return false;
+  }
   for (int k = 0; k < 3; ++k)
   {
     this->Eye[k] = view.Position[k];
@@ -138,6 +144,11 @@ Ray RayCamera::PixelRay(int i, int j) const
   }
   Normalize(direction);
   Ray ray;
+  // The planes are at distances Near and Far along Forward; along this ray they are 1/cos further.
+  const double along = direction[0] * this->Forward[0] + direction[1] * this->Forward[1] +
+    direction[2] * this->Forward[2];
+  ray.Start = this->Near / along;
+  ray.End = this->Far / along;
   double relative[3] = { start[0] - this->WorldOrigin[0], start[1] - this->WorldOrigin[1],
     start[2] - this->WorldOrigin[2] };
   Apply(this->WorldToIndex, relative, ray.Origin);

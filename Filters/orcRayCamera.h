@@ -28,7 +28,8 @@ struct Ray
 {
   double Origin[3];    // index space
   double Direction[3]; // index space, per unit of world distance
-  double End = HUGE_VAL; // where the ray stops (world distance), as at an opaque surface drawn there
+  double Start = 0.0;    // where the ray begins (world distance from Origin): the near clipping plane
+  double End = HUGE_VAL; // where it stops: the far clipping plane, or an opaque surface drawn there
 };
 
 class OCTREERAYCASTFILTERS_EXPORT RayCamera
@@ -43,6 +44,10 @@ public:
     bool HorizontalViewAngle = false;
     bool ParallelProjection = false;
     double ParallelScale = 1.0;
+    // Rays begin at the near plane and end at the far plane (distances along the direction of
+    // projection from Position), when ClipToRange is on; else they run from the eye without end.
+    bool ClipToRange = false;
+    double ClippingRange[2] = { 0.0, HUGE_VAL };
   };
 
   /**
@@ -73,6 +78,7 @@ private:
   double Eye[3], Forward[3], Right[3], Up[3];
   double HalfWidth = 0, HalfHeight = 0; // tangents for perspective, world lengths for parallel
   bool Parallel = false;
+  double Near = 0.0, Far = HUGE_VAL; // clipping planes (world distances along Forward)
   int Width = 0, Height = 0;
   double WorldOrigin[3];
   double WorldToIndex[9], IndexToWorld[9];

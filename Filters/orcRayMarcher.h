@@ -35,7 +35,8 @@
  * are composited: in the classifier's lanes for single-precision samples, here for the others. The
  * intensity projections (BlendMode) walk the same samples for their maximum, minimum or average, with
  * the octree skipping nodes whose range cannot change the result (the section after compositing).
- * A ray may end early, at Ray::End (an opaque surface drawn there, from a z-buffer).
+ * A ray may begin late and end early, at Ray::Start and Ray::End (the camera's clipping planes, an
+ * opaque surface drawn there from a z-buffer).
  *
  * The walk is a state (RayWalk) advanced by Step(), so that MarchPixels can keep a few independent
  * rays in flight and interleave their steps.
@@ -398,7 +399,7 @@ private:
 
   bool SetUpChord(const Ray& ray, Chord& c) const
   {
-    double t0 = 0.0, t1 = ray.End;
+    double t0 = ray.Start, t1 = ray.End;
     for (int k = 0; k < 3; ++k)
     {
       const double o = ray.Origin[k], d = ray.Direction[k];
@@ -1253,7 +1254,7 @@ void MarchPixels(const RayMarcher<T, Source>& marcher, const PixelJob& job, std:
       Ray ray = job.Camera->PixelRay(pixels[s] % job.Width, pixels[s] / job.Width);
       if (job.RayEnds)
       {
-        ray.End = job.RayEnds[pixels[s]];
+        ray.End = std::min<double>(ray.End, job.RayEnds[pixels[s]]);
       }
       if (marcher.Begin(ray, walks[s], counters))
       {

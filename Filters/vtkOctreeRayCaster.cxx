@@ -346,6 +346,7 @@ vtkOctreeRayCaster::vtkOctreeRayCaster()
   , PixelOrder(HILBERT)
   , BlendMode(COMPOSITE_BLEND)
   , AutoCamera(false)
+  , ClipToCameraRange(false)
   , Controller(nullptr)
   , RayEnds(nullptr)
   , BrickSize(32)
@@ -1124,6 +1125,8 @@ bool vtkOctreeRayCaster::SetUpRays(vtkImageData* input, const int wholeExtent[6]
   view.HorizontalViewAngle = camera->GetUseHorizontalViewAngle() != 0;
   view.ParallelProjection = camera->GetParallelProjection() != 0;
   view.ParallelScale = camera->GetParallelScale();
+  view.ClipToRange = this->ClipToCameraRange;
+  camera->GetClippingRange(view.ClippingRange);
   // world = origin + D diag(spacing) (ijk), ijk counted from the extent's start.
   const double* spacing = input->GetSpacing();
   const double* direction = input->GetDirectionMatrix()->GetData();
@@ -1214,6 +1217,7 @@ void vtkOctreeRayCaster::PrintSelf(ostream& os, vtkIndent indent)
     "AverageIntensity" };
   os << indent << "BlendMode: " << blends[this->BlendMode] << "\n";
   os << indent << "AutoCamera: " << this->AutoCamera << "\n";
+  os << indent << "ClipToCameraRange: " << this->ClipToCameraRange << "\n";
   os << indent << "Controller: " << this->Controller << "\n";
   os << indent << "BrickSize: " << this->BrickSize << "\n";
   os << indent << "CacheFraction: " << this->CacheFraction << "\n";

@@ -189,6 +189,18 @@ public:
 
   ///@{
   /**
+   * Honour the camera's clipping range: rays begin at its near plane and end at its far plane, as
+   * OpenGL clips a scene. Off by default (rays run from the eye, through all of the volume), since a
+   * camera set up only to frame a volume seldom has a meaningful range; vtkOctreeRayCastVolumeMapper
+   * turns it on, so that the volume is clipped as the renderer's geometry is.
+   */
+  vtkSetMacro(ClipToCameraRange, bool);
+  vtkGetMacro(ClipToCameraRange, bool);
+  vtkBooleanMacro(ClipToCameraRange, bool);
+  ///@}
+
+  ///@{
+  /**
    * Distance between samples along a ray, in world units. 0 (the default) takes half the smallest
    * voxel spacing.
    */
@@ -394,6 +406,7 @@ protected:
   int PixelOrder;
   int BlendMode;
   bool AutoCamera;
+  bool ClipToCameraRange;
   vtkMultiProcessController* Controller;
   vtkFloatArray* RayEnds;
   int BrickSize;

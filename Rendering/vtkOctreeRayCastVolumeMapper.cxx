@@ -20,6 +20,7 @@
 #include "vtkRenderWindow.h"
 #include "vtkRenderer.h"
 #include "vtkStreamingDemandDrivenPipeline.h"
+#include "vtkTimerLog.h"
 #include "vtkUnsignedCharArray.h"
 #include "vtkVolume.h"
 #include "vtkVolumeProperty.h"
@@ -73,6 +74,7 @@ vtkOctreeRayCastVolumeMapper::vtkOctreeRayCastVolumeMapper()
   : SampleDistance(0.0)
 {
   this->Caster->SetAutoCamera(false);
+  this->Caster->SetClipToCameraRange(true); // the volume is clipped as the renderer's geometry is
   this->Caster->SetCamera(this->LocalCamera);
   this->RayEnds->SetNumberOfComponents(1);
   this->RayEnds->SetName("RayEnds");
@@ -119,7 +121,13 @@ void vtkOctreeRayCastVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volu
     return;
   }
 
-  // 1. The caster's input, property, view and settings.
+  // 1. The caster's input, property, view and settings; the image one ray per ImageSampleDistance
+  //    pixels along each axis.
+  vtkMultiProcessController* ranks = this->Caster->GetController();
+  const bool severalProcesses = ranks && ranks->GetNumberOfProcesses() > 1;
+  const double distance = this->ChooseImageSampleDistance(volume, severalProcesses);
+  const int rays[2] = { std::max(1, static_cast<int>(std::lround(size[0] / distance))),
+    std::max(1, static_cast<int>(std::lround(size[1] / distance))) };
   if (this->GetInputAlgorithm())
   {
     this->Caster->SetInputConnection(this->GetInputConnection(0, 0)); // keeps the whole extent
@@ -130,26 +138,49 @@ void vtkOctreeRayCastVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volu
   }
   this->SelectCasterScalars();
   this->Caster->SetVolumeProperty(volume->GetProperty());
-  this->Caster->SetImageSize(size[0], size[1]);
+  this->Caster->SetImageSize(rays[0], rays[1]);
   this->Caster->SetBlendMode(std::min(this->BlendMode, static_cast<int>(vtkOctreeRayCaster::AVERAGE_INTENSITY_BLEND)));
   this->Caster->SetSampleDistance(this->SampleDistance);
   this->SetUpCamera(renderer, volume);
 
   // 2. Where each ray ends: at what is drawn already.
-  this->CaptureRayEnds(renderer, volume, size, origin);
+  this->CaptureRayEnds(renderer, volume, size, origin, rays);
   this->Caster->SetRayEnds(this->RayEnds);
 
   // 3. Cast (collectively, with several processes), then draw on the process that holds the image.
   this->ProgressRenderer = renderer;
+  vtkNew<vtkTimerLog> timer;
+  timer->StartTimer();
   this->Caster->Modified(); // every process takes part in every frame
   this->Caster->Update();
+  timer->StopTimer();
   this->ProgressRenderer = nullptr;
-  vtkMultiProcessController* ranks = this->Caster->GetController();
-  const bool holdsImage = !ranks || ranks->GetNumberOfProcesses() < 2 || ranks->GetLocalProcessId() == 0;
+  this->LastRenderSeconds = timer->GetElapsedTime();
+  this->LastImageSampleDistance = distance;
+  this->TimeToDraw = this->LastRenderSeconds;
+  const bool holdsImage = !severalProcesses || ranks->GetLocalProcessId() == 0;
   if (holdsImage)
   {
-    this->DrawImage(renderer, size, origin);
+    this->DrawImage(renderer, size, origin, rays);
   }
+}
+
+//------------------------------------------------------------------------------
+double vtkOctreeRayCastVolumeMapper::ChooseImageSampleDistance(vtkVolume* volume, bool severalProcesses) const
+{
+  const double allotted = volume->GetAllocatedRenderTime();
+  if (!this->AutoAdjustSampleDistances || severalProcesses)
+  {
+    return this->ImageSampleDistance;
+  }
+  if (!(allotted < 1.0) || !(this->LastRenderSeconds > 0.0))
+  {
+    return this->MinimumImageSampleDistance; // a still render (or the first): full quality
+  }
+  // A frame's time goes as its number of rays, the square of 1 / distance.
+  const double distance =
+    this->LastImageSampleDistance * std::sqrt(this->LastRenderSeconds / std::max(allotted, 1e-6));
+  return std::max(this->MinimumImageSampleDistance, std::min(this->MaximumImageSampleDistance, distance));
 }
 
 //------------------------------------------------------------------------------
@@ -222,15 +253,18 @@ void vtkOctreeRayCastVolumeMapper::SetUpCamera(vtkRenderer* renderer, vtkVolume*
   const double unitUp[3] = { camera->GetViewUp()[0], camera->GetViewUp()[1], camera->GetViewUp()[2] };
   double localUp[3];
   Transform(toLocal, unitUp, 0.0, localUp);
-  local->SetParallelScale(camera->GetParallelScale() * Length(localUp) / std::max(Length(unitUp), 1e-300));
+  const double scale = Length(localUp) / std::max(Length(unitUp), 1e-300);
+  local->SetParallelScale(camera->GetParallelScale() * scale);
+  const double* range = camera->GetClippingRange();
+  local->SetClippingRange(range[0] * scale, range[1] * scale);
 }
 
 //------------------------------------------------------------------------------
-void vtkOctreeRayCastVolumeMapper::CaptureRayEnds(
-  vtkRenderer* renderer, vtkVolume* volume, const int size[2], const int origin[2])
+void vtkOctreeRayCastVolumeMapper::CaptureRayEnds(vtkRenderer* renderer, vtkVolume* volume,
+  const int size[2], const int origin[2], const int rays[2])
 {
   const vtkIdType pixels = static_cast<vtkIdType>(size[0]) * size[1];
-  this->RayEnds->SetNumberOfTuples(pixels);
+  this->RayEnds->SetNumberOfTuples(static_cast<vtkIdType>(rays[0]) * rays[1]);
   float* ends = this->RayEnds->GetPointer(0);
   std::vector<float> depth(static_cast<std::size_t>(pixels), 1.0f);
   renderer->GetRenderWindow()->GetZbufferData(
@@ -251,23 +285,27 @@ void vtkOctreeRayCastVolumeMapper::CaptureRayEnds(
   double forward[3];
   local->GetDirectionOfProjection(forward);
   const bool parallel = local->GetParallelProjection() != 0;
-  for (int j = 0; j < size[1]; ++j)
+  for (int j = 0; j < rays[1]; ++j)
   {
-    for (int i = 0; i < size[0]; ++i)
+    for (int i = 0; i < rays[0]; ++i)
     {
-      const vtkIdType p = static_cast<vtkIdType>(j) * size[0] + i;
-      if (!(depth[p] < 1.0f))
+      // The ray's centre on the image, and the depth of the window's pixel under it.
+      const double x = (i + 0.5) / rays[0], y = (j + 0.5) / rays[1];
+      const int pi = std::min(size[0] - 1, static_cast<int>(x * size[0]));
+      const int pj = std::min(size[1] - 1, static_cast<int>(y * size[1]));
+      const float z = depth[static_cast<std::size_t>(pj) * size[0] + pi];
+      float& end = ends[static_cast<vtkIdType>(j) * rays[0] + i];
+      if (!(z < 1.0f))
       {
-        ends[p] = std::numeric_limits<float>::infinity(); // nothing drawn: the far plane
+        end = std::numeric_limits<float>::infinity(); // nothing drawn: the far plane
         continue;
       }
-      // The pixel's centre at the drawn depth, in the volume's frame; its distance along the ray.
-      const double ndc[3] = { 2.0 * (i + 0.5) / size[0] - 1.0, 2.0 * (j + 0.5) / size[1] - 1.0,
-        2.0 * depth[p] - 1.0 };
+      // That point at the drawn depth, in the volume's frame; its distance along the ray.
+      const double ndc[3] = { 2.0 * x - 1.0, 2.0 * y - 1.0, 2.0 * z - 1.0 };
       double point[3];
       Transform(ndcToLocal, ndc, 1.0, point);
       const double d[3] = { point[0] - eye[0], point[1] - eye[1], point[2] - eye[2] };
-      ends[p] = static_cast<float>(
+      end = static_cast<float>(
         parallel ? d[0] * forward[0] + d[1] * forward[1] + d[2] * forward[2] : Length(d));
     }
   }
@@ -275,13 +313,14 @@ void vtkOctreeRayCastVolumeMapper::CaptureRayEnds(
 }
 
 //------------------------------------------------------------------------------
-void vtkOctreeRayCastVolumeMapper::DrawImage(vtkRenderer* renderer, const int size[2], const int origin[2])
+void vtkOctreeRayCastVolumeMapper::DrawImage(
+  vtkRenderer* renderer, const int size[2], const int origin[2], const int rays[2])
 {
   auto* window = vtkOpenGLRenderWindow::SafeDownCast(renderer->GetRenderWindow());
   vtkImageData* output = this->Caster->GetOutput();
   auto* image = output ? vtkUnsignedCharArray::SafeDownCast(output->GetPointData()->GetArray("Image"))
                        : nullptr;
-  if (!window || !image || image->GetNumberOfTuples() != static_cast<vtkIdType>(size[0]) * size[1])
+  if (!window || !image || image->GetNumberOfTuples() != static_cast<vtkIdType>(rays[0]) * rays[1])
   {
     vtkErrorMacro("The render produced no image to draw (see the caster's error), or the window is "
                   "not an OpenGL one.");
@@ -295,7 +334,7 @@ void vtkOctreeRayCastVolumeMapper::DrawImage(vtkRenderer* renderer, const int si
   state->vtkglEnable(GL_BLEND);
   state->vtkglBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
   window->DrawPixels(origin[0], origin[1], origin[0] + size[0] - 1, origin[1] + size[1] - 1, 0, 0,
-    size[0] - 1, size[1] - 1, size[0], size[1], 4, VTK_UNSIGNED_CHAR, image->GetPointer(0));
+    rays[0] - 1, rays[1] - 1, rays[0], rays[1], 4, VTK_UNSIGNED_CHAR, image->GetPointer(0));
 }
 
 //------------------------------------------------------------------------------
@@ -303,6 +342,11 @@ void vtkOctreeRayCastVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);
   os << indent << "SampleDistance: " << this->SampleDistance << "\n";
+  os << indent << "ImageSampleDistance: " << this->ImageSampleDistance << "\n";
+  os << indent << "MinimumImageSampleDistance: " << this->MinimumImageSampleDistance << "\n";
+  os << indent << "MaximumImageSampleDistance: " << this->MaximumImageSampleDistance << "\n";
+  os << indent << "AutoAdjustSampleDistances: " << this->AutoAdjustSampleDistances << "\n";
+  os << indent << "LastImageSampleDistance: " << this->LastImageSampleDistance << "\n";
   os << indent << "Caster:\n";
   this->Caster->PrintSelf(os, indent.GetNextIndent());
 }

@@ -31,8 +31,16 @@
  * In ParaView it is the mapper of the representation "Octree Ray Cast Volume"
  * (vtkOctreeRayCastVolumeRepresentation), which hands it each rank's piece with the whole extent.
  *
- * @warning Not yet: the camera's near clipping plane (rays start at the eye), non-uniform scales in
- * the volume's matrix, and coarser images during interaction (the window's desired update rate).
+ * Rays begin at the camera's near clipping plane and end at its far plane (or at the depth drawn).
+ *
+ * Interactive frames (AutoAdjustSampleDistances, as vtkFixedPointVolumeRayCastMapper's): when the
+ * renderer gives the volume less than a second (the window's desired update rate while the mouse
+ * turns it), the image is cast with one ray per ImageSampleDistance x ImageSampleDistance pixels,
+ * the distance chosen from the last frame's time to fit the time allotted, and drawn scaled to the
+ * tile; a still render (the interactor's still update rate) casts one ray per pixel.
+ *
+ * @warning Not yet: non-uniform scales in the volume's matrix. With several processes the image
+ * sample distance stays at ImageSampleDistance (the processes' timings would disagree).
  *
  * @sa vtkOctreeRayCastVolumeRepresentation vtkOctreeRayCaster vtkVolumeMapper vtkFixedPointVolumeRayCastMapper vtkGPUVolumeRayCastMapper
  */
@@ -62,6 +70,26 @@ public:
   vtkGetMacro(SampleDistance, double);
   ///@}
 
+  ///@{
+  /**
+   * Pixels per ray along each image axis: 1 casts a ray per pixel, 2 one per 2 x 2 pixels. With
+   * AutoAdjustSampleDistances on (the default) it is chosen per frame, between the minimum (1) and
+   * the maximum (10), to meet the render time allotted; off, ImageSampleDistance (1) is used.
+   */
+  vtkSetClampMacro(ImageSampleDistance, double, 1.0, 100.0);
+  vtkGetMacro(ImageSampleDistance, double);
+  vtkSetClampMacro(MinimumImageSampleDistance, double, 1.0, 100.0);
+  vtkGetMacro(MinimumImageSampleDistance, double);
+  vtkSetClampMacro(MaximumImageSampleDistance, double, 1.0, 100.0);
+  vtkGetMacro(MaximumImageSampleDistance, double);
+  vtkSetMacro(AutoAdjustSampleDistances, bool);
+  vtkGetMacro(AutoAdjustSampleDistances, bool);
+  vtkBooleanMacro(AutoAdjustSampleDistances, bool);
+  ///@}
+
+  /// The image sample distance of the last frame (1 for a still render).
+  vtkGetMacro(LastImageSampleDistance, double);
+
   /**
    * The caster itself, for the settings this mapper does not repeat (leaf size, early termination,
    * threads, controller, bricks, schedule, ...). Its input, property, camera, image size, blend
@@ -90,6 +118,12 @@ protected:
   ~vtkOctreeRayCastVolumeMapper() override;
 
   double SampleDistance;
+  double ImageSampleDistance = 1.0;
+  double MinimumImageSampleDistance = 1.0;
+  double MaximumImageSampleDistance = 10.0;
+  bool AutoAdjustSampleDistances = true;
+  double LastImageSampleDistance = 1.0;
+  double LastRenderSeconds = 0.0; // the last frame's cast, at LastImageSampleDistance
 
 private:
   vtkOctreeRayCastVolumeMapper(const vtkOctreeRayCastVolumeMapper&) = delete;
@@ -97,12 +131,16 @@ private:
 
   /// The renderer's camera, taken into the volume's frame by the inverse of its matrix.
   void SetUpCamera(vtkRenderer* renderer, vtkVolume* volume);
-  /// Each pixel's ray end, from the depth of what the window holds there (+inf where nothing is).
-  void CaptureRayEnds(vtkRenderer* renderer, vtkVolume* volume, const int size[2], const int origin[2]);
+  /// Pixels per ray for this frame: to fit the time the renderer allots the volume, or 1 when still.
+  double ChooseImageSampleDistance(vtkVolume* volume, bool severalProcesses) const;
+  /// Each ray's end (rays of an image of `rays` pixels over the tile), from the depth of what the
+  /// window holds there (+inf where nothing is).
+  void CaptureRayEnds(vtkRenderer* renderer, vtkVolume* volume, const int size[2], const int origin[2],
+    const int rays[2]);
   /// Tell the caster which array to render: the one selected on this mapper, or the active scalars.
   void SelectCasterScalars();
-  /// Draw the caster's premultiplied RGBA into the renderer's tile, blended over what is there.
-  void DrawImage(vtkRenderer* renderer, const int size[2], const int origin[2]);
+  /// Draw the caster's premultiplied RGBA (`rays` pixels) over the renderer's tile, scaled to it.
+  void DrawImage(vtkRenderer* renderer, const int size[2], const int origin[2], const int rays[2]);
 
   vtkNew<vtkOctreeRayCaster> Caster;
   vtkNew<vtkCamera> LocalCamera;

@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace
@@ -109,6 +110,69 @@ TEST(Accuracy, ConstantVolumeMatchesTheClosedFormChordIntegral)
       EXPECT_LE(e.Max, 1.0);  // the bar: within 1/255
       EXPECT_LE(e.Max, 0.01); // what float32 output allows; seen: 1.6e-5
     }
+  }
+}
+
+TEST(Accuracy, TheCameraClippingRangeCutsTheChordAsTheClosedFormSays)
+{
+  // The constant volume again, with rays clipped to a clipping range whose near plane cuts through
+  // the volume and whose far plane cuts off its back: the chord integral over what is left.
+  const int dims[3] = { 20, 14, 9 };
+  vtkSmartPointer<vtkImageData> volume = MakeOrientedVolume(dims, [](int, int, int) { return 5.0; });
+  const double alpha = 0.3, unit = 2.3;
+  vtkNew<vtkColorTransferFunction> color;
+  color->AddRGBPoint(0.0, 1, 1, 1);
+  color->AddRGBPoint(10.0, 1, 1, 1);
+  vtkNew<vtkPiecewiseFunction> opacity;
+  opacity->AddPoint(0.0, alpha);
+  opacity->AddPoint(10.0, alpha);
+  vtkNew<vtkVolumeProperty> property;
+  property->SetColor(color);
+  property->SetScalarOpacity(opacity);
+  property->SetScalarOpacityUnitDistance(unit);
+  const int w = 61, h = 47;
+  for (bool parallel : { false, true })
+  {
+    SCOPED_TRACE(parallel ? "parallel" : "perspective");
+    vtkSmartPointer<vtkCamera> camera = ObliqueCamera(volume, parallel, double(w) / h);
+    const double middle = camera->GetDistance(); // the focal point, inside the volume
+    camera->SetClippingRange(middle - 3.0, middle + 6.0);
+    vtkNew<vtkOctreeRayCaster> caster;
+    caster->SetInputData(volume);
+    caster->SetVolumeProperty(property);
+    caster->SetCamera(camera);
+    caster->SetImageSize(w, h);
+    caster->SetSampleDistance(0.37);
+    caster->EarlyRayTerminationOff();
+    caster->ClipToCameraRangeOn();
+    const std::vector<float> image = orctest::RenderRGBA(caster);
+    std::vector<double> exact(image.size(), 0.0);
+    int clipped = 0;
+    for (int j = 0; j < h; ++j)
+      for (int i = 0; i < w; ++i)
+      {
+        const orctest::WorldRay ray = orctest::CameraRay(camera, i, j, w, h);
+        double t0, t1, o[3], d[3];
+        if (!orctest::Chord(volume, ray, t0, t1, o, d))
+          continue;
+        const double from = std::max(t0, ray.Near), to = std::min(t1, ray.Far);
+        clipped += from > t0 || to < t1 ? 1 : 0;
+        const double a = to > from ? 1.0 - std::pow(1.0 - alpha, (to - from) / unit) : 0.0;
+        double* px = &exact[4 * (static_cast<size_t>(j) * w + i)];
+        px[0] = px[1] = px[2] = px[3] = a;
+      }
+    EXPECT_GT(clipped, w * h / 5); // the planes cut many of the rays (seen: 698 and 672 of 2867)
+    const orctest::ImageError e = orctest::Compare(image, exact);
+    std::cout << (parallel ? "parallel" : "perspective") << ", clipped: max error " << e.Max
+              << " / 255\n";
+    EXPECT_LE(e.Max, 0.01);
+    // Off, the same camera renders the whole chord: brighter where the planes cut.
+    caster->ClipToCameraRangeOff();
+    const std::vector<float> whole = orctest::RenderRGBA(caster);
+    double gained = 0;
+    for (size_t k = 3; k < whole.size(); k += 4)
+      gained += whole[k] - image[k];
+    EXPECT_GT(gained / (w * h), 0.02); // seen: 0.032 and 0.028
   }
 }
 

@@ -68,9 +68,11 @@ struct Scene
 };
 
 /// The filter's image of the same view: RGB over black, row 0 at the bottom.
-std::vector<int> FilterImage(vtkImageData* data, vtkVolumeProperty* property, vtkCamera* camera)
+std::vector<int> FilterImage(
+  vtkImageData* data, vtkVolumeProperty* property, vtkCamera* camera, bool clip = false)
 {
   vtkNew<vtkOctreeRayCaster> caster;
+  caster->SetClipToCameraRange(clip);
   caster->SetInputData(data);
   caster->SetVolumeProperty(property);
   caster->SetCamera(camera);
@@ -136,6 +138,64 @@ TEST(VolumeMapper, TheWindowShowsTheFiltersImage)
   scene.Renderer->GetActiveCamera()->Azimuth(40);
   scene.Shot();
   EXPECT_EQ(orctest::Statistic(scene.Mapper->GetCaster(), "OctreeBuildSeconds"), built);
+}
+
+TEST(VolumeMapper, TheCamerasClippingPlanesCutTheVolume)
+{
+  vtkSmartPointer<vtkImageData> head = Head();
+  ASSERT_TRUE(head);
+  vtkSmartPointer<vtkVolumeProperty> property = orctest::CTBoneProperty();
+  Scene scene(head, property);
+  scene.Renderer->ResetCamera();
+  vtkCamera* camera = scene.Renderer->GetActiveCamera();
+  camera->Elevation(-90); // from below: the near plane through the middle opens the skull
+  camera->OrthogonalizeViewUp();
+  const std::vector<int> whole = scene.Shot(); // the clipping range reset to hold all of the head
+  const double middle = camera->GetDistance();
+  camera->SetClippingRange(middle - 10.0, middle + 60.0);
+  const std::vector<int> cut = scene.Shot();
+  const int worst = LargestDifference(cut, FilterImage(head, property, camera, true));
+  std::cout << "clipped window against the clipped filter: largest difference " << worst << " levels\n";
+  EXPECT_LE(worst, 2);
+  EXPECT_GT(LargestDifference(cut, whole), 50) << "the clipping planes changed nothing";
+}
+
+TEST(VolumeMapper, InteractiveFramesCastFewerRaysAndAStillFrameAllOfThem)
+{
+  vtkSmartPointer<vtkImageData> head = Head();
+  ASSERT_TRUE(head);
+  vtkSmartPointer<vtkVolumeProperty> property = orctest::CTBoneProperty();
+  Scene scene(head, property);
+  scene.Renderer->ResetCamera();
+  scene.Renderer->GetActiveCamera()->Azimuth(20);
+  scene.Renderer->ResetCameraClippingRange();
+  const std::vector<int> still = scene.Shot(); // the window's default update rate: still
+  EXPECT_EQ(scene.Mapper->GetLastImageSampleDistance(), 1.0);
+
+  // As while the mouse turns it: 1 ms for the frame, far less than a full image takes.
+  scene.Window->SetDesiredUpdateRate(1000.0);
+  const std::vector<int> moving = scene.Shot();
+  const double distance = scene.Mapper->GetLastImageSampleDistance();
+  const int* rays = scene.Mapper->GetCaster()->GetImageSize();
+  std::cout << "interactive frame: image sample distance " << distance << ", " << rays[0] << " x "
+            << rays[1] << " rays for " << Width << " x " << Height << " pixels\n";
+  EXPECT_GT(distance, 1.5);
+  EXPECT_LT(rays[0] * rays[1], Width * Height / 2);
+  double off = 0;
+  for (std::size_t k = 0; k < still.size(); ++k)
+  {
+    off += std::abs(still[k] - moving[k]);
+  }
+  off /= still.size();
+  std::cout << "interactive frame against the still one: mean difference " << off << " levels\n";
+  EXPECT_GT(off, 0.0);   // coarser,
+  EXPECT_LT(off, 20.0);  // but the same picture, scaled to the window
+
+  // Still again: a ray per pixel, the filter's image.
+  scene.Window->SetDesiredUpdateRate(0.0001);
+  const std::vector<int> again = scene.Shot();
+  EXPECT_EQ(scene.Mapper->GetLastImageSampleDistance(), 1.0);
+  EXPECT_LE(LargestDifference(again, FilterImage(head, property, scene.Renderer->GetActiveCamera())), 2);
 }
 
 TEST(VolumeMapper, OpaqueGeometryInFrontHidesTheVolumeAndNothingElse)

@@ -32,6 +32,7 @@ namespace orctest
 struct WorldRay
 {
   double Origin[3], Direction[3];
+  double Near = 0, Far = 0; // distances from Origin to the camera's near and far planes along the ray
 };
 
 inline WorldRay CameraRay(vtkCamera* camera, int i, int j, int w, int h)
@@ -60,6 +61,11 @@ inline WorldRay CameraRay(vtkCamera* camera, int i, int j, int w, int h)
     ray.Origin[k] = camera->GetParallelProjection()
       ? nearPoint[k] - camera->GetClippingRange()[0] * ray.Direction[k]
       : camera->GetPosition()[k];
+  }
+  for (int k = 0; k < 3; ++k)
+  {
+    ray.Near += (nearPoint[k] - ray.Origin[k]) * ray.Direction[k];
+    ray.Far += (farPoint[k] - ray.Origin[k]) * ray.Direction[k];
   }
   return ray;
 }
