@@ -507,6 +507,11 @@ void vtkOctreeRayCaster::SetCameraParallelScale(double scale)
   this->EditableCamera()->SetParallelScale(scale);
 }
 
+void vtkOctreeRayCaster::SetCameraClippingRange(double nearDistance, double farDistance)
+{
+  this->EditableCamera()->SetClippingRange(nearDistance, farDistance);
+}
+
 //------------------------------------------------------------------------------
 int vtkOctreeRayCaster::FillInputPortInformation(int, vtkInformation* info)
 {

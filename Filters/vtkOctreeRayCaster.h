@@ -182,6 +182,7 @@ public:
   void SetCameraViewAngle(double degrees);
   void SetCameraParallelProjection(int parallel);
   void SetCameraParallelScale(double scale);
+  void SetCameraClippingRange(double nearDistance, double farDistance); // see ClipToCameraRange
   vtkSetMacro(AutoCamera, bool);
   vtkGetMacro(AutoCamera, bool);
   vtkBooleanMacro(AutoCamera, bool);

@@ -105,6 +105,16 @@
         number_of_elements="1" default_values="1">
         <DoubleRangeDomain name="range" min="1e-9"/>
       </DoubleVectorProperty>
+      <IntVectorProperty name="ClipToCameraRange" command="SetClipToCameraRange" number_of_elements="1"
+        default_values="0">
+        <BooleanDomain name="bool"/>
+        <Documentation>Rays begin at the near plane and end at the far plane of CameraClippingRange.</Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="CameraClippingRange" command="SetCameraClippingRange"
+        number_of_elements="2" default_values="0.01 1000.01">
+        <DoubleRangeDomain name="range" min="0 0"/>
+        <Documentation>Distances of the near and far clipping planes from the camera (with ClipToCameraRange).</Documentation>
+      </DoubleVectorProperty>
 
       <DoubleVectorProperty name="SampleDistance" command="SetSampleDistance" number_of_elements="1"
         default_values="0">
@@ -172,6 +182,8 @@
         <Property name="CameraViewAngle"/>
         <Property name="CameraParallelProjection"/>
         <Property name="CameraParallelScale"/>
+        <Property name="ClipToCameraRange"/>
+        <Property name="CameraClippingRange"/>
       </PropertyGroup>
       <PropertyGroup label="Ray casting">
         <Property name="SampleDistance"/>

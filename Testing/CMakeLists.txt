@@ -90,6 +90,25 @@ foreach (ranks IN ITEMS 2 3 4 8)
     ENVIRONMENT "${OCTREERAYCAST_MPI_ENVIRONMENT}" TIMEOUT 600 PROCESSORS 2)
 endforeach ()
 
+# The volume mapper in an MPI program: each rank reads its piece, rank 0's window shows the image.
+add_executable(OctreeRayCastDistributedMapperTest Cxx/TestDistributedVolumeMapper.cxx)
+target_link_libraries(OctreeRayCastDistributedMapperTest PRIVATE
+  OctreeRayCast::Rendering OctreeRayCast::Filters
+  VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore VTK::RenderingOpenGL2 VTK::RenderingVolume
+  VTK::RenderingVolumeOpenGL2 VTK::IOXML VTK::ParallelMPI GTest::gtest) # orctest helpers use gtest
+target_compile_definitions(OctreeRayCastDistributedMapperTest PRIVATE
+  ORC_DEFAULT_DATA_DIR="${OCTREERAYCAST_DATA_DIR}")
+vtk_module_autoinit(TARGETS OctreeRayCastDistributedMapperTest MODULES
+  VTK::RenderingCore VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2)
+foreach (ranks IN ITEMS 2 3)
+  add_test(NAME mpi.volume_mapper.${ranks}
+    COMMAND "${XVFB_RUN_EXECUTABLE}" -a -s "-screen 0 1024x768x24"
+      "${MPIEXEC_EXECUTABLE}" ${MPIEXEC_NUMPROC_FLAG} ${ranks} ${MPIEXEC_PREFLAGS}
+      "$<TARGET_FILE:OctreeRayCastDistributedMapperTest>" ${MPIEXEC_POSTFLAGS})
+  set_tests_properties(mpi.volume_mapper.${ranks} PROPERTIES
+    ENVIRONMENT "${OCTREERAYCAST_MPI_ENVIRONMENT}" TIMEOUT 300 PROCESSORS 2)
+endforeach ()
+
 if (OCTREERAYCAST_WRAP_PYTHON)
   add_test(NAME mpi.programs
     COMMAND "${Python3_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/Python/test_mpi_programs.py"
