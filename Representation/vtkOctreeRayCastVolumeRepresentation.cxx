@@ -5,6 +5,8 @@
 #include "vtkOctreeRayCastVolumeMapper.h"
 #include "vtkOctreeRayCaster.h"
 
+#include "vtkCallbackCommand.h"
+#include "vtkCommand.h"
 #include "vtkDataArray.h"
 #include "vtkDataObject.h"
 #include "vtkFieldData.h"
@@ -17,9 +19,25 @@
 vtkStandardNewMacro(vtkOctreeRayCastVolumeRepresentation);
 
 //------------------------------------------------------------------------------
+namespace
+{
+/// The mapper's progress through a frame, passed on as the representation's own progress: ParaView
+/// reports the progress of the algorithms its session made (the caster inside the mapper is not one).
+void OnMapperProgress(vtkObject*, unsigned long, void* clientData, void* callData)
+{
+  auto* representation = static_cast<vtkOctreeRayCastVolumeRepresentation*>(clientData);
+  representation->UpdateProgress(callData ? *static_cast<double*>(callData) : 0.0);
+}
+} // namespace
+
 vtkOctreeRayCastVolumeRepresentation::vtkOctreeRayCastVolumeRepresentation()
 {
-  this->VolumeMapper = vtkSmartPointer<vtkOctreeRayCastVolumeMapper>::New();
+  auto mapper = vtkSmartPointer<vtkOctreeRayCastVolumeMapper>::New();
+  vtkNew<vtkCallbackCommand> progress;
+  progress->SetCallback(OnMapperProgress);
+  progress->SetClientData(this);
+  mapper->AddObserver(vtkCommand::VolumeMapperRenderProgressEvent, progress);
+  this->VolumeMapper = mapper;
 }
 
 vtkOctreeRayCastVolumeRepresentation::~vtkOctreeRayCastVolumeRepresentation() = default;

@@ -15,6 +15,8 @@
  * together as bricks of its distributed shared buffer: every rank takes part in every frame, and the
  * image, on rank 0, is composited by IceT over the other ranks' (empty) images in order.
  *
+ * The mapper's progress through a frame is the representation's ProgressEvent.
+ *
  * @warning Opaque geometry on other ranks than rank 0 is blended by rank order, not by depth.
  *
  * @sa vtkOctreeRayCastVolumeMapper vtkOctreeRayCaster vtkImageVolumeRepresentation

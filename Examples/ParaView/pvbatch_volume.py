@@ -66,6 +66,10 @@ camera.SetPosition(focal[0], focal[1] + distance, focal[2])  # from the front (+
 camera.SetViewUp(0, 0, 1)
 camera.Azimuth(args.azimuth)
 ResetCamera(view)
+progress = []
+if not args.stock and not args.connect:  # the representation's progress through the frame
+    display.GetClientSideObject().GetActiveRepresentation().AddObserver(
+        "ProgressEvent", lambda caller, event: progress.append(caller.GetProgress()))
 Render(view)
 SaveScreenshot(args.image, view, ImageResolution=[args.size, args.size])
 if args.stock:
@@ -78,4 +82,5 @@ else:
     if args.connect:  # the client holds no data: what the server's ranks did stays with them
         print(f"wrote {args.image} (Octree Ray Cast Volume, rendered on the server)")
     else:
-        print(f"wrote {args.image} (Octree Ray Cast Volume: {samples} samples on {ranks} rank(s))")
+        print(f"wrote {args.image} (Octree Ray Cast Volume: {samples} samples on {ranks} rank(s), "
+              f"{len(progress)} progress events up to {max(progress, default=0):.2f})")
