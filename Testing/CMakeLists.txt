@@ -39,7 +39,9 @@ vtk_module_autoinit(TARGETS OctreeRayCastRenderingTests MODULES
   VTK::RenderingCore VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2)
 add_test(NAME rendering.volume_mapper
   COMMAND "${XVFB_RUN_EXECUTABLE}" -a -s "-screen 0 1024x768x24" "$<TARGET_FILE:OctreeRayCastRenderingTests>")
-set_tests_properties(rendering.volume_mapper PROPERTIES TIMEOUT 300)
+# xvfb-run -a picks a free display by its lock files: two started at once may pick the same one, so
+# the tests that run under Xvfb never run at the same time.
+set_tests_properties(rendering.volume_mapper PROPERTIES TIMEOUT 300 RESOURCE_LOCK x_display)
 
 # Python: the wrapped module in an ordinary VTK pipeline, and the command line on the real CT head.
 if (OCTREERAYCAST_WRAP_PYTHON)
@@ -58,6 +60,7 @@ if (OCTREERAYCAST_WRAP_PYTHON)
       "${PROJECT_SOURCE_DIR}/Examples/Python/orc_view.py" "${OCTREERAYCAST_DATA_DIR}")
   set_tests_properties(python.pipeline orc-render.cthead viewers PROPERTIES
     ENVIRONMENT "${_orc_python_env}" TIMEOUT 300)
+  set_tests_properties(viewers PROPERTIES RESOURCE_LOCK x_display)
 endif ()
 
 if (OCTREERAYCAST_WRAP_PYTHON)
@@ -106,7 +109,7 @@ foreach (ranks IN ITEMS 2 3)
       "${MPIEXEC_EXECUTABLE}" ${MPIEXEC_NUMPROC_FLAG} ${ranks} ${MPIEXEC_PREFLAGS}
       "$<TARGET_FILE:OctreeRayCastDistributedMapperTest>" ${MPIEXEC_POSTFLAGS})
   set_tests_properties(mpi.volume_mapper.${ranks} PROPERTIES
-    ENVIRONMENT "${OCTREERAYCAST_MPI_ENVIRONMENT}" TIMEOUT 300 PROCESSORS 2)
+    ENVIRONMENT "${OCTREERAYCAST_MPI_ENVIRONMENT}" TIMEOUT 300 PROCESSORS 2 RESOURCE_LOCK x_display)
 endforeach ()
 
 if (OCTREERAYCAST_WRAP_PYTHON)
