@@ -26,6 +26,7 @@
 #include "vtkInformationVector.h"
 #include "vtkMPIController.h"
 #include "vtkMatrix3x3.h"
+#include "vtkMatrix4x4.h"
 #include "vtkMultiProcessController.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
@@ -53,6 +54,7 @@ vtkCxxSetObjectMacro(vtkOctreeRayCaster, Camera, vtkCamera);
 vtkCxxSetObjectMacro(vtkOctreeRayCaster, VolumeProperty, vtkVolumeProperty);
 vtkCxxSetObjectMacro(vtkOctreeRayCaster, Controller, vtkMultiProcessController);
 vtkCxxSetObjectMacro(vtkOctreeRayCaster, RayEnds, vtkFloatArray);
+vtkCxxSetObjectMacro(vtkOctreeRayCaster, VolumeMatrix, vtkMatrix4x4);
 
 namespace
 {
@@ -349,6 +351,7 @@ vtkOctreeRayCaster::vtkOctreeRayCaster()
   , ClipToCameraRange(false)
   , Controller(nullptr)
   , RayEnds(nullptr)
+  , VolumeMatrix(nullptr)
   , BrickSize(32)
   , CacheFraction(0.2)
   , Schedule(INTERLEAVED_STEALING)
@@ -368,6 +371,7 @@ vtkOctreeRayCaster::~vtkOctreeRayCaster()
   this->SetVolumeProperty(nullptr);
   this->SetController(nullptr);
   this->SetRayEnds(nullptr);
+  this->SetVolumeMatrix(nullptr);
 }
 
 //------------------------------------------------------------------------------
@@ -386,6 +390,10 @@ vtkMTimeType vtkOctreeRayCaster::GetMTime()
   if (this->RayEnds)
   {
     t = std::max(t, this->RayEnds->GetMTime());
+  }
+  if (this->VolumeMatrix)
+  {
+    t = std::max(t, this->VolumeMatrix->GetMTime());
   }
   return t;
 }
@@ -1144,6 +1152,26 @@ bool vtkOctreeRayCaster::SetUpRays(vtkImageData* input, const int wholeExtent[6]
     }
   }
   input->TransformIndexToPhysicalPoint(wholeExtent[0], wholeExtent[2], wholeExtent[4], worldOrigin);
+  if (this->VolumeMatrix)
+  {
+    // world = M (origin + D S ijk): origin' = M origin, index-to-world' = M3 D S.
+    const double origin[4] = { worldOrigin[0], worldOrigin[1], worldOrigin[2], 1.0 };
+    double placed[4];
+    this->VolumeMatrix->MultiplyPoint(origin, placed);
+    double composed[9] = {};
+    for (int r = 0; r < 3; ++r)
+    {
+      worldOrigin[r] = placed[r] / placed[3];
+      for (int c = 0; c < 3; ++c)
+      {
+        for (int k = 0; k < 3; ++k)
+        {
+          composed[3 * r + c] += this->VolumeMatrix->GetElement(r, k) * indexToWorld[3 * k + c];
+        }
+      }
+    }
+    std::copy(composed, composed + 9, indexToWorld);
+  }
   return rays.Configure(view, width, height, worldOrigin, indexToWorld);
 }
 
@@ -1223,6 +1251,7 @@ void vtkOctreeRayCaster::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "BlendMode: " << blends[this->BlendMode] << "\n";
   os << indent << "AutoCamera: " << this->AutoCamera << "\n";
   os << indent << "ClipToCameraRange: " << this->ClipToCameraRange << "\n";
+  os << indent << "VolumeMatrix: " << this->VolumeMatrix << "\n";
   os << indent << "Controller: " << this->Controller << "\n";
   os << indent << "BrickSize: " << this->BrickSize << "\n";
   os << indent << "CacheFraction: " << this->CacheFraction << "\n";

@@ -73,6 +73,7 @@
 
 class vtkCamera;
 class vtkFloatArray;
+class vtkMatrix4x4;
 class vtkImageData;
 class vtkMPIController;
 class vtkMultiProcessController;
@@ -376,6 +377,18 @@ public:
    */
   virtual void SetRayEnds(vtkFloatArray*);
   vtkGetObjectMacro(RayEnds, vtkFloatArray);
+
+  ///@{
+  /**
+   * Where the volume sits in the world: a 4x4 affine matrix applied to the input's physical
+   * coordinates, as vtkProp3D::GetMatrix places a vtkVolume (rotations, translations and any
+   * scales, uniform or not, shears included). The camera, distances (sample distance, unit
+   * distance, RayEnds) and the light are in the world; the gradient's normal follows the matrix's
+   * inverse transpose. Null (the default): the identity.
+   */
+  virtual void SetVolumeMatrix(vtkMatrix4x4*);
+  vtkGetObjectMacro(VolumeMatrix, vtkMatrix4x4);
+  ///@}
   ///@}
 
   /// The camera the last render used (the set one, or the framed default).
@@ -409,6 +422,7 @@ protected:
   bool AutoCamera;
   bool ClipToCameraRange;
   vtkMultiProcessController* Controller;
+  vtkMatrix4x4* VolumeMatrix;
   vtkFloatArray* RayEnds;
   int BrickSize;
   double CacheFraction;

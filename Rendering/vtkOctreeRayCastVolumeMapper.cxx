@@ -144,7 +144,7 @@ void vtkOctreeRayCastVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volu
   this->SetUpCamera(renderer, volume);
 
   // 2. Where each ray ends: at what is drawn already.
-  this->CaptureRayEnds(renderer, volume, size, origin, rays);
+  this->CaptureRayEnds(renderer, size, origin, rays);
   this->Caster->SetRayEnds(this->RayEnds);
 
   // 3. Cast (collectively, with several processes), then draw on the process that holds the image.
@@ -235,33 +235,25 @@ double* vtkOctreeRayCastVolumeMapper::GetBounds()
 //------------------------------------------------------------------------------
 void vtkOctreeRayCastVolumeMapper::SetUpCamera(vtkRenderer* renderer, vtkVolume* volume)
 {
+  // The renderer's camera as it is, and the volume placed in the world by its matrix: the caster
+  // folds the matrix into the volume's index-to-world map, so any affine matrix is exact.
   vtkCamera* camera = renderer->GetActiveCamera();
-  vtkNew<vtkMatrix4x4> toLocal;
-  vtkMatrix4x4::Invert(volume->GetMatrix(), toLocal);
-  double position[3], focal[3], up[3];
-  Transform(toLocal, camera->GetPosition(), 1.0, position);
-  Transform(toLocal, camera->GetFocalPoint(), 1.0, focal);
-  Transform(toLocal, camera->GetViewUp(), 0.0, up);
   vtkCamera* local = this->LocalCamera;
-  local->SetPosition(position);
-  local->SetFocalPoint(focal);
-  local->SetViewUp(up);
+  local->SetPosition(camera->GetPosition());
+  local->SetFocalPoint(camera->GetFocalPoint());
+  local->SetViewUp(camera->GetViewUp());
   local->SetViewAngle(camera->GetViewAngle());
   local->SetUseHorizontalViewAngle(camera->GetUseHorizontalViewAngle());
   local->SetParallelProjection(camera->GetParallelProjection());
-  // A uniform scale s in the matrix shrinks lengths by 1/s in the volume's frame.
-  const double unitUp[3] = { camera->GetViewUp()[0], camera->GetViewUp()[1], camera->GetViewUp()[2] };
-  double localUp[3];
-  Transform(toLocal, unitUp, 0.0, localUp);
-  const double scale = Length(localUp) / std::max(Length(unitUp), 1e-300);
-  local->SetParallelScale(camera->GetParallelScale() * scale);
-  const double* range = camera->GetClippingRange();
-  local->SetClippingRange(range[0] * scale, range[1] * scale);
+  local->SetParallelScale(camera->GetParallelScale());
+  local->SetClippingRange(camera->GetClippingRange());
+  this->VolumeMatrix->DeepCopy(volume->GetMatrix());
+  this->Caster->SetVolumeMatrix(this->VolumeMatrix);
 }
 
 //------------------------------------------------------------------------------
-void vtkOctreeRayCastVolumeMapper::CaptureRayEnds(vtkRenderer* renderer, vtkVolume* volume,
-  const int size[2], const int origin[2], const int rays[2])
+void vtkOctreeRayCastVolumeMapper::CaptureRayEnds(
+  vtkRenderer* renderer, const int size[2], const int origin[2], const int rays[2])
 {
   const vtkIdType pixels = static_cast<vtkIdType>(size[0]) * size[1];
   this->RayEnds->SetNumberOfTuples(static_cast<vtkIdType>(rays[0]) * rays[1]);
@@ -270,21 +262,16 @@ void vtkOctreeRayCastVolumeMapper::CaptureRayEnds(vtkRenderer* renderer, vtkVolu
   renderer->GetRenderWindow()->GetZbufferData(
     origin[0], origin[1], origin[0] + size[0] - 1, origin[1] + size[1] - 1, depth.data());
 
-  // Normalized device coordinates to the world, then to the volume's frame.
+  // Normalized device coordinates to the world, where the caster's rays are.
   vtkCamera* camera = renderer->GetActiveCamera();
-  vtkNew<vtkMatrix4x4> toWorld;
-  toWorld->DeepCopy(camera->GetCompositeProjectionTransformMatrix(
+  vtkNew<vtkMatrix4x4> ndcToWorld;
+  ndcToWorld->DeepCopy(camera->GetCompositeProjectionTransformMatrix(
     static_cast<double>(size[0]) / size[1], -1.0, 1.0));
-  toWorld->Invert();
-  vtkNew<vtkMatrix4x4> toLocal;
-  vtkMatrix4x4::Invert(volume->GetMatrix(), toLocal);
-  vtkNew<vtkMatrix4x4> ndcToLocal;
-  vtkMatrix4x4::Multiply4x4(toLocal, toWorld, ndcToLocal);
-  vtkCamera* local = this->LocalCamera;
-  const double* eye = local->GetPosition();
+  ndcToWorld->Invert();
+  const double* eye = camera->GetPosition();
   double forward[3];
-  local->GetDirectionOfProjection(forward);
-  const bool parallel = local->GetParallelProjection() != 0;
+  camera->GetDirectionOfProjection(forward);
+  const bool parallel = camera->GetParallelProjection() != 0;
   for (int j = 0; j < rays[1]; ++j)
   {
     for (int i = 0; i < rays[0]; ++i)
@@ -303,7 +290,7 @@ void vtkOctreeRayCastVolumeMapper::CaptureRayEnds(vtkRenderer* renderer, vtkVolu
       // That point at the drawn depth, in the volume's frame; its distance along the ray.
       const double ndc[3] = { 2.0 * x - 1.0, 2.0 * y - 1.0, 2.0 * z - 1.0 };
       double point[3];
-      Transform(ndcToLocal, ndc, 1.0, point);
+      Transform(ndcToWorld, ndc, 1.0, point);
       const double d[3] = { point[0] - eye[0], point[1] - eye[1], point[2] - eye[2] };
       end = static_cast<float>(
         parallel ? d[0] * forward[0] + d[1] * forward[1] + d[2] * forward[2] : Length(d));

@@ -9,8 +9,8 @@
  * `volume->SetMapper(vtkOctreeRayCastVolumeMapper::New())`. On each render it takes
  *  - the view from the renderer: its active camera, and the image size and origin of the renderer's
  *    tile (vtkRenderer::GetTiledSizeAndOrigin);
- *  - the volume's matrix (vtkProp3D::GetMatrix): the camera is taken into the volume's own frame,
- *    which is exact for rotations, translations and uniform scales;
+ *  - the volume's matrix (vtkProp3D::GetMatrix), any affine one (non-uniform scales and shears
+ *    too): the caster folds it into the volume's index-to-world map;
  *  - the vtkVolume's property (transfer function, unit distance, shading), and this mapper's blend
  *    mode, sample distance and octree settings;
  *  - the scalars chosen as for any vtkVolumeMapper (SelectScalarArray with a point-field scalar mode,
@@ -39,8 +39,8 @@
  * the distance chosen from the last frame's time to fit the time allotted, and drawn scaled to the
  * tile; a still render (the interactor's still update rate) casts one ray per pixel.
  *
- * @warning Not yet: non-uniform scales in the volume's matrix. With several processes the image
- * sample distance stays at ImageSampleDistance (the processes' timings would disagree).
+ * @warning With several processes the image sample distance stays at ImageSampleDistance (the
+ * processes' timings would disagree).
  *
  * @sa vtkOctreeRayCastVolumeRepresentation vtkOctreeRayCaster vtkVolumeMapper vtkFixedPointVolumeRayCastMapper vtkGPUVolumeRayCastMapper
  */
@@ -53,6 +53,7 @@
 
 class vtkCamera;
 class vtkFloatArray;
+class vtkMatrix4x4;
 class vtkOctreeRayCaster;
 
 class OCTREERAYCASTRENDERING_EXPORT vtkOctreeRayCastVolumeMapper : public vtkVolumeMapper
@@ -129,21 +130,21 @@ private:
   vtkOctreeRayCastVolumeMapper(const vtkOctreeRayCastVolumeMapper&) = delete;
   void operator=(const vtkOctreeRayCastVolumeMapper&) = delete;
 
-  /// The renderer's camera, taken into the volume's frame by the inverse of its matrix.
+  /// The renderer's camera for the caster, and the volume's matrix.
   void SetUpCamera(vtkRenderer* renderer, vtkVolume* volume);
   /// Pixels per ray for this frame: to fit the time the renderer allots the volume, or 1 when still.
   double ChooseImageSampleDistance(vtkVolume* volume, bool severalProcesses) const;
   /// Each ray's end (rays of an image of `rays` pixels over the tile), from the depth of what the
   /// window holds there (+inf where nothing is).
-  void CaptureRayEnds(vtkRenderer* renderer, vtkVolume* volume, const int size[2], const int origin[2],
-    const int rays[2]);
+  void CaptureRayEnds(vtkRenderer* renderer, const int size[2], const int origin[2], const int rays[2]);
   /// Tell the caster which array to render: the one selected on this mapper, or the active scalars.
   void SelectCasterScalars();
   /// Draw the caster's premultiplied RGBA (`rays` pixels) over the renderer's tile, scaled to it.
   void DrawImage(vtkRenderer* renderer, const int size[2], const int origin[2], const int rays[2]);
 
   vtkNew<vtkOctreeRayCaster> Caster;
-  vtkNew<vtkCamera> LocalCamera;
+  vtkNew<vtkCamera> LocalCamera;      // the renderer's, copied: the caster must not edit the scene's
+  vtkNew<vtkMatrix4x4> VolumeMatrix;  // the volume's, copied each frame
   vtkNew<vtkFloatArray> RayEnds;
   vtkRenderer* ProgressRenderer = nullptr; // the renderer of the render in progress
 };

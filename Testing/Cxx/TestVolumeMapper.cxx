@@ -285,6 +285,47 @@ TEST(VolumeMapper, TheVolumesMatrixIsHonoured)
   EXPECT_LE(worst, 2);
 }
 
+TEST(VolumeMapper, ANonUniformlyScaledVolumeIsTheVolumeWithScaledSpacing)
+{
+  vtkSmartPointer<vtkImageData> head = Head();
+  ASSERT_TRUE(head);
+  vtkSmartPointer<vtkVolumeProperty> property = orctest::CTBoneProperty();
+  Scene scene(head, property);
+  scene.Volume->SetScale(1.0, 1.6, 0.7); // stretched, squashed, turned and moved
+  scene.Volume->RotateZ(30);
+  scene.Volume->SetPosition(10, -5, 3);
+  scene.Renderer->ResetCamera();
+  scene.Renderer->GetActiveCamera()->Elevation(20);
+  scene.Renderer->GetActiveCamera()->OrthogonalizeViewUp();
+  scene.Renderer->ResetCameraClippingRange();
+  const std::vector<int> shot = scene.Shot();
+
+  // The same placement as data: world = R S x + p, so spacing S s, direction R, origin R S o + p.
+  vtkMatrix4x4* m = scene.Volume->GetMatrix();
+  vtkNew<vtkImageData> placed;
+  placed->ShallowCopy(head);
+  const double scale[3] = { 1.0, 1.6, 0.7 };
+  double spacing[3], direction[9];
+  for (int c = 0; c < 3; ++c)
+  {
+    spacing[c] = head->GetSpacing()[c] * scale[c];
+    for (int r = 0; r < 3; ++r)
+    {
+      direction[3 * r + c] = m->GetElement(r, c) / scale[c];
+    }
+  }
+  placed->SetSpacing(spacing);
+  placed->SetDirectionMatrix(direction);
+  const double o[4] = { head->GetOrigin()[0], head->GetOrigin()[1], head->GetOrigin()[2], 1 };
+  double origin[4];
+  m->MultiplyPoint(o, origin);
+  placed->SetOrigin(origin);
+  const int worst = LargestDifference(shot, FilterImage(placed, property, scene.Renderer->GetActiveCamera()));
+  std::cout << "non-uniformly scaled volume against the volume with scaled spacing: largest difference "
+            << worst << " levels\n";
+  EXPECT_LE(worst, 2);
+}
+
 TEST(VolumeMapper, ReportsProgressAndStopsWhenTheWindowAsksToAbort)
 {
   vtkSmartPointer<vtkImageData> head = Head();
