@@ -1,7 +1,8 @@
 # SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
 # SPDX-License-Identifier: BSD-3-Clause
 # Tests of the ParaView plugin tree: pvbatch on 1 and 2 ranks against the standalone tree's
-# baseline, and the plugin in the ParaView GUI under Xvfb.
+# baseline, the representation, and the plugin in the ParaView GUI, all on one Xvfb display (several
+# xvfb-run -a started close together may pick the same display).
 find_program(PVBATCH_EXECUTABLE pvbatch REQUIRED)
 find_program(PARAVIEW_EXECUTABLE paraview REQUIRED)
 find_program(XVFB_RUN_EXECUTABLE xvfb-run REQUIRED)
@@ -12,8 +13,9 @@ set(OCTREERAYCAST_PARAVIEW_PYTHONPATH
   "ParaView's Python package (python3-paraview, unpacked beside Debian's VTK; see platform notes)")
 
 add_test(NAME paraview.plugin
-  COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/test_paraview.py"
-    --pvbatch "${PVBATCH_EXECUTABLE}" --paraview "${PARAVIEW_EXECUTABLE}" --xvfb-run "${XVFB_RUN_EXECUTABLE}"
+  COMMAND "${XVFB_RUN_EXECUTABLE}" -a -s "-screen 0 1280x800x24"
+    /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/test_paraview.py"
+    --pvbatch "${PVBATCH_EXECUTABLE}" --paraview "${PARAVIEW_EXECUTABLE}"
     --mpiexec "${MPIEXEC_EXECUTABLE}" --plugin "$<TARGET_FILE:OctreeRayCast>"
     --data "${OCTREERAYCAST_DATA_DIR}" --paraview-pythonpath "${OCTREERAYCAST_PARAVIEW_PYTHONPATH}"
     --examples "${PROJECT_SOURCE_DIR}/Examples/ParaView" --baselines "${PROJECT_SOURCE_DIR}/Testing/Data"

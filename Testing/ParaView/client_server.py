@@ -1,7 +1,7 @@
 # SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
 # SPDX-License-Identifier: BSD-3-Clause
-"""Run a pvpython client script against `mpirun -np RANKS pvserver`, both on this one X display
-(run under one xvfb-run: two xvfb-run -a started together may pick the same display).
+"""Run a pvpython client script against `mpirun -np RANKS pvserver`, both on the display of the
+xvfb-run the test runs under.
 
 usage: client_server.py MPIEXEC RANKS PVSERVER PVPYTHON PORT SCRIPT [ARGS...]
 The client runs SCRIPT ARGS --connect localhost:PORT; the exit status is the client's (2 if the server

@@ -1,8 +1,10 @@
 # SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
 # SPDX-License-Identifier: BSD-3-Clause
 """The ParaView plugin: pvbatch on 1 and 2 ranks renders the CT head as the standalone build does
-(the committed baseline, same tolerance), and the ParaView GUI loads the plugin, applies the filter
-to the CT head and shows its image (under Xvfb).
+(the committed baseline, same tolerance); the representation "Octree Ray Cast Volume" agrees with
+ParaView's Volume, and is the same on 1 and 2 ranks and in a pvserver; the ParaView GUI loads the
+plugin, applies the filter and shows the representation. Run under one xvfb-run: all of ParaView's
+windows share its display (see CMakeLists.txt).
 
 Runs with Debian's /usr/bin/python3 (its VTK reads the PNGs); ParaView's processes get ParaView's
 Python package through PYTHONPATH (python3-paraview cannot be installed beside python3-vtk9).
@@ -98,7 +100,7 @@ class ParaViewPlugin(unittest.TestCase):
                    os.path.join(A.data, "cthead.vti"), out, "256", *extra]
         if ranks > 1:
             command = [A.mpiexec, "-np", str(ranks), *command]
-        result = subprocess.run([A.xvfb_run, "-a", *command], capture_output=True, text=True,
+        result = subprocess.run(command, capture_output=True, text=True,
                                 env=paraview_env(), timeout=300)
         self.assertEqual(result.returncode, 0, result.stdout + result.stderr)
         return result.stdout, read_png(out)[..., :3]
@@ -129,7 +131,7 @@ class ParaViewPlugin(unittest.TestCase):
         usr = os.path.dirname(os.path.dirname(os.path.dirname(A.paraview_pythonpath)))  # .../usr
         out = os.path.join(A.work, "orc-pvserver.png")
         client = subprocess.run(
-            [A.xvfb_run, "-a", sys.executable, os.path.join(os.path.dirname(__file__), "client_server.py"),
+            [sys.executable, os.path.join(os.path.dirname(__file__), "client_server.py"),
              A.mpiexec, "2", os.path.join(os.path.dirname(A.pvbatch), "pvserver"),
              os.path.join(usr, "bin", "pvpython"), str(11200 + os.getpid() % 500),
              os.path.join(A.examples, "pvbatch_volume.py"), A.plugin, os.path.join(A.data, "cthead.vti"), out, "256"],
@@ -149,7 +151,7 @@ class ParaViewPlugin(unittest.TestCase):
             os.remove(report)
         env = paraview_env(XDG_CONFIG_HOME=os.path.dirname(config), ORC_PLUGIN=A.plugin,
                            ORC_VOLUME=os.path.join(A.data, "cthead.vti"), ORC_REPORT=report, **variables)
-        result = subprocess.run([A.xvfb_run, "-a", "-s", "-screen 0 1280x800x24", A.paraview,
+        result = subprocess.run([A.paraview,
                                  f"--script={os.path.join(A.examples, script)}", "--exit"],
                                 capture_output=True, text=True, env=env, timeout=300)
         self.assertEqual(result.returncode, 0, result.stdout + result.stderr)
@@ -186,7 +188,7 @@ class ParaViewPlugin(unittest.TestCase):
                 os.remove(path)
         env = paraview_env(XDG_CONFIG_HOME=os.path.dirname(config), ORC_PLUGIN=A.plugin,
                            ORC_VOLUME=os.path.join(A.data, "cthead.vti"), ORC_SCREENSHOT=shot, ORC_REPORT=report)
-        result = subprocess.run([A.xvfb_run, "-a", "-s", "-screen 0 1280x800x24", A.paraview,
+        result = subprocess.run([A.paraview,
                                  f"--script={os.path.join(A.examples, 'gui_show_filter.py')}", "--exit"],
                                 capture_output=True, text=True, env=env, timeout=300)
         self.assertEqual(result.returncode, 0, result.stdout + result.stderr)
@@ -208,7 +210,7 @@ class ParaViewPlugin(unittest.TestCase):
 def main():
     global A
     parser = argparse.ArgumentParser()
-    for name in ("pvbatch", "paraview", "xvfb-run", "mpiexec", "plugin", "data", "paraview-pythonpath",
+    for name in ("pvbatch", "paraview", "mpiexec", "plugin", "data", "paraview-pythonpath",
                  "examples", "baselines", "work"):
         parser.add_argument("--" + name, required=True)
     A, rest = parser.parse_known_args()
