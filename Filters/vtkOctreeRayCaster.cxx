@@ -221,6 +221,12 @@ struct vtkOctreeRayCaster::Internals
   vtkSmartPointer<vtkMultiProcessController> Ranks; // private, split from RanksOf
   vtkMultiProcessController* RanksOf = nullptr;
   orc::SharedBuffer Buffer;
+
+  // Scalars with infinities, clamped to the finite range's ends (made only for such input).
+  vtkSmartPointer<vtkDataArray> Clamped;
+  vtkDataArray* ClampedFrom = nullptr;
+  vtkMTimeType ClampedTime = 0;
+  double ClampedRange[2] = { 0, 0 };
 };
 
 /// What CheckInput() found: the checked input and settings of one render.
@@ -232,7 +238,8 @@ struct vtkOctreeRayCaster::Setup
   int WholeExtent[6] = { 0, -1, 0, -1, 0, -1 };
   int Piece[6] = { 0, -1, 0, -1, 0, -1 }; // the input's extent, counted from the whole extent's start
   int Dims[3] = { 0, 0, 0 }; // of the whole volume
-  double Range[2] = { 0, 0 };
+  double Range[2] = { 0, 0 }; // finite: infinities are left out
+  bool HasInfinities = false; // this rank's scalars hold +inf or -inf
   double Step = 0, UnitDistance = 0;
 };
 
@@ -683,6 +690,10 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
     vtkErrorMacro(<< problem);
     return 0;
   }
+  if (setup.HasInfinities)
+  {
+    this->ClampInfinities(setup); // after the ranks agreed on the range: its ends are everyone's
+  }
   const int* dims = setup.Dims;
   const int width = this->ImageSize[0], height = this->ImageSize[1];
 
@@ -1052,12 +1063,12 @@ std::string vtkOctreeRayCaster::CheckInput(
     return problem.str();
   }
   scalars->GetRange(setup.Range, 0);
-  if (!std::isfinite(setup.Range[0]) || !std::isfinite(setup.Range[1]))
+  setup.HasInfinities = !std::isfinite(setup.Range[0]) || !std::isfinite(setup.Range[1]);
+  if (setup.HasInfinities)
   {
-    problem << "The scalar range [" << setup.Range[0] << ", " << setup.Range[1] << "] is not finite.";
-    return problem.str();
+    scalars->GetFiniteRange(setup.Range, 0); // infinities clamp to its ends (ClampInfinities)
   }
-  if (setup.Range[0] > setup.Range[1]) // every value NaN
+  if (!(setup.Range[0] <= setup.Range[1])) // every value NaN (or infinite)
   {
     setup.Range[0] = setup.Range[1] = 0.0;
   }
@@ -1084,6 +1095,55 @@ std::string vtkOctreeRayCaster::CheckInput(
   setup.Voxels = scalars->GetVoidPointer(0);
   setup.DataType = scalars->GetDataType();
   return std::string();
+}
+
+//------------------------------------------------------------------------------
+namespace
+{
+template <typename T>
+void CopyClamped(const T* from, T* to, vtkIdType count, T lo, T hi)
+{
+  vtkSMPTools::For(0, count, [&](vtkIdType first, vtkIdType last) {
+    for (vtkIdType i = first; i < last; ++i)
+    {
+      const T v = from[i];
+      to[i] = std::isinf(v) ? (v > 0 ? hi : lo) : v; // NaN stays NaN: empty
+    }
+  });
+}
+} // namespace
+
+void vtkOctreeRayCaster::ClampInfinities(Setup& setup)
+{
+  Internals& in = *this->Internal;
+  vtkDataArray* source = setup.Scalars;
+  const bool fresh = in.Clamped && in.ClampedFrom == source && in.ClampedTime == source->GetMTime() &&
+    in.ClampedRange[0] == setup.Range[0] && in.ClampedRange[1] == setup.Range[1];
+  if (!fresh)
+  {
+    in.Clamped = vtkSmartPointer<vtkDataArray>::Take(source->NewInstance());
+    in.Clamped->SetNumberOfComponents(1);
+    in.Clamped->SetNumberOfTuples(source->GetNumberOfTuples());
+    in.Clamped->SetName(source->GetName());
+    const vtkIdType count = source->GetNumberOfTuples();
+    if (source->GetDataType() == VTK_FLOAT)
+    {
+      CopyClamped(static_cast<const float*>(source->GetVoidPointer(0)),
+        static_cast<float*>(in.Clamped->GetVoidPointer(0)), count, static_cast<float>(setup.Range[0]),
+        static_cast<float>(setup.Range[1]));
+    }
+    else // only floating-point scalars hold infinities: double
+    {
+      CopyClamped(static_cast<const double*>(source->GetVoidPointer(0)),
+        static_cast<double*>(in.Clamped->GetVoidPointer(0)), count, setup.Range[0], setup.Range[1]);
+    }
+    in.ClampedFrom = source;
+    in.ClampedTime = source->GetMTime();
+    in.ClampedRange[0] = setup.Range[0];
+    in.ClampedRange[1] = setup.Range[1];
+  }
+  setup.Scalars = in.Clamped;
+  setup.Voxels = in.Clamped->GetVoidPointer(0);
 }
 
 //------------------------------------------------------------------------------

@@ -56,8 +56,11 @@
  * transfer function; gradient opacity, clipping planes, cropping and the camera's window
  * centre and clipping range are not applied. Rays start at the camera position (t >= 0).
  *
- * @warning NaN voxels are treated as empty: a sample whose trilinear stencil touches one contributes
- * nothing. Infinite scalars are rejected.
+ * @warning Non-finite scalars render, by one rule: NaN voxels are empty (a sample whose trilinear
+ * stencil touches one contributes nothing), and +inf and -inf voxels take the largest and smallest
+ * finite value (the ends of the transfer function's range, which is the finite range). Input with
+ * infinities is copied once so clamped (float and double scalars only can hold them); the octree's
+ * ranges and the image stay finite.
  *
  * @sa vtkFixedPointVolumeRayCastMapper vtkGPUVolumeRayCastMapper vtkVolumeProperty vtkCamera
  */
@@ -446,6 +449,8 @@ private:
   int Render(vtkInformationVector** inputVector, vtkInformationVector* outputVector);
   /// Check the input and settings; the problem found, or an empty string.
   std::string CheckInput(vtkImageData* input, vtkInformationVector** inputVector, Setup& setup);
+  /// Point the setup at a copy of its scalars with +inf and -inf set to the range's ends.
+  void ClampInfinities(Setup& setup);
   void TabulateTransferFunction(const double range[2], double step, double unitDistance);
   bool SetUpRays(vtkImageData* input, const int wholeExtent[6], orc::RayCamera& rays);
   /// The property's lighting, under a headlight of the view.

@@ -97,14 +97,90 @@ TEST(BadInput, CellScalarsAndMultiComponentScalars)
   EXPECT_NE(RenderError(caster3).find("components"), std::string::npos);
 }
 
-TEST(BadInput, InfiniteScalarsAreRejectedNaNIsEmpty)
+TEST(BadInput, InfinitiesTakeTheFiniteRangesEndsNaNIsEmpty)
 {
-  vtkSmartPointer<vtkImageData> volume = SmallVolume();
-  volume->GetPointData()->GetScalars()->SetTuple1(7, std::numeric_limits<double>::infinity());
-  vtkNew<vtkOctreeRayCaster> caster;
-  caster->SetInputData(volume);
-  caster->SetVolumeProperty(SimpleProperty());
-  EXPECT_NE(RenderError(caster).find("not finite"), std::string::npos);
+  // +inf and -inf voxels render as the largest and smallest finite value: the same image, bit for
+  // bit, as the volume with them so replaced, with the octree on and off, in float and double.
+  const double inf = std::numeric_limits<double>::infinity();
+  for (int type : { VTK_DOUBLE, VTK_FLOAT })
+  {
+    vtkSmartPointer<vtkImageData> infinite = SmallVolume(), replaced = SmallVolume();
+    for (vtkImageData* v : { infinite.Get(), replaced.Get() })
+    {
+      vtkSmartPointer<vtkDataArray> typed = vtkSmartPointer<vtkDataArray>::Take(
+        vtkDataArray::CreateDataArray(type));
+      typed->DeepCopy(v->GetPointData()->GetScalars());
+      v->GetPointData()->SetScalars(typed);
+    }
+    double finite[2];
+    replaced->GetPointData()->GetScalars()->GetRange(finite);
+    const vtkIdType plus[] = { 7, 61, 130 }, minus[] = { 0, 95 };
+    for (vtkIdType i : plus)
+    {
+      infinite->GetPointData()->GetScalars()->SetTuple1(i, inf);
+    }
+    for (vtkIdType i : minus)
+    {
+      infinite->GetPointData()->GetScalars()->SetTuple1(i, -inf);
+    }
+    // The finite range without those voxels, and the volume with them at its ends.
+    vtkDataArray* values = infinite->GetPointData()->GetScalars();
+    values->Modified(); // SetTuple1 does not: the cached range would still be the old one
+    double lo = inf, hi = -inf;
+    for (vtkIdType i = 0; i < values->GetNumberOfTuples(); ++i)
+    {
+      const double v = values->GetTuple1(i);
+      if (std::isfinite(v))
+      {
+        lo = std::min(lo, v);
+        hi = std::max(hi, v);
+      }
+    }
+    for (vtkIdType i : plus)
+    {
+      replaced->GetPointData()->GetScalars()->SetTuple1(i, hi);
+    }
+    for (vtkIdType i : minus)
+    {
+      replaced->GetPointData()->GetScalars()->SetTuple1(i, lo);
+    }
+    replaced->GetPointData()->GetScalars()->Modified();
+    std::vector<float> images[3];
+    int n = 0;
+    for (int leaf : { 4, 0 })
+    {
+      for (vtkImageData* v : { infinite.Get(), replaced.Get() })
+      {
+        if (leaf == 0 && v == replaced.Get())
+        {
+          continue;
+        }
+        vtkNew<vtkOctreeRayCaster> caster;
+        caster->SetInputData(v);
+        caster->SetVolumeProperty(SimpleProperty());
+        caster->SetImageSize(24, 24);
+        caster->SetLeafSize(leaf);
+        caster->FloatOutputOn();
+        EXPECT_EQ(RenderError(caster), "");
+        images[n++] = orctest::RenderRGBA(caster);
+      }
+    }
+    ASSERT_EQ(images[0].size(), 24u * 24u * 4u);
+    EXPECT_EQ(images[0], images[1]) << "infinities are not the range's ends";
+    EXPECT_EQ(images[0], images[2]) << "the octree changed the image";
+    for (float v : images[0])
+    {
+      ASSERT_TRUE(std::isfinite(v));
+    }
+    double opacity = 0;
+    for (std::size_t k = 3; k < images[0].size(); k += 4)
+    {
+      opacity += images[0][k];
+    }
+    EXPECT_GT(opacity, 0.0) << "nothing rendered";
+    // The input itself is left as it was.
+    EXPECT_TRUE(std::isinf(infinite->GetPointData()->GetScalars()->GetTuple1(7)));
+  }
 
   // NaN voxels: a clean image, no error, the same with and without the octree.
   vtkSmartPointer<vtkImageData> holes = SmallVolume();

@@ -8,9 +8,12 @@
 #include "vtkCallbackCommand.h"
 #include "vtkCommand.h"
 #include "vtkMath.h"
+#include "vtkXMLImageDataWriter.h"
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <unistd.h> // getppid
 #include <fstream>
 
 #include <limits>
@@ -195,6 +198,50 @@ TEST(Distributed, EachRankReadsOnlyItsPieceOfTheVolume)
     {
       EXPECT_EQ(piece->GetNumberOfPoints(), whole->GetNumberOfPoints());
     }
+  }
+}
+
+TEST(Distributed, InfinitiesInOneRanksPieceClampToTheRangeAllRanksAgreeOn)
+{
+  // Infinite voxels at one end of the volume only: read in pieces, one rank sees them and the others
+  // do not; every rank clamps to the range over all ranks, and the image is the serial one.
+  const int dims[3] = { 37, 29, 33 };
+  vtkSmartPointer<vtkImageData> blobs = BlobVolume(dims);
+  vtkDataArray* values = blobs->GetPointData()->GetScalars();
+  const double inf = std::numeric_limits<double>::infinity();
+  for (int i = 10; i < 20; ++i)
+  {
+    values->SetTuple1(i + dims[0] * (14 + dims[1] * 1), i % 2 ? inf : -inf); // slice k = 1
+  }
+  values->Modified();
+  // One file for this job: every rank's parent is the same mpiexec.
+  const std::string path = "/tmp/octreeraycast-infinities-" + std::to_string(getppid()) + ".vti";
+  if (Rank() == 0)
+  {
+    vtkNew<vtkXMLImageDataWriter> writer;
+    writer->SetInputData(blobs);
+    writer->SetFileName(path.c_str());
+    ASSERT_EQ(writer->Write(), 1);
+  }
+  Ranks()->Barrier();
+  vtkSmartPointer<vtkVolumeProperty> property = BlobProperty();
+  const Render serial = RenderWith(blobs, property, true);
+  vtkNew<vtkXMLImageDataReader> reader;
+  reader->SetFileName(path.c_str());
+  vtkNew<vtkOctreeRayCaster> caster;
+  caster->SetInputConnection(reader->GetOutputPort());
+  caster->SetVolumeProperty(property);
+  caster->SetImageSize(72, 64);
+  caster->SetSegmentLength(64);
+  caster->GatherToAllOn();
+  caster->SetBrickSize(9);
+  caster->SetController(Ranks());
+  SCOPED_TRACE(testing::Message() << "ranks " << NumberOfRanks());
+  ExpectBitIdentical(serial.RGBA, orctest::RenderRGBA(caster));
+  Ranks()->Barrier();
+  if (Rank() == 0)
+  {
+    std::remove(path.c_str());
   }
 }
 
