@@ -10,6 +10,7 @@ add_executable(OctreeRayCastTests
   Cxx/TestAccuracy.cxx
   Cxx/TestBadInput.cxx
   Cxx/TestBlendModes.cxx
+  Cxx/TestHardCases.cxx
   Cxx/TestHilbertCurve.cxx
   Cxx/TestMinMaxOctree.cxx
   Cxx/TestOctreeEquivalence.cxx

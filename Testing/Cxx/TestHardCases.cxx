@@ -1,0 +1,219 @@
+// SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+// SPDX-License-Identifier: BSD-3-Clause
+// Hard cases of ray geometry, sizes and scales, each against the closed form of a constant volume
+// (orcReferenceRenderer.h: rays from vtkCamera's projection matrix, chords from vtkImageData's own
+// index maps; no code shared with the caster): opacity 1 - (1 - alpha)^(chord / unit distance).
+#include "orcReferenceRenderer.h"
+#include "orcTestHelpers.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace
+{
+
+struct Scene
+{
+  vtkSmartPointer<vtkImageData> Volume;
+  vtkSmartPointer<vtkCamera> Camera;
+  int Width = 31, Height = 23;
+  double Alpha = 0.3, Unit = 2.0, Step = 0.0; // Step 0: the caster's default
+};
+
+vtkSmartPointer<vtkImageData> ConstantVolume(int nx, int ny, int nz, double spacing, double origin)
+{
+  const int dims[3] = { nx, ny, nz };
+  vtkSmartPointer<vtkImageData> volume = orctest::MakeVolume(dims, [](int, int, int) { return 5.0; });
+  volume->SetSpacing(spacing, spacing, spacing);
+  volume->SetOrigin(origin, -origin, 0.5 * origin);
+  return volume;
+}
+
+vtkSmartPointer<vtkCamera> FramingCamera(vtkImageData* volume, double azimuth, double elevation, double aspect)
+{
+  auto camera = vtkSmartPointer<vtkCamera>::New();
+  double bounds[6];
+  vtkOctreeRayCaster::ComputeWorldBounds(volume, bounds);
+  vtkOctreeRayCaster::ResetCamera(camera, bounds, aspect);
+  camera->Azimuth(azimuth);
+  camera->Elevation(elevation);
+  camera->OrthogonalizeViewUp();
+  return camera;
+}
+
+struct Outcome
+{
+  double MaxError = 0; // of 255
+  int Hits = 0;        // rays that meet the volume
+};
+
+/// The caster's float RGBA of the constant scene.
+std::vector<float> RenderConstant(const Scene& s)
+{
+  vtkNew<vtkColorTransferFunction> color;
+  color->AddRGBPoint(0.0, 1, 1, 1);
+  color->AddRGBPoint(10.0, 1, 1, 1);
+  vtkNew<vtkPiecewiseFunction> opacity;
+  opacity->AddPoint(0.0, s.Alpha);
+  opacity->AddPoint(10.0, s.Alpha);
+  vtkNew<vtkVolumeProperty> property;
+  property->SetColor(color);
+  property->SetScalarOpacity(opacity);
+  property->SetScalarOpacityUnitDistance(s.Unit);
+  vtkNew<vtkOctreeRayCaster> caster;
+  caster->SetInputData(s.Volume);
+  caster->SetVolumeProperty(property);
+  caster->SetCamera(s.Camera);
+  caster->SetImageSize(s.Width, s.Height);
+  caster->SetSampleDistance(s.Step);
+  caster->EarlyRayTerminationOff();
+  return orctest::RenderRGBA(caster);
+}
+
+/// Render the constant scene and compare every pixel with the closed form.
+Outcome RenderAgainstClosedForm(const Scene& s)
+{
+  const std::vector<float> image = RenderConstant(s);
+  Outcome o;
+  EXPECT_EQ(image.size(), 4u * s.Width * s.Height);
+  if (image.size() != 4u * s.Width * s.Height)
+  {
+    return o;
+  }
+  std::vector<double> exact(image.size(), 0.0);
+  for (int j = 0; j < s.Height; ++j)
+  {
+    for (int i = 0; i < s.Width; ++i)
+    {
+      const orctest::WorldRay ray = orctest::CameraRay(s.Camera, i, j, s.Width, s.Height);
+      double t0, t1, origin[3], direction[3];
+      if (!orctest::Chord(s.Volume, ray, t0, t1, origin, direction))
+      {
+        continue;
+      }
+      ++o.Hits;
+      const double a = 1.0 - std::pow(1.0 - s.Alpha, (t1 - t0) / s.Unit);
+      double* px = &exact[4 * (static_cast<std::size_t>(j) * s.Width + i)];
+      px[0] = px[1] = px[2] = px[3] = a;
+    }
+  }
+  o.MaxError = orctest::Compare(image, exact).Max;
+  return o;
+}
+
+} // namespace
+
+TEST(HardCases, ImagesOfOnePixelAndOfOneRowOrColumn)
+{
+  for (const int* size : { (const int[]){ 1, 1 }, (const int[]){ 1, 4096 }, (const int[]){ 4096, 1 } })
+  {
+    SCOPED_TRACE(testing::Message() << size[0] << " x " << size[1]);
+    Scene s;
+    s.Volume = ConstantVolume(12, 9, 7, 1.0, 0.0);
+    s.Width = size[0];
+    s.Height = size[1];
+    s.Camera = FramingCamera(s.Volume, 20, 10, 1.0); // framed square: the one row or column crosses it
+    s.Camera->SetUseHorizontalViewAngle(s.Width > s.Height); // the view angle along the long side
+    const Outcome o = RenderAgainstClosedForm(s);
+    std::cout << size[0] << " x " << size[1] << ": " << o.Hits << " rays meet the volume, max error "
+              << o.MaxError << " / 255\n";
+    EXPECT_GT(o.Hits, 0);
+    EXPECT_LE(o.MaxError, 0.01);
+  }
+}
+
+TEST(HardCases, CameraInsideTheVolumeAndVolumeBehindTheCamera)
+{
+  Scene s;
+  s.Volume = ConstantVolume(20, 18, 16, 1.0, 0.0);
+  s.Camera = vtkSmartPointer<vtkCamera>::New();
+  s.Camera->SetPosition(8.3, 7.1, 6.2); // inside
+  s.Camera->SetFocalPoint(30, 12, 9);
+  s.Camera->SetViewAngle(70);
+  Outcome o = RenderAgainstClosedForm(s);
+  EXPECT_EQ(o.Hits, s.Width * s.Height); // every ray starts inside
+  EXPECT_LE(o.MaxError, 0.01);
+  s.Camera->SetPosition(40, 9, 8); // outside, looking away from the volume
+  s.Camera->SetFocalPoint(60, 9, 8);
+  o = RenderAgainstClosedForm(s);
+  EXPECT_EQ(o.Hits, 0);
+  EXPECT_LE(o.MaxError, 0.0); // nothing drawn: exactly empty
+}
+
+TEST(HardCases, RaysAlongVoxelFacesAndParallelToAnAxis)
+{
+  // A parallel view straight down x with the image's pixel centres on the inner voxel planes y = j
+  // and z = k: every ray runs along the faces of voxels (and of octree nodes and bricks), parallel to
+  // an axis. (Rays on the box's own faces are left out: there, whether a ray is in or out is decided
+  // by the last bit of its position, in the caster as in the reference.)
+  Scene s;
+  s.Volume = ConstantVolume(9, 11, 7, 1.0, 0.0);
+  s.Width = 9;  // pixel centres at y = 1 .. 9
+  s.Height = 5; // and z = 1 .. 5
+  s.Camera = vtkSmartPointer<vtkCamera>::New();
+  s.Camera->ParallelProjectionOn();
+  s.Camera->SetPosition(-20, 5, 3);
+  s.Camera->SetFocalPoint(0, 5, 3);
+  s.Camera->SetViewUp(0, 0, 1);
+  s.Camera->SetParallelScale(2.5); // half height 2.5: centres at z = 3 +- 2
+  for (double step : { 0.5, 1.0, 0.37 })
+  {
+    s.Step = step;
+    const Outcome o = RenderAgainstClosedForm(s);
+    SCOPED_TRACE(testing::Message() << "step " << step);
+    EXPECT_EQ(o.Hits, s.Width * s.Height);
+    EXPECT_LE(o.MaxError, 0.01);
+  }
+}
+
+TEST(HardCases, TinyHugeAndFarAwayVolumes)
+{
+  // Spacing of 1e-6 and 1e6 world units (the unit distance scaled alike) against the closed form;
+  // then the same scenes moved far from the origin (by 1e7 voxels' widths, camera moved alike) give
+  // the same image: the closed form does not move, and the reference's own rays, from a projection
+  // matrix with entries of 1e13, would not stay exact enough to judge.
+  for (double spacing : { 1e-6, 1.0, 1e6 })
+  {
+    SCOPED_TRACE(testing::Message() << "spacing " << spacing);
+    Scene s;
+    s.Volume = ConstantVolume(10, 8, 6, spacing, 0.0);
+    s.Unit = 2.0 * spacing;
+    s.Camera = FramingCamera(s.Volume, 35, 20, double(s.Width) / s.Height);
+    const Outcome o = RenderAgainstClosedForm(s);
+    std::cout << "spacing " << spacing << ": max error " << o.MaxError << " / 255\n";
+    EXPECT_GT(o.Hits, s.Width * s.Height / 4);
+    EXPECT_LE(o.MaxError, 0.01);
+
+    const std::vector<float> here = RenderConstant(s);
+    const double offset = 1e7 * spacing;
+    Scene far = s;
+    far.Volume = ConstantVolume(10, 8, 6, spacing, offset);
+    far.Camera = vtkSmartPointer<vtkCamera>::New();
+    far.Camera->DeepCopy(s.Camera);
+    const double shift[3] = { offset, -offset, 0.5 * offset }; // as ConstantVolume places it
+    double p[3], f[3];
+    s.Camera->GetPosition(p);
+    s.Camera->GetFocalPoint(f);
+    far.Camera->SetPosition(p[0] + shift[0], p[1] + shift[1], p[2] + shift[2]);
+    far.Camera->SetFocalPoint(f[0] + shift[0], f[1] + shift[1], f[2] + shift[2]);
+    const orctest::ImageError moved = orctest::Compare(RenderConstant(far), here);
+    std::cout << "spacing " << spacing << ", moved by 1e7 voxels: max difference " << moved.Max << " / 255\n";
+    EXPECT_LE(moved.Max, 1.0);
+  }
+}
+
+TEST(HardCases, TheSmallestVolume)
+{
+  Scene s;
+  s.Volume = ConstantVolume(2, 2, 2, 1.0, 0.0);
+  s.Alpha = 0.8;
+  s.Unit = 0.5;
+  for (double azimuth : { 0.0, 33.0 })
+  {
+    s.Camera = FramingCamera(s.Volume, azimuth, 21, double(s.Width) / s.Height);
+    const Outcome o = RenderAgainstClosedForm(s);
+    EXPECT_GT(o.Hits, 0);
+    EXPECT_LE(o.MaxError, 0.01);
+  }
+}
