@@ -176,7 +176,7 @@ TEST(Accuracy, TheCameraClippingRangeCutsTheChordAsTheClosedFormSays)
   }
 }
 
-TEST(Accuracy, SmoothFieldConvergesToFloat64QuadratureAtFirstOrderOrBetter)
+TEST(Accuracy, SmoothFieldConvergesToFloat64QuadratureAtSecondOrder)
 {
   const int dims[3] = { 24, 20, 16 };
   vtkSmartPointer<vtkImageData> volume = MakeOrientedVolume(dims, [](int i, int j, int k) {
@@ -220,7 +220,9 @@ TEST(Accuracy, SmoothFieldConvergesToFloat64QuadratureAtFirstOrderOrBetter)
   {
     const double order = std::log2(errors[k - 1] / errors[k]);
     std::cout << "observed order " << order << "\n";
-    EXPECT_GT(order, 0.8) << "error must fall about linearly (or faster) with the step";
+    // Each sample stands for the middle of its interval (the midpoint rule): second order.
+    EXPECT_GT(order, 1.7) << "the error must fall as the square of the step";
+    EXPECT_LT(order, 2.3) << "faster than second order: the reference is not fine enough";
   }
   EXPECT_LT(errors.back(), 0.25);
 }

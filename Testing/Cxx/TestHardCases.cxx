@@ -217,3 +217,44 @@ TEST(HardCases, TheSmallestVolume)
     EXPECT_LE(o.MaxError, 0.01);
   }
 }
+
+TEST(HardCases, OpacitiesNearZeroAndOne)
+{
+  // Opacity 1e-6 everywhere: a million samples' worth of accumulation must not drift (relative error
+  // of the opacity, not levels, which would hide it); opacity 1 everywhere: every ray that meets the
+  // volume is opaque.
+  Scene s;
+  s.Volume = ConstantVolume(40, 30, 20, 1.0, 0.0);
+  s.Camera = FramingCamera(s.Volume, 30, 15, double(s.Width) / s.Height);
+  s.Alpha = 1e-6;
+  s.Unit = 1.0;
+  s.Step = 0.01; // thousands of samples per ray
+  const std::vector<float> faint = RenderConstant(s);
+  double worst = 0;
+  int hits = 0;
+  for (int j = 0; j < s.Height; ++j)
+  {
+    for (int i = 0; i < s.Width; ++i)
+    {
+      const orctest::WorldRay ray = orctest::CameraRay(s.Camera, i, j, s.Width, s.Height);
+      double t0, t1, o[3], d[3];
+      if (!orctest::Chord(s.Volume, ray, t0, t1, o, d) || t1 - t0 < 1.0)
+      {
+        continue;
+      }
+      ++hits;
+      const double exact = -std::expm1((t1 - t0) / s.Unit * std::log1p(-s.Alpha));
+      const double got = faint[4 * (static_cast<std::size_t>(j) * s.Width + i) + 3];
+      worst = std::max(worst, std::fabs(got - exact) / exact);
+    }
+  }
+  std::cout << "opacity 1e-6 at step 0.01: largest relative error of the opacity " << worst << "\n";
+  EXPECT_GT(hits, s.Width * s.Height / 4);
+  EXPECT_LT(worst, 1e-5); // seen: 8.8e-8
+
+  s.Alpha = 1.0;
+  s.Step = 0.5;
+  const Outcome opaque = RenderAgainstClosedForm(s);
+  EXPECT_GT(opaque.Hits, 0);
+  EXPECT_LE(opaque.MaxError, 0.01);
+}
