@@ -1068,6 +1068,13 @@ std::string vtkOctreeRayCaster::CheckInput(
   {
     scalars->GetFiniteRange(setup.Range, 0); // infinities clamp to its ends (ClampInfinities)
   }
+  if (!std::isfinite(setup.Range[1] - setup.Range[0]))
+  {
+    // Doubles near their limits: the table's scale, entries per scalar unit, would be 0.
+    problem << "The scalar range [" << setup.Range[0] << ", " << setup.Range[1]
+            << "] is too wide to tabulate: its width overflows a double. Rescale the scalars.";
+    return problem.str();
+  }
   if (!(setup.Range[0] <= setup.Range[1])) // every value NaN (or infinite)
   {
     setup.Range[0] = setup.Range[1] = 0.0;

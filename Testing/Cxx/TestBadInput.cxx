@@ -279,3 +279,24 @@ TEST(BadInput, NoArrayChosenRendersTheActiveScalars)
   byName->SetInputArrayToProcess(0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, "missing");
   EXPECT_NE(RenderError(byName).find("no scalars"), std::string::npos);
 }
+
+TEST(BadInput, ARangeWiderThanADoubleIsAnErrorNotAFlatImage)
+{
+  // Values near the limits of double: the range's width overflows, and a table over it would map
+  // every sample to its first entry. A clear error instead of a silently wrong image.
+  const int dims[3] = { 5, 6, 7 };
+  vtkSmartPointer<vtkImageData> extreme = orctest::MakeVolume(dims, [](int i, int, int) {
+    return i % 2 ? 1.5e308 : -1.5e308;
+  }, VTK_DOUBLE);
+  vtkNew<vtkOctreeRayCaster> caster;
+  caster->SetInputData(extreme);
+  caster->SetVolumeProperty(SimpleProperty());
+  EXPECT_NE(RenderError(caster).find("too wide"), std::string::npos);
+  // Near the limits but with a width that fits: rendered.
+  vtkSmartPointer<vtkImageData> large = orctest::MakeVolume(dims, [](int i, int, int) {
+    return i % 2 ? 8e307 : -8e307;
+  }, VTK_DOUBLE);
+  caster->SetInputData(large);
+  caster->SetImageSize(16, 16);
+  EXPECT_EQ(RenderError(caster), "");
+}
