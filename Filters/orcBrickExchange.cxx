@@ -26,7 +26,8 @@ const char* const* RankStatistics::Names()
     "tasks_stolen", "tasks_given", "steal_requests", "bricks_fetched", "bytes_received",
     "bytes_sent", "cache_hits", "cache_misses", "evictions", "peak_brick_bytes", "own_brick_bytes",
     "peak_cache_bytes", "busy_seconds", "idle_seconds", "faulted_tasks", "cpu_seconds",
-    "cpu_planning_seconds", "cpu_march_seconds", "cpu_serving_seconds", "cpu_waiting_seconds" };
+    "cpu_planning_seconds", "cpu_march_seconds", "cpu_serving_seconds", "cpu_waiting_seconds",
+    "image_bytes_sent" };
   return names;
 }
 

@@ -75,6 +75,7 @@ struct OCTREERAYCASTFILTERS_EXPORT RankStatistics
     CpuMarchSeconds,    // of it: marching
     CpuServingSeconds,  // of it: answering other ranks (their bricks, their steals)
     CpuWaitingSeconds,  // of it: the rest (waiting for bricks, steals and the end; receiving)
+    ImageBytesSent,     // the rank's lit pixels sent to the image's gatherer (index and RGBA)
     Count
   };
   double Values[Count] = {};

@@ -291,6 +291,68 @@ std::string CheckGeometry(vtkImageData* input)
   return std::string();
 }
 
+/**
+ * Put the image together on rank 0 (or on every rank): every pixel was computed by exactly one rank
+ * and is 0 on the others, so each rank sends the pixels it lit (index and RGBA; the pixels that stay
+ * 0 need not travel) and the gatherer writes them in place, bit for bit. A rank's share of the lit
+ * pixels travels, not the whole image. Collective; returns the bytes this rank sent.
+ */
+double GatherLitPixels(vtkMPIController* ranks, vtkFloatArray* rgba, bool toAll)
+{
+  const vtkIdType pixels = rgba->GetNumberOfTuples();
+  float* image = rgba->GetPointer(0);
+  std::vector<long long> index;
+  std::vector<float> values;
+  for (vtkIdType p = 0; p < pixels; ++p)
+  {
+    const float* px = image + 4 * p;
+    if (px[0] != 0.0f || px[1] != 0.0f || px[2] != 0.0f || px[3] != 0.0f)
+    {
+      index.push_back(p);
+      values.insert(values.end(), px, px + 4);
+    }
+  }
+  const int count = ranks->GetNumberOfProcesses();
+  const long long mine = static_cast<long long>(index.size());
+  std::vector<long long> lit(static_cast<std::size_t>(count));
+  std::vector<vtkIdType> indexLengths(count), indexOffsets(count), valueLengths(count), valueOffsets(count);
+  if (toAll)
+  {
+    ranks->AllGather(&mine, lit.data(), 1);
+  }
+  else
+  {
+    ranks->Gather(&mine, lit.data(), 1, 0);
+  }
+  vtkIdType total = 0;
+  for (int r = 0; r < count; ++r)
+  {
+    indexLengths[r] = static_cast<vtkIdType>(lit[r]);
+    indexOffsets[r] = total;
+    valueLengths[r] = 4 * indexLengths[r];
+    valueOffsets[r] = 4 * total;
+    total += indexLengths[r];
+  }
+  const bool gathers = toAll || ranks->GetLocalProcessId() == 0;
+  std::vector<long long> allIndex(gathers ? static_cast<std::size_t>(total) : 0);
+  std::vector<float> allValues(gathers ? 4 * static_cast<std::size_t>(total) : 0);
+  if (toAll)
+  {
+    ranks->AllGatherV(index.data(), allIndex.data(), mine, indexLengths.data(), indexOffsets.data());
+    ranks->AllGatherV(values.data(), allValues.data(), 4 * mine, valueLengths.data(), valueOffsets.data());
+  }
+  else
+  {
+    ranks->GatherV(index.data(), allIndex.data(), mine, indexLengths.data(), indexOffsets.data(), 0);
+    ranks->GatherV(values.data(), allValues.data(), 4 * mine, valueLengths.data(), valueOffsets.data(), 0);
+  }
+  for (std::size_t k = 0; k < allIndex.size(); ++k)
+  {
+    std::copy(&allValues[4 * k], &allValues[4 * k] + 4, image + 4 * allIndex[k]);
+  }
+  return static_cast<double>(mine) * (sizeof(long long) + 4 * sizeof(float));
+}
+
 /// The serial octree: leaves in parallel over z, from the whole volume.
 template <typename T>
 bool BuildOctree(vtkOctreeRayCaster::Internals& in, const T* voxels, const int dims[3], int leafSize)
@@ -869,24 +931,13 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
     total += c;
   }
 
-  // 7. With several ranks: every pixel was computed by exactly one rank and is 0 elsewhere, so a
-  //    sum gathers the image exactly. The statistics of every rank go to rank 0.
+  // 7. With several ranks: every pixel was computed by exactly one rank, so each sends only the
+  //    pixels it lit to the gatherer(s). The statistics of every rank go to rank 0.
   const bool holdsImage = !ranks || this->GatherToAll || ranks->GetLocalProcessId() == 0;
   std::vector<double> perRank;
   if (ranks)
   {
-    vtkNew<vtkFloatArray> gathered;
-    gathered->SetNumberOfComponents(4);
-    gathered->SetNumberOfTuples(static_cast<vtkIdType>(pixels));
-    if (this->GatherToAll)
-    {
-      ranks->AllReduce(rgba->GetPointer(0), gathered->GetPointer(0), 4 * pixels, vtkCommunicator::SUM_OP);
-    }
-    else
-    {
-      ranks->Reduce(rgba->GetPointer(0), gathered->GetPointer(0), 4 * pixels, vtkCommunicator::SUM_OP, 0);
-    }
-    std::copy(gathered->GetPointer(0), gathered->GetPointer(0) + 4 * pixels, rgba->GetPointer(0));
+    mine[orc::RankStatistics::ImageBytesSent] = GatherLitPixels(ranks, rgba, this->GatherToAll);
     mine[orc::RankStatistics::Rays] = static_cast<double>(total.Rays);
     mine[orc::RankStatistics::Samples] = static_cast<double>(total.Samples);
     perRank.resize(orc::RankStatistics::Count * static_cast<size_t>(ranks->GetNumberOfProcesses()));

@@ -159,6 +159,14 @@ TEST(Distributed, CTHeadIsBitIdenticalForEveryScheduleAndOrder)
           orctest::Statistic(distributed.Caster, "Tasks"));
         EXPECT_EQ(orctest::Statistic(distributed.Caster, "Total_bricks_fetched"),
           Total(distributed.Caster, "PerRank_bricks_fetched"));
+        // The image travels as its lit pixels, each once (an index and RGBA, 24 bytes).
+        double lit = 0;
+        for (std::size_t p = 0; p < serial.RGBA.size(); p += 4)
+        {
+          lit += serial.RGBA[p] != 0 || serial.RGBA[p + 1] != 0 || serial.RGBA[p + 2] != 0 ||
+              serial.RGBA[p + 3] != 0 ? 1 : 0;
+        }
+        EXPECT_EQ(Total(distributed.Caster, "PerRank_image_bytes_sent"), 24.0 * lit);
       }
     }
   }
