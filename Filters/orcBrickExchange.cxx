@@ -209,7 +209,14 @@ void BrickExchange::HandleMessage(int source, const ExchangeMessage& message)
     case MessageKind::BrickRequest:
       for (int brick : message.Bricks)
       {
-        this->Send(source, EncodeBrickData(brick, this->Store.Find(brick), this->Store.BrickBytes(brick)));
+        const char* voxels = this->Store.Find(brick);
+        if (!voxels) // every own brick is held: this would be a flaw of the store, not of the message
+        {
+          this->Abort("rank " + std::to_string(this->Rank) + " does not hold its own brick " +
+            std::to_string(brick) + ".");
+          return;
+        }
+        this->Send(source, EncodeBrickData(brick, voxels, this->Store.BrickBytes(brick)));
       }
       break;
     case MessageKind::BrickData:
