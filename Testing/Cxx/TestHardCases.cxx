@@ -8,7 +8,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace
 {
@@ -257,4 +259,44 @@ TEST(HardCases, OpacitiesNearZeroAndOne)
   const Outcome opaque = RenderAgainstClosedForm(s);
   EXPECT_GT(opaque.Hits, 0);
   EXPECT_LE(opaque.MaxError, 0.01);
+}
+
+namespace
+{
+template <typename T>
+void FillWith(vtkDataArray* scalars, bool highest)
+{
+  T* values = static_cast<T*>(scalars->GetVoidPointer(0));
+  const T v = highest ? std::numeric_limits<T>::max() : std::numeric_limits<T>::lowest();
+  std::fill(values, values + scalars->GetNumberOfTuples(), v);
+}
+} // namespace
+
+TEST(HardCases, EveryScalarTypeAtItsLimits)
+{
+  // A constant volume at the largest and at the lowest value of each VTK scalar type (64-bit
+  // integers, signed 8-bit, doubles near 1.8e308 included), with a transfer function that gives
+  // every value the same opacity: the closed form, whatever the value's size.
+  for (int type : { VTK_CHAR, VTK_SIGNED_CHAR, VTK_UNSIGNED_CHAR, VTK_SHORT, VTK_UNSIGNED_SHORT,
+         VTK_INT, VTK_UNSIGNED_INT, VTK_LONG, VTK_UNSIGNED_LONG, VTK_LONG_LONG,
+         VTK_UNSIGNED_LONG_LONG, VTK_FLOAT, VTK_DOUBLE })
+  {
+    for (bool highest : { true, false })
+    {
+      SCOPED_TRACE(testing::Message() << vtkImageScalarTypeNameMacro(type) << (highest ? " max" : " lowest"));
+      Scene s;
+      s.Volume = ConstantVolume(9, 8, 7, 1.0, 0.0);
+      vtkSmartPointer<vtkDataArray> typed = vtkSmartPointer<vtkDataArray>::Take(vtkDataArray::CreateDataArray(type));
+      typed->SetNumberOfTuples(s.Volume->GetNumberOfPoints());
+      switch (type)
+      {
+        vtkTemplateMacro(FillWith<VTK_TT>(typed, highest));
+      }
+      s.Volume->GetPointData()->SetScalars(typed);
+      s.Camera = FramingCamera(s.Volume, 25, 15, double(s.Width) / s.Height);
+      const Outcome o = RenderAgainstClosedForm(s);
+      EXPECT_GT(o.Hits, 0);
+      EXPECT_LE(o.MaxError, 0.01);
+    }
+  }
 }
