@@ -57,16 +57,7 @@ TEST(Accuracy, ConstantVolumeMatchesTheClosedFormChordIntegral)
   const int dims[3] = { 20, 14, 9 };
   vtkSmartPointer<vtkImageData> volume = MakeOrientedVolume(dims, [](int, int, int) { return 5.0; });
   const double rgb[3] = { 0.2, 0.6, 0.9 }, alpha = 0.3, unit = 2.3;
-  vtkNew<vtkColorTransferFunction> color;
-  color->AddRGBPoint(0.0, rgb[0], rgb[1], rgb[2]);
-  color->AddRGBPoint(10.0, rgb[0], rgb[1], rgb[2]);
-  vtkNew<vtkPiecewiseFunction> opacity;
-  opacity->AddPoint(0.0, alpha);
-  opacity->AddPoint(10.0, alpha);
-  vtkNew<vtkVolumeProperty> property;
-  property->SetColor(color);
-  property->SetScalarOpacity(opacity);
-  property->SetScalarOpacityUnitDistance(unit);
+  vtkSmartPointer<vtkVolumeProperty> property = orctest::ConstantProperty(rgb, alpha, unit);
 
   const int w = 61, h = 47;
   for (bool parallel : { false, true })
@@ -119,17 +110,8 @@ TEST(Accuracy, TheCameraClippingRangeCutsTheChordAsTheClosedFormSays)
   // the volume and whose far plane cuts off its back: the chord integral over what is left.
   const int dims[3] = { 20, 14, 9 };
   vtkSmartPointer<vtkImageData> volume = MakeOrientedVolume(dims, [](int, int, int) { return 5.0; });
-  const double alpha = 0.3, unit = 2.3;
-  vtkNew<vtkColorTransferFunction> color;
-  color->AddRGBPoint(0.0, 1, 1, 1);
-  color->AddRGBPoint(10.0, 1, 1, 1);
-  vtkNew<vtkPiecewiseFunction> opacity;
-  opacity->AddPoint(0.0, alpha);
-  opacity->AddPoint(10.0, alpha);
-  vtkNew<vtkVolumeProperty> property;
-  property->SetColor(color);
-  property->SetScalarOpacity(opacity);
-  property->SetScalarOpacityUnitDistance(unit);
+  const double white[3] = { 1, 1, 1 }, alpha = 0.3, unit = 2.3;
+  vtkSmartPointer<vtkVolumeProperty> property = orctest::ConstantProperty(white, alpha, unit);
   const int w = 61, h = 47;
   for (bool parallel : { false, true })
   {

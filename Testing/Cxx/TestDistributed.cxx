@@ -76,7 +76,10 @@ Render RenderWith(vtkImageData* volume, vtkVolumeProperty* property, bool serial
 {
   Render r;
   r.Caster = vtkSmartPointer<vtkOctreeRayCaster>::New();
-  r.Caster->SetInputData(volume);
+  if (volume)
+  {
+    r.Caster->SetInputData(volume); // else `configure` connects an input
+  }
   r.Caster->SetVolumeProperty(property);
   r.Caster->SetImageSize(72, 64);
   r.Caster->SetSegmentLength(64);
@@ -88,6 +91,17 @@ Render RenderWith(vtkImageData* volume, vtkVolumeProperty* property, bool serial
   }
   r.RGBA = orctest::RenderRGBA(r.Caster);
   return r;
+}
+
+/// As RenderWith on all ranks, from a reader of `path`: each rank's pipeline reads only its piece.
+Render RenderPieces(const std::string& path, vtkVolumeProperty* property, int brick)
+{
+  vtkNew<vtkXMLImageDataReader> reader;
+  reader->SetFileName(path.c_str());
+  return RenderWith(nullptr, property, false, [&](vtkOctreeRayCaster* c) {
+    c->SetInputConnection(reader->GetOutputPort());
+    c->SetBrickSize(brick);
+  });
 }
 
 void ExpectBitIdentical(const std::vector<float>& a, const std::vector<float>& b)
@@ -177,26 +191,16 @@ TEST(Distributed, EachRankReadsOnlyItsPieceOfTheVolume)
   // A reader, as in pvbatch or orc-render: each rank's pipeline reads one piece, and the bricks
   // are assembled from the pieces by messages.
   const std::string path = orctest::DataDirectory() + "/cthead.vti";
-  vtkNew<vtkXMLImageDataReader> reader;
-  reader->SetFileName(path.c_str());
   vtkSmartPointer<vtkImageData> whole = orctest::ReadDataset("cthead");
   ASSERT_TRUE(whole);
   vtkSmartPointer<vtkVolumeProperty> property = orctest::CTBoneProperty();
   const Render serial = RenderWith(whole, property, true);
   for (int brick : { 32, 13 }) // bricks aligned with the pieces' boundaries or not
   {
-    vtkNew<vtkOctreeRayCaster> caster;
-    caster->SetInputConnection(reader->GetOutputPort());
-    caster->SetVolumeProperty(property);
-    caster->SetImageSize(72, 64);
-    caster->SetSegmentLength(64);
-    caster->GatherToAllOn();
-    caster->SetBrickSize(brick);
-    caster->SetController(Ranks());
-    const std::vector<float> image = orctest::RenderRGBA(caster);
+    const Render pieces = RenderPieces(path, property, brick);
     SCOPED_TRACE(testing::Message() << "ranks " << NumberOfRanks() << " brick " << brick);
-    ExpectBitIdentical(serial.RGBA, image);
-    vtkImageData* piece = vtkImageData::SafeDownCast(caster->GetInputDataObject(0, 0));
+    ExpectBitIdentical(serial.RGBA, pieces.RGBA);
+    vtkImageData* piece = vtkImageData::SafeDownCast(pieces.Caster->GetInputDataObject(0, 0));
     ASSERT_TRUE(piece);
     if (NumberOfRanks() > 1)
     {
@@ -234,18 +238,8 @@ TEST(Distributed, InfinitiesInOneRanksPieceClampToTheRangeAllRanksAgreeOn)
   Ranks()->Barrier();
   vtkSmartPointer<vtkVolumeProperty> property = BlobProperty();
   const Render serial = RenderWith(blobs, property, true);
-  vtkNew<vtkXMLImageDataReader> reader;
-  reader->SetFileName(path.c_str());
-  vtkNew<vtkOctreeRayCaster> caster;
-  caster->SetInputConnection(reader->GetOutputPort());
-  caster->SetVolumeProperty(property);
-  caster->SetImageSize(72, 64);
-  caster->SetSegmentLength(64);
-  caster->GatherToAllOn();
-  caster->SetBrickSize(9);
-  caster->SetController(Ranks());
   SCOPED_TRACE(testing::Message() << "ranks " << NumberOfRanks());
-  ExpectBitIdentical(serial.RGBA, orctest::RenderRGBA(caster));
+  ExpectBitIdentical(serial.RGBA, RenderPieces(path, property, 9).RGBA);
   Ranks()->Barrier();
   if (Rank() == 0)
   {

@@ -53,16 +53,8 @@ struct Outcome
 /// The caster's float RGBA of the constant scene.
 std::vector<float> RenderConstant(const Scene& s)
 {
-  vtkNew<vtkColorTransferFunction> color;
-  color->AddRGBPoint(0.0, 1, 1, 1);
-  color->AddRGBPoint(10.0, 1, 1, 1);
-  vtkNew<vtkPiecewiseFunction> opacity;
-  opacity->AddPoint(0.0, s.Alpha);
-  opacity->AddPoint(10.0, s.Alpha);
-  vtkNew<vtkVolumeProperty> property;
-  property->SetColor(color);
-  property->SetScalarOpacity(opacity);
-  property->SetScalarOpacityUnitDistance(s.Unit);
+  const double white[3] = { 1, 1, 1 };
+  vtkSmartPointer<vtkVolumeProperty> property = orctest::ConstantProperty(white, s.Alpha, s.Unit);
   vtkNew<vtkOctreeRayCaster> caster;
   caster->SetInputData(s.Volume);
   caster->SetVolumeProperty(property);

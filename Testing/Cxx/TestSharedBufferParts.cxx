@@ -4,6 +4,7 @@
 // LRU cache (budget, pinning, recency), the task queue's schedules and stealing, and the camera's rays.
 #include "orcBrickStore.h"
 #include "orcExchangeMessage.h"
+#include "orcMessageReceiver.h"
 #include "orcRayCamera.h"
 #include "orcTaskQueue.h"
 
@@ -266,36 +267,10 @@ TEST(RayCamera, RefusesDegenerateViews)
   EXPECT_FALSE(rays.Configure(view, 0, 4, origin, identity));
 }
 
-namespace
-{
-
-/// Decodes `buffer` as rank 1 of 3 would, for a 40 x 30 x 20 volume of int16 in bricks of 8.
-struct Receiver
-{
-  orc::BrickStore Store;
-  orc::MessageLimits Limits;
-  Receiver()
-  {
-    const int dims[3] = { 40, 30, 20 };
-    orc::BrickLayout layout;
-    layout.Initialize(dims, 8);
-    this->Store.Initialize(layout, 1, 3, 2, 1 << 20);
-    this->Limits.Store = &this->Store;
-    this->Limits.Tasks = 100;
-  }
-  std::string Problem(const std::vector<char>& buffer, orc::ExchangeMessage& message) const
-  {
-    std::string problem;
-    const bool ok = orc::DecodeExchangeMessage(buffer.data(), buffer.size(), this->Limits, message, problem);
-    return ok ? std::string() : problem.empty() ? std::string("(no reason given)") : problem;
-  }
-};
-
-} // namespace
 
 TEST(ExchangeMessage, EveryKindDecodesAsItWasEncoded)
 {
-  Receiver rank1;
+  const orctest::MessageReceiver rank1;
   orc::ExchangeMessage m;
   EXPECT_EQ(rank1.Problem(orc::EncodeBrickRequest({ 1, 4, 7 }), m), "");
   EXPECT_EQ(m.Kind, orc::MessageKind::BrickRequest);
@@ -327,7 +302,7 @@ TEST(ExchangeMessage, EveryKindDecodesAsItWasEncoded)
 
 TEST(ExchangeMessage, MalformedMessagesAreRefusedWithAReason)
 {
-  Receiver rank1;
+  const orctest::MessageReceiver rank1;
   orc::ExchangeMessage m;
   const int bricks = rank1.Store.GetNumberOfBricks();
   const std::vector<char> brickOf2(rank1.Store.BrickBytes(2), 0);

@@ -4,6 +4,7 @@
 // image exactly, opaque geometry in front hides the volume and leaves the rest unchanged, the
 // volume's matrix is honoured, and a new camera re-marches without rebuilding the octree.
 #include "orcTestHelpers.h"
+#include "orcWindowHelpers.h"
 #include "vtkOctreeRayCastVolumeMapper.h"
 
 #include "vtkActor.h"
@@ -52,18 +53,7 @@ struct Scene
   std::vector<int> Shot()
   {
     this->Window->Render();
-    vtkNew<vtkWindowToImageFilter> grab;
-    grab->SetInput(this->Window);
-    grab->SetInputBufferTypeToRGB();
-    grab->ReadFrontBufferOff();
-    grab->Update();
-    vtkDataArray* a = grab->GetOutput()->GetPointData()->GetScalars();
-    std::vector<int> rgb(static_cast<std::size_t>(a->GetNumberOfValues()));
-    for (vtkIdType k = 0; k < a->GetNumberOfValues(); ++k)
-    {
-      rgb[k] = static_cast<int>(a->GetVariantValue(k).ToDouble());
-    }
-    return rgb;
+    return orctest::WindowRGB(this->Window);
   }
 };
 
@@ -77,18 +67,7 @@ std::vector<int> FilterImage(
   caster->SetVolumeProperty(property);
   caster->SetCamera(camera);
   caster->SetImageSize(Width, Height);
-  caster->Update();
-  auto* image =
-    vtkUnsignedCharArray::SafeDownCast(caster->GetOutput()->GetPointData()->GetArray("Image"));
-  std::vector<int> rgb;
-  for (vtkIdType p = 0; p < image->GetNumberOfTuples(); ++p)
-  {
-    for (int c = 0; c < 3; ++c)
-    {
-      rgb.push_back(image->GetValue(4 * p + c));
-    }
-  }
-  return rgb;
+  return orctest::CasterRGB(caster);
 }
 
 int LargestDifference(const std::vector<int>& a, const std::vector<int>& b)

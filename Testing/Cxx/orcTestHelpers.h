@@ -93,6 +93,24 @@ inline vtkSmartPointer<vtkVolumeProperty> RandomProperty(std::mt19937& rng, doub
 }
 
 /// The ct-bone transfer function (after 3D Slicer's "CT-Bone"), on Hounsfield units.
+/// One colour and one opacity for every scalar (points at 0 and 10, clamped beyond): the transfer
+/// function of the closed-form tests, whose volumes are constant.
+inline vtkSmartPointer<vtkVolumeProperty> ConstantProperty(
+  const double rgb[3], double alpha, double unitDistance)
+{
+  vtkNew<vtkColorTransferFunction> color;
+  color->AddRGBPoint(0.0, rgb[0], rgb[1], rgb[2]);
+  color->AddRGBPoint(10.0, rgb[0], rgb[1], rgb[2]);
+  vtkNew<vtkPiecewiseFunction> opacity;
+  opacity->AddPoint(0.0, alpha);
+  opacity->AddPoint(10.0, alpha);
+  auto property = vtkSmartPointer<vtkVolumeProperty>::New();
+  property->SetColor(color);
+  property->SetScalarOpacity(opacity);
+  property->SetScalarOpacityUnitDistance(unitDistance);
+  return property;
+}
+
 inline vtkSmartPointer<vtkVolumeProperty> CTBoneProperty()
 {
   vtkNew<vtkColorTransferFunction> color;

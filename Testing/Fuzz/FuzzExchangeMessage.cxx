@@ -6,6 +6,7 @@
 // buffer is read, and the checks below that the limits hold.
 #include "orcBrickStore.h"
 #include "orcExchangeMessage.h"
+#include "orcMessageReceiver.h"
 
 #include <cstdint>
 #include <cstdlib>
@@ -13,22 +14,6 @@
 
 namespace
 {
-
-/// The receiver: rank 1 of 3, a 40 x 30 x 20 volume of int16 in bricks of 8 (60 bricks), 100 tasks.
-struct Receiver
-{
-  orc::BrickStore Store;
-  orc::MessageLimits Limits;
-  Receiver()
-  {
-    const int dims[3] = { 40, 30, 20 };
-    orc::BrickLayout layout;
-    layout.Initialize(dims, 8);
-    this->Store.Initialize(layout, 1, 3, 2, 1 << 20);
-    this->Limits.Store = &this->Store;
-    this->Limits.Tasks = 100;
-  }
-};
 
 void Require(bool condition)
 {
@@ -42,7 +27,7 @@ void Require(bool condition)
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size)
 {
-  static const Receiver receiver;
+  static const orctest::MessageReceiver receiver; // rank 1 of 3, 60 bricks, 100 tasks
   const std::string copy(reinterpret_cast<const char*>(data), size); // exactly `size` bytes on the heap
   orc::ExchangeMessage message;
   std::string problem;

@@ -178,23 +178,10 @@ class ParaViewPlugin(unittest.TestCase):
         self.assertGreater(warmth(turned) - warmth(preset), 10, "the preset changed no colour")
 
     def test_gui_loads_applies_and_shows(self):
-        config = os.path.join(A.work, "config", "ParaView")
-        os.makedirs(config, exist_ok=True)
-        with open(os.path.join(config, "ParaView5.11.0.ini"), "w") as f:
-            f.write("[General]\nGeneralSettings.ShowWelcomeDialog=0\n")
-        report, shot = os.path.join(A.work, "gui.json"), os.path.join(A.work, "gui.png")
-        for path in (report, shot):
-            if os.path.exists(path):
-                os.remove(path)
-        env = paraview_env(XDG_CONFIG_HOME=os.path.dirname(config), ORC_PLUGIN=A.plugin,
-                           ORC_VOLUME=os.path.join(A.data, "cthead.vti"), ORC_SCREENSHOT=shot, ORC_REPORT=report)
-        result = subprocess.run([A.paraview,
-                                 f"--script={os.path.join(A.examples, 'gui_show_filter.py')}", "--exit"],
-                                capture_output=True, text=True, env=env, timeout=300)
-        self.assertEqual(result.returncode, 0, result.stdout + result.stderr)
-        with open(report) as f:
-            facts = json.load(f)
-        self.assertNotIn("error", facts)
+        shot = os.path.join(A.work, "gui.png")
+        if os.path.exists(shot):
+            os.remove(shot)
+        facts = self.run_gui("gui_show_filter.py", ORC_SCREENSHOT=shot)
         self.assertTrue(facts["plugin_loaded"])
         self.assertEqual(facts["label"], "Octree Ray Cast")
         self.assertEqual(facts["dimensions"], [0, 399, 0, 399, 0, 0])
