@@ -100,11 +100,13 @@ bool vtkOctreeRayCastVolumeMapper::WindowAsksToAbort()
 //------------------------------------------------------------------------------
 void vtkOctreeRayCastVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volume)
 {
+  // Information only: the caster updates the input itself, to its own piece on each process (an
+  // update here would read the whole extent first).
   if (this->GetInputAlgorithm())
   {
-    this->GetInputAlgorithm()->Update();
+    this->GetInputAlgorithm()->UpdateInformation();
   }
-  vtkImageData* input = vtkImageData::SafeDownCast(this->GetInput());
+  vtkImageData* input = vtkImageData::SafeDownCast(this->GetInputDataObject(0, 0));
   if (!input || !volume->GetProperty())
   {
     vtkErrorMacro("Nothing to render: the mapper needs image data as input and the volume a property.");
@@ -197,6 +199,10 @@ void vtkOctreeRayCastVolumeMapper::SelectCasterScalars()
   }
   else if ((pointField || cellField) && this->ArrayAccessMode == VTK_GET_ARRAY_BY_ID)
   {
+    if (this->GetInputAlgorithm())
+    {
+      this->GetInputAlgorithm()->Update(); // the id names an array of the data, not of its information
+    }
     vtkDataSet* input = this->GetInput();
     vtkDataSetAttributes* data = cellField
       ? static_cast<vtkDataSetAttributes*>(input->GetCellData())
@@ -228,7 +234,23 @@ double* vtkOctreeRayCastVolumeMapper::GetBounds()
   {
     return this->Superclass::GetBounds();
   }
-  vtkOctreeRayCaster::ComputeWorldBounds(input, whole, this->Bounds);
+  // The geometry as the pipeline's information gives it (the data object holds it only once it has
+  // executed, and the renderer asks for bounds before the first render).
+  vtkNew<vtkImageData> geometry;
+  geometry->CopyStructure(input);
+  if (info->Has(vtkDataObject::ORIGIN()))
+  {
+    geometry->SetOrigin(info->Get(vtkDataObject::ORIGIN()));
+  }
+  if (info->Has(vtkDataObject::SPACING()))
+  {
+    geometry->SetSpacing(info->Get(vtkDataObject::SPACING()));
+  }
+  if (info->Has(vtkDataObject::DIRECTION()))
+  {
+    geometry->SetDirectionMatrix(info->Get(vtkDataObject::DIRECTION()));
+  }
+  vtkOctreeRayCaster::ComputeWorldBounds(geometry, whole, this->Bounds);
   return this->Bounds;
 }
 
@@ -237,16 +259,7 @@ void vtkOctreeRayCastVolumeMapper::SetUpCamera(vtkRenderer* renderer, vtkVolume*
 {
   // The renderer's camera as it is, and the volume placed in the world by its matrix: the caster
   // folds the matrix into the volume's index-to-world map, so any affine matrix is exact.
-  vtkCamera* camera = renderer->GetActiveCamera();
-  vtkCamera* local = this->LocalCamera;
-  local->SetPosition(camera->GetPosition());
-  local->SetFocalPoint(camera->GetFocalPoint());
-  local->SetViewUp(camera->GetViewUp());
-  local->SetViewAngle(camera->GetViewAngle());
-  local->SetUseHorizontalViewAngle(camera->GetUseHorizontalViewAngle());
-  local->SetParallelProjection(camera->GetParallelProjection());
-  local->SetParallelScale(camera->GetParallelScale());
-  local->SetClippingRange(camera->GetClippingRange());
+  this->LocalCamera->DeepCopy(renderer->GetActiveCamera());
   this->VolumeMatrix->DeepCopy(volume->GetMatrix());
   this->Caster->SetVolumeMatrix(this->VolumeMatrix);
 }

@@ -4,9 +4,12 @@
 // reads only its piece of the CT head and renders the same view collectively; rank 0's window shows
 // the serial filter's image, and the other ranks' windows stay empty. Exit 0 only if every rank agrees.
 #include "orcTestHelpers.h"
+#include "orcWindowHelpers.h"
 #include "vtkOctreeRayCastVolumeMapper.h"
 
+#include "vtkCallbackCommand.h"
 #include "vtkCamera.h"
+#include "vtkCommand.h"
 #include "vtkInformation.h"
 #include "vtkMPIController.h"
 #include "vtkRenderWindow.h"
@@ -17,6 +20,7 @@
 #include "vtkWindowToImageFilter.h"
 #include "vtkXMLImageDataReader.h"
 
+#include <cmath>
 #include <cstdlib>
 #include <iostream>
 #include <vector>
@@ -25,22 +29,6 @@ namespace
 {
 
 constexpr int Width = 160, Height = 128;
-
-std::vector<int> WindowRGB(vtkRenderWindow* window)
-{
-  vtkNew<vtkWindowToImageFilter> grab;
-  grab->SetInput(window);
-  grab->SetInputBufferTypeToRGB();
-  grab->ReadFrontBufferOff();
-  grab->Update();
-  vtkDataArray* a = grab->GetOutput()->GetPointData()->GetScalars();
-  std::vector<int> rgb(static_cast<std::size_t>(a->GetNumberOfValues()));
-  for (vtkIdType k = 0; k < a->GetNumberOfValues(); ++k)
-  {
-    rgb[k] = static_cast<int>(a->GetComponent(k / 3, k % 3));
-  }
-  return rgb;
-}
 
 /// The serial filter's image of the same view (one process, the whole volume): RGB, row 0 at the bottom.
 std::vector<int> SerialImage(vtkVolumeProperty* property, vtkCamera* camera)
@@ -53,17 +41,7 @@ std::vector<int> SerialImage(vtkVolumeProperty* property, vtkCamera* camera)
   caster->SetCamera(camera);
   caster->SetClipToCameraRange(true);
   caster->SetImageSize(Width, Height);
-  caster->Update();
-  auto* image = vtkUnsignedCharArray::SafeDownCast(caster->GetOutput()->GetPointData()->GetArray("Image"));
-  std::vector<int> rgb;
-  for (vtkIdType p = 0; p < image->GetNumberOfTuples(); ++p)
-  {
-    for (int c = 0; c < 3; ++c)
-    {
-      rgb.push_back(image->GetValue(4 * p + c));
-    }
-  }
-  return rgb;
+  return orctest::CasterRGB(caster);
 }
 
 /// Render and check this rank's part; the problems found ("" if none).
@@ -86,21 +64,42 @@ std::string RenderAndCheck(vtkMPIController* controller)
   window->SetMultiSamples(0);
   window->SetSize(Width, Height);
   window->AddRenderer(renderer);
+  int reads = 0;
+  vtkNew<vtkCallbackCommand> countReads;
+  countReads->SetClientData(&reads);
+  countReads->SetCallback([](vtkObject*, unsigned long, void* n, void*) { ++*static_cast<int*>(n); });
+  reader->AddObserver(vtkCommand::EndEvent, countReads);
   reader->UpdateInformation();
+  std::string problems;
+  // Before anything is read, the mapper's bounds are the whole volume's, from the information.
+  double whole[6], bounds[6];
+  vtkOctreeRayCaster::ComputeWorldBounds(orctest::ReadDataset("cthead"), whole);
+  mapper->GetBounds(bounds);
+  for (int k = 0; k < 6; ++k)
+  {
+    if (std::abs(bounds[k] - whole[k]) > 1e-9 * (1.0 + std::abs(whole[k])))
+    {
+      problems += " the mapper's bounds are not the whole volume's;";
+      break;
+    }
+  }
   renderer->ResetCamera(); // from the whole volume's bounds (the mapper's), the same on every rank
   renderer->GetActiveCamera()->Azimuth(25);
   renderer->GetActiveCamera()->Elevation(10);
   renderer->ResetCameraClippingRange();
   window->Render();
-  const std::vector<int> shot = WindowRGB(window);
+  const std::vector<int> shot = orctest::WindowRGB(window);
 
-  std::string problems;
-  int whole[6], piece[6];
-  reader->GetOutputInformation(0)->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), whole);
+  int wholeExtent[6], piece[6];
+  reader->GetOutputInformation(0)->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), wholeExtent);
   reader->GetOutput()->GetExtent(piece);
-  if (std::equal(whole, whole + 6, piece))
+  if (std::equal(wholeExtent, wholeExtent + 6, piece))
   {
     problems += " this rank read the whole volume, not its piece;";
+  }
+  if (reads != 1)
+  {
+    problems += " the reader ran " + std::to_string(reads) + " times for one frame, not once (its piece);";
   }
   if (rank == 0)
   {
