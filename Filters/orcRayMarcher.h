@@ -354,6 +354,8 @@ public:
   }
 
 private:
+  using Batch = ClassifiedSamples<SampleValue<T>>; // what the classifier hands over
+
   /// The ray's chord through the volume and where its samples sit on it.
   struct Chord
   {
@@ -756,13 +758,13 @@ private:
   bool ClassifyAndComposite(const SampleRun& run, std::int64_t& k, std::int64_t last, Composite& s) const
   {
     // Batches grow from one vector to MaxSamples: samples classified past the termination are wasted.
-    ClassifiedSamples batch;
+    Batch batch;
     int batchSize = this->Lanes;
     const bool litHere = this->Shaded && !SampledInSinglePrecision<T>();
     while (k <= last)
     {
       const int count = static_cast<int>(std::min<std::int64_t>(batchSize, last - k + 1));
-      batchSize = std::min(2 * batchSize, static_cast<int>(ClassifiedSamples::MaxSamples));
+      batchSize = std::min(2 * batchSize, static_cast<int>(Batch::MaxSamples));
       ClassifySamples<T>(run, k, count, batch);
       const int used = litHere ? this->CompositeLitBatch(run, k, count, batch, s)
                                : this->CompositeBatch(count, batch, s);
@@ -775,11 +777,17 @@ private:
     return false;
   }
 
-  /// Composite a classified batch in order; -(samples used) if the ray finished in it, else count.
-  int CompositeBatch(int count, const ClassifiedSamples& batch, Composite& s) const
+  /**
+   * Composite a classified batch in order; -(samples used) if the ray finished in it, else count.
+   * Only the samples with opacity are visited: one of opacity 0 leaves colour and transmittance
+   * exactly as they are, and cannot finish the ray (only a change of transmittance can).
+   */
+  int CompositeBatch(int count, const Batch& batch, Composite& s) const
   {
-    for (int j = 0; j < count; ++j)
+    std::uint32_t lit = batch.Lit & (count < 32 ? (std::uint32_t(1) << count) - 1 : ~std::uint32_t(0));
+    for (; lit != 0; lit &= lit - 1)
     {
+      const int j = __builtin_ctz(lit);
       if (CompositeSample(s, batch.Alpha[j], batch.Red[j], batch.Green[j], batch.Blue[j],
             this->Settings.TerminationOpacity))
       {
@@ -795,10 +803,9 @@ private:
    * samples used, which are independent of each other and so overlap in the processor, and their
    * colours. Samples past the termination are never lit.
    */
-  int CompositeLitBatch(const SampleRun& run, std::int64_t k, int count, ClassifiedSamples& batch,
-    Composite& s) const
+  int CompositeLitBatch(const SampleRun& run, std::int64_t k, int count, Batch& batch, Composite& s) const
   {
-    double weight[ClassifiedSamples::MaxSamples];
+    double weight[Batch::MaxSamples];
     int used = count;
     bool finished = false;
     for (int j = 0; j < count && !finished; ++j)
@@ -819,9 +826,9 @@ private:
         LocateInVolume(run.Origin, run.Direction, t, run.Upper, run.LastCell, cell, place);
         double rgb[3] = { batch.Red[j], batch.Green[j], batch.Blue[j] };
         this->LightWide(cell, place, rgb);
-        batch.Red[j] = rgb[0];
-        batch.Green[j] = rgb[1];
-        batch.Blue[j] = rgb[2];
+        batch.Red[j] = static_cast<SampleValue<T>>(rgb[0]); // double here: T is not sampled in float
+        batch.Green[j] = static_cast<SampleValue<T>>(rgb[1]);
+        batch.Blue[j] = static_cast<SampleValue<T>>(rgb[2]);
       }
     }
     for (int j = 0; j < used; ++j)

@@ -31,6 +31,16 @@ HWY_INLINE hn::Vec<DI> CornerIndex(DI di, const SampleRun& run, const hn::Vec<DI
       hn::Mul(local(2), hn::Set(di, static_cast<std::int32_t>(run.SliceStride)))));
 }
 
+/// Record which lanes j, j + 1, ... of `alpha` have opacity above 0, in out.Lit.
+template <class D>
+HWY_INLINE void RecordLitLanes(D d, hn::Vec<D> alpha, int j, ClassifiedSamples<hn::TFromD<D>>& out)
+{
+  std::uint8_t bits[8] = {};
+  hn::StoreMaskBits(d, hn::Gt(alpha, hn::Zero(d)), bits);
+  const std::uint32_t lanes = static_cast<std::uint32_t>(bits[0]) | (static_cast<std::uint32_t>(bits[1]) << 8);
+  out.Lit |= lanes << j;
+}
+
 /**
  * The points of samples k, k + 1, ... (one per lane of d), clamped into the volume, their cells and
  * their places in the cells: LocateInVolume, across lanes.
@@ -145,7 +155,7 @@ HWY_INLINE void ReadCorners(D d, DI di, const SampleRun& run, hn::Vec<DI> index,
   {
     const std::ptrdiff_t offsets[8] = { 0, 1, sy, sy + 1, sz, sz + 1, sz + sy, sz + sy + 1 };
     const T* voxels = static_cast<const T*>(run.Voxels);
-    HWY_ALIGN double lanes[8][ClassifiedSamples::MaxSamples];
+    HWY_ALIGN double lanes[8][ClassifiedSamples<double>::MaxSamples];
     const int n = static_cast<int>(hn::Lanes(d));
     for (int l = 0; l < n; ++l)
     {
@@ -168,15 +178,16 @@ HWY_INLINE void ReadCorners(D d, DI di, const SampleRun& run, hn::Vec<DI> index,
  * colour between the two table entries around it.
  */
 template <typename T>
-void Classify(const SampleRun& run, std::int64_t first, int count, ClassifiedSamples& out)
+void Classify(const SampleRun& run, std::int64_t first, int count, ClassifiedSamples<double>& out)
 {
   const hn::ScalableTag<double> d;
   const hn::Rebind<std::int32_t, decltype(d)> di;
   const int lanes = static_cast<int>(hn::Lanes(d));
   const int used = (count + lanes - 1) / lanes * lanes; // whole vectors; the extra lanes are unused
   const auto zero = hn::Zero(d);
+  out.Lit = 0;
   const auto lerp = [](auto a, auto b, auto f) { return hn::Add(a, hn::Mul(f, hn::Sub(b, a))); };
-  HWY_ALIGN std::int32_t cornerIndex[ClassifiedSamples::MaxSamples];
+  HWY_ALIGN std::int32_t cornerIndex[ClassifiedSamples<double>::MaxSamples];
   for (int j = 0; j < used; j += lanes)
   {
     // The point, its cell and its place in the cell.
@@ -218,6 +229,7 @@ void Classify(const SampleRun& run, std::int64_t first, int count, ClassifiedSam
     };
     const auto alpha = between(3);
     hn::Store(alpha, d, out.Alpha + j);
+    RecordLitLanes(d, alpha, j, out);
     double* const colours[3] = { out.Red, out.Green, out.Blue };
     if (hn::AllTrue(d, hn::Eq(alpha, zero)))
     {
@@ -361,7 +373,7 @@ HWY_INLINE void LightLanes(DF df, DI di, const SampleRun& run, hn::Vec<DI> index
     }
     else
     {
-      HWY_ALIGN float lanes[ClassifiedSamples::MaxSamples];
+      HWY_ALIGN float lanes[ClassifiedSamples<float>::MaxSamples];
       hn::Store(facing, df, lanes);
       for (std::size_t i = 0; i < hn::Lanes(df); ++i)
       {
@@ -385,7 +397,7 @@ HWY_INLINE void LightLanes(DF df, DI di, const SampleRun& run, hn::Vec<DI> index
  */
 template <typename T, class DF>
 HWY_INLINE void ClassifyNarrowVector(
-  DF df, const SampleRun& run, std::int64_t first, int j, ClassifiedSamples& out)
+  DF df, const SampleRun& run, std::int64_t first, int j, ClassifiedSamples<float>& out)
 {
   const hn::RebindToSigned<DF> di;
   const hn::Half<DF> dfh;
@@ -439,18 +451,16 @@ HWY_INLINE void ClassifyNarrowVector(
     const auto above = hn::GatherIndex(df, run.Entries, hn::Add(entry, hn::Set(di, c + 4)));
     return hn::IfThenZeroElse(empty, lerp(below, above, f));
   };
-  const auto store = [&](hn::Vec<DF> w, double* to) {
-    hn::Store(hn::PromoteTo(dd, hn::LowerHalf(dfh, w)), dd, to + j);
-    hn::Store(hn::PromoteTo(dd, hn::UpperHalf(dfh, w)), dd, to + j + halfLanes);
-  };
+  const auto store = [&](hn::Vec<DF> w, float* to) { hn::Store(w, df, to + j); };
   const auto alpha = between(3);
   store(alpha, out.Alpha);
-  double* const colours[3] = { out.Red, out.Green, out.Blue };
+  RecordLitLanes(df, alpha, j, out);
+  float* const colours[3] = { out.Red, out.Green, out.Blue };
   if (hn::AllTrue(df, hn::Eq(alpha, zero)))
   {
     // No lane has any opacity (as in the empty parts of a translucent leaf): the colour of a sample
     // of opacity 0 is never used.
-    for (double* colour : colours)
+    for (float* colour : colours)
     {
       store(zero, colour);
     }
@@ -474,8 +484,9 @@ HWY_INLINE void ClassifyNarrowVector(
  * gathers cost half as much.
  */
 template <typename T>
-void ClassifyNarrow(const SampleRun& run, std::int64_t first, int count, ClassifiedSamples& out)
+void ClassifyNarrow(const SampleRun& run, std::int64_t first, int count, ClassifiedSamples<float>& out)
 {
+  out.Lit = 0;
 #if HWY_TARGET == HWY_SCALAR
   // One lane: the scalar arithmetic itself.
   const T* voxels = static_cast<const T*>(run.Voxels);
@@ -504,6 +515,7 @@ void ClassifyNarrow(const SampleRun& run, std::int64_t first, int count, Classif
     out.Green[j] = rgba[1];
     out.Blue[j] = rgba[2];
     out.Alpha[j] = rgba[3];
+    out.Lit |= rgba[3] > 0.0f ? std::uint32_t(1) << j : 0;
   }
 #else
   const hn::ScalableTag<float> df;
@@ -522,18 +534,26 @@ void ClassifyNarrow(const SampleRun& run, std::int64_t first, int count, Classif
 #endif
 }
 
+/// Single precision for the types it holds exactly (and floats), double for the others.
+template <typename T>
+void ClassifyIn(const SampleRun& run, std::int64_t first, int count, ClassifiedSamples<SampleValue<T>>& out)
+{
+  if constexpr (SampledInSinglePrecision<T>())
+  {
+    ClassifyNarrow<T>(run, first, count, out);
+  }
+  else
+  {
+    Classify<T>(run, first, count, out);
+  }
+}
+
 // One entry point per VTK scalar type, for HWY_EXPORT (which takes names, not templates).
 #define ORC_CLASSIFIER_ENTRY(Name, Type)                                                           \
-  void Name(const SampleRun& run, std::int64_t first, int count, ClassifiedSamples& out)         \
+  void Name(const SampleRun& run, std::int64_t first, int count,                                 \
+    ClassifiedSamples<SampleValue<Type>>& out)                                                     \
   {                                                                                                \
-    if constexpr (SampledInSinglePrecision<Type>())                                                \
-    {                                                                                              \
-      ClassifyNarrow<Type>(run, first, count, out);                                                \
-    }                                                                                              \
-    else                                                                                           \
-    {                                                                                              \
-      Classify<Type>(run, first, count, out);                                                      \
-    }                                                                                              \
+    ClassifyIn<Type>(run, first, count, out);                                                      \
   }
 ORC_CLASSIFIER_ENTRY(ClassifyChar, char)
 ORC_CLASSIFIER_ENTRY(ClassifySignedChar, signed char)
@@ -587,7 +607,7 @@ HWY_EXPORT(TheseLanes);
 #define ORC_CLASSIFIER_DISPATCH(Name, Type)                                                        \
   template <>                                                                                      \
   void ClassifySamples<Type>(                                                                      \
-    const SampleRun& run, std::int64_t first, int count, ClassifiedSamples& out)                  \
+    const SampleRun& run, std::int64_t first, int count, ClassifiedSamples<SampleValue<Type>>& out) \
   {                                                                                                \
     HWY_DYNAMIC_DISPATCH(Name)(run, first, count, out);                                            \
   }

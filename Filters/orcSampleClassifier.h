@@ -67,16 +67,6 @@ struct SampleRun
   const LightingTerms<float>* Lighting = nullptr;
 };
 
-/// Classified samples: opacity and colour of up to MaxSamples samples.
-struct ClassifiedSamples
-{
-  static constexpr int MaxSamples = 16;
-  alignas(64) double Alpha[MaxSamples];
-  alignas(64) double Red[MaxSamples];
-  alignas(64) double Green[MaxSamples];
-  alignas(64) double Blue[MaxSamples];
-};
-
 /**
  * The point at t on a ray (index space), clamped into the volume [0, upper]: its cell (clamped to
  * lastCell) and its place in the cell. The march and the classifier's scalar lanes both call this, and
@@ -107,6 +97,25 @@ constexpr bool SampledInSinglePrecision()
 {
   return (std::is_integral<T>::value && sizeof(T) <= 2) || std::is_same<T, float>::value;
 }
+
+/**
+ * The precision a sample of T voxels is interpolated and classified in (SampledInSinglePrecision):
+ * float or double. Classified samples are handed over in it, and widened exactly where composited.
+ */
+template <typename T>
+using SampleValue = std::conditional_t<SampledInSinglePrecision<T>(), float, double>;
+
+/// Classified samples: opacity and colour of up to MaxSamples samples, and which have opacity.
+template <typename V>
+struct ClassifiedSamples
+{
+  static constexpr int MaxSamples = 16;
+  std::uint32_t Lit; // bit j: sample j has opacity above 0 (the only ones that change a composite)
+  alignas(64) V Alpha[MaxSamples];
+  alignas(64) V Red[MaxSamples];
+  alignas(64) V Green[MaxSamples];
+  alignas(64) V Blue[MaxSamples];
+};
 
 /**
  * One sample in single precision, as the classifier's lanes compute it (the scalar march calls this
@@ -151,7 +160,8 @@ inline bool SampleInSinglePrecision(const T* v, std::ptrdiff_t sy, std::ptrdiff_
  * colour 0. T is the voxels' type, one of VTK's scalar types.
  */
 template <typename T>
-void ClassifySamples(const SampleRun& run, std::int64_t first, int count, ClassifiedSamples& out);
+void ClassifySamples(
+  const SampleRun& run, std::int64_t first, int count, ClassifiedSamples<SampleValue<T>>& out);
 
 /// How many samples the classifier takes in one vector, on the instruction set it runs on now.
 OCTREERAYCASTFILTERS_EXPORT int ClassifierLanes();
