@@ -21,7 +21,8 @@ void TransferFunctionTable::Build(const float* rgb, const float* opacity, int n,
   for (int i = 0; i < n; ++i)
   {
     const double alpha = std::min(1.0, std::max(0.0, static_cast<double>(opacity[i])));
-    const double corrected = alpha >= 1.0 ? 1.0 : 1.0 - std::pow(1.0 - alpha, exponent);
+    // 1 - (1 - alpha)^exponent, in a form that keeps a faint opacity's relative precision.
+    const double corrected = alpha >= 1.0 ? 1.0 : -std::expm1(exponent * std::log1p(-alpha));
     float* entry = &this->Entries[4 * static_cast<size_t>(i)];
     entry[0] = rgb[3 * i];
     entry[1] = rgb[3 * i + 1];

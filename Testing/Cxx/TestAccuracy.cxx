@@ -66,14 +66,7 @@ TEST(Accuracy, ConstantVolumeMatchesTheClosedFormChordIntegral)
     {
       SCOPED_TRACE(testing::Message() << (parallel ? "parallel" : "perspective") << ", step " << step);
       vtkSmartPointer<vtkCamera> camera = ObliqueCamera(volume, parallel, double(w) / h);
-      vtkNew<vtkOctreeRayCaster> caster;
-      caster->SetInputData(volume);
-      caster->SetVolumeProperty(property);
-      caster->SetCamera(camera);
-      caster->SetImageSize(w, h);
-      caster->SetSampleDistance(step);
-      caster->EarlyRayTerminationOff();
-      const std::vector<float> image = orctest::RenderRGBA(caster);
+      const std::vector<float> image = orctest::RenderScene(volume, property, camera, w, h, step);
       ASSERT_EQ(image.size(), 4u * w * h);
 
       std::vector<double> exact(image.size(), 0.0);
@@ -187,14 +180,8 @@ TEST(Accuracy, SmoothFieldConvergesToFloat64QuadratureAtSecondOrder)
   std::vector<double> errors;
   for (double fraction : { 1.0, 0.5, 0.25, 0.125 })
   {
-    vtkNew<vtkOctreeRayCaster> caster;
-    caster->SetInputData(volume);
-    caster->SetVolumeProperty(property);
-    caster->SetCamera(camera);
-    caster->SetImageSize(w, h);
-    caster->SetSampleDistance(fraction * voxel);
-    caster->EarlyRayTerminationOff();
-    const orctest::ImageError e = orctest::Compare(orctest::RenderRGBA(caster), reference);
+    const orctest::ImageError e =
+      orctest::Compare(orctest::RenderScene(volume, property, camera, w, h, fraction * voxel), reference);
     std::cout << "step " << fraction << " voxel: RMSE " << e.RMSE << ", max " << e.Max << " / 255\n";
     errors.push_back(e.RMSE);
   }
@@ -207,4 +194,53 @@ TEST(Accuracy, SmoothFieldConvergesToFloat64QuadratureAtSecondOrder)
     EXPECT_LT(order, 2.3) << "faster than second order: the reference is not fine enough";
   }
   EXPECT_LT(errors.back(), 0.25);
+}
+
+TEST(Accuracy, EarlyTerminationStaysWithinItsBound)
+{
+  // A ray stops once its opacity reaches the threshold A, so what it leaves out is at most its
+  // transmittance then, 1 - A, times a colour of at most 1: every channel of the float image is
+  // within 1 - A of the image without early termination (the default A = 1 - 2^-9 keeps that under
+  // half a level of 255). On the real CT head with the skin-and-bone transfer function, whose rays
+  // cross long translucent stretches before they stop.
+  vtkSmartPointer<vtkImageData> head = orctest::ReadDataset("cthead");
+  ASSERT_TRUE(head) << "run Data/fetch_data.py first (data folder " << orctest::DataDirectory() << ")";
+  vtkSmartPointer<vtkVolumeProperty> property = orctest::CTBoneProperty();
+  property->GetScalarOpacity(0)->AddPoint(-500, 0.0);
+  property->GetScalarOpacity(0)->AddPoint(-100, 0.05); // a skin
+  property->GetScalarOpacity(0)->AddPoint(100, 0.0);
+  const auto render = [&](bool early, double threshold, double* terminated) {
+    vtkNew<vtkOctreeRayCaster> caster;
+    caster->SetInputData(head);
+    caster->SetVolumeProperty(property);
+    caster->SetImageSize(96, 96);
+    caster->SetEarlyRayTermination(early);
+    caster->SetEarlyRayTerminationThreshold(threshold);
+    std::vector<float> image = orctest::RenderRGBA(caster);
+    if (terminated)
+    {
+      *terminated = orctest::Statistic(caster, "EarlyTerminations");
+    }
+    return image;
+  };
+  const std::vector<float> whole = render(false, 1.0, nullptr);
+  for (const double threshold : { 0.5, 0.9, 0.99, 1.0 - 1.0 / 512 })
+  {
+    double terminated = 0;
+    const std::vector<float> early = render(true, threshold, &terminated);
+    ASSERT_EQ(early.size(), whole.size());
+    double worst = 0;
+    for (std::size_t k = 0; k < whole.size(); ++k)
+    {
+      worst = std::max(worst, std::fabs(double(early[k]) - double(whole[k])));
+    }
+    std::cout << "termination at opacity " << threshold << ": " << terminated
+              << " rays stopped early, largest difference " << worst << " (bound " << 1 - threshold << ")\n";
+    EXPECT_GT(terminated, 100);
+    EXPECT_LE(worst, (1 - threshold) * (1 + 1e-6) + 1e-7); // the float image's own rounding on top
+    if (threshold < 0.95)
+    {
+      EXPECT_GT(worst, 0.1 * (1 - threshold)) << "the bound should be near what is seen, or the test says little";
+    }
+  }
 }

@@ -32,18 +32,6 @@ vtkSmartPointer<vtkImageData> ConstantVolume(int nx, int ny, int nz, double spac
   return volume;
 }
 
-vtkSmartPointer<vtkCamera> FramingCamera(vtkImageData* volume, double azimuth, double elevation, double aspect)
-{
-  auto camera = vtkSmartPointer<vtkCamera>::New();
-  double bounds[6];
-  vtkOctreeRayCaster::ComputeWorldBounds(volume, bounds);
-  vtkOctreeRayCaster::ResetCamera(camera, bounds, aspect);
-  camera->Azimuth(azimuth);
-  camera->Elevation(elevation);
-  camera->OrthogonalizeViewUp();
-  return camera;
-}
-
 struct Outcome
 {
   double MaxError = 0; // of 255
@@ -55,14 +43,7 @@ std::vector<float> RenderConstant(const Scene& s)
 {
   const double white[3] = { 1, 1, 1 };
   vtkSmartPointer<vtkVolumeProperty> property = orctest::ConstantProperty(white, s.Alpha, s.Unit);
-  vtkNew<vtkOctreeRayCaster> caster;
-  caster->SetInputData(s.Volume);
-  caster->SetVolumeProperty(property);
-  caster->SetCamera(s.Camera);
-  caster->SetImageSize(s.Width, s.Height);
-  caster->SetSampleDistance(s.Step);
-  caster->EarlyRayTerminationOff();
-  return orctest::RenderRGBA(caster);
+  return orctest::RenderScene(s.Volume, property, s.Camera, s.Width, s.Height, s.Step);
 }
 
 /// Render the constant scene and compare every pixel with the closed form.
@@ -96,6 +77,35 @@ Outcome RenderAgainstClosedForm(const Scene& s)
   return o;
 }
 
+/**
+ * The largest relative error of the opacity over the rays whose chord is at least a voxel long,
+ * against the closed form in expm1/log1p form (exact for faint volumes, where levels would hide a
+ * drift); `hits` counts those rays.
+ */
+double LargestRelativeOpacityError(const Scene& s, int& hits)
+{
+  const std::vector<float> image = RenderConstant(s);
+  double worst = 0;
+  hits = 0;
+  for (int j = 0; j < s.Height; ++j)
+  {
+    for (int i = 0; i < s.Width; ++i)
+    {
+      const orctest::WorldRay ray = orctest::CameraRay(s.Camera, i, j, s.Width, s.Height);
+      double t0, t1, o[3], d[3];
+      if (!orctest::Chord(s.Volume, ray, t0, t1, o, d) || t1 - t0 < 1.0)
+      {
+        continue;
+      }
+      ++hits;
+      const double exact = -std::expm1((t1 - t0) / s.Unit * std::log1p(-s.Alpha));
+      const double got = image[4 * (static_cast<std::size_t>(j) * s.Width + i) + 3];
+      worst = std::max(worst, std::fabs(got - exact) / exact);
+    }
+  }
+  return worst;
+}
+
 } // namespace
 
 TEST(HardCases, ImagesOfOnePixelAndOfOneRowOrColumn)
@@ -107,7 +117,7 @@ TEST(HardCases, ImagesOfOnePixelAndOfOneRowOrColumn)
     s.Volume = ConstantVolume(12, 9, 7, 1.0, 0.0);
     s.Width = size[0];
     s.Height = size[1];
-    s.Camera = FramingCamera(s.Volume, 20, 10, 1.0); // framed square: the one row or column crosses it
+    s.Camera = orctest::FramingCamera(s.Volume, 20, 10, 1.0); // framed square: the one row or column crosses it
     s.Camera->SetUseHorizontalViewAngle(s.Width > s.Height); // the view angle along the long side
     const Outcome o = RenderAgainstClosedForm(s);
     std::cout << size[0] << " x " << size[1] << ": " << o.Hits << " rays meet the volume, max error "
@@ -173,7 +183,7 @@ TEST(HardCases, TinyHugeAndFarAwayVolumes)
     Scene s;
     s.Volume = ConstantVolume(10, 8, 6, spacing, 0.0);
     s.Unit = 2.0 * spacing;
-    s.Camera = FramingCamera(s.Volume, 35, 20, double(s.Width) / s.Height);
+    s.Camera = orctest::FramingCamera(s.Volume, 35, 20, double(s.Width) / s.Height);
     const Outcome o = RenderAgainstClosedForm(s);
     std::cout << "spacing " << spacing << ": max error " << o.MaxError << " / 255\n";
     EXPECT_GT(o.Hits, s.Width * s.Height / 4);
@@ -205,7 +215,7 @@ TEST(HardCases, TheSmallestVolume)
   s.Unit = 0.5;
   for (double azimuth : { 0.0, 33.0 })
   {
-    s.Camera = FramingCamera(s.Volume, azimuth, 21, double(s.Width) / s.Height);
+    s.Camera = orctest::FramingCamera(s.Volume, azimuth, 21, double(s.Width) / s.Height);
     const Outcome o = RenderAgainstClosedForm(s);
     EXPECT_GT(o.Hits, 0);
     EXPECT_LE(o.MaxError, 0.01);
@@ -214,43 +224,90 @@ TEST(HardCases, TheSmallestVolume)
 
 TEST(HardCases, OpacitiesNearZeroAndOne)
 {
-  // Opacity 1e-6 everywhere: a million samples' worth of accumulation must not drift (relative error
-  // of the opacity, not levels, which would hide it); opacity 1 everywhere: every ray that meets the
-  // volume is opaque.
+  // Opacity 1e-6 and 1e-9 everywhere: thousands of samples' worth of accumulation must not drift
+  // (relative error of the opacity). The opacity correction is in expm1/log1p form, and the
+  // transmittance is accumulated as a product, whose factors 1 - a' are rounded to 2^-53: a relative
+  // error of about 1e-16 / a' per ray, 2e-7 at a' = 5e-10. Opacity 1 everywhere: every ray that
+  // meets the volume is opaque.
   Scene s;
   s.Volume = ConstantVolume(40, 30, 20, 1.0, 0.0);
-  s.Camera = FramingCamera(s.Volume, 30, 15, double(s.Width) / s.Height);
-  s.Alpha = 1e-6;
+  s.Camera = orctest::FramingCamera(s.Volume, 30, 15, double(s.Width) / s.Height);
   s.Unit = 1.0;
-  s.Step = 0.01; // thousands of samples per ray
-  const std::vector<float> faint = RenderConstant(s);
-  double worst = 0;
-  int hits = 0;
-  for (int j = 0; j < s.Height; ++j)
+  for (const double alpha : { 1e-6, 1e-9 })
   {
-    for (int i = 0; i < s.Width; ++i)
-    {
-      const orctest::WorldRay ray = orctest::CameraRay(s.Camera, i, j, s.Width, s.Height);
-      double t0, t1, o[3], d[3];
-      if (!orctest::Chord(s.Volume, ray, t0, t1, o, d) || t1 - t0 < 1.0)
-      {
-        continue;
-      }
-      ++hits;
-      const double exact = -std::expm1((t1 - t0) / s.Unit * std::log1p(-s.Alpha));
-      const double got = faint[4 * (static_cast<std::size_t>(j) * s.Width + i) + 3];
-      worst = std::max(worst, std::fabs(got - exact) / exact);
-    }
+    s.Alpha = alpha;
+    s.Step = alpha > 1e-7 ? 0.01 : 0.5; // thousands of samples per ray; then a' = 5e-10
+    int hits = 0;
+    const double worst = LargestRelativeOpacityError(s, hits);
+    std::cout << "opacity " << alpha << " at step " << s.Step << ": largest relative error of the opacity "
+              << worst << "\n";
+    EXPECT_GT(hits, s.Width * s.Height / 4);
+    EXPECT_LT(worst, alpha > 1e-7 ? 1e-5 : 1e-6); // seen: 8.8e-8 at 1e-6
   }
-  std::cout << "opacity 1e-6 at step 0.01: largest relative error of the opacity " << worst << "\n";
-  EXPECT_GT(hits, s.Width * s.Height / 4);
-  EXPECT_LT(worst, 1e-5); // seen: 8.8e-8
 
   s.Alpha = 1.0;
   s.Step = 0.5;
   const Outcome opaque = RenderAgainstClosedForm(s);
   EXPECT_GT(opaque.Hits, 0);
   EXPECT_LE(opaque.MaxError, 0.01);
+}
+
+TEST(HardCases, VerySmallAndVeryLargeUnitDistances)
+{
+  // Opacity 0.3 per unit distance of 1e-6 (every sample is opaque: a' = 1 - 0.7^(5e5) = 1) and of
+  // 1e6 (a' = 1.8e-7 per sample, a faint volume), against the closed form.
+  Scene s;
+  s.Volume = ConstantVolume(40, 30, 20, 1.0, 0.0);
+  s.Camera = orctest::FramingCamera(s.Volume, 30, 15, double(s.Width) / s.Height);
+  s.Alpha = 0.3;
+  s.Step = 0.5;
+  s.Unit = 1e-6;
+  const Outcome opaque = RenderAgainstClosedForm(s);
+  EXPECT_GT(opaque.Hits, s.Width * s.Height / 4);
+  EXPECT_LE(opaque.MaxError, 0.01);
+  s.Unit = 1e6;
+  int hits = 0;
+  const double worst = LargestRelativeOpacityError(s, hits);
+  std::cout << "unit distance 1e6: largest relative error of the opacity " << worst << "\n";
+  EXPECT_GT(hits, s.Width * s.Height / 4);
+  EXPECT_LT(worst, 1e-6);
+}
+
+TEST(HardCases, RaysGrazingAnEdgeAndACorner)
+{
+  // Parallel views whose middle ray passes exactly through an edge of the box (along (1, -1, 0),
+  // through the z edge at x = y = 0) or exactly through a corner (along (1, -1, 1), through the
+  // origin), touching the box at that edge or point only; its neighbours cut off slivers of the box,
+  // down to nothing. Every ray against the closed form.
+  const double edge[3] = { 0, 0, 3.3 }, corner[3] = { 0, 0, 0 };
+  const double alongEdge[3] = { 1, -1, 0 }, alongCorner[3] = { 1, -1, 1 };
+  for (const bool atCorner : { false, true })
+  {
+    SCOPED_TRACE(atCorner ? "corner" : "edge");
+    Scene s;
+    s.Volume = ConstantVolume(12, 9, 7, 1.0, 0.0);
+    s.Alpha = 0.9;
+    s.Unit = 0.2; // a sliver's opacity shows
+    s.Width = 41;
+    s.Height = 21; // odd: the middle pixel's centre is the focal point
+    const double* focal = atCorner ? corner : edge;
+    const double* d = atCorner ? alongCorner : alongEdge;
+    s.Camera = vtkSmartPointer<vtkCamera>::New();
+    s.Camera->ParallelProjectionOn();
+    s.Camera->SetFocalPoint(focal[0], focal[1], focal[2]);
+    s.Camera->SetPosition(focal[0] - 30 * d[0], focal[1] - 30 * d[1], focal[2] - 30 * d[2]);
+    s.Camera->SetViewUp(0, 0, 1);
+    s.Camera->OrthogonalizeViewUp();
+    s.Camera->SetParallelScale(0.05); // pixels 5e-3 apart: the slivers are thin
+    s.Camera->SetClippingRange(1, 100);
+    s.Step = 0.01;
+    const Outcome o = RenderAgainstClosedForm(s);
+    std::cout << (atCorner ? "corner" : "edge") << ": " << o.Hits << " rays meet the box, max error "
+              << o.MaxError << " / 255\n";
+    EXPECT_GT(o.Hits, 0);
+    EXPECT_LT(o.Hits, s.Width * s.Height);
+    EXPECT_LE(o.MaxError, 0.05);
+  }
 }
 
 namespace
@@ -285,7 +342,7 @@ TEST(HardCases, EveryScalarTypeAtItsLimits)
         vtkTemplateMacro(FillWith<VTK_TT>(typed, highest));
       }
       s.Volume->GetPointData()->SetScalars(typed);
-      s.Camera = FramingCamera(s.Volume, 25, 15, double(s.Width) / s.Height);
+      s.Camera = orctest::FramingCamera(s.Volume, 25, 15, double(s.Width) / s.Height);
       const Outcome o = RenderAgainstClosedForm(s);
       EXPECT_GT(o.Hits, 0);
       EXPECT_LE(o.MaxError, 0.01);

@@ -143,6 +143,35 @@ inline std::vector<float> RenderRGBA(vtkOctreeRayCaster* caster)
   return std::vector<float>(a->GetPointer(0), a->GetPointer(0) + 4 * a->GetNumberOfTuples());
 }
 
+/// The caster's float RGBA of a scene, with early termination off (what the references compute).
+inline std::vector<float> RenderScene(vtkImageData* volume, vtkVolumeProperty* property,
+  vtkCamera* camera, int w, int h, double step, int tableSize = 4096)
+{
+  vtkNew<vtkOctreeRayCaster> caster;
+  caster->SetInputData(volume);
+  caster->SetVolumeProperty(property);
+  caster->SetCamera(camera);
+  caster->SetImageSize(w, h);
+  caster->SetSampleDistance(step);
+  caster->SetTransferFunctionTableSize(tableSize);
+  caster->EarlyRayTerminationOff();
+  return RenderRGBA(caster);
+}
+
+/// A camera that frames the volume's world box (as the caster's default does), then turned.
+inline vtkSmartPointer<vtkCamera> FramingCamera(
+  vtkImageData* volume, double azimuth, double elevation, double aspect)
+{
+  auto camera = vtkSmartPointer<vtkCamera>::New();
+  double bounds[6];
+  vtkOctreeRayCaster::ComputeWorldBounds(volume, bounds);
+  vtkOctreeRayCaster::ResetCamera(camera, bounds, aspect);
+  camera->Azimuth(azimuth);
+  camera->Elevation(elevation);
+  camera->OrthogonalizeViewUp();
+  return camera;
+}
+
 /// A statistic of the last render; a missing one fails the test (and is NaN, so no comparison holds).
 inline double Statistic(vtkOctreeRayCaster* caster, const char* name)
 {
