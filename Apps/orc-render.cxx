@@ -33,6 +33,7 @@
 #include "vtksys/SystemTools.hxx"
 
 #include <algorithm>
+#include <array>
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
@@ -231,6 +232,18 @@ double FieldValue(vtkFieldData* fd, const char* name)
 {
   vtkDataArray* a = fd->GetArray(name);
   return a ? a->GetTuple1(0) : 0.0;
+}
+
+/// A per-rank statistic of the last render summed over the ranks (0 on one rank).
+double RankTotal(vtkFieldData* fd, const char* key)
+{
+  vtkDataArray* a = fd->GetArray((std::string("PerRank_") + key).c_str());
+  double sum = 0;
+  for (vtkIdType r = 0; a && r < a->GetNumberOfTuples(); ++r)
+  {
+    sum += a->GetTuple1(r);
+  }
+  return sum;
 }
 
 /// MPI for the whole run: with mpirun -np N, the N ranks render together.
@@ -662,11 +675,15 @@ int Run(int argc, char* argv[], MPISession& mpi)
   vtkNew<vtkFieldData> first; // what the first (cold) render did
   first->DeepCopy(caster->GetOutput()->GetFieldData());
   std::vector<double> warm;
+  std::vector<std::array<double, 3>> warmTraffic; // bytes received, cache hits, misses, over the ranks
   for (int r = 0; r < repeats && !errors.Failed; ++r)
   {
     caster->Modified(); // the same view again: the octree and the tables are reused
     caster->Update();
-    warm.push_back(FieldValue(caster->GetOutput()->GetFieldData(), "RenderSeconds"));
+    vtkFieldData* fd = caster->GetOutput()->GetFieldData();
+    warm.push_back(FieldValue(fd, "RenderSeconds"));
+    warmTraffic.push_back({ RankTotal(fd, "bytes_received"), RankTotal(fd, "cache_hits"),
+      RankTotal(fd, "cache_misses") });
   }
   vtkImageData* image = caster->GetOutput();
   if (errors.Failed || !image)
@@ -790,6 +807,15 @@ int Run(int argc, char* argv[], MPISession& mpi)
   for (double seconds : warm)
   {
     stats["repeat_seconds"].append(seconds);
+  }
+  if (mpi.Ranks() > 1)
+  {
+    for (const auto& traffic : warmTraffic) // what each warm frame moved: its cache kept the rest
+    {
+      stats["repeat_bytes_received"].append(traffic[0]);
+      stats["repeat_cache_hits"].append(traffic[1]);
+      stats["repeat_cache_misses"].append(traffic[2]);
+    }
   }
   vtkCamera* used = caster->GetLastCamera();
   for (int k = 0; k < 3; ++k)

@@ -155,7 +155,7 @@ class Bench:
                         for name in ("cthead", "ctchest")}
 
     # -- this project, through its command line ------------------------------------------------
-    def ours(self, volume, tf, camera, step, extra=(), ranks=1, repeats=None, tag="ours", pin=None):
+    def ours(self, volume, tf, camera, step, extra=(), ranks=1, repeats=None, tag="ours", pin=None, prefix=()):
         repeats = self.repeats if repeats is None else repeats
         tf_path = os.path.join(self.tmp, "tf.json")
         colors, opacities = tf
@@ -172,6 +172,7 @@ class Bench:
             command = [self.args.mpiexec, "-np", str(ranks), *command]
         if pin is not None:
             command = ["taskset", "-c", pin, *command]
+        command = [*prefix, *command]
         result = subprocess.run(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         if result.returncode != 0:
             raise RuntimeError(f"{' '.join(command)}\n{result.stderr}")
@@ -442,8 +443,41 @@ class Bench:
                 rows.append(row)
         self.results["shading"] = rows
 
+    def network(self):
+        # The emulated cluster (scripts/emulated-cluster.sh): 2 ranks of one thread over Open MPI's TCP
+        # transport on a loopback limited to 1 Gbit/s and 100 Mbit/s, beside the same over shared memory
+        # and 1 rank of 2 threads, with caches of 20 % (the default) and 50 % of the volume.
+        script = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts",
+                              "emulated-cluster.sh")
+        volume = self.volumes["cthead"]
+        camera = front_camera(volume, self.size)
+        tf = TRANSFER_FUNCTIONS["cthead"]["bone"]
+        step = 0.5 * volume.voxel
+        _, alone = self.ours(volume, tf, camera, step, ["--threads", "2"], pin="0,1")
+        rows = []
+        links = [("100mbit", 0.5)] if self.quick else [
+            (link, cache) for link in ("shared memory", "1gbit", "100mbit") for cache in (0.2, 0.5)]
+        for link, cache in links:
+            log(f"network: cthead, 2 ranks over {link}, cache {cache:.0%}")
+            prefix = () if link == "shared memory" else (script, link)
+            try:
+                _, report = self.ours(volume, tf, camera, step, ["--threads", "1", "--cache-fraction", str(cache)],
+                                      ranks=2, tag="net", prefix=prefix)
+            except RuntimeError as error:
+                if "needs root" in str(error):
+                    self.results["network"] = {"skipped": "the emulated cluster needs root and iproute2"}
+                    return
+                raise
+            rows.append({"link": link, "cache": cache, "first_render_seconds": report["render_seconds"],
+                         "time": summary(report["repeat_seconds"]), "bytes_received": report["bytes_received"],
+                         "warm_bytes_received": statistics.median(report["repeat_bytes_received"]),
+                         "warm_cache_hits": statistics.median(report["repeat_cache_hits"]),
+                         "warm_cache_misses": statistics.median(report["repeat_cache_misses"])})
+        self.results["network"] = {"one_rank_two_threads": summary(alone["repeat_seconds"]),
+                                   "one_rank_first_render_seconds": alone["render_seconds"], "rows": rows}
+
     STUDIES = ("speed_against_error", "leaf_sizes", "ranks", "cache_fractions", "orders_and_schedules",
-               "worst_case", "shading")
+               "worst_case", "shading", "network")
 
     def run(self):
         os.makedirs(os.path.join(self.args.out, "images"), exist_ok=True)

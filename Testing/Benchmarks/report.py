@@ -291,6 +291,30 @@ def write(results, out):
         md.append("Shaded at step 0.5 voxel: ours, FixedPoint, GPU\n\n" + "\n\n".join(
             " ".join(f"![{k}](images/{v}-bone-shaded-{k}.png)" for k in ("ours", "fixedpoint", "gpu"))
             for v in names) + "\n")
+    net = results.get("network")
+    if net:
+        md.append("## 6c. An emulated cluster network\n")
+        if "skipped" in net:
+            md.append(f"Skipped: {net['skipped']}.\n")
+        else:
+            alone = net["one_rank_two_threads"]
+            md.append("2 ranks of one thread (`--bind-to core`) on the CT head, bone, step 0.5 voxel, over Open "
+                      "MPI's TCP transport on a loopback limited by `tc tbf` (`scripts/emulated-cluster.sh`), "
+                      "beside the same over shared memory; against 1 rank of 2 threads (`taskset -c 0,1`): "
+                      f"{ms(alone)} ms warm. Warm frames reuse each rank's cache of remote bricks. Target (the "
+                      "distributed issue): over 1 Gbit/s, warm frames within 1.5× of 1 × 2.\n\n")
+            rows = []
+            for r in net["rows"]:
+                ratio = r["time"]["median"] / alone["median"]
+                warm_share = r["warm_bytes_received"] / r["bytes_received"] if r["bytes_received"] else 0.0
+                rows.append([r["link"], f"{r['cache']:.0%}", f"{1000 * r['first_render_seconds']:.0f}", ms(r["time"]),
+                             f"{ratio:.2f}", ok(ratio <= 1.5) if r["link"] == "1gbit" else "",
+                             f"{r['bytes_received'] / 1e6:.1f}", f"{r['warm_bytes_received'] / 1e6:.1f}",
+                             f"{warm_share:.2f}", ok(warm_share <= 0.1),
+                             f"{r['warm_cache_hits']:.0f} / {r['warm_cache_misses']:.0f}"])
+            md.append(table(["link", "cache", "first render ms", "warm ms", "warm / (1 × 2)", "≤ 1.5 (1 Gbit/s)",
+                             "MB received, first frame", "MB a warm frame", "warm / first", "≤ 0.1",
+                             "warm cache hits / misses"], rows))
     md.append("## Images (step 0.5 voxel)\n")
     for r in sorted({(r["volume"], r["tf"]) for r in results["speed_error"]}):
         name = f"{r[0]}-{r[1]}"

@@ -17,6 +17,8 @@ import unittest
 
 MPIEXEC, ORC_RENDER, CXX_EXAMPLE, PYTHON_EXAMPLE, DATA_DIR = sys.argv[1:6]
 CT_HEAD = os.path.join(DATA_DIR, "cthead.vti")
+EMULATED_CLUSTER = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts",
+                                "emulated-cluster.sh")
 
 
 def mpirun(ranks, *command):
@@ -66,6 +68,32 @@ class MPIPrograms(unittest.TestCase):
                 self.assertGreater(report["bricks_fetched"], 0)
                 for row in report["per_rank"]:
                     self.assertLessEqual(row["peak_cache_bytes"], report["cache_budget_bytes"])
+
+    def test_over_an_emulated_cluster_network(self):
+        # Two ranks over Open MPI's TCP transport on a loopback limited to 100 Mbit/s
+        # (scripts/emulated-cluster.sh): bricks really cross the link, and the image is the serial one,
+        # bit for bit.
+        args = ["--size", "160", "120", "--azimuth", "25"]
+        serial = subprocess.run([ORC_RENDER, CT_HEAD, self.path("n1.png"), *args], capture_output=True, text=True)
+        self.assertEqual(serial.returncode, 0, serial.stderr)
+        stats = self.path("n2.json")
+        result = subprocess.run([EMULATED_CLUSTER, "100mbit", MPIEXEC, "-np", "2", ORC_RENDER, CT_HEAD,
+                                 self.path("n2.png"), *args, "--stats", stats, "--brick", "16",
+                                 "--cache-fraction", "0.1", "--repeat", "1"],
+                                capture_output=True, text=True, timeout=240)
+        if result.returncode == 77:
+            self.skipTest(result.stderr.strip())
+        self.assertEqual(result.returncode, 0, result.stderr)
+        self.assertTrue(filecmp.cmp(self.path("n1.png"), self.path("n2.png"), shallow=False))
+        with open(stats) as f:
+            report = json.load(f)
+        self.assertEqual(report["ranks"], 2)
+        self.assertGreater(report["bytes_received"], 0)
+        self.assertGreater(report["bricks_fetched"], 0)
+        # A cache of 10 % cannot hold a rank's remote bricks: the warm frame fetches again, and says so.
+        self.assertEqual(len(report["repeat_bytes_received"]), 1)
+        self.assertGreater(report["repeat_bytes_received"][0], 0)
+        self.assertGreater(report["repeat_cache_misses"][0], 0)
 
     def test_orc_render_repeats_and_describes_the_whole_input(self):
         # Each rank reads only its piece; the render must not leave orc-render holding freed scalars
