@@ -385,6 +385,49 @@ TEST(Distributed, BrickCountNotAMultipleOfRanksAndMoreRanksThanBricks)
   }
 }
 
+TEST(Distributed, RaysAlongBrickFacesAreBitIdenticalToTheSerialOnes)
+{
+  // A parallel view straight down x whose pixel centres lie on every inner voxel plane y = j, z = k,
+  // among them the faces of the bricks (of 8 cells: planes 8, 16, 24) and of the octree's nodes: each
+  // ray runs along faces where two or four bricks meet, and must take the serial image's samples
+  // from whichever brick holds them.
+  const int dims[3] = { 33, 33, 33 };
+  vtkSmartPointer<vtkImageData> volume = BlobVolume(dims);
+  auto alongFaces = [](vtkOctreeRayCaster* c) {
+    vtkNew<vtkCamera> camera;
+    camera->ParallelProjectionOn();
+    camera->SetPosition(-50, 16, 16);
+    camera->SetFocalPoint(0, 16, 16);
+    camera->SetViewUp(0, 0, 1);
+    camera->SetParallelScale(15.5); // 31 pixels a side, 1 apart: centres at 1 .. 31
+    c->SetCamera(camera);
+    c->SetImageSize(31, 31);
+    c->SetSegmentLength(32);
+    c->SetLeafSize(4);
+  };
+  for (double step : { 0.5, 1.0 })
+  {
+    SCOPED_TRACE(testing::Message() << "ranks " << NumberOfRanks() << ", step " << step);
+    const Render distributed = RenderWith(volume, BlobProperty(), false, [&](vtkOctreeRayCaster* c) {
+      alongFaces(c);
+      c->SetBrickSize(8);
+      c->SetCacheFraction(0.3);
+      c->SetSampleDistance(step);
+    });
+    const Render again = RenderWith(volume, BlobProperty(), true, [&](vtkOctreeRayCaster* c) {
+      alongFaces(c);
+      c->SetSampleDistance(step);
+    });
+    ExpectBitIdentical(again.RGBA, distributed.RGBA);
+    double lit = 0;
+    for (size_t k = 3; k < again.RGBA.size(); k += 4)
+    {
+      lit += again.RGBA[k] > 0 ? 1 : 0;
+    }
+    EXPECT_GT(lit, 100) << "the view must see the blob";
+  }
+}
+
 TEST(Distributed, MoreRanksThanTasks)
 {
   const int dims[3] = { 20, 18, 16 };
