@@ -101,6 +101,9 @@ output:
                               --help); default: the best this CPU runs
   --repeat N                  render N more times, warm (octree and tables kept), for timing:
                               their times go to "repeat_seconds" in the statistics
+  --orbit N DEG               then N more frames, each with the camera turned DEG about the view up
+                              (a camera path; the PNG is the last frame): "orbit_seconds" and, on
+                              several ranks, what each frame moved ("orbit_bytes_received", ...)
   --help                      this text
 )";
 
@@ -170,7 +173,7 @@ public:
       { "--unit-distance", 1 }, { "--array", 1 }, { "--sample-distance", 1 }, { "--leaf", 1 },
       { "--no-early-termination", 0 }, { "--termination-opacity", 1 }, { "--threads", 1 },
       { "--segment-length", 1 }, { "--traversal", 1 }, { "--blend", 1 }, { "--float-output", 1 }, { "--stats", 1 },
-      { "--schedule", 1 }, { "--brick", 1 }, { "--cache-fraction", 1 }, { "--repeat", 1 }, { "--instruction-set", 1 },
+      { "--schedule", 1 }, { "--brick", 1 }, { "--cache-fraction", 1 }, { "--repeat", 1 }, { "--orbit", 2 }, { "--instruction-set", 1 },
       { "--shade", 0 }, { "--ambient", 1 }, { "--diffuse", 1 }, { "--specular", 1 },
       { "--specular-power", 1 }, { "--help", 0 } };
     for (int i = 1; i < argc; ++i)
@@ -245,6 +248,53 @@ double RankTotal(vtkFieldData* fd, const char* key)
   }
   return sum;
 }
+
+/// What one frame after the first did: its time, and (on several ranks) the bricks' traffic.
+struct FrameRecord
+{
+  double Seconds, BytesReceived, CacheHits, CacheMisses;
+};
+
+/**
+ * Render `frames` more frames, warm (the octree and the tables are kept); before each, turn `camera`
+ * by `azimuth` degrees about its view up (no camera: the same view again). Stops at an error.
+ */
+std::vector<FrameRecord> RenderFrames(
+  vtkOctreeRayCaster* caster, vtkCamera* camera, int frames, double azimuth, const ErrorObserver& errors)
+{
+  std::vector<FrameRecord> records;
+  for (int f = 0; f < frames && !errors.Failed; ++f)
+  {
+    if (camera)
+    {
+      camera->Azimuth(azimuth);
+      camera->OrthogonalizeViewUp();
+    }
+    caster->Modified();
+    caster->Update();
+    vtkFieldData* fd = caster->GetOutput()->GetFieldData();
+    records.push_back({ FieldValue(fd, "RenderSeconds"), RankTotal(fd, "bytes_received"),
+      RankTotal(fd, "cache_hits"), RankTotal(fd, "cache_misses") });
+  }
+  return records;
+}
+
+/// The frames' times as PREFIX_seconds, and on several ranks what each moved (PREFIX_bytes_received,
+/// PREFIX_cache_hits, PREFIX_cache_misses): its cache kept the rest.
+void ReportFrames(const std::vector<FrameRecord>& frames, const std::string& prefix, bool traffic, Json::Value& stats)
+{
+  for (const FrameRecord& f : frames)
+  {
+    stats[prefix + "_seconds"].append(f.Seconds);
+    if (traffic)
+    {
+      stats[prefix + "_bytes_received"].append(f.BytesReceived);
+      stats[prefix + "_cache_hits"].append(f.CacheHits);
+      stats[prefix + "_cache_misses"].append(f.CacheMisses);
+    }
+  }
+}
+
 
 /// MPI for the whole run: with mpirun -np N, the N ranks render together.
 class MPISession
@@ -671,20 +721,24 @@ int Run(int argc, char* argv[], MPISession& mpi)
     repeats = static_cast<int>(value[0]);
   }
 
+  int orbitFrames = 0;
+  double orbitDegrees = 0;
+  if (options.Has("--orbit"))
+  {
+    if (!options.Numbers("--orbit", value, error) || value[0] < 1 || value[0] > 10000 ||
+      value[0] != std::floor(value[0]) || !std::isfinite(value[1]))
+    {
+      return Fail(error.empty() ? "--orbit needs a whole number of frames from 1 to 10000 and an angle" : error);
+    }
+    orbitFrames = static_cast<int>(value[0]);
+    orbitDegrees = value[1];
+  }
+
   caster->Update();
   vtkNew<vtkFieldData> first; // what the first (cold) render did
   first->DeepCopy(caster->GetOutput()->GetFieldData());
-  std::vector<double> warm;
-  std::vector<std::array<double, 3>> warmTraffic; // bytes received, cache hits, misses, over the ranks
-  for (int r = 0; r < repeats && !errors.Failed; ++r)
-  {
-    caster->Modified(); // the same view again: the octree and the tables are reused
-    caster->Update();
-    vtkFieldData* fd = caster->GetOutput()->GetFieldData();
-    warm.push_back(FieldValue(fd, "RenderSeconds"));
-    warmTraffic.push_back({ RankTotal(fd, "bytes_received"), RankTotal(fd, "cache_hits"),
-      RankTotal(fd, "cache_misses") });
-  }
+  const std::vector<FrameRecord> warm = RenderFrames(caster, nullptr, repeats, 0.0, errors);
+  const std::vector<FrameRecord> orbit = RenderFrames(caster, camera, orbitFrames, orbitDegrees, errors);
   vtkImageData* image = caster->GetOutput();
   if (errors.Failed || !image)
   {
@@ -804,19 +858,8 @@ int Run(int argc, char* argv[], MPISession& mpi)
   {
     stats["cpu_seconds"] = FieldValue(first, "CpuSeconds"); // no per-rank loop: the whole render
   }
-  for (double seconds : warm)
-  {
-    stats["repeat_seconds"].append(seconds);
-  }
-  if (mpi.Ranks() > 1)
-  {
-    for (const auto& traffic : warmTraffic) // what each warm frame moved: its cache kept the rest
-    {
-      stats["repeat_bytes_received"].append(traffic[0]);
-      stats["repeat_cache_hits"].append(traffic[1]);
-      stats["repeat_cache_misses"].append(traffic[2]);
-    }
-  }
+  ReportFrames(warm, "repeat", mpi.Ranks() > 1, stats);
+  ReportFrames(orbit, "orbit", mpi.Ranks() > 1, stats);
   vtkCamera* used = caster->GetLastCamera();
   for (int k = 0; k < 3; ++k)
   {

@@ -476,8 +476,31 @@ class Bench:
         self.results["network"] = {"one_rank_two_threads": summary(alone["repeat_seconds"]),
                                    "one_rank_first_render_seconds": alone["render_seconds"], "rows": rows}
 
+    def camera_path(self):
+        # The distributed issue's camera path: 36 frames of 10 degrees azimuth on 4 ranks, what each
+        # warm frame moves against the first (cold) one, by cache size and schedule.
+        volume = self.volumes["cthead"]
+        camera = front_camera(volume, self.size)
+        tf = TRANSFER_FUNCTIONS["cthead"]["bone"]
+        frames, degrees = (4, 10.0) if self.quick else (36, 10.0)
+        rows = []
+        for schedule, cache in ([("interleaved-stealing", 0.5)] if self.quick else
+                                [("interleaved-stealing", 0.2), ("interleaved-stealing", 0.5), ("stealing", 0.2),
+                                 ("stealing", 0.5)]):
+            log(f"camera path: cthead, 4 ranks, {frames} frames of {degrees} degrees, {schedule}, cache {cache:.0%}")
+            _, report = self.ours(volume, tf, camera, 0.5 * volume.voxel,
+                                  ["--threads", "1", "--cache-fraction", str(cache), "--schedule", schedule,
+                                   "--orbit", str(frames - 1), str(degrees)], ranks=4, repeats=0, tag="path")
+            warm = report["orbit_bytes_received"]
+            hits, misses = sum(report["orbit_cache_hits"]), sum(report["orbit_cache_misses"])
+            rows.append({"schedule": schedule, "cache": cache, "frames": frames, "degrees": degrees,
+                         "first_bytes": report["bytes_received"], "warm_bytes_median": statistics.median(warm),
+                         "warm_bytes_max": max(warm), "warm_hit_rate": hits / (hits + misses) if hits + misses else 1.0,
+                         "first_seconds": report["render_seconds"], "warm": summary(report["orbit_seconds"])})
+        self.results["camera_path"] = rows
+
     STUDIES = ("speed_against_error", "leaf_sizes", "ranks", "cache_fractions", "orders_and_schedules",
-               "worst_case", "shading", "network")
+               "worst_case", "shading", "network", "camera_path")
 
     def run(self):
         os.makedirs(os.path.join(self.args.out, "images"), exist_ok=True)

@@ -315,6 +315,22 @@ def write(results, out):
             md.append(table(["link", "cache", "first render ms", "warm ms", "warm / (1 × 2)", "≤ 1.5 (1 Gbit/s)",
                              "MB received, first frame", "MB a warm frame", "warm / first", "≤ 0.1",
                              "warm cache hits / misses"], rows))
+    path = results.get("camera_path")
+    if path:
+        md.append("## 6d. A camera path on 4 ranks\n")
+        md.append(f"The CT head, bone, step 0.5 voxel, {path[0]['frames']} frames turning {path[0]['degrees']:.0f}° "
+                  "about the view up (`orc-render --orbit`), 4 ranks of one thread on this machine's 2 cores "
+                  "(so times show contention; bytes do not depend on it). The first frame starts with empty "
+                  "caches; the others keep them. Target (the distributed issue): a warm frame moves at most "
+                  "10 % of the first frame's bytes.\n\n")
+        rows = []
+        for r in path:
+            share = r["warm_bytes_median"] / r["first_bytes"] if r["first_bytes"] else 0.0
+            rows.append([r["schedule"], f"{r['cache']:.0%}", f"{r['first_bytes'] / 1e6:.1f}",
+                         f"{r['warm_bytes_median'] / 1e6:.2f}", f"{r['warm_bytes_max'] / 1e6:.2f}", f"{share:.2f}",
+                         ok(share <= 0.1), f"{r['warm_hit_rate']:.2f}", f"{1000 * r['first_seconds']:.0f}", ms(r["warm"])])
+        md.append(table(["schedule", "cache", "first frame MB", "warm frame MB (median)", "warm frame MB (max)",
+                         "median / first", "≤ 0.1", "warm hit rate", "first frame ms", "warm frame ms"], rows))
     md.append("## Images (step 0.5 voxel)\n")
     for r in sorted({(r["volume"], r["tf"]) for r in results["speed_error"]}):
         name = f"{r[0]}-{r[1]}"

@@ -69,6 +69,27 @@ class MPIPrograms(unittest.TestCase):
                 for row in report["per_rank"]:
                     self.assertLessEqual(row["peak_cache_bytes"], report["cache_budget_bytes"])
 
+    def test_orc_render_orbit_on_1_and_2_ranks(self):
+        # A camera path: the last of 4 frames turned 10 degrees each is the serial one's, bit for bit, and
+        # every frame reports its time and, on 2 ranks, its traffic; with the whole volume cached, the
+        # turned frames fetch less than the first.
+        args = ["--size", "120", "96", "--orbit", "4", "10"]
+        serial = subprocess.run([ORC_RENDER, CT_HEAD, self.path("o1.png"), *args, "--stats", self.path("o1.json")],
+                                capture_output=True, text=True)
+        self.assertEqual(serial.returncode, 0, serial.stderr)
+        result = mpirun(2, ORC_RENDER, CT_HEAD, self.path("o2.png"), *args, "--stats", self.path("o2.json"),
+                        "--cache-fraction", "1", "--brick", "16")
+        self.assertEqual(result.returncode, 0, result.stderr)
+        self.assertTrue(filecmp.cmp(self.path("o1.png"), self.path("o2.png"), shallow=False))
+        with open(self.path("o1.json")) as f:
+            one = json.load(f)
+        with open(self.path("o2.json")) as f:
+            two = json.load(f)
+        self.assertEqual(len(one["orbit_seconds"]), 4)
+        self.assertNotIn("orbit_bytes_received", one)
+        self.assertEqual(len(two["orbit_bytes_received"]), 4)
+        self.assertLess(max(two["orbit_bytes_received"]), two["bytes_received"])
+
     def test_over_an_emulated_cluster_network(self):
         # Two ranks over Open MPI's TCP transport on a loopback limited to 100 Mbit/s
         # (scripts/emulated-cluster.sh): bricks really cross the link, and the image is the serial one,

@@ -142,6 +142,8 @@ class OrcRender(unittest.TestCase):
             ([CT_HEAD, out, "--traversal", "zigzag"], "--traversal"),
             ([CT_HEAD, out, "--shade", "--ambient", "-1"], "--ambient"),
             ([CT_HEAD, out, "--blend", "brightest"], "--blend"),
+            ([CT_HEAD, out, "--orbit", "0", "10"], "--orbit"),
+            ([CT_HEAD, out, "--orbit", "3", "nan"], "--orbit"),
             ([CT_HEAD, out, "--specular-power", "x"], "not a number"),
             ([CT_HEAD, out, "--camera-position", "0", "0", "0", "--focal-point", "0", "0", "0"],
              "Degenerate view"),
