@@ -310,8 +310,8 @@ public:
     vtkMultiProcessController::SetGlobalController(nullptr);
     this->Controller->Finalize();
   }
-  int Rank() { return this->Controller->GetLocalProcessId(); }
-  int Ranks() { return this->Controller->GetNumberOfProcesses(); }
+  int Rank() const { return this->Controller->GetLocalProcessId(); }
+  int Ranks() const { return this->Controller->GetNumberOfProcesses(); }
   template <typename V>
   void AllReduce(const V* mine, V* result, int operation)
   {
@@ -404,52 +404,23 @@ bool DescribeInput(vtkAlgorithm* reader, const Options& options, MPISession& mpi
   return true;
 }
 
-int Run(int argc, char* argv[], MPISession& mpi)
+/// Set the error and fail a step (its caller ends orc-render with the error: see Fail).
+bool Refuse(std::string& error, const std::string& message)
 {
-  Options options;
-  std::string error;
-  if (!options.Parse(argc, argv, error))
-  {
-    std::cerr << Usage;
-    return Fail(error);
-  }
-  if (options.Has("--help"))
-  {
-    std::cout << Usage;
-    return 0;
-  }
-  if (options.Positional.size() != 2)
-  {
-    std::cerr << Usage;
-    return Fail("expected INPUT and OUTPUT.png");
-  }
-  const std::string inputPath = options.Positional[0], outputPath = options.Positional[1];
-  ErrorObserver errors;
+  error = message;
+  return false;
+}
 
-  // Read this rank's piece only (the whole volume on one rank): the extent the caster will ask
-  // for, so that the render reuses it. What the input is, is recorded now; the reader's output may
-  // be re-executed or cropped by the render, so nothing of it is held across caster->Update().
-  vtkSmartPointer<vtkAlgorithm> reader = orc::MakeVolumeReader(inputPath, error);
-  if (!reader)
-  {
-    return Fail(error);
-  }
-  errors.Watch(reader);
-  InputDescription input;
-  if (!DescribeInput(reader, options, mpi, errors, input, error))
-  {
-    return Fail(error);
-  }
-  const double* range = input.Range;
-
-  // Transfer function.
-  vtkNew<vtkVolumeProperty> property;
+/// The transfer function (a file, or a preset chosen by the range), the unit distance, and Shade with
+/// its coefficients.
+bool ConfigureProperty(const Options& options, const double range[2], vtkVolumeProperty* property, std::string& error)
+{
   property->SetInterpolationTypeToLinear();
   if (options.Has("--transfer-function"))
   {
     if (!orc::LoadTransferFunctionFile(options.Text("--transfer-function"), property, error))
     {
-      return Fail(error);
+      return false; // the error says why
     }
   }
   else
@@ -458,7 +429,7 @@ int Run(int argc, char* argv[], MPISession& mpi)
       options.Has("--preset") ? options.Text("--preset") : (range[0] < -500 ? "ct-bone" : "mri");
     if (!orc::LoadPreset(preset, range, property, error))
     {
-      return Fail(error);
+      return false; // the error says why
     }
   }
   double value[3];
@@ -466,7 +437,7 @@ int Run(int argc, char* argv[], MPISession& mpi)
   {
     if (!options.Numbers("--unit-distance", value, error) || !(value[0] > 0))
     {
-      return Fail(error.empty() ? "--unit-distance must be positive" : error);
+      return Refuse(error, error.empty() ? "--unit-distance must be positive" : error);
     }
     property->SetScalarOpacityUnitDistance(value[0]);
   }
@@ -481,33 +452,72 @@ int Run(int argc, char* argv[], MPISession& mpi)
     {
       if (!options.Numbers(coefficient.first, value, error) || !(value[0] >= 0))
       {
-        return Fail(error.empty() ? std::string(coefficient.first) + " must be at least 0" : error);
+        return Refuse(error, error.empty() ? std::string(coefficient.first) + " must be at least 0" : error);
       }
       (property->*coefficient.second)(value[0]);
     }
   }
+  return true;
+}
 
-  // The caster.
-  vtkNew<vtkOctreeRayCaster> caster;
-  errors.Watch(caster);
-  caster->SetInputConnection(reader->GetOutputPort());
-  caster->SetVolumeProperty(property);
+/// The options of several ranks (schedule, cache of remote bricks) and the background.
+bool ConfigureRanks(const Options& options, vtkOctreeRayCaster* caster, std::string& error)
+{
+  double value[3];
+  if (options.Has("--schedule"))
+  {
+    static const std::map<std::string, int> schedules = {
+      { "contiguous", vtkOctreeRayCaster::CONTIGUOUS },
+      { "interleaved", vtkOctreeRayCaster::INTERLEAVED },
+      { "stealing", vtkOctreeRayCaster::STEALING },
+      { "interleaved-stealing", vtkOctreeRayCaster::INTERLEAVED_STEALING } };
+    auto it = schedules.find(options.Text("--schedule"));
+    if (it == schedules.end())
+    {
+      return Refuse(error, "--schedule must be contiguous, interleaved, stealing or interleaved-stealing");
+    }
+    caster->SetSchedule(it->second);
+  }
+  if (options.Has("--cache-fraction"))
+  {
+    if (!options.Numbers("--cache-fraction", value, error) || !(value[0] > 0 && value[0] <= 1))
+    {
+      return Refuse(error, error.empty() ? "--cache-fraction must be in (0, 1]" : error);
+    }
+    caster->SetCacheFraction(value[0]);
+  }
+  if (options.Has("--background"))
+  {
+    if (!options.Numbers("--background", value, error))
+    {
+      return false; // the error says why
+    }
+    caster->SetBackground(value);
+  }
+
+  return true;
+}
+
+/// The caster's options: the array, the image size, octree, threads and tasks, sampling, early
+/// termination, pixel order and blend mode; then those of several ranks (ConfigureRanks).
+bool ConfigureCaster(const Options& options, vtkOctreeRayCaster* caster, int size[2], std::string& error)
+{
+  double value[3];
   if (options.Has("--array"))
   {
     caster->SetInputArrayToProcess(
       0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, options.Text("--array").c_str());
   }
-  int size[2] = { 512, 512 };
   if (options.Has("--size"))
   {
     if (!options.Numbers("--size", value, error))
     {
-      return Fail(error);
+      return false; // the error says why
     }
     if (value[0] < 1 || value[1] < 1 || value[0] > 65536 || value[1] > 65536 ||
       value[0] != std::floor(value[0]) || value[1] != std::floor(value[1]))
     {
-      return Fail("--size needs two whole numbers from 1 to 65536");
+      return Refuse(error, "--size needs two whole numbers from 1 to 65536");
     }
     size[0] = static_cast<int>(value[0]);
     size[1] = static_cast<int>(value[1]);
@@ -528,21 +538,21 @@ int Run(int argc, char* argv[], MPISession& mpi)
     {
       if (!options.Numbers(o.Name, value, error))
       {
-        return Fail(error);
+        return false; // the error says why
       }
       if (value[0] < o.Min || value[0] > 1e9 || value[0] != std::floor(value[0]))
       {
-        return Fail(std::string(o.Name) + " needs a whole number of at least " +
+        return Refuse(error, std::string(o.Name) + " needs a whole number of at least " +
           std::to_string(static_cast<int>(o.Min)));
       }
-      (caster.Get()->*o.Set)(static_cast<int>(value[0]));
+      (caster->*o.Set)(static_cast<int>(value[0]));
     }
   }
   if (options.Has("--sample-distance"))
   {
     if (!options.Numbers("--sample-distance", value, error) || !(value[0] > 0))
     {
-      return Fail(error.empty() ? "--sample-distance must be positive" : error);
+      return Refuse(error, error.empty() ? "--sample-distance must be positive" : error);
     }
     caster->SetSampleDistance(value[0]);
   }
@@ -554,7 +564,7 @@ int Run(int argc, char* argv[], MPISession& mpi)
   {
     if (!options.Numbers("--termination-opacity", value, error) || !(value[0] > 0 && value[0] <= 1))
     {
-      return Fail(error.empty() ? "--termination-opacity must be in (0, 1]" : error);
+      return Refuse(error, error.empty() ? "--termination-opacity must be in (0, 1]" : error);
     }
     caster->SetEarlyRayTerminationThreshold(value[0]);
   }
@@ -563,7 +573,7 @@ int Run(int argc, char* argv[], MPISession& mpi)
     const std::string t = options.Text("--traversal");
     if (t != "hilbert" && t != "scanline")
     {
-      return Fail("--traversal must be hilbert or scanline");
+      return Refuse(error, "--traversal must be hilbert or scanline");
     }
     caster->SetPixelOrder(t == "hilbert" ? vtkOctreeRayCaster::HILBERT : vtkOctreeRayCaster::SCANLINE);
   }
@@ -577,49 +587,24 @@ int Run(int argc, char* argv[], MPISession& mpi)
     const auto blend = blends.find(options.Text("--blend"));
     if (blend == blends.end())
     {
-      return Fail("--blend must be composite, maximum, minimum or average");
+      return Refuse(error, "--blend must be composite, maximum, minimum or average");
     }
     caster->SetBlendMode(blend->second);
   }
-  if (options.Has("--schedule"))
-  {
-    static const std::map<std::string, int> schedules = {
-      { "contiguous", vtkOctreeRayCaster::CONTIGUOUS },
-      { "interleaved", vtkOctreeRayCaster::INTERLEAVED },
-      { "stealing", vtkOctreeRayCaster::STEALING },
-      { "interleaved-stealing", vtkOctreeRayCaster::INTERLEAVED_STEALING } };
-    auto it = schedules.find(options.Text("--schedule"));
-    if (it == schedules.end())
-    {
-      return Fail("--schedule must be contiguous, interleaved, stealing or interleaved-stealing");
-    }
-    caster->SetSchedule(it->second);
-  }
-  if (options.Has("--cache-fraction"))
-  {
-    if (!options.Numbers("--cache-fraction", value, error) || !(value[0] > 0 && value[0] <= 1))
-    {
-      return Fail(error.empty() ? "--cache-fraction must be in (0, 1]" : error);
-    }
-    caster->SetCacheFraction(value[0]);
-  }
-  if (options.Has("--background"))
-  {
-    if (!options.Numbers("--background", value, error))
-    {
-      return Fail(error);
-    }
-    caster->SetBackground(value);
-  }
+  return ConfigureRanks(options, caster, error);
+}
 
-  // The camera: framed like vtkRenderer::ResetCamera, then moved as asked.
-  vtkNew<vtkCamera> camera;
+/// The camera: framed like vtkRenderer::ResetCamera (from +y, +z up), or placed as asked, then moved.
+bool SetUpCamera(const Options& options, const InputDescription& input, const int size[2], vtkCamera* camera,
+  std::string& error)
+{
+  double value[3];
   const bool placed = options.Has("--camera-position") || options.Has("--focal-point");
   if (options.Has("--view-angle"))
   {
     if (!options.Numbers("--view-angle", value, error) || !(value[0] > 0 && value[0] < 180))
     {
-      return Fail(error.empty() ? "--view-angle must be in (0, 180)" : error);
+      return Refuse(error, error.empty() ? "--view-angle must be in (0, 180)" : error);
     }
     camera->SetViewAngle(value[0]);
   }
@@ -634,7 +619,7 @@ int Run(int argc, char* argv[], MPISession& mpi)
   {
     if (!options.Numbers("--view-up", value, error))
     {
-      return Fail(error);
+      return false; // the error says why
     }
     camera->SetViewUp(value);
   }
@@ -642,16 +627,16 @@ int Run(int argc, char* argv[], MPISession& mpi)
   {
     if (!options.Has("--camera-position") || !options.Has("--focal-point"))
     {
-      return Fail("--camera-position and --focal-point go together");
+      return Refuse(error, "--camera-position and --focal-point go together");
     }
     if (!options.Numbers("--camera-position", value, error))
     {
-      return Fail(error);
+      return false; // the error says why
     }
     camera->SetPosition(value);
     if (!options.Numbers("--focal-point", value, error))
     {
-      return Fail(error);
+      return false; // the error says why
     }
     camera->SetFocalPoint(value);
   }
@@ -664,7 +649,7 @@ int Run(int argc, char* argv[], MPISession& mpi)
   {
     if (!options.Numbers("--parallel-scale", value, error) || !(value[0] > 0))
     {
-      return Fail(error.empty() ? "--parallel-scale must be positive" : error);
+      return Refuse(error, error.empty() ? "--parallel-scale must be positive" : error);
     }
     camera->ParallelProjectionOn();
     camera->SetParallelScale(value[0]);
@@ -677,7 +662,7 @@ int Run(int argc, char* argv[], MPISession& mpi)
     }
     if (!options.Numbers(name, value, error))
     {
-      return Fail(error);
+      return false; // the error says why
     }
     const std::string n = name;
     if (n == "--azimuth")
@@ -691,16 +676,28 @@ int Run(int argc, char* argv[], MPISession& mpi)
     }
     else if (!(value[0] > 0))
     {
-      return Fail("--zoom must be positive");
+      return Refuse(error, "--zoom must be positive");
     }
     else
     {
       camera->Zoom(value[0]);
     }
   }
-  caster->SetCamera(camera);
-  caster->SetFloatOutput(options.Has("--float-output"));
+  return true;
+}
 
+/// The frames after the first: the same view again (--repeat), then a camera path (--orbit).
+struct FramePlan
+{
+  int Repeats = 0;
+  int OrbitFrames = 0;
+  double OrbitDegrees = 0;
+};
+
+/// The instruction set to run on, and the frames after the first.
+bool PlanFrames(const Options& options, FramePlan& plan, std::string& error)
+{
+  double value[3];
   if (options.Has("--instruction-set") && !orc::ForceClassifierTarget(options.Text("--instruction-set")))
   {
     std::string known;
@@ -708,52 +705,35 @@ int Run(int argc, char* argv[], MPISession& mpi)
     {
       known += " " + name;
     }
-    return Fail("--instruction-set must be one of:" + known);
+    return Refuse(error, "--instruction-set must be one of:" + known);
   }
-  int repeats = 0;
   if (options.Has("--repeat"))
   {
     if (!options.Numbers("--repeat", value, error) || value[0] < 0 || value[0] > 10000 ||
       value[0] != std::floor(value[0]))
     {
-      return Fail(error.empty() ? "--repeat needs a whole number from 0 to 10000" : error);
+      return Refuse(error, error.empty() ? "--repeat needs a whole number from 0 to 10000" : error);
     }
-    repeats = static_cast<int>(value[0]);
+    plan.Repeats = static_cast<int>(value[0]);
   }
 
-  int orbitFrames = 0;
-  double orbitDegrees = 0;
   if (options.Has("--orbit"))
   {
     if (!options.Numbers("--orbit", value, error) || value[0] < 1 || value[0] > 10000 ||
       value[0] != std::floor(value[0]) || !std::isfinite(value[1]))
     {
-      return Fail(error.empty() ? "--orbit needs a whole number of frames from 1 to 10000 and an angle" : error);
+      return Refuse(error, error.empty() ? "--orbit needs a whole number of frames from 1 to 10000 and an angle" : error);
     }
-    orbitFrames = static_cast<int>(value[0]);
-    orbitDegrees = value[1];
+    plan.OrbitFrames = static_cast<int>(value[0]);
+    plan.OrbitDegrees = value[1];
   }
+  return true;
+}
 
-  caster->Update();
-  vtkNew<vtkFieldData> first; // what the first (cold) render did
-  first->DeepCopy(caster->GetOutput()->GetFieldData());
-  const std::vector<FrameRecord> warm = RenderFrames(caster, nullptr, repeats, 0.0, errors);
-  const std::vector<FrameRecord> orbit = RenderFrames(caster, camera, orbitFrames, orbitDegrees, errors);
-  vtkImageData* image = caster->GetOutput();
-  if (errors.Failed || !image)
-  {
-    return Fail(errors.Explain("rendering failed"));
-  }
-  if (mpi.Rank() != 0)
-  {
-    return 0; // the image and the report are rank 0's
-  }
-  if (image->GetNumberOfPoints() == 0)
-  {
-    return Fail(errors.Explain("rendering failed"));
-  }
-
-  // Write.
+/// Write the PNG (RGB, or RGBA with --png-alpha) and, if asked, the float RGBA as .vti.
+bool WriteImages(const Options& options, vtkImageData* image, const std::string& outputPath, ErrorObserver& errors,
+  std::string& error)
+{
   vtkNew<vtkImageExtractComponents> rgb;
   rgb->SetInputData(image);
   rgb->SetComponents(0, 1, 2);
@@ -771,7 +751,7 @@ int Run(int argc, char* argv[], MPISession& mpi)
   png->Write();
   if (errors.Failed || png->GetErrorCode() != 0)
   {
-    return Fail(errors.Explain("could not write " + outputPath));
+    return Refuse(error, errors.Explain("could not write " + outputPath));
   }
   if (options.Has("--float-output"))
   {
@@ -781,11 +761,18 @@ int Run(int argc, char* argv[], MPISession& mpi)
     writer->SetInputData(image);
     if (!writer->Write() || errors.Failed)
     {
-      return Fail(errors.Explain("could not write " + options.Text("--float-output")));
+      return Refuse(error, errors.Explain("could not write " + options.Text("--float-output")));
     }
   }
+  return true;
+}
 
-  // Report.
+/// What the first render did (and the frames after it), for --stats: the input, the settings, per
+/// rank and in total, and the camera used.
+Json::Value Statistics(const std::string& inputPath, const std::string& outputPath, const InputDescription& input,
+  const int size[2], vtkOctreeRayCaster* caster, vtkFieldData* first, const std::vector<FrameRecord>& warm,
+  const std::vector<FrameRecord>& orbit, const MPISession& mpi)
+{
   Json::Value stats;
   stats["input"] = inputPath;
   stats["output"] = outputPath;
@@ -870,15 +857,14 @@ int Run(int argc, char* argv[], MPISession& mpi)
   stats["camera"]["view_angle"] = used->GetViewAngle();
   stats["camera"]["parallel_projection"] = used->GetParallelProjection() != 0;
   stats["camera"]["parallel_scale"] = used->GetParallelScale();
-  if (options.Has("--stats"))
-  {
-    std::ofstream out(options.Text("--stats"));
-    out << stats.toStyledString();
-    if (!out)
-    {
-      return Fail("could not write " + options.Text("--stats"));
-    }
-  }
+  return stats;
+}
+
+/// The few lines orc-render prints: what it wrote, and what the render did.
+void PrintSummary(const std::string& inputPath, const std::string& outputPath, const InputDescription& input,
+  const int size[2], const Json::Value& stats, const MPISession& mpi)
+{
+  const int* dims = input.Dimensions;
   std::cout << "wrote " << outputPath << " (" << size[0] << "x" << size[1] << ") from "
             << inputPath << " (" << dims[0] << "x" << dims[1] << "x" << dims[2] << " "
             << input.ScalarType << ")\n"
@@ -890,6 +876,95 @@ int Run(int argc, char* argv[], MPISession& mpi)
             << stats["march_seconds"].asDouble() << " s, total "
             << stats["render_seconds"].asDouble() << " s on " << stats["threads"].asInt64()
             << " threads x " << mpi.Ranks() << " ranks\n";
+}
+
+int Run(int argc, char* argv[], MPISession& mpi)
+{
+  Options options;
+  std::string error;
+  if (!options.Parse(argc, argv, error))
+  {
+    std::cerr << Usage;
+    return Fail(error);
+  }
+  if (options.Has("--help"))
+  {
+    std::cout << Usage;
+    return 0;
+  }
+  if (options.Positional.size() != 2)
+  {
+    std::cerr << Usage;
+    return Fail("expected INPUT and OUTPUT.png");
+  }
+  const std::string inputPath = options.Positional[0], outputPath = options.Positional[1];
+  ErrorObserver errors;
+
+  // Read this rank's piece only (the whole volume on one rank): the extent the caster will ask
+  // for, so that the render reuses it. What the input is, is recorded now; the reader's output may
+  // be re-executed or cropped by the render, so nothing of it is held across caster->Update().
+  vtkSmartPointer<vtkAlgorithm> reader = orc::MakeVolumeReader(inputPath, error);
+  if (!reader)
+  {
+    return Fail(error);
+  }
+  errors.Watch(reader);
+  InputDescription input;
+  if (!DescribeInput(reader, options, mpi, errors, input, error))
+  {
+    return Fail(error);
+  }
+
+  vtkNew<vtkVolumeProperty> property;
+  vtkNew<vtkOctreeRayCaster> caster;
+  errors.Watch(caster);
+  caster->SetInputConnection(reader->GetOutputPort());
+  caster->SetVolumeProperty(property);
+  int size[2] = { 512, 512 };
+  vtkNew<vtkCamera> camera;
+  FramePlan plan;
+  if (!ConfigureProperty(options, input.Range, property, error) ||
+    !ConfigureCaster(options, caster, size, error) || !SetUpCamera(options, input, size, camera, error) ||
+    !PlanFrames(options, plan, error))
+  {
+    return Fail(error);
+  }
+  caster->SetCamera(camera);
+  caster->SetFloatOutput(options.Has("--float-output"));
+
+  caster->Update();
+  vtkNew<vtkFieldData> first; // what the first (cold) render did
+  first->DeepCopy(caster->GetOutput()->GetFieldData());
+  const std::vector<FrameRecord> warm = RenderFrames(caster, nullptr, plan.Repeats, 0.0, errors);
+  const std::vector<FrameRecord> orbit = RenderFrames(caster, camera, plan.OrbitFrames, plan.OrbitDegrees, errors);
+  vtkImageData* image = caster->GetOutput();
+  if (errors.Failed || !image)
+  {
+    return Fail(errors.Explain("rendering failed"));
+  }
+  if (mpi.Rank() != 0)
+  {
+    return 0; // the image and the report are rank 0's
+  }
+  if (image->GetNumberOfPoints() == 0)
+  {
+    return Fail(errors.Explain("rendering failed"));
+  }
+  if (!WriteImages(options, image, outputPath, errors, error))
+  {
+    return Fail(error);
+  }
+  const Json::Value stats = Statistics(inputPath, outputPath, input, size, caster, first, warm, orbit, mpi);
+  if (options.Has("--stats"))
+  {
+    std::ofstream out(options.Text("--stats"));
+    out << stats.toStyledString();
+    if (!out)
+    {
+      return Fail("could not write " + options.Text("--stats"));
+    }
+  }
+  PrintSummary(inputPath, outputPath, input, size, stats, mpi);
   return 0;
 }
 } // namespace
