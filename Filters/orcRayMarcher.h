@@ -177,6 +177,7 @@ public:
     , Octree(octree)
     , Settings(settings)
   {
+    table.GetOpaqueSpan(this->OpaqueLow, this->OpaqueHigh);
     for (int k = 0; k < 3; ++k)
     {
       this->Dims[k] = dims[k];
@@ -748,6 +749,8 @@ private:
     run.Scale = this->Scale;
     run.Top = this->Top;
     run.TopEntry = this->TopEntry;
+    run.OpaqueLow = this->OpaqueLow;
+    run.OpaqueHigh = this->OpaqueHigh;
     return run;
   }
 
@@ -1153,6 +1156,7 @@ private:
   const float* Entries;
   const double* WideEntries;
   int TopEntry;
+  double OpaqueLow, OpaqueHigh; // table coordinates outside [low, high) read opacity 0
   double Lowest, Scale, Top; // the table's coordinate: (v - Lowest) Scale, clamped to [0, Top]
   const int* LeafOfCell[3] = { nullptr, nullptr, nullptr };
   int LeafDims[3] = { 0, 0, 0 }, BlockDims[3] = { 0, 0, 0 };

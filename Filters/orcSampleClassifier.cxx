@@ -442,6 +442,19 @@ HWY_INLINE void ClassifyNarrowVector(
   auto x = hn::Mul(hn::Sub(v, hn::Set(df, static_cast<float>(run.Lowest))),
     hn::Set(df, static_cast<float>(run.Scale)));
   x = hn::Min(hn::Max(x, zero), hn::Set(df, static_cast<float>(run.Top)));
+  const auto store = [&](hn::Vec<DF> w, float* to) { hn::Store(w, df, to + j); };
+  float* const channels[4] = { out.Alpha, out.Red, out.Green, out.Blue };
+  if (hn::AllTrue(df, hn::Or(hn::Lt(x, hn::Set(df, static_cast<float>(run.OpaqueLow))),
+                        hn::Ge(x, hn::Set(df, static_cast<float>(run.OpaqueHigh))))))
+  {
+    // Every lane reads two entries of opacity 0 (as in the empty parts of a translucent leaf, or
+    // where a run goes on past a node): opacity exactly 0, as the entries would give, without them.
+    for (float* channel : channels)
+    {
+      store(hn::Zero(df), channel);
+    }
+    return;
+  }
   const auto e = hn::Min(hn::ConvertTo(di, x), hn::Set(di, run.TopEntry));
   const auto f = hn::Sub(x, hn::ConvertTo(df, e));
   const auto entry = hn::ShiftLeft<2>(e);
@@ -451,7 +464,6 @@ HWY_INLINE void ClassifyNarrowVector(
     const auto above = hn::GatherIndex(df, run.Entries, hn::Add(entry, hn::Set(di, c + 4)));
     return hn::IfThenZeroElse(empty, lerp(below, above, f));
   };
-  const auto store = [&](hn::Vec<DF> w, float* to) { hn::Store(w, df, to + j); };
   const auto alpha = between(3);
   store(alpha, out.Alpha);
   RecordLitLanes(df, alpha, j, out);

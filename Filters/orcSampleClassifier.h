@@ -63,6 +63,7 @@ struct SampleRun
   const double* WideEntries; // the same widened to double, for double-precision samples
   double Lowest, Scale, Top;
   int TopEntry; // entries - 2: a coordinate's lower entry
+  double OpaqueLow = 0, OpaqueHigh = 0; // coordinates outside [low, high) read opacity 0 (GetOpaqueSpan)
   // Lighting, for single-precision samples of a flat volume (orcShading.h); null: colours as tabulated.
   const LightingTerms<float>* Lighting = nullptr;
 };

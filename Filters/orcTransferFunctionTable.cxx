@@ -31,6 +31,16 @@ void TransferFunctionTable::Build(const float* rgb, const float* opacity, int n,
     this->SummedArea[i + 1] = this->SummedArea[i] + (entry[3] > 0.0f ? 1 : 0);
   }
   this->WideEntries.assign(this->Entries.begin(), this->Entries.end());
+  this->FirstLit = n + 1; // none: [n, n) is empty, and every coordinate is below it
+  this->LastLit = n - 1;
+  for (int i = 0; i < n; ++i)
+  {
+    if (this->Entries[4 * static_cast<size_t>(i) + 3] > 0.0f)
+    {
+      this->FirstLit = std::min(this->FirstLit, i);
+      this->LastLit = i;
+    }
+  }
 }
 
 int TransferFunctionTable::EntryIndex(double v) const

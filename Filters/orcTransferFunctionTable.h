@@ -63,6 +63,17 @@ public:
   /// The same entries widened to double (exactly), for SIMD lanes that gather doubles.
   const double* GetWideEntries() const { return this->WideEntries.data(); }
 
+  /**
+   * The table coordinates [lo, hi) outside which opacity is exactly 0: a coordinate x reads entries
+   * floor(x) and floor(x) + 1, so x < lo = (first entry with opacity) - 1 reads two entries of opacity
+   * 0, and so does x >= hi = (last entry with opacity) + 1. An empty table gives lo = hi = n.
+   */
+  void GetOpaqueSpan(double& lo, double& hi) const
+  {
+    lo = this->FirstLit - 1.0;
+    hi = this->LastLit + 1.0;
+  }
+
   /// Table coordinate of a scalar, clamped to [0, n - 1]; NaN stays NaN (callers test for it).
   double Coordinate(double v) const
   {
@@ -81,6 +92,7 @@ private:
   std::vector<float> Entries;
   std::vector<double> WideEntries;
   std::vector<std::int32_t> SummedArea; // Size + 1 prefix counts of entries with opacity > 0
+  int FirstLit = 0, LastLit = -1;        // the first and last entries with opacity > 0
 };
 
 } // namespace orc
