@@ -380,6 +380,7 @@ public:
    */
   virtual void SetRayEnds(vtkFloatArray*);
   vtkGetObjectMacro(RayEnds, vtkFloatArray);
+  ///@}
 
   ///@{
   /**
@@ -391,7 +392,6 @@ public:
    */
   virtual void SetVolumeMatrix(vtkMatrix4x4*);
   vtkGetObjectMacro(VolumeMatrix, vtkMatrix4x4);
-  ///@}
   ///@}
 
   /// The camera the last render used (the set one, or the framed default).

@@ -300,7 +300,7 @@ void vtkOctreeRayCastVolumeMapper::CaptureRayEnds(
         end = std::numeric_limits<float>::infinity(); // nothing drawn: the far plane
         continue;
       }
-      // That point at the drawn depth, in the volume's frame; its distance along the ray.
+      // That point at the drawn depth, in the world; its distance along the ray.
       const double ndc[3] = { 2.0 * x - 1.0, 2.0 * y - 1.0, 2.0 * z - 1.0 };
       double point[3];
       Transform(ndcToWorld, ndc, 1.0, point);

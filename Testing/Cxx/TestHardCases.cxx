@@ -77,6 +77,15 @@ Outcome RenderAgainstClosedForm(const Scene& s)
   return o;
 }
 
+/// A constant 40 x 30 x 20 volume seen obliquely: chords of tens of voxels, for faint opacities.
+Scene LongChordScene()
+{
+  Scene s;
+  s.Volume = ConstantVolume(40, 30, 20, 1.0, 0.0);
+  s.Camera = orctest::FramingCamera(s.Volume, 30, 15, double(s.Width) / s.Height);
+  return s;
+}
+
 /**
  * The largest relative error of the opacity over the rays whose chord is at least a voxel long,
  * against the closed form in expm1/log1p form (exact for faint volumes, where levels would hide a
@@ -229,9 +238,7 @@ TEST(HardCases, OpacitiesNearZeroAndOne)
   // transmittance is accumulated as a product, whose factors 1 - a' are rounded to 2^-53: a relative
   // error of about 1e-16 / a' per ray, 2e-7 at a' = 5e-10. Opacity 1 everywhere: every ray that
   // meets the volume is opaque.
-  Scene s;
-  s.Volume = ConstantVolume(40, 30, 20, 1.0, 0.0);
-  s.Camera = orctest::FramingCamera(s.Volume, 30, 15, double(s.Width) / s.Height);
+  Scene s = LongChordScene();
   s.Unit = 1.0;
   for (const double alpha : { 1e-6, 1e-9 })
   {
@@ -256,9 +263,7 @@ TEST(HardCases, VerySmallAndVeryLargeUnitDistances)
 {
   // Opacity 0.3 per unit distance of 1e-6 (every sample is opaque: a' = 1 - 0.7^(5e5) = 1) and of
   // 1e6 (a' = 1.8e-7 per sample, a faint volume), against the closed form.
-  Scene s;
-  s.Volume = ConstantVolume(40, 30, 20, 1.0, 0.0);
-  s.Camera = orctest::FramingCamera(s.Volume, 30, 15, double(s.Width) / s.Height);
+  Scene s = LongChordScene();
   s.Alpha = 0.3;
   s.Step = 0.5;
   s.Unit = 1e-6;

@@ -92,7 +92,6 @@ inline vtkSmartPointer<vtkVolumeProperty> RandomProperty(std::mt19937& rng, doub
   return property;
 }
 
-/// The ct-bone transfer function (after 3D Slicer's "CT-Bone"), on Hounsfield units.
 /// One colour and one opacity for every scalar (points at 0 and 10, clamped beyond): the transfer
 /// function of the closed-form tests, whose volumes are constant.
 inline vtkSmartPointer<vtkVolumeProperty> ConstantProperty(
@@ -111,6 +110,7 @@ inline vtkSmartPointer<vtkVolumeProperty> ConstantProperty(
   return property;
 }
 
+/// The ct-bone transfer function (after 3D Slicer's "CT-Bone"), on Hounsfield units.
 inline vtkSmartPointer<vtkVolumeProperty> CTBoneProperty()
 {
   vtkNew<vtkColorTransferFunction> color;
