@@ -8,7 +8,7 @@
 #   scripts/emulated-cluster.sh RATE COMMAND...     RATE as tc writes it: 1gbit, 100mbit, ...
 #   e.g. scripts/emulated-cluster.sh 100mbit mpirun -np 2 build/bin/orc-render head.vti out.png --threads 1
 # Exit status: the command's; 2 for a bad call; 77 where the machine cannot do it (not root, no ip or
-# tc), so that a test can be skipped rather than failed.
+# tc, no network namespaces), so that a test can be skipped rather than failed.
 # (This kernel has no netem: latency is not emulated, only bandwidth. The loopback's MTU is lowered to
 # 9000 so that the bucket's burst holds a whole packet; with the default 65536 every large packet is
 # dropped and MPI hangs.)
@@ -24,11 +24,14 @@ if [[ ! $rate =~ ^[0-9]+(\.[0-9]+)?(bit|kbit|mbit|gbit)$ ]]; then
   exit 2
 fi
 if ((EUID != 0)) || ! command -v ip > /dev/null || ! command -v tc > /dev/null; then
-  echo "$0: needs root and iproute2 (ip, tc) to make a network namespace" >&2
+  echo "$0: cannot run an emulated cluster here: it needs root and iproute2 (ip, tc)" >&2
   exit 77
 fi
 namespace=orc-cluster-$$
-ip netns add "$namespace"
+if ! ip netns add "$namespace"; then
+  echo "$0: cannot run an emulated cluster here: no network namespace could be made" >&2
+  exit 77
+fi
 trap 'ip netns del "$namespace" 2> /dev/null || true' EXIT
 ip -n "$namespace" link set lo mtu 9000
 ip -n "$namespace" link set lo up

@@ -464,8 +464,10 @@ class Bench:
                 _, report = self.ours(volume, tf, camera, step, ["--threads", "1", "--cache-fraction", str(cache)],
                                       ranks=2, tag="net", prefix=prefix)
             except RuntimeError as error:
-                if "needs root" in str(error):
-                    self.results["network"] = {"skipped": "the emulated cluster needs root and iproute2"}
+                reason = next((line.split(": ", 1)[1] for line in str(error).splitlines()
+                               if "cannot run an emulated cluster here" in line), None)
+                if reason:  # scripts/emulated-cluster.sh exits 77 with this line where it cannot run
+                    self.results["network"] = {"skipped": reason}
                     return
                 raise
             rows.append({"link": link, "cache": cache, "first_render_seconds": report["render_seconds"],
