@@ -55,9 +55,9 @@ endif ()
 
 find_package(VTK 9.1 REQUIRED COMPONENTS
   CommonCore CommonDataModel CommonExecutionModel CommonSystem RenderingCore
-  CommonTransforms ImagingCore ParallelCore ParallelMPI IOImage IOXML IOLegacy jsoncpp
+  CommonTransforms ImagingCore ParallelCore ParallelMPI IOImage IOXML IOLegacy IOGeometry IOPLY jsoncpp
   CommonMath RenderingVolume RenderingOpenGL2 RenderingVolumeOpenGL2 InteractionStyle RenderingUI
-  FiltersSources
+  FiltersCore FiltersSources
   OPTIONAL_COMPONENTS Python WrappingPythonCore)
 
 vtk_module_scan(

@@ -4,7 +4,7 @@ add_executable(orc-render orc-render.cxx orcTransferFunctionPresets.cxx orcVolum
 target_link_libraries(orc-render PRIVATE
   OctreeRayCast::Filters
   VTK::CommonCore VTK::CommonDataModel VTK::CommonSystem VTK::RenderingCore VTK::IOImage VTK::IOXML VTK::IOLegacy
-  VTK::ImagingCore VTK::ParallelMPI VTK::jsoncpp)
+  VTK::IOGeometry VTK::IOPLY VTK::ImagingCore VTK::ParallelMPI VTK::jsoncpp)
 vtk_module_autoinit(TARGETS orc-render MODULES VTK::RenderingCore)
 install(TARGETS orc-render RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}")
 
@@ -14,7 +14,7 @@ target_link_libraries(orc-view PRIVATE
   OctreeRayCast::Rendering OctreeRayCast::Filters
   VTK::CommonCore VTK::CommonDataModel VTK::CommonSystem VTK::RenderingCore VTK::RenderingOpenGL2 VTK::RenderingUI
   VTK::RenderingVolume VTK::RenderingVolumeOpenGL2 VTK::InteractionStyle VTK::IOImage VTK::IOXML
-  VTK::IOLegacy VTK::ImagingCore VTK::jsoncpp)
+  VTK::IOLegacy VTK::IOGeometry VTK::IOPLY VTK::ImagingCore VTK::jsoncpp)
 vtk_module_autoinit(TARGETS orc-view MODULES VTK::RenderingCore VTK::RenderingOpenGL2
   VTK::RenderingUI VTK::RenderingVolumeOpenGL2 VTK::InteractionStyle)
 install(TARGETS orc-view RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}")

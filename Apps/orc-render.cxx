@@ -21,7 +21,10 @@
 #include "vtkImageExtractComponents.h"
 #include "vtkInformation.h"
 #include "vtkMPIController.h"
+#include "vtkLogger.h"
 #include "vtkNew.h"
+#include "vtkObjectFactory.h"
+#include "vtkOutputWindow.h"
 #include "vtkPNGWriter.h"
 #include "vtkPointData.h"
 #include "vtkSmartPointer.h"
@@ -78,6 +81,10 @@ lighting (a white headlight: colour = (Ka + Kd |n.l|) C + Ks |n.l|^P, n the fiel
   --specular KS               specular coefficient (0.2)
   --specular-power P          specular power (10)
 
+geometry (opaque surfaces ray traced with the volume, lit by the headlight as VTK lights a surface):
+  --geometry FILE             polygonal data in world units: .vtp, .stl, .obj, .ply or legacy .vtk;
+                              coloured by its unsigned char RGB(A) point or cell scalars, else white
+
 ray casting:
   --sample-distance S         world distance between samples (half the smallest spacing)
   --leaf K                    octree leaf size in cells; 0 turns the octree off (8)
@@ -126,11 +133,12 @@ struct ErrorObserver
       self->First = OneLine(static_cast<const char*>(callData));
     }
   }
-  /// The text of a VTK error message ("ERROR: In FILE, line N\nCLASS (0x...): TEXT\n\n").
+  /// The text of a VTK error or warning ("ERROR: In FILE, line N\nCLASS (0x...): TEXT\n\n").
   static std::string OneLine(std::string message)
   {
     const std::size_t object = message.find("): ");
-    if (message.compare(0, 6, "ERROR:") == 0 && object != std::string::npos)
+    if ((message.compare(0, 6, "ERROR:") == 0 || message.compare(0, 8, "Warning:") == 0) &&
+      object != std::string::npos)
     {
       message.erase(0, object + 3);
     }
@@ -138,10 +146,18 @@ struct ErrorObserver
     message.erase(message.find_last_not_of(' ') + 1);
     return message;
   }
-  /// `what`, followed by the first error if there was one.
+  /// `what`, followed by the first error if there was one, and by the first unwatched one.
   std::string Explain(const std::string& what) const
   {
-    return this->First.empty() ? what : what + ": " + this->First;
+    const std::string& detail = UnwatchedError();
+    return (this->First.empty() ? what : what + ": " + this->First) +
+      (detail.empty() ? "" : " (" + detail + ")");
+  }
+  /// The first error of an object no ErrorObserver watches (a reader's XML parser, say).
+  static std::string& UnwatchedError()
+  {
+    static std::string first;
+    return first;
   }
   /// Observe an algorithm and its executive.
   void Watch(vtkAlgorithm* algorithm)
@@ -175,7 +191,7 @@ public:
       { "--segment-length", 1 }, { "--traversal", 1 }, { "--blend", 1 }, { "--float-output", 1 }, { "--stats", 1 },
       { "--schedule", 1 }, { "--brick", 1 }, { "--cache-fraction", 1 }, { "--repeat", 1 }, { "--orbit", 2 }, { "--instruction-set", 1 },
       { "--shade", 0 }, { "--ambient", 1 }, { "--diffuse", 1 }, { "--specular", 1 },
-      { "--specular-power", 1 }, { "--help", 0 } };
+      { "--specular-power", 1 }, { "--geometry", 1 }, { "--help", 0 } };
     for (int i = 1; i < argc; ++i)
     {
       const std::string arg = argv[i];
@@ -342,6 +358,34 @@ struct InputDescription
 bool DescribeInput(vtkAlgorithm* reader, const Options& options, MPISession& mpi,
   ErrorObserver& errors, InputDescription& input, std::string& error);
 
+/**
+ * VTK prints the errors of objects that nobody observes (a reader's XML parser, say) as they come,
+ * over several lines, before the error of the reader that failed. This window keeps the first of
+ * them instead, so that orc-render still ends with the one line that says what went wrong, and says
+ * it in full; warnings are printed, one line each. (VTK's logger, which would print them all first,
+ * is silenced where the window is installed.)
+ */
+class MessageWindow : public vtkOutputWindow
+{
+public:
+  static MessageWindow* New();
+  vtkTypeMacro(MessageWindow, vtkOutputWindow);
+  void DisplayErrorText(const char* text) override
+  {
+    std::string& first = ErrorObserver::UnwatchedError();
+    if (first.empty() && text)
+    {
+      first = ErrorObserver::OneLine(text);
+    }
+  }
+  void DisplayWarningText(const char* text) override
+  {
+    std::cerr << "orc-render: warning: " << ErrorObserver::OneLine(text ? text : "") << "\n";
+  }
+  void DisplayGenericWarningText(const char* text) override { this->DisplayWarningText(text); }
+};
+vtkStandardNewMacro(MessageWindow);
+
 int Run(int argc, char* argv[], MPISession& mpi);
 
 } // namespace
@@ -349,6 +393,9 @@ int Run(int argc, char* argv[], MPISession& mpi);
 int main(int argc, char* argv[])
 {
   MPISession mpi(&argc, &argv);
+  vtkLogger::SetStderrVerbosity(vtkLogger::VERBOSITY_OFF);
+  vtkNew<MessageWindow> window;
+  vtkOutputWindow::SetInstance(window);
   return Run(argc, argv, mpi);
 }
 
@@ -838,6 +885,11 @@ Json::Value Statistics(const std::string& inputPath, const std::string& outputPa
   }
   stats["sample_distance"] = FieldValue(first, "SampleDistance");
   stats["octree_build_seconds"] = FieldValue(first, "OctreeBuildSeconds");
+  if (first->GetArray("GeometryTriangles"))
+  {
+    stats["geometry_triangles"] = static_cast<Json::Int64>(FieldValue(first, "GeometryTriangles"));
+    stats["geometry_build_seconds"] = FieldValue(first, "GeometryBuildSeconds");
+  }
   stats["classification_seconds"] = FieldValue(first, "ClassificationSeconds");
   stats["march_seconds"] = FieldValue(first, "MarchSeconds");
   stats["render_seconds"] = FieldValue(first, "RenderSeconds");
@@ -931,6 +983,21 @@ int Run(int argc, char* argv[], MPISession& mpi)
   }
   caster->SetCamera(camera);
   caster->SetFloatOutput(options.Has("--float-output"));
+  if (options.Has("--geometry"))
+  {
+    vtkSmartPointer<vtkAlgorithm> geometry = orc::MakeGeometryReader(options.Text("--geometry"), error);
+    if (!geometry)
+    {
+      return Fail(error);
+    }
+    errors.Watch(geometry);
+    geometry->Update(); // now, so that a bad file is named as such (every rank takes all of it)
+    if (errors.Failed)
+    {
+      return Fail(errors.Explain("could not read geometry from " + options.Text("--geometry")));
+    }
+    caster->SetGeometryConnection(geometry->GetOutputPort());
+  }
 
   caster->Update();
   vtkNew<vtkFieldData> first; // what the first (cold) render did

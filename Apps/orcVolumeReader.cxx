@@ -7,9 +7,14 @@
 #include "vtkDICOMImageReader.h"
 #include "vtkMetaImageReader.h"
 #include "vtkNIFTIImageReader.h"
+#include "vtkOBJReader.h"
+#include "vtkPLYReader.h"
+#include "vtkPolyDataReader.h"
+#include "vtkSTLReader.h"
 #include "vtkStructuredPointsReader.h"
 #include "vtkXMLImageDataReader.h"
 #include "vtkXMLPImageDataReader.h"
+#include "vtkXMLPolyDataReader.h"
 #include "vtkDirectory.h"
 #include "vtksys/SystemTools.hxx"
 
@@ -37,6 +42,22 @@ bool HoldsDICOMFile(const std::string& folder, vtkDICOMImageReader* reader)
   return false;
 }
 
+bool EndsWith(const std::string& path, const std::string& suffix)
+{
+  const std::string lower = vtksys::SystemTools::LowerCase(path);
+  return lower.size() >= suffix.size() &&
+    lower.compare(lower.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+/// A reader of type R for the file.
+template <typename R>
+vtkSmartPointer<vtkAlgorithm> ReaderOf(const std::string& path)
+{
+  auto reader = vtkSmartPointer<R>::New();
+  reader->SetFileName(path.c_str());
+  return reader;
+}
+
 } // namespace
 
 vtkSmartPointer<vtkAlgorithm> MakeVolumeReader(const std::string& path, std::string& error)
@@ -57,42 +78,60 @@ vtkSmartPointer<vtkAlgorithm> MakeVolumeReader(const std::string& path, std::str
     reader->SetDirectoryName(path.c_str());
     return reader;
   }
-  const std::string lower = vtksys::SystemTools::LowerCase(path);
-  auto endsWith = [&](const std::string& suffix) {
-    return lower.size() >= suffix.size() &&
-      lower.compare(lower.size() - suffix.size(), suffix.size(), suffix) == 0;
-  };
+  const auto endsWith = [&](const char* suffix) { return EndsWith(path, suffix); };
   if (endsWith(".vti"))
   {
-    auto reader = vtkSmartPointer<vtkXMLImageDataReader>::New();
-    reader->SetFileName(path.c_str());
-    return reader;
+    return ReaderOf<vtkXMLImageDataReader>(path);
   }
   if (endsWith(".pvti"))
   {
-    auto reader = vtkSmartPointer<vtkXMLPImageDataReader>::New();
-    reader->SetFileName(path.c_str());
-    return reader;
+    return ReaderOf<vtkXMLPImageDataReader>(path);
   }
   if (endsWith(".mha") || endsWith(".mhd"))
   {
-    auto reader = vtkSmartPointer<vtkMetaImageReader>::New();
-    reader->SetFileName(path.c_str());
-    return reader;
+    return ReaderOf<vtkMetaImageReader>(path);
   }
   if (endsWith(".nii") || endsWith(".nii.gz"))
   {
-    auto reader = vtkSmartPointer<vtkNIFTIImageReader>::New();
-    reader->SetFileName(path.c_str());
-    return reader;
+    return ReaderOf<vtkNIFTIImageReader>(path);
   }
   if (endsWith(".vtk"))
   {
-    auto reader = vtkSmartPointer<vtkStructuredPointsReader>::New();
-    reader->SetFileName(path.c_str());
-    return reader;
+    return ReaderOf<vtkStructuredPointsReader>(path);
   }
   error = "unknown input format (expected .vti, .pvti, .mha, .mhd, .nii, .nii.gz, .vtk or a DICOM folder): " + path;
+  return nullptr;
+}
+
+vtkSmartPointer<vtkAlgorithm> MakeGeometryReader(const std::string& path, std::string& error)
+{
+  if (!vtksys::SystemTools::FileExists(path, true))
+  {
+    error = "no such geometry file: " + path;
+    return nullptr;
+  }
+  const auto endsWith = [&](const char* suffix) { return EndsWith(path, suffix); };
+  if (endsWith(".vtp"))
+  {
+    return ReaderOf<vtkXMLPolyDataReader>(path);
+  }
+  if (endsWith(".stl"))
+  {
+    return ReaderOf<vtkSTLReader>(path);
+  }
+  if (endsWith(".obj"))
+  {
+    return ReaderOf<vtkOBJReader>(path);
+  }
+  if (endsWith(".ply"))
+  {
+    return ReaderOf<vtkPLYReader>(path);
+  }
+  if (endsWith(".vtk"))
+  {
+    return ReaderOf<vtkPolyDataReader>(path);
+  }
+  error = "unknown geometry format (expected .vtp, .stl, .obj, .ply or .vtk): " + path;
   return nullptr;
 }
 

@@ -13,6 +13,7 @@ set(nowrap_classes
   orcMinMaxOctree
   orcRayCamera
   orcSampleClassifier
+  orcSceneGeometry
   orcTaskQueue
   orcTransferFunctionTable)
 
@@ -30,6 +31,9 @@ vtk_module_add_module(OctreeRayCast::Filters
 # SIMD by Highway, with the instruction set chosen at run time (no -march: any x86-64 runs it).
 find_package(hwy REQUIRED)
 vtk_module_link(OctreeRayCast::Filters PRIVATE hwy::hwy)
+# Ray-triangle intersection for the geometry input by Embree's BVH (Debian's libembree-dev 3.13).
+find_package(embree 3 REQUIRED)
+vtk_module_link(OctreeRayCast::Filters PRIVATE embree)
 # Every path rounds alike: no fused multiply-add unless written, so the SIMD lanes, the scalar code
 # and every instruction set give the same bits. The hot path is not exported: no calls through the PLT.
 vtk_module_compile_options(OctreeRayCast::Filters PRIVATE -ffp-contract=off)

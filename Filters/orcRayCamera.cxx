@@ -153,6 +153,8 @@ Ray RayCamera::PixelRay(int i, int j) const
     start[2] - this->WorldOrigin[2] };
   Apply(this->WorldToIndex, relative, ray.Origin);
   Apply(this->WorldToIndex, direction, ray.Direction);
+  std::copy(start, start + 3, ray.WorldOrigin);
+  std::copy(direction, direction + 3, ray.WorldDirection);
   return ray;
 }
 

@@ -30,6 +30,8 @@ struct Ray
   double Direction[3]; // index space, per unit of world distance
   double Start = 0.0;    // where the ray begins (world distance from Origin): the near clipping plane
   double End = HUGE_VAL; // where it stops: the far clipping plane, or an opaque surface drawn there
+  double WorldOrigin[3];    // the same ray in the world: the eye (or its image-plane point) ...
+  double WorldDirection[3]; // ... and a unit vector, for the geometry (orc::SceneGeometry)
 };
 
 class OCTREERAYCASTFILTERS_EXPORT RayCamera

@@ -54,6 +54,7 @@
 #include "orcMinMaxOctree.h"
 #include "orcRayCamera.h"
 #include "orcSampleClassifier.h"
+#include "orcSceneGeometry.h"
 #include "orcShading.h"
 #include "orcTransferFunctionTable.h"
 
@@ -1208,6 +1209,8 @@ struct PixelJob
   unsigned char* Image = nullptr;
   double Background[3] = { 0, 0, 0 };
   const float* RayEnds = nullptr; // per pixel, where its ray stops (world distance); null: nowhere
+  const SceneGeometry* Geometry = nullptr; // opaque surfaces behind which rays stop; null: none
+  double TowardsLight[3] = { 0, 0, 1 };     // the headlight that lights them (world, unit)
 
   std::int64_t NumberOfTasks() const
   {
@@ -1221,6 +1224,33 @@ struct PixelJob
   {
     return std::min(this->Pixels, this->TaskBegin(task) + this->SegmentLength);
   }
+  /**
+   * Shorten the ray to the first surface of the geometry on it, if there is one: true, and the
+   * surface's lit colour in `hit`.
+   */
+  bool TraceGeometry(Ray& ray, SurfaceHit& hit) const
+  {
+    if (!this->Geometry ||
+      !this->Geometry->Trace(
+        ray.WorldOrigin, ray.WorldDirection, ray.Start, ray.End, this->TowardsLight, hit))
+    {
+      return false;
+    }
+    ray.End = hit.Distance;
+    return true;
+  }
+
+  /// A ray's premultiplied result over the opaque surface that ended it: c + (1 - a) surface, 1.
+  static void OverSurface(const SurfaceHit& hit, float rgba[4])
+  {
+    const float transmittance = 1.0f - rgba[3];
+    for (int c = 0; c < 3; ++c)
+    {
+      rgba[c] += transmittance * hit.Color[c];
+    }
+    rgba[3] = 1.0f;
+  }
+
   /// Put a pixel's premultiplied (r, g, b) and opacity wherever this job's results go.
   void Write(std::int32_t pixel, const float rgba[4]) const
   {
@@ -1250,11 +1280,16 @@ void MarchPixels(const RayMarcher<T, Source>& marcher, const PixelJob& job, std:
   constexpr int InFlight = 2;
   Walk walks[InFlight];
   std::int32_t pixels[InFlight];
-  bool going[InFlight] = {};
+  bool going[InFlight] = {}, onSurface[InFlight] = {};
+  SurfaceHit surfaces[InFlight];
   std::size_t next = first;
   const auto write = [&](int s) {
     float rgba[4];
     marcher.Finish(walks[s], rgba, counters);
+    if (onSurface[s])
+    {
+      PixelJob::OverSurface(surfaces[s], rgba);
+    }
     job.Write(pixels[s], rgba);
   };
   // Put the next pixel's ray in slot s (finishing at once the rays that are done at their start).
@@ -1267,6 +1302,7 @@ void MarchPixels(const RayMarcher<T, Source>& marcher, const PixelJob& job, std:
       {
         ray.End = std::min<double>(ray.End, job.RayEnds[pixels[s]]);
       }
+      onSurface[s] = job.TraceGeometry(ray, surfaces[s]);
       if (marcher.Begin(ray, walks[s], counters))
       {
         going[s] = true;

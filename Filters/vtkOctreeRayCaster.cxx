@@ -6,6 +6,7 @@
 #include "orcMinMaxOctree.h"
 #include "orcRayCamera.h"
 #include "orcRayMarcher.h"
+#include "orcSceneGeometry.h"
 #include "orcTransferFunctionTable.h"
 #include "orcBrickExchange.h"
 #include "orcBrickStore.h"
@@ -13,7 +14,10 @@
 #include "orcSharedBuffer.h"
 #include "orcTaskQueue.h"
 
+#include "vtkAlgorithmOutput.h"
 #include "vtkCamera.h"
+#include "vtkCellArray.h"
+#include "vtkCellData.h"
 #include "vtkColorTransferFunction.h"
 #include "vtkCommand.h"
 #include "vtkDataArray.h"
@@ -32,10 +36,13 @@
 #include "vtkObjectFactory.h"
 #include "vtkPiecewiseFunction.h"
 #include "vtkPointData.h"
+#include "vtkPoints.h"
+#include "vtkPolyData.h"
 #include "vtkSMPThreadLocal.h"
 #include "vtkSMPTools.h"
 #include "vtkStreamingDemandDrivenPipeline.h"
 #include "vtkTimerLog.h"
+#include "vtkTriangleFilter.h"
 #include "vtkTypeInt64Array.h"
 #include "vtkUnsignedCharArray.h"
 #include "vtkVolumeProperty.h"
@@ -221,6 +228,12 @@ struct vtkOctreeRayCaster::Internals
   vtkSmartPointer<vtkMultiProcessController> Ranks; // private, split from RanksOf
   vtkMultiProcessController* RanksOf = nullptr;
   orc::SharedBuffer Buffer;
+
+  // The geometry of input port 1 in its Embree scene, and what it was built from.
+  std::unique_ptr<orc::SceneGeometry> Geometry;
+  vtkPolyData* GeometryFrom = nullptr;
+  vtkMTimeType GeometryTime = 0;
+  double GeometrySeconds = 0;
 
   // Scalars with infinities, clamped to the finite range's ends (made only for such input).
   vtkSmartPointer<vtkDataArray> Clamped;
@@ -427,6 +440,7 @@ vtkOctreeRayCaster::vtkOctreeRayCaster()
   , GatherToAll(false)
   , Internal(new Internals)
 {
+  this->SetNumberOfInputPorts(2);
   this->SetController(vtkMultiProcessController::GetGlobalController());
   this->ImageSize[0] = this->ImageSize[1] = 512;
   this->Background[0] = this->Background[1] = this->Background[2] = 0.0;
@@ -590,10 +604,26 @@ void vtkOctreeRayCaster::SetCameraClippingRange(double nearDistance, double farD
 }
 
 //------------------------------------------------------------------------------
-int vtkOctreeRayCaster::FillInputPortInformation(int, vtkInformation* info)
+int vtkOctreeRayCaster::FillInputPortInformation(int port, vtkInformation* info)
 {
+  if (port == 1)
+  {
+    info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkPolyData");
+    info->Set(vtkAlgorithm::INPUT_IS_OPTIONAL(), 1);
+    return 1;
+  }
   info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkImageData");
   return 1;
+}
+
+void vtkOctreeRayCaster::SetGeometryConnection(vtkAlgorithmOutput* geometry)
+{
+  this->SetInputConnection(1, geometry);
+}
+
+void vtkOctreeRayCaster::SetGeometryData(vtkDataObject* geometry)
+{
+  this->SetInputData(1, geometry);
 }
 
 int vtkOctreeRayCaster::RequestInformation(
@@ -626,6 +656,13 @@ int vtkOctreeRayCaster::RequestUpdateExtent(
   inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES(), 1);
   inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_GHOST_LEVELS(), 0);
   inInfo->Set(vtkStreamingDemandDrivenPipeline::EXACT_EXTENT(), 1);
+  // Every ray may meet any of the geometry: each rank takes all of it.
+  if (vtkInformation* geometryInfo = inputVector[1]->GetInformationObject(0))
+  {
+    geometryInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER(), 0);
+    geometryInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES(), 1);
+    geometryInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_GHOST_LEVELS(), 0);
+  }
   return 1;
 }
 
@@ -860,6 +897,21 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
   this->SetUpShading(rays, settings.Shading);
   settings.Shading.On = settings.Shading.On && composite; // projections are not lit
   settings.Blend = static_cast<orc::BlendMode>(this->BlendMode);
+  const orc::SceneGeometry* geometry = this->SetUpGeometry(inputVector, problem);
+  if (ranks && this->GetNumberOfInputConnections(1) > 0)
+  {
+    int failed = problem.empty() ? 0 : 1, anyFailed = 0; // every rank has the geometry, or none
+    ranks->AllReduce(&failed, &anyFailed, 1, vtkCommunicator::MAX_OP);
+    if (anyFailed && problem.empty())
+    {
+      problem = "Another rank could not set up the geometry (see its error).";
+    }
+  }
+  if (!problem.empty())
+  {
+    vtkErrorMacro(<< problem);
+    return 0;
+  }
   // One rank writes every pixel, straight to bytes (and floats, if asked for). Several ranks sum
   // their floats, so the pixels a rank does not compute must be 0.
   vtkNew<vtkFloatArray> rgba;
@@ -874,6 +926,8 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
     job.RayEnds = this->RayEnds->GetPointer(0);
   }
   std::copy(this->Background, this->Background + 3, job.Background);
+  job.Geometry = geometry;
+  rays.GetTowardsCamera(job.TowardsLight);
   if (ranks || this->FloatOutput)
   {
     rgba->SetNumberOfTuples(static_cast<vtkIdType>(pixels));
@@ -1001,6 +1055,11 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
   AddCount(fd, "Tasks", job.NumberOfTasks());
   AddStatistic(fd, "SampleDistance", setup.Step);
   AddStatistic(fd, "OctreeBuildSeconds", in.OctreeSeconds);
+  if (geometry)
+  {
+    AddCount(fd, "GeometryTriangles", static_cast<std::int64_t>(geometry->GetNumberOfTriangles()));
+    AddStatistic(fd, "GeometryBuildSeconds", in.GeometrySeconds);
+  }
   AddStatistic(fd, "ClassificationSeconds", in.ClassificationSeconds);
   AddStatistic(fd, "MarchSeconds", marchTimer->GetElapsedTime());
   AddStatistic(fd, "RenderSeconds", renderTimer->GetElapsedTime());
@@ -1035,6 +1094,7 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
     }
   }
   in.OctreeSeconds = 0.0; // reported once, by the render that built it
+  in.GeometrySeconds = 0.0;
   return 1; // an aborted render is not a failure: the output is its partial image (warned above)
 }
 
@@ -1294,6 +1354,121 @@ bool vtkOctreeRayCaster::SetUpRays(vtkImageData* input, const int wholeExtent[6]
 }
 
 //------------------------------------------------------------------------------
+namespace
+{
+
+/// A colour array VTK would draw as colours: unsigned char with RGB or RGBA per tuple.
+vtkUnsignedCharArray* ColorArray(vtkDataArray* scalars)
+{
+  auto* colors = vtkUnsignedCharArray::SafeDownCast(scalars);
+  return colors && (colors->GetNumberOfComponents() == 3 || colors->GetNumberOfComponents() == 4)
+    ? colors
+    : nullptr;
+}
+
+/// The triangles of polygonal data as orc::SceneGeometry takes them; false if there are too many
+/// points for 32-bit ids.
+bool MeshOf(vtkPolyData* data, orc::SurfaceMesh& mesh)
+{
+  vtkNew<vtkTriangleFilter> triangulate;
+  triangulate->PassVertsOff();
+  triangulate->PassLinesOff();
+  triangulate->SetInputData(data);
+  triangulate->Update();
+  vtkPolyData* triangles = triangulate->GetOutput();
+  const vtkIdType points = triangles->GetNumberOfPoints();
+  if (points >= static_cast<vtkIdType>(std::numeric_limits<std::uint32_t>::max()))
+  {
+    return false;
+  }
+  mesh.Points.resize(3 * static_cast<std::size_t>(points));
+  for (vtkIdType p = 0; p < points; ++p)
+  {
+    triangles->GetPoint(p, &mesh.Points[3 * static_cast<std::size_t>(p)]);
+  }
+  vtkCellArray* polys = triangles->GetPolys();
+  mesh.Triangles.reserve(3 * static_cast<std::size_t>(polys->GetNumberOfCells()));
+  vtkIdType n;
+  const vtkIdType* ids;
+  for (polys->InitTraversal(); polys->GetNextCell(n, ids);)
+  {
+    for (vtkIdType c = 0; n == 3 && c < 3; ++c)
+    {
+      mesh.Triangles.push_back(static_cast<std::uint32_t>(ids[c]));
+    }
+  }
+  if (vtkDataArray* normals = triangles->GetPointData()->GetNormals())
+  {
+    mesh.PointNormals.resize(3 * static_cast<std::size_t>(points));
+    for (vtkIdType p = 0; p < points; ++p)
+    {
+      for (int k = 0; k < 3; ++k)
+      {
+        mesh.PointNormals[3 * p + k] = static_cast<float>(normals->GetComponent(p, k));
+      }
+    }
+  }
+  vtkUnsignedCharArray* colors = ColorArray(triangles->GetPointData()->GetScalars());
+  mesh.ColorsPerPoint = colors != nullptr;
+  if (!colors)
+  {
+    colors = ColorArray(triangles->GetCellData()->GetScalars());
+  }
+  if (colors)
+  {
+    const vtkIdType tuples = colors->GetNumberOfTuples();
+    mesh.Colors.resize(3 * static_cast<std::size_t>(tuples));
+    for (vtkIdType t = 0; t < tuples; ++t)
+    {
+      for (int k = 0; k < 3; ++k)
+      {
+        mesh.Colors[3 * t + k] = static_cast<float>(colors->GetTypedComponent(t, k) / 255.0);
+      }
+    }
+  }
+  return true;
+}
+
+} // namespace
+
+const orc::SceneGeometry* vtkOctreeRayCaster::SetUpGeometry(
+  vtkInformationVector** inputVector, std::string& problem)
+{
+  Internals& in = *this->Internal;
+  vtkPolyData* data = vtkPolyData::GetData(inputVector[1]);
+  if (!data)
+  {
+    in.Geometry.reset();
+    in.GeometryFrom = nullptr;
+    return nullptr;
+  }
+  if (in.Geometry && in.GeometryFrom == data && in.GeometryTime == data->GetMTime())
+  {
+    return in.Geometry.get();
+  }
+  vtkNew<vtkTimerLog> timer;
+  timer->StartTimer();
+  in.Geometry.reset();
+  in.GeometryFrom = nullptr;
+  orc::SurfaceMesh mesh;
+  if (!MeshOf(data, mesh))
+  {
+    problem = "The geometry has too many points (at most 2^32 - 1).";
+    return nullptr;
+  }
+  in.Geometry = orc::SceneGeometry::Build(std::move(mesh), problem);
+  if (!in.Geometry)
+  {
+    problem = "The geometry cannot be rendered: " + problem + ".";
+    return nullptr;
+  }
+  timer->StopTimer();
+  in.GeometrySeconds = timer->GetElapsedTime();
+  in.GeometryFrom = data;
+  in.GeometryTime = data->GetMTime();
+  return in.Geometry.get();
+}
+
 void vtkOctreeRayCaster::SetUpShading(const orc::RayCamera& rays, orc::ShadingModel& shading)
 {
   vtkVolumeProperty* property = this->VolumeProperty;

@@ -52,6 +52,15 @@
  * Specular and SpecularPower: colour = (Ka + Kd |n.l|) C + Ks |n.l|^P, with n the normal of the
  * trilinear field in world space, from central differences (orcShading.h states the model).
  *
+ * An optional second input (SetGeometryConnection) is opaque geometry, ray traced with the volume as
+ * the paper's caster traces its simple geometry: vtkPolyData in world space, triangulated, put once
+ * in an Embree BVH (orcSceneGeometry.h). Each ray composites the volume up to its first hit, then the
+ * lit surface behind: pixel = C + (1 - A) |n.l| C_surface, opaque. Surfaces have VTK's surface
+ * defaults under the same headlight (ambient 0, diffuse 1, both sides lit), the point normals where
+ * the data has them (else each triangle's own), and the colours of the active point scalars, else of
+ * the active cell scalars, where these are unsigned char with 3 or 4 components (white otherwise;
+ * the fourth is ignored: surfaces are opaque). Vertices and lines are not drawn.
+ *
  * @warning Only the first component of the scalars is rendered, with a single (non-independent)
  * transfer function; gradient opacity, clipping planes, cropping and the camera's window
  * centre and clipping range are not applied. Rays start at the camera position (t >= 0).
@@ -74,7 +83,9 @@
 #include <memory> // for std::unique_ptr
 #include <string> // for std::string
 
+class vtkAlgorithmOutput;
 class vtkCamera;
+class vtkDataObject;
 class vtkFloatArray;
 class vtkMatrix4x4;
 class vtkImageData;
@@ -85,6 +96,7 @@ class vtkVolumeProperty;
 namespace orc
 {
 class RayCamera;
+class SceneGeometry;
 struct ShadingModel;
 }
 
@@ -394,6 +406,16 @@ public:
   vtkGetObjectMacro(VolumeMatrix, vtkMatrix4x4);
   ///@}
 
+  ///@{
+  /**
+   * The opaque geometry rendered with the volume: vtkPolyData on input port 1 (optional), whole on
+   * every rank. Its polygons and strips are triangulated; its Embree scene is rebuilt only when the
+   * data changes.
+   */
+  void SetGeometryConnection(vtkAlgorithmOutput* geometry);
+  void SetGeometryData(vtkDataObject* geometry);
+  ///@}
+
   /// The camera the last render used (the set one, or the framed default).
   vtkCamera* GetLastCamera();
 
@@ -453,6 +475,9 @@ private:
   void ClampInfinities(Setup& setup);
   void TabulateTransferFunction(const double range[2], double step, double unitDistance);
   bool SetUpRays(vtkImageData* input, const int wholeExtent[6], orc::RayCamera& rays);
+  /// The geometry of input port 1 in its Embree scene (built when it changed): an empty problem
+  /// and null if there is none.
+  const orc::SceneGeometry* SetUpGeometry(vtkInformationVector** inputVector, std::string& problem);
   /// The property's lighting, under a headlight of the view.
   void SetUpShading(const orc::RayCamera& rays, orc::ShadingModel& shading);
   vtkSmartPointer<vtkUnsignedCharArray> CompositeOverBackground(vtkFloatArray* rgba);

@@ -22,6 +22,23 @@
         </DataTypeDomain>
         <InputArrayDomain name="input_array" attribute_type="point" number_of_components="1"/>
       </InputProperty>
+      <InputProperty name="Geometry" port_index="1" command="SetInputConnection">
+        <ProxyGroupDomain name="groups">
+          <Group name="sources"/>
+          <Group name="filters"/>
+        </ProxyGroupDomain>
+        <DataTypeDomain name="input_type">
+          <DataType value="vtkPolyData"/>
+        </DataTypeDomain>
+        <Hints>
+          <Optional/>
+        </Hints>
+        <Documentation>
+          Opaque surfaces in world coordinates, ray traced with the volume (Embree): each ray
+          composites the volume up to its first hit, then the surface lit by the headlight. Coloured
+          by unsigned char RGB(A) point or cell scalars, white otherwise.
+        </Documentation>
+      </InputProperty>
       <StringVectorProperty name="SelectInputScalars" label="Scalars" command="SetInputArrayToProcess"
         number_of_elements="5" element_types="0 0 0 0 2" animateable="0">
         <ArrayListDomain name="array_list" attribute_type="Scalars" input_domain_name="input_array">

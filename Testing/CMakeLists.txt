@@ -10,6 +10,7 @@ add_executable(OctreeRayCastTests
   Cxx/TestAccuracy.cxx
   Cxx/TestBadInput.cxx
   Cxx/TestBlendModes.cxx
+  Cxx/TestGeometry.cxx
   Cxx/TestHardCases.cxx
   Cxx/TestHardCasesAgainstReference.cxx
   Cxx/TestHilbertCurve.cxx
@@ -21,8 +22,8 @@ add_executable(OctreeRayCastTests
   Cxx/TestTransferFunctionTable.cxx)
 target_link_libraries(OctreeRayCastTests PRIVATE
   OctreeRayCast::Filters
-  VTK::CommonCore VTK::CommonDataModel VTK::CommonTransforms VTK::RenderingCore VTK::IOXML
-  GTest::gtest GTest::gtest_main)
+  VTK::CommonCore VTK::CommonDataModel VTK::CommonTransforms VTK::FiltersSources VTK::RenderingCore
+  VTK::IOXML GTest::gtest GTest::gtest_main)
 target_compile_definitions(OctreeRayCastTests PRIVATE
   ORC_DEFAULT_DATA_DIR="${OCTREERAYCAST_DATA_DIR}")
 vtk_module_autoinit(TARGETS OctreeRayCastTests MODULES VTK::RenderingCore)
@@ -78,8 +79,8 @@ endif ()
 add_executable(OctreeRayCastDistributedTests Cxx/TestDistributed.cxx)
 target_link_libraries(OctreeRayCastDistributedTests PRIVATE
   OctreeRayCast::Filters
-  VTK::CommonCore VTK::CommonDataModel VTK::CommonMath VTK::RenderingCore VTK::IOXML VTK::ParallelMPI
-  GTest::gtest)
+  VTK::CommonCore VTK::CommonDataModel VTK::CommonMath VTK::FiltersCore VTK::FiltersSources
+  VTK::RenderingCore VTK::IOXML VTK::ParallelMPI GTest::gtest)
 target_compile_definitions(OctreeRayCastDistributedTests PRIVATE
   ORC_DEFAULT_DATA_DIR="${OCTREERAYCAST_DATA_DIR}")
 vtk_module_autoinit(TARGETS OctreeRayCastDistributedTests MODULES VTK::RenderingCore)

@@ -4,9 +4,11 @@
 
     PYTHONPATH=<python3-paraview>/usr/lib/python3/dist-packages \\
       pvbatch Examples/ParaView/pvbatch_render.py PLUGIN.so IN.vti OUT.png [SIZE] [--shade]
+          [--geometry SURFACES.vtp]
     mpirun -np 2 pvbatch Examples/ParaView/pvbatch_render.py PLUGIN.so IN.vti OUT.png [SIZE]
 
---shade lights the volume with VTK's default coefficients.
+--shade lights the volume with VTK's default coefficients; --geometry renders opaque surfaces (any
+file ParaView reads as polygonal data) with the volume, on the filter's second input.
 
 With several ranks, every rank runs the filter (bricks shared, tasks stolen) and the image is
 gathered to rank 0, which writes it. (ParaView's own PNG writer refuses image data in parallel
@@ -14,11 +16,16 @@ runs, so the script writes the gathered image with VTK's vtkPNGWriter on rank 0.
 """
 import sys
 
-from paraview.simple import LoadPlugin, XMLImageDataReader
+from paraview.simple import LoadPlugin, OpenDataFile, XMLImageDataReader
 from vtkmodules.vtkIOImage import vtkPNGWriter
 from vtkmodules.vtkImagingCore import vtkImageExtractComponents
 
 arguments = [a for a in sys.argv[1:] if a != "--shade"]
+geometry = None
+if "--geometry" in arguments:
+    at = arguments.index("--geometry")
+    geometry = arguments[at + 1] if at + 1 < len(arguments) else sys.exit(__doc__)
+    del arguments[at:at + 2]
 if len(arguments) not in (3, 4):
     sys.exit(__doc__)
 plugin, volume, image = arguments[:3]
@@ -38,6 +45,8 @@ caster.CameraPosition = [0, 1, 0]  # framed from the front (+y), +z up
 caster.CameraFocalPoint = [0, 0, 0]
 caster.CameraViewUp = [0, 0, 1]
 caster.Shade = 1 if "--shade" in sys.argv[1:] else 0
+if geometry:
+    caster.Geometry = OpenDataFile(geometry)
 caster.UpdatePipeline()
 
 # pvbatch runs this script on rank 0, where the filter's output holds the gathered image.

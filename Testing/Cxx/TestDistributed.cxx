@@ -5,9 +5,12 @@
 #include "orcTestHelpers.h"
 
 #include "vtkMPIController.h"
+#include "vtkAppendPolyData.h"
 #include "vtkCallbackCommand.h"
 #include "vtkCommand.h"
+#include "vtkCubeSource.h"
 #include "vtkMath.h"
+#include "vtkSphereSource.h"
 #include "vtkXMLImageDataWriter.h"
 
 #include <gtest/gtest.h>
@@ -285,6 +288,53 @@ TEST(Distributed, ShadedRendersAreBitIdenticalToTheSerialOnes)
   bone->ShadeOn();
   const Render lit = RenderWith(head, bone, false);
   EXPECT_NE(0, std::memcmp(flat.RGBA.data(), lit.RGBA.data(), flat.RGBA.size() * sizeof(float)));
+}
+
+TEST(Distributed, GeometryRendersAreBitIdenticalToTheSerialOnes)
+{
+  // Every rank traces the same opaque geometry for the rays it marches: a slab through the head,
+  // and a sphere beside it that rays reach after leaving the volume.
+  vtkSmartPointer<vtkImageData> head = orctest::ReadDataset("cthead");
+  ASSERT_TRUE(head) << "run Data/fetch_data.py first";
+  double b[6];
+  vtkOctreeRayCaster::ComputeWorldBounds(head, b);
+  vtkNew<vtkCubeSource> slab;
+  slab->SetBounds(b[0] + 30, b[1] - 30, 0.5 * (b[2] + b[3]) - 4, 0.5 * (b[2] + b[3]) + 4, b[4], b[5]);
+  vtkNew<vtkSphereSource> sphere;
+  sphere->SetCenter(b[1] + 20, 0.5 * (b[2] + b[3]), 0.5 * (b[4] + b[5]));
+  sphere->SetRadius(40);
+  vtkNew<vtkAppendPolyData> both;
+  both->AddInputConnection(slab->GetOutputPort());
+  both->AddInputConnection(sphere->GetOutputPort());
+  vtkSmartPointer<vtkVolumeProperty> bone = orctest::CTBoneProperty();
+  bone->ShadeOn();
+  const auto withGeometry = [&](vtkOctreeRayCaster* c) {
+    c->SetGeometryConnection(both->GetOutputPort());
+    vtkNew<vtkCamera> camera;
+    camera->SetFocalPoint(0, 0, 0);
+    camera->SetPosition(0.3, 1, 0.2);
+    camera->SetViewUp(0, 0, 1);
+    vtkOctreeRayCaster::ResetCamera(camera, b, 72.0 / 64.0);
+    camera->Zoom(0.8);
+    c->SetCamera(camera);
+  };
+  const Render serial = RenderWith(head, bone, true, withGeometry);
+  int opaque = 0;
+  for (size_t k = 3; k < serial.RGBA.size(); k += 4)
+  {
+    opaque += serial.RGBA[k] == 1.0f ? 1 : 0;
+  }
+  EXPECT_GT(opaque, 500) << "the geometry must show";
+  for (int schedule : { vtkOctreeRayCaster::INTERLEAVED_STEALING, vtkOctreeRayCaster::CONTIGUOUS })
+  {
+    SCOPED_TRACE(testing::Message() << "ranks " << NumberOfRanks() << " schedule " << schedule);
+    const Render distributed = RenderWith(head, bone, false, [&](vtkOctreeRayCaster* c) {
+      withGeometry(c);
+      c->SetBrickSize(13);
+      c->SetSchedule(schedule);
+    });
+    ExpectBitIdentical(serial.RGBA, distributed.RGBA);
+  }
 }
 
 TEST(Distributed, IntensityProjectionsAreBitIdenticalToTheSerialOnes)

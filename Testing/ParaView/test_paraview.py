@@ -76,6 +76,23 @@ class ParaViewPlugin(unittest.TestCase):
         flat = read_png(os.path.join(A.baselines, "cthead-ct-bone-256.png"))[..., :3]
         self.assertGreater(np.abs(image - flat).mean(), 1.0, "Shade changed nothing")
 
+    def test_pvbatch_geometry_on_one_and_two_ranks_matches_the_standalone_baseline(self):
+        baseline = read_png(os.path.join(A.baselines, "cthead-ct-bone-slab-256.png"))[..., :3]
+        slab = os.path.join(A.baselines, "cthead-slab.vtp")
+        images = {}
+        for ranks in (1, 2):
+            out = os.path.join(A.work, f"pvbatch-slab-{ranks}.png")
+            result = self.pvbatch(ranks, out, "--geometry", slab)
+            self.assertEqual(result.returncode, 0, result.stdout + result.stderr)
+            images[ranks] = read_png(out)[..., :3]
+            diff = np.abs(images[ranks] - baseline)
+            print(f"pvbatch with geometry, {ranks} rank(s): max difference {diff.max()}", file=sys.stderr)
+            self.assertLessEqual(diff.max(), MAX_LEVELS)
+            self.assertLessEqual((diff > 2).mean(), MAX_SHARE_OFF_BY_2)
+        self.assertTrue((images[1] == images[2]).all(), "1 and 2 ranks differ")
+        flat = read_png(os.path.join(A.baselines, "cthead-ct-bone-256.png"))[..., :3]
+        self.assertGreater(np.abs(images[1] - flat).mean(), 1.0, "the geometry changed nothing")
+
     def test_filter_renders_the_active_scalars_when_no_array_is_chosen(self):
         # OctreeRayCast(Input=reader) before the reader has run: the array selection is empty.
         script = os.path.join(A.work, "no_array.py")

@@ -49,12 +49,15 @@ class OrcRender(unittest.TestCase):
         return os.path.join(self.tmp.name, name)
 
     def test_ct_head_matches_baseline(self):
-        for preset, lighting in (("ct-bone", ()), ("ct-skin-bone", ()), ("ct-bone", ("--shade",))):
-            name = preset + ("-shaded" if lighting else "")
+        slab = os.path.join(BASELINE_DIR, "cthead-slab.vtp")  # opaque geometry through the head
+        for preset, extra, suffix in (("ct-bone", (), ""), ("ct-skin-bone", (), ""),
+                                      ("ct-bone", ("--shade",), "-shaded"),
+                                      ("ct-bone", ("--geometry", slab), "-slab")):
+            name = preset + suffix
             with self.subTest(baseline=name):
                 out, stats = self.path(f"{name}.png"), self.path(f"{name}.json")
                 result = run(CT_HEAD, out, "--preset", preset, "--size", "256", "256", "--stats", stats,
-                             *lighting)
+                             *extra)
                 self.assertEqual(result.returncode, 0, result.stderr)
                 self.assertIn("wrote", result.stdout)
                 baseline = os.path.join(BASELINE_DIR, f"cthead-{name}-256.png")
@@ -127,6 +130,47 @@ class OrcRender(unittest.TestCase):
                      "--float-output", vti, "--azimuth", "90", "--elevation", "10", "--zoom", "1.5")
         self.assertEqual(result.returncode, 0, result.stderr)
         self.assertTrue(os.path.getsize(vti) > 0)
+
+    def write_slab(self, name, writer_class):
+        """A slab across the CT head's middle (y), in world units, in the format of writer_class."""
+        from vtkmodules.vtkFiltersSources import vtkCubeSource
+        from vtkmodules.vtkFiltersCore import vtkTriangleFilter
+        slab = vtkCubeSource()
+        slab.SetBounds(20, 224, 118, 126, -20, 180)  # the head spans x, y 0..244, z 0..160
+        triangles = vtkTriangleFilter()
+        triangles.SetInputConnection(slab.GetOutputPort())
+        writer = writer_class()
+        writer.SetFileName(self.path(name))
+        writer.SetInputConnection(triangles.GetOutputPort())
+        writer.Write()
+        return self.path(name)
+
+    def test_geometry_in_every_format_hides_the_back_of_the_head(self):
+        from vtkmodules.vtkIOGeometry import vtkOBJWriter, vtkSTLWriter
+        from vtkmodules.vtkIOLegacy import vtkPolyDataWriter
+        from vtkmodules.vtkIOPLY import vtkPLYWriter
+        from vtkmodules.vtkIOXML import vtkXMLPolyDataWriter
+        plain = self.path("plain.png")
+        view = ("--size", "96", "96", "--azimuth", "40", "--elevation", "10")
+        self.assertEqual(run(CT_HEAD, plain, *view).returncode, 0)
+        without = read_png(plain).astype(int)
+        images = {}
+        for extension, writer in ((".vtp", vtkXMLPolyDataWriter), (".stl", vtkSTLWriter), (".obj", vtkOBJWriter),
+                                  (".ply", vtkPLYWriter), (".vtk", vtkPolyDataWriter)):
+            with self.subTest(format=extension):
+                geometry = self.write_slab("slab" + extension, writer)
+                out, stats = self.path(f"slab{extension}.png"), self.path(f"slab{extension}.json")
+                result = run(CT_HEAD, out, *view, "--geometry", geometry, "--stats", stats)
+                self.assertEqual(result.returncode, 0, result.stderr)
+                with open(stats) as f:
+                    self.assertEqual(json.load(f)["geometry_triangles"], 12)
+                images[extension] = read_png(out).astype(int)
+        for extension, image in images.items():
+            # Each format holds the same slab (some in single precision): the same picture.
+            self.assertLessEqual(np.abs(image - images[".vtp"]).max(), 2, extension)
+        changed = np.abs(images[".vtp"] - without).max(axis=2) > 8
+        self.assertGreater(changed.mean(), 0.05)         # the slab shows, and hides the back
+        self.assertEqual(images[".vtp"][:4, :4].max(), 0)  # the corners stay empty
 
     def test_errors_exit_non_zero_with_a_message(self):
         out = self.path("bad.png")
@@ -229,6 +273,12 @@ class OrcRender(unittest.TestCase):
         pieces_writer.Write()
         pieces = self.path("pieces.pvti")
         os.remove(self.path("pieces_1.vti"))
+        corrupt_geometry = self.path("corrupt.vtp")
+        with open(corrupt_geometry, "w") as f:
+            f.write("<VTKFile type='PolyData'><Poly")
+        corrupt_volume = self.path("corrupt.vti")  # the parser's own error too, in the one line
+        with open(corrupt_volume, "w") as f:
+            f.write("<VTKFile type='ImageData'><Ima")
         cases = [
             ([multi], "3 components"),
             ([no_scalars], "no point scalars"),
@@ -241,6 +291,10 @@ class OrcRender(unittest.TestCase):
             ([good, "--threads", "0"], "--threads"),
             ([empty_folder], "no DICOM files"),
             ([pieces], "piece 1 cannot be read"),
+            ([good, "--geometry", "/nonexistent.stl"], "no such geometry file"),
+            ([good, "--geometry", good], "unknown geometry format"),
+            ([good, "--geometry", corrupt_geometry], "could not read geometry from " + corrupt_geometry),
+            ([corrupt_volume], "Error parsing XML"),
         ]
         for args, message in cases:
             with self.subTest(args=args):
