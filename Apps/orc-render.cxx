@@ -71,6 +71,8 @@ transfer function:
   --preset NAME               ct-bone, ct-skin-bone, mri, ramp (default: ct-bone for data in
                               Hounsfield units, i.e. minimum below -500, else mri)
   --transfer-function FILE    a ParaView colour-map preset JSON (RGBPoints, opacity Points)
+  --gradient-opacity FILE     opacity's factor of the gradient magnitude (scalar units per world
+                              unit): ParaView piecewise-function JSON, [{"Points": [g, f, 0.5, 0, ...]}]
   --unit-distance U           scalar opacity unit distance, world units (1)
   --array NAME                point array to render (default: the active scalars)
 
@@ -191,7 +193,7 @@ public:
       { "--segment-length", 1 }, { "--traversal", 1 }, { "--blend", 1 }, { "--float-output", 1 }, { "--stats", 1 },
       { "--schedule", 1 }, { "--brick", 1 }, { "--cache-fraction", 1 }, { "--repeat", 1 }, { "--orbit", 2 }, { "--instruction-set", 1 },
       { "--shade", 0 }, { "--ambient", 1 }, { "--diffuse", 1 }, { "--specular", 1 },
-      { "--specular-power", 1 }, { "--geometry", 1 }, { "--help", 0 } };
+      { "--specular-power", 1 }, { "--geometry", 1 }, { "--gradient-opacity", 1 }, { "--help", 0 } };
     for (int i = 1; i < argc; ++i)
     {
       const std::string arg = argv[i];
@@ -458,8 +460,8 @@ bool Refuse(std::string& error, const std::string& message)
   return false;
 }
 
-/// The transfer function (a file, or a preset chosen by the range), the unit distance, and Shade with
-/// its coefficients.
+/// The transfer function (a file, or a preset chosen by the range), the gradient opacity, the unit
+/// distance, and Shade with its coefficients.
 bool ConfigureProperty(const Options& options, const double range[2], vtkVolumeProperty* property, std::string& error)
 {
   property->SetInterpolationTypeToLinear();
@@ -478,6 +480,11 @@ bool ConfigureProperty(const Options& options, const double range[2], vtkVolumeP
     {
       return false; // the error says why
     }
+  }
+  if (options.Has("--gradient-opacity") &&
+    !orc::LoadGradientOpacityFile(options.Text("--gradient-opacity"), property, error))
+  {
+    return false; // the error says why
   }
   double value[3];
   if (options.Has("--unit-distance"))
@@ -834,6 +841,8 @@ Json::Value Statistics(const std::string& inputPath, const std::string& outputPa
   stats["leaf_size"] = caster->GetLeafSize();
   stats["early_termination"] = caster->GetEarlyRayTermination();
   stats["shade"] = caster->GetVolumeProperty()->GetShade() != 0;
+  stats["gradient_opacity"] = caster->GetVolumeProperty()->HasGradientOpacity() &&
+    !caster->GetVolumeProperty()->GetDisableGradientOpacity();
   static const char* const blendNames[] = { "composite", "maximum", "minimum", "average" };
   stats["blend_mode"] = blendNames[caster->GetBlendMode()];
   stats["ranks"] = mpi.Ranks();

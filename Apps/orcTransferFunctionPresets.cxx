@@ -5,9 +5,11 @@
 #include "vtkColorTransferFunction.h"
 #include "vtkNew.h"
 #include "vtkPiecewiseFunction.h"
+#include "vtkSmartPointer.h"
 #include "vtkVolumeProperty.h"
 #include "vtk_jsoncpp.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <memory>
@@ -125,30 +127,34 @@ bool LoadPreset(
   return false;
 }
 
-bool LoadTransferFunctionFile(
-  const std::string& path, vtkVolumeProperty* property, std::string& error)
+namespace
+{
+
+/// The text of a file; false with a message naming it as `what`.
+bool ReadText(const std::string& path, const std::string& what, std::string& text, std::string& error)
 {
   std::ifstream file(path, std::ios::binary);
   if (!file)
   {
-    error = "cannot open transfer function file '" + path + "'";
+    error = "cannot open " + what + " file '" + path + "'";
     return false;
   }
-  std::ostringstream text;
-  text << file.rdbuf();
-  return ParseTransferFunction(text.str(), path, property, error);
+  std::ostringstream contents;
+  contents << file.rdbuf();
+  text = contents.str();
+  return true;
 }
 
-bool ParseTransferFunction(const std::string& text, const std::string& origin,
-  vtkVolumeProperty* property, std::string& error)
+/// The preset object of a ParaView JSON text: the object itself, or the first of a list.
+bool ParsePreset(const std::string& text, const std::string& where, Json::Value& root, std::string& error)
 {
-  const std::string where = "'" + origin + "'";
-  Json::Value root;
   Json::CharReaderBuilder builder;
   std::string parseErrors;
   const std::unique_ptr<Json::CharReader> reader(builder.newCharReader());
   if (!reader->parse(text.data(), text.data() + text.size(), &root, &parseErrors))
   {
+    std::replace(parseErrors.begin(), parseErrors.end(), '\n', ' '); // one line
+    parseErrors.erase(parseErrors.find_last_not_of(' ') + 1);
     error = where + " is not valid JSON: " + parseErrors;
     return false;
   }
@@ -164,6 +170,66 @@ bool ParseTransferFunction(const std::string& text, const std::string& origin,
   if (!root.isObject())
   {
     error = where + " is not a ParaView colour-map preset (expected an object)";
+    return false;
+  }
+  return true;
+}
+
+/// A piecewise function from checked "Points" (x, y, midpoint, sharpness, ...).
+vtkSmartPointer<vtkPiecewiseFunction> PiecewiseOf(const Json::Value& points)
+{
+  auto function = vtkSmartPointer<vtkPiecewiseFunction>::New();
+  for (Json::ArrayIndex i = 0; i < points.size(); i += 4)
+  {
+    function->AddPoint(
+      points[i].asDouble(), points[i + 1].asDouble(), points[i + 2].asDouble(), points[i + 3].asDouble());
+  }
+  return function;
+}
+
+} // namespace
+
+bool LoadTransferFunctionFile(
+  const std::string& path, vtkVolumeProperty* property, std::string& error)
+{
+  std::string text;
+  return ReadText(path, "transfer function", text, error) &&
+    ParseTransferFunction(text, path, property, error);
+}
+
+bool LoadGradientOpacityFile(const std::string& path, vtkVolumeProperty* property, std::string& error)
+{
+  std::string text;
+  return ReadText(path, "gradient opacity", text, error) &&
+    ParseGradientOpacity(text, path, property, error);
+}
+
+bool ParseGradientOpacity(const std::string& text, const std::string& origin,
+  vtkVolumeProperty* property, std::string& error)
+{
+  const std::string where = "'" + origin + "'";
+  Json::Value root;
+  if (!ParsePreset(text, where, root, error))
+  {
+    return false;
+  }
+  const Json::Value& points = root["Points"];
+  if (!CheckPoints(points, where + ": Points (gradient opacity)", "|gradient|, factor, midpoint, sharpness", error))
+  {
+    return false;
+  }
+  property->SetGradientOpacity(PiecewiseOf(points));
+  property->DisableGradientOpacityOff();
+  return true;
+}
+
+bool ParseTransferFunction(const std::string& text, const std::string& origin,
+  vtkVolumeProperty* property, std::string& error)
+{
+  const std::string where = "'" + origin + "'";
+  Json::Value root;
+  if (!ParsePreset(text, where, root, error))
+  {
     return false;
   }
   const Json::Value& rgb = root["RGBPoints"];
@@ -197,14 +263,8 @@ bool ParseTransferFunction(const std::string& text, const std::string& origin,
   {
     color->AddRGBPoint(rgb[i].asDouble(), rgb[i + 1].asDouble(), rgb[i + 2].asDouble(), rgb[i + 3].asDouble());
   }
-  vtkNew<vtkPiecewiseFunction> opacity;
-  for (Json::ArrayIndex i = 0; i < points.size(); i += 4)
-  {
-    opacity->AddPoint(
-      points[i].asDouble(), points[i + 1].asDouble(), points[i + 2].asDouble(), points[i + 3].asDouble());
-  }
   property->SetColor(color);
-  property->SetScalarOpacity(opacity);
+  property->SetScalarOpacity(PiecewiseOf(points));
   return true;
 }
 

@@ -5,7 +5,8 @@
  *
  * A file is read in the format ParaView saves colour maps in (a list of presets, the first used, or a
  * single object): "RGBPoints" = [x, r, g, b, ...], the opacity "Points" = [x, alpha, midpoint,
- * sharpness, ...], and optionally "ColorSpace" (RGB, HSV, Lab, Diverging).
+ * sharpness, ...], and optionally "ColorSpace" (RGB, HSV, Lab, Diverging). A gradient opacity file is
+ * the same format with only "Points" = [|gradient|, factor, midpoint, sharpness, ...].
  */
 #ifndef orcTransferFunctionPresets_h
 #define orcTransferFunctionPresets_h
@@ -37,6 +38,14 @@ bool LoadTransferFunctionFile(
  * False with a message in `error` (and the property unchanged) for anything else.
  */
 bool ParseTransferFunction(const std::string& text, const std::string& origin,
+  vtkVolumeProperty* property, std::string& error);
+
+/// Set the property's gradient opacity from a ParaView piecewise-function JSON file: its "Points"
+/// = [|gradient|, factor, midpoint, sharpness, ...]. False with a message in `error`.
+bool LoadGradientOpacityFile(const std::string& path, vtkVolumeProperty* property, std::string& error);
+
+/// The same from the file's text; `origin` names it in messages. The property is unchanged on error.
+bool ParseGradientOpacity(const std::string& text, const std::string& origin,
   vtkVolumeProperty* property, std::string& error);
 
 } // namespace orc

@@ -62,13 +62,16 @@ void MinMaxOctree::InitializeOccupancy()
 
 void MinMaxOctree::Coarsen(const Level& fine, Level& coarse, int factor, int zBegin, int zEnd)
 {
+  // Gradient bounds go up with the ranges where both levels have them (leaves made from blocks
+  // take theirs from the blocks' too).
+  const bool gradients = !fine.GradientMax.empty() && !coarse.GradientMax.empty();
   for (int c = zBegin; c < zEnd; ++c)
   {
     for (int b = 0; b < coarse.Dims[1]; ++b)
     {
       for (int a = 0; a < coarse.Dims[0]; ++a)
       {
-        double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+        double lo = std::numeric_limits<double>::infinity(), hi = -lo, steepest = 0.0;
         for (int z = c * factor; z < std::min((c + 1) * factor, fine.Dims[2]); ++z)
         {
           for (int y = b * factor; y < std::min((b + 1) * factor, fine.Dims[1]); ++y)
@@ -78,12 +81,17 @@ void MinMaxOctree::Coarsen(const Level& fine, Level& coarse, int factor, int zBe
               const size_t i = fine.Index(x, y, z);
               lo = std::min(lo, fine.Min[i]);
               hi = std::max(hi, fine.Max[i]);
+              steepest = gradients ? std::max(steepest, fine.GradientMax[i]) : steepest;
             }
           }
         }
         const size_t i = coarse.Index(a, b, c);
         coarse.Min[i] = lo;
         coarse.Max[i] = hi;
+        if (gradients)
+        {
+          coarse.GradientMax[i] = steepest;
+        }
       }
     }
   }
@@ -116,23 +124,46 @@ void MinMaxOctree::ComputeUpperLevels()
   }
 }
 
-void MinMaxOctree::ClassifyLevel(Level& level, const TransferFunctionTable& table)
-{
-  for (size_t i = 0; i < level.State.size(); ++i)
-  {
-    // A node of only NaN voxels has an empty range (min > max): nothing in it can be seen.
-    level.State[i] = level.Min[i] > level.Max[i] ? NodeState::Transparent
-                                                 : table.Classify(level.Min[i], level.Max[i]);
-  }
-}
-
-void MinMaxOctree::Classify(const TransferFunctionTable& table)
+void MinMaxOctree::PrepareGradientBounds()
 {
   for (Level& level : this->Levels)
   {
-    ClassifyLevel(level, table);
+    level.GradientMax.assign(level.State.size(), 0.0);
   }
-  ClassifyLevel(this->Blocks, table);
+  this->Blocks.GradientMax.assign(this->Blocks.State.size(), 0.0);
+}
+
+void MinMaxOctree::ClassifyLevel(Level& level, const TransferFunctionTable& table,
+  const GradientOpacityTable* gradient, double gradientScale)
+{
+  const bool bounded = gradient && !level.GradientMax.empty();
+  for (size_t i = 0; i < level.State.size(); ++i)
+  {
+    // A node of only NaN voxels has an empty range (min > max): nothing in it can be seen.
+    NodeState state = level.Min[i] > level.Max[i] ? NodeState::Transparent
+                                                   : table.Classify(level.Min[i], level.Max[i]);
+    if (state != NodeState::Transparent && bounded)
+    {
+      // A little above the bound: a sample's magnitude is computed in another order.
+      const double steepest = level.GradientMax[i] * gradientScale * (1.0 + 1e-9);
+      state = gradient->Classify(table, level.Min[i], level.Max[i], steepest);
+    }
+    else if (state == NodeState::Opaque && gradient)
+    {
+      state = NodeState::Translucent; // the gradient may take its opacity anywhere
+    }
+    level.State[i] = state;
+  }
+}
+
+void MinMaxOctree::Classify(
+  const TransferFunctionTable& table, const GradientOpacityTable* gradient, double gradientScale)
+{
+  for (Level& level : this->Levels)
+  {
+    ClassifyLevel(level, table, gradient, gradientScale);
+  }
+  ClassifyLevel(this->Blocks, table, gradient, gradientScale);
   const Level& leaves = this->Levels[0];
   this->LeafReach.assign(leaves.State.size(), 0);
   int lo[3] = { leaves.Dims[0], leaves.Dims[1], leaves.Dims[2] }, hi[3] = { 0, 0, 0 }; // in leaves

@@ -20,6 +20,13 @@
  * Classify() stores each node's state (transparent, opaque, translucent) under a transfer function,
  * so a ray reads a node's state with one load.
  *
+ * For gradient opacity, each node (and block) can also bound the gradient magnitude of its samples
+ * (ComputeGradientBounds): the trilinear field's gradient is the trilinear interpolation of the
+ * voxels' central differences (orcShading.h), so by convexity its length anywhere in a node is at
+ * most the largest length of its voxels' differences. Classify() then uses the two-dimensional table
+ * of the paper's section 1.2, over (scalar, gradient magnitude), and a node whose gradients are all
+ * too small (or too large) to have opacity is transparent, whatever its scalars.
+ *
  * Below the leaves, an optional finer occupancy grid (blocks of 4 x 4 x 4 cells, ranged and
  * classified the same way) lets a ray skip the empty parts of a translucent leaf too, without making
  * the octree itself deeper: the leaf size stays the paper's parameter (its Table 1).
@@ -31,6 +38,7 @@
 #include "orcTransferFunctionTable.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
@@ -47,6 +55,7 @@ public:
     int Dims[3];  // nodes along each axis
     int Span;     // cells along each edge of a node: K 2^l
     std::vector<double> Min, Max;
+    std::vector<double> GradientMax; // index space, if ComputeGradientBounds ran; else empty
     std::vector<NodeState> State;
     size_t Index(int a, int b, int c) const
     {
@@ -135,8 +144,26 @@ public:
   /// Fill every level above the leaves from the one below.
   void ComputeUpperLevels();
 
-  /// Store the state of every node (and occupancy block) under the transfer function.
-  void Classify(const TransferFunctionTable& table);
+  /**
+   * Bound the index-space gradient magnitude in each leaf and occupancy block with z index in
+   * [zBegin, zEnd) of their level (leaves: level 0; blocks: if there are any, with the same range of
+   * block indices) by the largest |D| of their voxels, D a voxel's central differences (one-sided at
+   * the volume's faces; NaN voxels left out). Call PrepareGradientBounds() first, once; then, as for
+   * the ranges, ComputeUpperLevels() carries the bounds up. Disjoint calls may run at once.
+   */
+  void PrepareGradientBounds();
+  template <typename T>
+  void ComputeGradientBounds(const T* voxels, bool blocks, int zBegin, int zEnd);
+  bool HasGradientBounds() const { return !this->Levels.empty() && !this->Levels[0].GradientMax.empty(); }
+
+  /**
+   * Store the state of every node (and occupancy block) under the transfer function; with a
+   * gradient opacity table, under the two-dimensional one, each node's gradient bound (if any was
+   * computed) times `gradientScale` (the largest stretch of index-space gradients into the world).
+   * Without bounds, a node is classified by its scalars alone, and never called opaque.
+   */
+  void Classify(const TransferFunctionTable& table, const GradientOpacityTable* gradient = nullptr,
+    double gradientScale = 0.0);
 
   int GetLeafSize() const { return this->LeafSize; }
   int GetNumberOfLevels() const { return static_cast<int>(this->Levels.size()); }
@@ -153,7 +180,8 @@ public:
   }
 
 private:
-  static void ClassifyLevel(Level& level, const TransferFunctionTable& table);
+  static void ClassifyLevel(Level& level, const TransferFunctionTable& table,
+    const GradientOpacityTable* gradient, double gradientScale);
   static void ResetRanges(Level& level, int zBegin, int zEnd);
   /// Range the nodes of `coarse` with z index in [zBegin, zEnd), each over its factor^3 nodes of `fine`.
   static void Coarsen(const Level& fine, Level& coarse, int factor, int zBegin, int zEnd);
@@ -169,6 +197,52 @@ private:
   int VisibleLo[3] = { 0, 0, 0 }, VisibleHi[3] = { 0, 0, 0 };
   std::vector<int> LeafOfCell[3];
 };
+
+template <typename T>
+void MinMaxOctree::ComputeGradientBounds(const T* voxels, bool blocks, int zBegin, int zEnd)
+{
+  Level& nodes = blocks ? this->Blocks : this->Levels[0];
+  const int* n = this->PointDims;
+  const std::ptrdiff_t stride[3] = { 1, n[0], static_cast<std::ptrdiff_t>(n[0]) * n[1] };
+  // A voxel's difference along an axis: central inside, one-sided at the faces, as the gradient's.
+  const auto difference = [&](const T* v, int i, int axis) {
+    const std::ptrdiff_t s = stride[axis];
+    if (i == 0)
+    {
+      return static_cast<double>(v[s]) - static_cast<double>(v[0]);
+    }
+    if (i == n[axis] - 1)
+    {
+      return static_cast<double>(v[0]) - static_cast<double>(v[-s]);
+    }
+    return 0.5 * (static_cast<double>(v[s]) - static_cast<double>(v[-s]));
+  };
+  const int K = nodes.Span;
+  for (int c = zBegin; c < zEnd; ++c)
+  {
+    for (int b = 0; b < nodes.Dims[1]; ++b)
+    {
+      for (int a = 0; a < nodes.Dims[0]; ++a)
+      {
+        double largest = 0.0; // squared
+        for (int z = c * K; z <= std::min(c * K + K, n[2] - 1); ++z)
+        {
+          for (int y = b * K; y <= std::min(b * K + K, n[1] - 1); ++y)
+          {
+            for (int x = a * K; x <= std::min(a * K + K, n[0] - 1); ++x)
+            {
+              const T* v = voxels + z * stride[2] + y * stride[1] + x;
+              const double dx = difference(v, x, 0), dy = difference(v, y, 1), dz = difference(v, z, 2);
+              const double squared = dx * dx + dy * dy + dz * dz;
+              largest = squared > largest ? squared : largest; // NaN compares false: left out
+            }
+          }
+        }
+        nodes.GradientMax[nodes.Index(a, b, c)] = std::sqrt(largest);
+      }
+    }
+  }
+}
 
 template <typename T>
 void MinMaxOctree::AccumulateLeaves(const T* voxels, const int box[6], int leafZBegin, int leafZEnd)

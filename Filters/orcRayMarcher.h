@@ -33,6 +33,12 @@
  *
  * With shading on (MarchSettings::Shading, orcShading.h), samples with opacity are lit before they
  * are composited: in the classifier's lanes for single-precision samples, here for the others. The
+ * With gradient opacity (MarchSettings::GradientOpacity), the opacity of each sample that has any is
+ * multiplied by the table's factor at its gradient magnitude in world units, before it is
+ * composited, as VTK's mappers apply it: the gradient is the shading's (double precision, from the
+ * same cell and place on every path), taken to the world by the same inverse transpose. The octree's
+ * nodes are then classified by both scalar and gradient ranges (MinMaxOctree::Classify), and a node
+ * the gradient makes transparent is skipped as any other. The
  * intensity projections (BlendMode) walk the same samples for their maximum, minimum or average, with
  * the octree skipping nodes whose range cannot change the result (the section after compositing).
  * A ray may begin late and end early, at Ray::Start and Ray::End (the camera's clipping planes, an
@@ -82,6 +88,9 @@ struct MarchSettings
   double TerminationOpacity = 2.0; // stop once opacity reaches this; above 1: only at T == 0
   ShadingModel Shading;            // off by default; bricks need an apron of 1 (orc::BrickLayout)
   BlendMode Blend = BlendMode::Composite;
+  // Opacity's factor of |grad s| (world units); null: none. Its gradients are Shading's (whose frame
+  // is set even with Shade off), and bricks need the same apron.
+  const GradientOpacityTable* GradientOpacity = nullptr;
 };
 
 /// What marching did; summed over rays by the caller.
@@ -224,6 +233,11 @@ public:
       this->Shaded = true;
       this->SingleLighting = settings.Shading.Terms<float>(dims);
       this->DoubleLighting = settings.Shading.Terms<double>(dims);
+    }
+    if (settings.GradientOpacity && settings.Blend == BlendMode::Composite)
+    {
+      this->GradientOpacity = settings.GradientOpacity;
+      this->GradientTerms = settings.Shading.Terms<double>(dims);
     }
   }
 
@@ -770,6 +784,10 @@ private:
       const int count = static_cast<int>(std::min<std::int64_t>(batchSize, last - k + 1));
       batchSize = std::min(2 * batchSize, static_cast<int>(Batch::MaxSamples));
       ClassifySamples<T>(run, k, count, batch);
+      if (this->GradientOpacity)
+      {
+        this->ApplyGradientOpacity(run, k, count, batch);
+      }
       const int used = litHere ? this->CompositeLitBatch(run, k, count, batch, s)
                                : this->CompositeBatch(count, batch, s);
       k += used < 0 ? -used : count;
@@ -779,6 +797,41 @@ private:
       }
     }
     return false;
+  }
+
+  /**
+   * Multiply the opacity of each sample of the batch that has any by the gradient opacity at its
+   * gradient (found from its cell and place as Sample() finds them, so every path gets the same).
+   */
+  void ApplyGradientOpacity(const SampleRun& run, std::int64_t k, int count, Batch& batch) const
+  {
+    std::uint32_t lit = batch.Lit & (count < 32 ? (std::uint32_t(1) << count) - 1 : ~std::uint32_t(0));
+    for (; lit != 0; lit &= lit - 1)
+    {
+      const int j = __builtin_ctz(lit);
+      const double t = run.Enter + (static_cast<double>(k + j) + 0.5) * run.Step;
+      int cell[3];
+      double place[3];
+      LocateInVolume(run.Origin, run.Direction, t, run.Upper, run.LastCell, cell, place);
+      batch.Alpha[j] = static_cast<SampleValue<T>>(batch.Alpha[j] * this->GradientFactor(cell, place));
+    }
+  }
+
+  /// The gradient opacity of a sample at `place` in `cell`: the table at |M^-T grad s|.
+  double GradientFactor(const int cell[3], const double place[3]) const
+  {
+    const T* corner;
+    std::ptrdiff_t row, slice;
+    if (!this->Voxels.Stencil(cell, corner, row, slice))
+    {
+      return 0.0; // known empty
+    }
+    double g[3];
+    InterpolatedGradient(corner, row, slice, this->GradientTerms.Dims, cell, place, g);
+    const double* m = this->GradientTerms.GradientToWorld;
+    const double w[3] = { m[0] * g[0] + m[1] * g[1] + m[2] * g[2], m[3] * g[0] + m[4] * g[1] + m[5] * g[2],
+      m[6] * g[0] + m[7] * g[1] + m[8] * g[2] };
+    return this->GradientOpacity->At(std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]));
   }
 
   /**
@@ -1073,6 +1126,10 @@ private:
       {
         return false; // NaN stencil: empty
       }
+      if (this->GradientOpacity && rgba[3] > 0.0f)
+      {
+        rgba[3] = static_cast<float>(rgba[3] * this->GradientFactor(cell, p));
+      }
       if (this->Shaded && rgba[3] > 0.0f)
       {
         this->LightNarrow(cell, p, rgba);
@@ -1094,6 +1151,10 @@ private:
       }
       double rgb[3];
       this->TableAt(value, alpha, rgb);
+      if (this->GradientOpacity && alpha > 0.0)
+      {
+        alpha *= this->GradientFactor(cell, p);
+      }
       if (this->Shaded && alpha > 0.0)
       {
         this->LightWide(cell, p, rgb);
@@ -1175,6 +1236,8 @@ private:
   double VolumeMax = std::numeric_limits<double>::infinity();
   LightingTerms<float> SingleLighting{};
   LightingTerms<double> DoubleLighting{};
+  const GradientOpacityTable* GradientOpacity = nullptr; // null: no gradient opacity
+  LightingTerms<double> GradientTerms{};                 // its frame: GradientToWorld and Dims
 };
 
 /// One composited pixel over an opaque background, to 8 bits: c + (1 - a) background, and a.

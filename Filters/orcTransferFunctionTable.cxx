@@ -50,18 +50,62 @@ int TransferFunctionTable::EntryIndex(double v) const
   return x == x ? static_cast<int>(x) : 0;
 }
 
-NodeState TransferFunctionTable::Classify(double minValue, double maxValue) const
+void TransferFunctionTable::CountEntries(
+  double minValue, double maxValue, int& entries, int& withOpacity) const
 {
   // A value v reads entries floor(x) and floor(x) + 1. One more entry on each side absorbs the
   // rounding of trilinear interpolation, which may leave [min, max] by an ulp.
   const int first = std::max(0, this->EntryIndex(minValue) - 1);
   const int last = std::min(this->Size - 1, this->EntryIndex(maxValue) + 2);
-  const int nonEmpty = this->SummedArea[last + 1] - this->SummedArea[first];
-  if (nonEmpty == 0)
+  entries = last - first + 1;
+  withOpacity = this->SummedArea[last + 1] - this->SummedArea[first];
+}
+
+NodeState TransferFunctionTable::Classify(double minValue, double maxValue) const
+{
+  int entries, withOpacity;
+  this->CountEntries(minValue, maxValue, entries, withOpacity);
+  if (withOpacity == 0)
   {
     return NodeState::Transparent;
   }
-  return nonEmpty == last - first + 1 ? NodeState::Opaque : NodeState::Translucent;
+  return withOpacity == entries ? NodeState::Opaque : NodeState::Translucent;
+}
+
+void GradientOpacityTable::Build(const float* factor, int n, double top)
+{
+  this->Factors.resize(n);
+  this->SummedArea.assign(static_cast<size_t>(n) + 1, 0);
+  for (int i = 0; i < n; ++i)
+  {
+    this->Factors[i] = std::min(1.0, std::max(0.0, static_cast<double>(factor[i])));
+    this->SummedArea[i + 1] = this->SummedArea[i] + (this->Factors[i] > 0.0 ? 1 : 0);
+  }
+  this->TopMagnitude = top;
+  this->Scale = (n - 1) / top;
+  this->Top = n - 1;
+  this->TopEntry = n - 2;
+}
+
+NodeState GradientOpacityTable::Classify(
+  const TransferFunctionTable& scalars, double minValue, double maxValue, double maxMagnitude) const
+{
+  int scalarEntries, scalarLit;
+  scalars.CountEntries(minValue, maxValue, scalarEntries, scalarLit);
+  // Magnitudes 0 .. maxMagnitude read entries 0 .. floor(x) + 1; one more for rounding (a sample's
+  // magnitude may exceed the node's bound by an ulp or so), as for the scalars.
+  double x = maxMagnitude * this->Scale;
+  x = x < this->Top ? x : this->Top; // NaN: the whole table
+  const int last = std::min(this->GetSize() - 1, (x == x ? static_cast<int>(x) : this->GetSize()) + 2);
+  const int gradientEntries = last + 1, gradientLit = this->SummedArea[last + 1];
+  // The rectangle's count of entries with opacity: S_s S_g, over its area.
+  const long long lit = static_cast<long long>(scalarLit) * gradientLit;
+  if (lit == 0)
+  {
+    return NodeState::Transparent;
+  }
+  return lit == static_cast<long long>(scalarEntries) * gradientEntries ? NodeState::Opaque
+                                                                        : NodeState::Translucent;
 }
 
 } // namespace orc

@@ -18,8 +18,9 @@
  * trilinear sample of it can produce, after the table's own interpolation and rounding, reads
  * opacity 0. That is what lets the octree skip space without changing a single bit of the image.
  *
- * The transfer function here is one-dimensional (scalar value); the paper's table is
- * multi-dimensional only because its transfer function may also depend on the gradient.
+ * The transfer function may also depend on the gradient, as the paper's does: vtkVolumeProperty's
+ * gradient opacity multiplies the opacity by a factor of |grad s| (GradientOpacityTable below), and the
+ * summed-area table becomes two-dimensional.
  */
 #ifndef orcTransferFunctionTable_h
 #define orcTransferFunctionTable_h
@@ -53,6 +54,13 @@ public:
 
   /// Classify the closed scalar range [minValue, maxValue].
   NodeState Classify(double minValue, double maxValue) const;
+
+  /**
+   * The entries a sample of the closed range [minValue, maxValue] may read (with one more on each
+   * side for the rounding of trilinear interpolation): how many there are, and how many of them
+   * have opacity. Classify() is this, compared.
+   */
+  void CountEntries(double minValue, double maxValue, int& entries, int& withOpacity) const;
 
   int GetSize() const { return this->Size; }
   double GetLowestScalar() const { return this->Lowest; }
@@ -93,6 +101,56 @@ private:
   std::vector<double> WideEntries;
   std::vector<std::int32_t> SummedArea; // Size + 1 prefix counts of entries with opacity > 0
   int FirstLit = 0, LastLit = -1;        // the first and last entries with opacity > 0
+};
+
+/**
+ * vtkVolumeProperty's gradient opacity: a factor of opacity that depends on the gradient magnitude
+ * g = |grad s| in world units, tabulated at n magnitudes i top / (n - 1) over [0, top] and read with
+ * linear interpolation (NaN reads the first entry; beyond top, the last). As in VTK's mappers, it
+ * multiplies the step-corrected scalar opacity: alpha = alpha_s'(s) alpha_g(g).
+ *
+ * The transfer function is then two-dimensional, and so is the paper's summed-area table over the
+ * indicator [alpha(s, g) > 0] (its section 1.2). Since alpha is a product, that indicator is the
+ * product of [alpha_s'(s) > 0] and [alpha_g(g) > 0], and its 2-D prefix sums are the product of the
+ * two 1-D ones: S(i, j) = S_s(i) S_g(j). So a rectangle of (scalar, gradient) entries is counted, and
+ * a node of scalar range [min, max] and gradient magnitudes in [0, g_max] classified, in O(1) from
+ * the scalar table's prefix sums and this table's: Classify().
+ */
+class OCTREERAYCASTFILTERS_EXPORT GradientOpacityTable
+{
+public:
+  /// Build from n >= 2 factors (clamped to [0, 1]) at magnitudes i top / (n - 1), top > 0.
+  void Build(const float* factor, int n, double top);
+
+  int GetSize() const { return static_cast<int>(this->Factors.size()); }
+  double GetTop() const { return this->TopMagnitude; }
+
+  /// The factor at a gradient magnitude (world units).
+  double At(double magnitude) const
+  {
+    double x = magnitude * this->Scale;
+    x = x > 0.0 ? x : 0.0; // NaN too
+    x = x < this->Top ? x : this->Top;
+    int e = static_cast<int>(x);
+    e = e < this->TopEntry ? e : this->TopEntry;
+    const double f = x - e;
+    const double* lo = this->Factors.data() + e;
+    return lo[0] + f * (lo[1] - lo[0]);
+  }
+
+  /**
+   * Classify a node of scalar range [minValue, maxValue] (under `scalars`) whose samples' gradient
+   * magnitudes are at most maxMagnitude: transparent if no (scalar, gradient) entry of that
+   * rectangle has opacity, opaque if all have.
+   */
+  NodeState Classify(const TransferFunctionTable& scalars, double minValue, double maxValue,
+    double maxMagnitude) const;
+
+private:
+  std::vector<double> Factors;
+  std::vector<std::int32_t> SummedArea; // n + 1 prefix counts of factors > 0
+  double TopMagnitude = 0.0, Scale = 0.0, Top = 0.0;
+  int TopEntry = 0;
 };
 
 } // namespace orc

@@ -29,6 +29,7 @@
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
 #include "vtkMPIController.h"
+#include "vtkMath.h"
 #include "vtkMatrix3x3.h"
 #include "vtkMatrix4x4.h"
 #include "vtkMultiProcessController.h"
@@ -75,13 +76,14 @@ struct OctreeKey
   int LeafSize = -1;
   int BrickSize = 0;         // 0: no shared buffer (one rank)
   int Apron = 0;             // the bricks' extra apron (1 when shaded: gradients reach past a cell)
+  bool GradientBounds = false; // nodes bound their gradient magnitude (gradient opacity, one rank)
   double CacheFraction = 0;
   int Piece[6] = { 0, 0, 0, 0, 0, 0 };
   bool operator==(const OctreeKey& o) const
   {
     return Array == o.Array && ArrayTime == o.ArrayTime && std::equal(Dims, Dims + 3, o.Dims) &&
       LeafSize == o.LeafSize && BrickSize == o.BrickSize && Apron == o.Apron &&
-      CacheFraction == o.CacheFraction &&
+      GradientBounds == o.GradientBounds && CacheFraction == o.CacheFraction &&
       std::equal(Piece, Piece + 6, o.Piece);
   }
 };
@@ -94,31 +96,45 @@ struct TableKey
   double Step = 0;
   int Size = 0;
   int BlendMode = 0; // composite classifies nodes and bricks by opacity; projections see all
+  double GradientTop = 0; // the gradient opacity table's largest magnitude; 0: no gradient opacity
   bool operator==(const TableKey& o) const
   {
     return PropertyTime == o.PropertyTime && Range[0] == o.Range[0] && Range[1] == o.Range[1] &&
-      Step == o.Step && Size == o.Size && BlendMode == o.BlendMode;
+      Step == o.Step && Size == o.Size && BlendMode == o.BlendMode && GradientTop == o.GradientTop;
   }
 };
 
-/// The leaves of the octree and the occupancy blocks below them, slabs in parallel.
+/**
+ * The leaves of the octree and the occupancy blocks below them, slabs in parallel; with
+ * `gradientBounds` (gradient opacity is on), their bounds of the gradient magnitude too.
+ */
 template <typename T>
-void ComputeOctreeLeaves(orc::MinMaxOctree& octree, const T* voxels)
+void ComputeOctreeLeaves(orc::MinMaxOctree& octree, const T* voxels, bool gradientBounds)
 {
   octree.InitializeOccupancy();
+  if (gradientBounds)
+  {
+    octree.PrepareGradientBounds();
+  }
   vtkSMPTools::For(0, octree.GetOccupancy().Dims[2], [&](vtkIdType first, vtkIdType last) {
     octree.ComputeOccupancy(voxels, static_cast<int>(first), static_cast<int>(last));
+    if (gradientBounds)
+    {
+      octree.ComputeGradientBounds(voxels, true, static_cast<int>(first), static_cast<int>(last));
+    }
   });
-  // Leaves of whole blocks are ranged from the blocks: one pass over the voxels, not two.
+  // Leaves of whole blocks are ranged (and bounded) from the blocks: one pass over the voxels, not two.
   const bool fromBlocks = octree.GetLeafSize() % orc::MinMaxOctree::BlockSize == 0;
   vtkSMPTools::For(0, octree.GetLevel(0).Dims[2], [&](vtkIdType first, vtkIdType last) {
     if (fromBlocks)
     {
       octree.ComputeLeavesFromOccupancy(static_cast<int>(first), static_cast<int>(last));
+      return;
     }
-    else
+    octree.ComputeLeaves(voxels, static_cast<int>(first), static_cast<int>(last));
+    if (gradientBounds)
     {
-      octree.ComputeLeaves(voxels, static_cast<int>(first), static_cast<int>(last));
+      octree.ComputeGradientBounds(voxels, false, static_cast<int>(first), static_cast<int>(last));
     }
   });
 }
@@ -185,13 +201,43 @@ bool MarchAllTasks(vtkAlgorithm* self, const T* voxels, const int dims[3],
 
 /// Latest change to the transfer function: the property or any of its functions.
 /// (Only the colour function in use is asked for: asking for the other makes it, and switches to it.)
+/// Whether the property's gradient opacity applies: one was set and it is not disabled.
+bool UsesGradientOpacity(vtkVolumeProperty* property)
+{
+  return property->HasGradientOpacity(0) && !property->GetDisableGradientOpacity(0);
+}
+
 vtkMTimeType TransferFunctionTime(vtkVolumeProperty* property)
 {
   vtkMTimeType t = property->GetMTime();
   t = std::max(t,
     property->GetColorChannels(0) == 1 ? property->GetGrayTransferFunction(0)->GetMTime()
                                        : property->GetRGBTransferFunction(0)->GetMTime());
+  if (property->HasGradientOpacity(0))
+  {
+    t = std::max(t, property->GetStoredGradientOpacity(0)->GetMTime());
+  }
   return std::max(t, property->GetScalarOpacity(0)->GetMTime());
+}
+
+/**
+ * The largest factor by which index-to-world stretches an index-space gradient into the world:
+ * the norm of M^-T, 1 / (M's smallest singular value). 1 for a singular M (which SetUpRays refuses).
+ */
+double GradientStretch(const double indexToWorld[9])
+{
+  double a[3][3], u[3][3], w[3], vt[3][3];
+  for (int r = 0; r < 3; ++r)
+  {
+    for (int c = 0; c < 3; ++c)
+    {
+      a[r][c] = indexToWorld[3 * r + c];
+    }
+  }
+  vtkMath::SingularValueDecomposition3x3(a, u, w, vt);
+  const double smallest = std::min({ std::abs(w[0]), std::abs(w[1]), std::abs(w[2]) });
+  const double stretch = 1.0 / smallest;
+  return smallest > 0.0 && std::isfinite(stretch) ? stretch : 1.0;
 }
 
 void AddStatistic(vtkFieldData* fd, const char* name, double value)
@@ -217,6 +263,8 @@ struct vtkOctreeRayCaster::Internals
   orc::MinMaxOctree Octree;
   OctreeKey BuiltOctree;
   orc::TransferFunctionTable Table;
+  orc::GradientOpacityTable GradientTable; // with gradient opacity only
+  double GradientStretch = 1.0;            // of the index-space gradient bounds into the world
   TableKey BuiltTable;
   bool Classified = false;
   std::vector<std::int32_t> Order;
@@ -368,13 +416,14 @@ double GatherLitPixels(vtkMPIController* ranks, vtkFloatArray* rgba, bool toAll)
 
 /// The serial octree: leaves in parallel over z, from the whole volume.
 template <typename T>
-bool BuildOctree(vtkOctreeRayCaster::Internals& in, const T* voxels, const int dims[3], int leafSize)
+bool BuildOctree(vtkOctreeRayCaster::Internals& in, const T* voxels, const int dims[3], int leafSize,
+  bool gradientBounds)
 {
   in.Buffer.Clear();
   if (leafSize > 0)
   {
     in.Octree.Initialize(dims, leafSize);
-    ComputeOctreeLeaves(in.Octree, voxels);
+    ComputeOctreeLeaves(in.Octree, voxels, gradientBounds);
     in.Octree.ComputeUpperLevels();
   }
   return true;
@@ -536,6 +585,22 @@ void vtkOctreeRayCaster::SetScalarOpacityUnitDistance(double u)
 double vtkOctreeRayCaster::GetScalarOpacityUnitDistance()
 {
   return this->EditableProperty()->GetScalarOpacityUnitDistance();
+}
+
+void vtkOctreeRayCaster::AddGradientOpacityPoint(double magnitude, double factor)
+{
+  vtkVolumeProperty* property = this->EditableProperty();
+  if (!property->HasGradientOpacity(0))
+  {
+    vtkNew<vtkPiecewiseFunction> function;
+    property->SetGradientOpacity(0, function);
+  }
+  property->GetGradientOpacity(0)->AddPoint(magnitude, factor);
+}
+
+void vtkOctreeRayCaster::RemoveAllGradientOpacityPoints()
+{
+  this->EditableProperty()->SetGradientOpacity(0, nullptr);
 }
 
 void vtkOctreeRayCaster::SetShade(int shade)
@@ -804,8 +869,12 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
   std::copy(dims, dims + 3, octreeKey.Dims);
   octreeKey.LeafSize = this->LeafSize;
   octreeKey.BrickSize = ranks ? this->BrickSize : 0;
+  const bool composite = this->BlendMode == COMPOSITE_BLEND;
+  const bool gradientOpacity = composite && UsesGradientOpacity(this->VolumeProperty);
   octreeKey.Apron =
-    ranks && this->VolumeProperty->GetShade(0) && this->BlendMode == COMPOSITE_BLEND ? 1 : 0;
+    ranks && (this->VolumeProperty->GetShade(0) || gradientOpacity) && composite ? 1 : 0;
+  // The shared buffer's octree classifies by scalars alone (conservative: the factor is at most 1).
+  octreeKey.GradientBounds = gradientOpacity && !ranks && this->LeafSize > 0;
   octreeKey.CacheFraction = ranks ? this->CacheFraction : 0.0;
   std::copy(setup.Piece, setup.Piece + 6, octreeKey.Piece);
   if (!(octreeKey == in.BuiltOctree))
@@ -819,7 +888,8 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
       vtkTemplateMacro(built = ranks
           ? orc::BuildSharedBuffer(in.Buffer, in.Octree, ranks, static_cast<const VTK_TT*>(setup.Voxels), setup.Piece, dims,
               this->LeafSize, this->BrickSize, octreeKey.Apron, this->CacheFraction, problem)
-          : BuildOctree(in, static_cast<const VTK_TT*>(setup.Voxels), dims, this->LeafSize));
+          : BuildOctree(in, static_cast<const VTK_TT*>(setup.Voxels), dims, this->LeafSize,
+              octreeKey.GradientBounds));
     }
     if (!built)
     {
@@ -842,7 +912,15 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
   tableKey.Step = setup.Step;
   tableKey.Size = this->TransferFunctionTableSize;
   tableKey.BlendMode = this->BlendMode;
-  const bool composite = this->BlendMode == COMPOSITE_BLEND;
+  double indexToWorld[9], worldOrigin[3];
+  this->ComputeIndexToWorld(input, setup.WholeExtent, indexToWorld, worldOrigin);
+  const double stretch = GradientStretch(indexToWorld);
+  if (gradientOpacity)
+  {
+    // No voxel's central difference is longer than sqrt(3) times the range in index space: a
+    // bound every rank knows without reading the others' voxels, so every rank has the same table.
+    tableKey.GradientTop = std::sqrt(3.0) * (tableKey.Range[1] - tableKey.Range[0]) * stretch;
+  }
   if (!composite)
   {
     tableKey.Step = setup.UnitDistance; // a projection reads the opacity as given, uncorrected
@@ -850,6 +928,14 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
   if (!(tableKey == in.BuiltTable))
   {
     this->TabulateTransferFunction(tableKey.Range, tableKey.Step, setup.UnitDistance);
+    if (gradientOpacity)
+    {
+      std::vector<float> factor(this->TransferFunctionTableSize);
+      this->VolumeProperty->GetGradientOpacity(0)->GetTable(
+        0.0, tableKey.GradientTop, this->TransferFunctionTableSize, factor.data());
+      in.GradientTable.Build(factor.data(), this->TransferFunctionTableSize, tableKey.GradientTop);
+      in.GradientStretch = stretch;
+    }
     in.BuiltTable = tableKey;
     in.Classified = false;
   }
@@ -858,7 +944,7 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
   {
     if (this->LeafSize > 0)
     {
-      in.Octree.Classify(in.Table);
+      in.Octree.Classify(in.Table, gradientOpacity ? &in.GradientTable : nullptr, in.GradientStretch);
     }
     in.Buffer.ClassifyBricks(in.Table);
     if (!composite)
@@ -897,6 +983,7 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
   this->SetUpShading(rays, settings.Shading);
   settings.Shading.On = settings.Shading.On && composite; // projections are not lit
   settings.Blend = static_cast<orc::BlendMode>(this->BlendMode);
+  settings.GradientOpacity = gradientOpacity ? &in.GradientTable : nullptr;
   const orc::SceneGeometry* geometry = this->SetUpGeometry(inputVector, problem);
   if (ranks && this->GetNumberOfInputConnections(1) > 0)
   {
@@ -1318,10 +1405,17 @@ bool vtkOctreeRayCaster::SetUpRays(vtkImageData* input, const int wholeExtent[6]
   view.ParallelScale = camera->GetParallelScale();
   view.ClipToRange = this->ClipToCameraRange;
   camera->GetClippingRange(view.ClippingRange);
+  double indexToWorld[9], worldOrigin[3];
+  this->ComputeIndexToWorld(input, wholeExtent, indexToWorld, worldOrigin);
+  return rays.Configure(view, width, height, worldOrigin, indexToWorld);
+}
+
+void vtkOctreeRayCaster::ComputeIndexToWorld(
+  vtkImageData* input, const int wholeExtent[6], double indexToWorld[9], double worldOrigin[3])
+{
   // world = origin + D diag(spacing) (ijk), ijk counted from the extent's start.
   const double* spacing = input->GetSpacing();
   const double* direction = input->GetDirectionMatrix()->GetData();
-  double indexToWorld[9], worldOrigin[3];
   for (int r = 0; r < 3; ++r)
   {
     for (int c = 0; c < 3; ++c)
@@ -1350,7 +1444,6 @@ bool vtkOctreeRayCaster::SetUpRays(vtkImageData* input, const int wholeExtent[6]
     }
     std::copy(composed, composed + 9, indexToWorld);
   }
-  return rays.Configure(view, width, height, worldOrigin, indexToWorld);
 }
 
 //------------------------------------------------------------------------------

@@ -52,6 +52,14 @@
  * Specular and SpecularPower: colour = (Ka + Kd |n.l|) C + Ks |n.l|^P, with n the normal of the
  * trilinear field in world space, from central differences (orcShading.h states the model).
  *
+ * With the property's gradient opacity set (and not disabled), a sample's opacity is multiplied by
+ * that function of |grad s|, the shading's gradient in scalar units per world unit, as VTK's mappers
+ * apply it to the step-corrected scalar opacity. The octree
+ * then bounds each node's gradient magnitude, and classifies nodes with the paper's two-dimensional
+ * summed-area table over (scalar, gradient magnitude) (orcTransferFunctionTable.h): a node whose
+ * gradients cannot have opacity is skipped, whatever its scalars. (With several ranks nodes are
+ * classified by their scalars alone: the same image, with less skipped.)
+ *
  * An optional second input (SetGeometryConnection) is opaque geometry, ray traced with the volume as
  * the paper's caster traces its simple geometry: vtkPolyData in world space, triangulated, put once
  * in an Embree BVH (orcSceneGeometry.h). Each ray composites the volume up to its first hit, then the
@@ -62,8 +70,8 @@
  * the fourth is ignored: surfaces are opaque). Vertices and lines are not drawn.
  *
  * @warning Only the first component of the scalars is rendered, with a single (non-independent)
- * transfer function; gradient opacity, clipping planes, cropping and the camera's window
- * centre and clipping range are not applied. Rays start at the camera position (t >= 0).
+ * transfer function; clipping planes, cropping and the camera's window centre are not applied
+ * (nor its clipping range unless ClipToCameraRange). Rays start at the camera position (t >= 0).
  *
  * @warning Non-finite scalars render, by one rule: NaN voxels are empty (a sample whose trilinear
  * stencil touches one contributes nothing), and +inf and -inf voxels take the largest and smallest
@@ -169,6 +177,17 @@ public:
   void RemoveAllScalarOpacityPoints();
   void SetScalarOpacityUnitDistance(double u);
   double GetScalarOpacityUnitDistance();
+  ///@}
+
+  ///@{
+  /**
+   * Gradient opacity as numbers, for ParaView's properties and scripts: points (|grad s|, factor) of
+   * the VolumeProperty's gradient opacity function, |grad s| in scalar units per world unit. Adding
+   * the first point sets a function (so that gradient opacity applies); removing them all unsets
+   * it, and opacity no longer depends on the gradient.
+   */
+  void AddGradientOpacityPoint(double magnitude, double factor);
+  void RemoveAllGradientOpacityPoints();
   ///@}
 
   ///@{
@@ -475,6 +494,9 @@ private:
   void ClampInfinities(Setup& setup);
   void TabulateTransferFunction(const double range[2], double step, double unitDistance);
   bool SetUpRays(vtkImageData* input, const int wholeExtent[6], orc::RayCamera& rays);
+  /// The input's index-to-world map (linear part) and world origin, VolumeMatrix included.
+  void ComputeIndexToWorld(
+    vtkImageData* input, const int wholeExtent[6], double indexToWorld[9], double worldOrigin[3]);
   /// The geometry of input port 1 in its Embree scene (built when it changed): an empty problem
   /// and null if there is none.
   const orc::SceneGeometry* SetUpGeometry(vtkInformationVector** inputVector, std::string& problem);

@@ -65,6 +65,15 @@
         default_values="0 0 255 0.5">
         <Documentation>Scalar opacity transfer function: x, alpha for each point.</Documentation>
       </DoubleVectorProperty>
+      <DoubleVectorProperty name="GradientOpacityPoints" command="AddGradientOpacityPoint"
+        clean_command="RemoveAllGradientOpacityPoints" repeat_command="1"
+        number_of_elements_per_command="2" use_index="0" number_of_elements="0">
+        <Documentation>
+          Gradient opacity: |gradient|, factor for each point (|gradient| in scalar units per world
+          unit); the factor multiplies the scalar opacity. None (the default): opacity does not depend
+          on the gradient.
+        </Documentation>
+      </DoubleVectorProperty>
       <DoubleVectorProperty name="ScalarOpacityUnitDistance" command="SetScalarOpacityUnitDistance"
         number_of_elements="1" default_values="1">
         <DoubleRangeDomain name="range" min="1e-9"/>

@@ -11,6 +11,7 @@ add_executable(OctreeRayCastTests
   Cxx/TestBadInput.cxx
   Cxx/TestBlendModes.cxx
   Cxx/TestGeometry.cxx
+  Cxx/TestGradientOpacity.cxx
   Cxx/TestHardCases.cxx
   Cxx/TestHardCasesAgainstReference.cxx
   Cxx/TestHilbertCurve.cxx

@@ -290,6 +290,33 @@ TEST(Distributed, ShadedRendersAreBitIdenticalToTheSerialOnes)
   EXPECT_NE(0, std::memcmp(flat.RGBA.data(), lit.RGBA.data(), flat.RGBA.size() * sizeof(float)));
 }
 
+TEST(Distributed, GradientOpacityRendersAreBitIdenticalToTheSerialOnes)
+{
+  // The ranks' octree classifies by scalars alone and the serial one by gradients too: the same
+  // image all the same, since a node is skipped only where every sample has opacity 0.
+  vtkSmartPointer<vtkImageData> head = orctest::ReadDataset("cthead");
+  ASSERT_TRUE(head) << "run Data/fetch_data.py first";
+  vtkSmartPointer<vtkVolumeProperty> bone = orctest::CTBoneProperty();
+  vtkNew<vtkPiecewiseFunction> surfaces;
+  surfaces->AddPoint(0.0, 0.0);
+  surfaces->AddPoint(60.0, 0.0);
+  surfaces->AddPoint(300.0, 1.0);
+  bone->SetGradientOpacity(surfaces);
+  for (int shade : { 0, 1 })
+  {
+    bone->SetShade(shade);
+    const Render serial = RenderWith(head, bone, true);
+    for (int brick : { 13, 32 })
+    {
+      SCOPED_TRACE(testing::Message() << "ranks " << NumberOfRanks() << " brick " << brick << " shade " << shade);
+      const Render distributed = RenderWith(head, bone, false, [&](vtkOctreeRayCaster* c) {
+        c->SetBrickSize(brick);
+      });
+      ExpectBitIdentical(serial.RGBA, distributed.RGBA);
+    }
+  }
+}
+
 TEST(Distributed, GeometryRendersAreBitIdenticalToTheSerialOnes)
 {
   // Every rank traces the same opaque geometry for the rays it marches: a slab through the head,

@@ -224,10 +224,19 @@ TEST(OctreeEquivalence, ImageIndependentOfTheInstructionSet)
     volume->GetScalarRange(range);
     vtkSmartPointer<vtkVolumeProperty> property = orctest::RandomProperty(rng, range[0], range[1]);
     std::vector<float> flat;
-    for (int shade : { 0, 1 }) // lit samples too: in the lanes (8-, 16-bit, float) or as composited
+    // Lit samples too (in the lanes for 8-, 16-bit and float voxels, or as composited), then lit
+    // samples whose opacity the gradient scales, with nodes classified by their gradients as well.
+    for (int shade : { 0, 1, 2 })
     {
-      SCOPED_TRACE(shade ? "shaded" : "flat");
-      property->SetShade(shade);
+      SCOPED_TRACE(shade == 0 ? "flat" : shade == 1 ? "shaded" : "shaded, gradient opacity");
+      property->SetShade(shade > 0);
+      if (shade == 2)
+      {
+        vtkNew<vtkPiecewiseFunction> gradient;
+        gradient->AddPoint(0.0, 0.0);
+        gradient->AddPoint(0.1 * (range[1] - range[0]), 1.0);
+        property->SetGradientOpacity(gradient);
+      }
       const std::vector<float> best = Render(volume, property, 4, true);
       for (const std::string& target : targets)
       {
@@ -241,7 +250,7 @@ TEST(OctreeEquivalence, ImageIndependentOfTheInstructionSet)
       if (shade)
       {
         EXPECT_NE(0, std::memcmp(best.data(), flat.data(), best.size() * sizeof(float)))
-          << "shading changed nothing";
+          << "shading (or gradient opacity) changed nothing";
       }
       flat = best;
     }

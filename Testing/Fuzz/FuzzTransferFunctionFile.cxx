@@ -1,8 +1,9 @@
 // SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
 // SPDX-License-Identifier: BSD-3-Clause
 // libFuzzer target: the transfer-function JSON parser of orc-render and orc-view (ParaView's
-// colour-map format). Whatever the text, it is refused with a message, or it gives a property whose
-// colours and opacities are finite and within [0, 1] all over the range.
+// colour-map format), and the gradient opacity parser on the same text. Whatever the text, it is
+// refused with a message, or it gives a property whose colours, opacities and gradient factors are
+// finite and within [0, 1] all over the range.
 #include "orcTransferFunctionPresets.h"
 
 #include "vtkColorTransferFunction.h"
@@ -56,6 +57,23 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   {
     Require(error.empty());
     RequireSaneTables(property);
+  }
+  else
+  {
+    Require(!error.empty());
+  }
+  // The same text as a gradient opacity file: refused, or factors finite and in [0, 1].
+  vtkNew<vtkVolumeProperty> gradient;
+  error.clear();
+  if (orc::ParseGradientOpacity(text, "fuzz input", gradient, error))
+  {
+    Require(error.empty() && gradient->HasGradientOpacity(0));
+    double factor[64];
+    gradient->GetGradientOpacity(0)->GetTable(0.0, 1e4, 64, factor);
+    for (double v : factor)
+    {
+      Require(std::isfinite(v) && v >= 0.0 && v <= 1.0);
+    }
   }
   else
   {

@@ -131,6 +131,21 @@ class OrcRender(unittest.TestCase):
         self.assertEqual(result.returncode, 0, result.stderr)
         self.assertTrue(os.path.getsize(vti) > 0)
 
+    def test_gradient_opacity_keeps_the_surfaces(self):
+        gradient = self.path("gradient.json")
+        with open(gradient, "w") as f:  # none where the density is homogeneous, all at surfaces
+            json.dump([{"Points": [0, 0, 0.5, 0, 60, 0, 0.5, 0, 300, 1, 0.5, 0]}], f)
+        plain, surfaces, stats = self.path("g0.png"), self.path("g1.png"), self.path("g1.json")
+        view = ("--size", "96", "96", "--preset", "ct-skin-bone", "--shade")
+        self.assertEqual(run(CT_HEAD, plain, *view).returncode, 0)
+        result = run(CT_HEAD, surfaces, *view, "--gradient-opacity", gradient, "--stats", stats)
+        self.assertEqual(result.returncode, 0, result.stderr)
+        with open(stats) as f:
+            self.assertTrue(json.load(f)["gradient_opacity"])
+        a, b = read_png(plain).astype(int), read_png(surfaces).astype(int)
+        self.assertGreater(np.abs(a - b).mean(), 1.0)  # the homogeneous parts went
+        self.assertGreater(b[32:64, 32:64].mean(), 20)  # and the surfaces stayed
+
     def write_slab(self, name, writer_class):
         """A slab across the CT head's middle (y), in world units, in the format of writer_class."""
         from vtkmodules.vtkFiltersSources import vtkCubeSource
@@ -276,6 +291,9 @@ class OrcRender(unittest.TestCase):
         corrupt_geometry = self.path("corrupt.vtp")
         with open(corrupt_geometry, "w") as f:
             f.write("<VTKFile type='PolyData'><Poly")
+        gradient_without_points = self.path("no-points.json")
+        with open(gradient_without_points, "w") as f:
+            json.dump([{"Name": "empty"}], f)
         corrupt_volume = self.path("corrupt.vti")  # the parser's own error too, in the one line
         with open(corrupt_volume, "w") as f:
             f.write("<VTKFile type='ImageData'><Ima")
@@ -292,6 +310,9 @@ class OrcRender(unittest.TestCase):
             ([empty_folder], "no DICOM files"),
             ([pieces], "piece 1 cannot be read"),
             ([good, "--geometry", "/nonexistent.stl"], "no such geometry file"),
+            ([good, "--gradient-opacity", "/nonexistent.json"], "cannot open gradient opacity file"),
+            ([good, "--gradient-opacity", corrupt_geometry], "is not valid JSON"),
+            ([good, "--gradient-opacity", gradient_without_points], "Points (gradient opacity)"),
             ([good, "--geometry", good], "unknown geometry format"),
             ([good, "--geometry", corrupt_geometry], "could not read geometry from " + corrupt_geometry),
             ([corrupt_volume], "Error parsing XML"),

@@ -1,0 +1,227 @@
+// SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+// SPDX-License-Identifier: BSD-3-Clause
+// Gradient opacity (vtkVolumeProperty's): the factor of |grad s| against closed forms on ramps, the
+// identity of a factor of 1, and a conservative octree (the same image with it on or off, and more
+// skipped) on the real CT head, shaded.
+#include "orcTestHelpers.h"
+
+#include "orcTransferFunctionTable.h"
+
+#include <cmath>
+#include <cstring>
+
+namespace
+{
+
+// A ramp along x, s = Slope i (index), spacing Spacing along x: |grad s| = Slope / Spacing in the
+// world everywhere (central differences of a linear function are exact, one-sided ones too).
+constexpr double Slope = 2.0, Spacing = 0.5, Alpha = 0.2, UnitDistance = 4.0, Step = 0.25;
+const double Color[3] = { 0.9, 0.6, 0.3 };
+
+vtkSmartPointer<vtkImageData> Ramp(const std::function<double(int)>& along = nullptr)
+{
+  const int dims[3] = { 33, 9, 17 };
+  vtkSmartPointer<vtkImageData> ramp =
+    orctest::MakeVolume(dims, [&](int i, int, int) { return along ? along(i) : Slope * i; });
+  ramp->SetSpacing(Spacing, 1.0, 1.0);
+  return ramp;
+}
+
+vtkSmartPointer<vtkVolumeProperty> RampProperty(vtkPiecewiseFunction* gradient)
+{
+  vtkNew<vtkColorTransferFunction> color;
+  color->AddRGBPoint(0.0, Color[0], Color[1], Color[2]);
+  color->AddRGBPoint(100.0, Color[0], Color[1], Color[2]);
+  vtkNew<vtkPiecewiseFunction> opacity;
+  opacity->AddPoint(0.0, Alpha);
+  opacity->AddPoint(100.0, Alpha);
+  auto property = vtkSmartPointer<vtkVolumeProperty>::New();
+  property->SetColor(color);
+  property->SetScalarOpacity(opacity);
+  property->SetScalarOpacityUnitDistance(UnitDistance);
+  if (gradient)
+  {
+    property->SetGradientOpacity(gradient);
+  }
+  return property;
+}
+
+/// A parallel view down z through the ramp's 16 units of depth: 64 whole steps of 1/4.
+vtkSmartPointer<vtkOctreeRayCaster> RampScene(vtkImageData* ramp, vtkVolumeProperty* property)
+{
+  vtkNew<vtkCamera> camera;
+  camera->ParallelProjectionOn();
+  camera->SetPosition(8, 4, 40);
+  camera->SetFocalPoint(8, 4, 0);
+  camera->SetViewUp(0, 1, 0);
+  camera->SetParallelScale(4.5);
+  auto caster = vtkSmartPointer<vtkOctreeRayCaster>::New();
+  caster->SetInputData(ramp);
+  caster->SetVolumeProperty(property);
+  caster->SetCamera(camera);
+  caster->SetImageSize(32, 18);
+  caster->SetSampleDistance(Step);
+  caster->EarlyRayTerminationOff();
+  return caster;
+}
+
+/// The pixel of a ray through 64 samples of opacity f alpha', alpha' = 1 - (1 - alpha)^(step / u).
+void ExpectRampPixel(const float* p, double factor)
+{
+  const double corrected = 1.0 - std::pow(1.0 - Alpha, Step / UnitDistance);
+  const double t = std::pow(1.0 - factor * corrected, 16.0 / Step);
+  for (int c = 0; c < 3; ++c)
+  {
+    EXPECT_NEAR(p[c], (1.0 - t) * Color[c], 2e-5);
+  }
+  EXPECT_NEAR(p[3], 1.0 - t, 2e-5);
+}
+
+} // namespace
+
+TEST(GradientOpacity, ItsFactorAtTheRampsGradientScalesEverySample)
+{
+  // |grad s| = 4 everywhere: a factor of 0.35 there makes each sample's opacity 0.35 alpha' (the
+  // function is flat around 4, where its table interpolates it exactly).
+  vtkNew<vtkPiecewiseFunction> gradient;
+  gradient->AddPoint(0.0, 1.0);
+  gradient->AddPoint(0.5 * Slope / Spacing, 0.35);
+  gradient->AddPoint(100.0, 0.35);
+  vtkSmartPointer<vtkOctreeRayCaster> caster = RampScene(Ramp(), RampProperty(gradient));
+  const std::vector<float> rgba = orctest::RenderRGBA(caster);
+  ASSERT_EQ(rgba.size(), 4u * 32 * 18);
+  for (int i : { 3, 16, 28 })
+  {
+    SCOPED_TRACE(testing::Message() << "pixel column " << i);
+    ExpectRampPixel(&rgba[4 * (9 * 32 + i)], 0.35);
+  }
+  // Without it, the factor is 1.
+  caster->SetVolumeProperty(RampProperty(nullptr));
+  ExpectRampPixel(&orctest::RenderRGBA(caster)[4 * (9 * 32 + 16)], 1.0);
+}
+
+TEST(GradientOpacity, FlatPartsVanishAndTheOctreeSkipsThem)
+{
+  // The ramp for i < 12, constant beyond (|grad s| = 0 from i = 13 on): a factor of 0 at 0 empties
+  // the flat part, exactly, and its nodes are transparent by their gradients though not by their
+  // scalars.
+  const auto rampThenFlat = [](int i) { return Slope * std::min(i, 12); };
+  vtkNew<vtkPiecewiseFunction> gradient; // 0 up to 0.5, 1 from 1 on (the ramp's 4)
+  gradient->AddPoint(0.0, 0.0);
+  gradient->AddPoint(0.5, 0.0);
+  gradient->AddPoint(1.0, 1.0);
+  gradient->AddPoint(100.0, 1.0);
+  vtkSmartPointer<vtkOctreeRayCaster> caster =
+    RampScene(Ramp(rampThenFlat), RampProperty(gradient));
+  caster->SetLeafSize(4);
+  const std::vector<float> rgba = orctest::RenderRGBA(caster);
+  ExpectRampPixel(&rgba[4 * (9 * 32 + 3)], 1.0); // x = 1.1: on the ramp, factor 1
+  for (int i : { 24, 28, 31 })                    // x >= 11.6: i >= 23, flat
+  {
+    EXPECT_EQ(rgba[4 * (9 * 32 + i) + 3], 0.0f) << "pixel column " << i;
+  }
+  EXPECT_GT(orctest::Statistic(caster, "TransparentNodesSkipped"), 0.0);
+  const double samples = orctest::Statistic(caster, "Samples");
+  caster->SetLeafSize(0);
+  const std::vector<float> everything = orctest::RenderRGBA(caster);
+  ASSERT_EQ(everything.size(), rgba.size());
+  EXPECT_EQ(0, std::memcmp(everything.data(), rgba.data(), rgba.size() * sizeof(float)));
+  EXPECT_LT(samples, 0.7 * orctest::Statistic(caster, "Samples"));
+}
+
+TEST(GradientOpacity, AFactorOfOneIsTheImageWithoutIt)
+{
+  vtkSmartPointer<vtkImageData> head = orctest::ReadDataset("cthead");
+  ASSERT_TRUE(head) << "run Data/fetch_data.py first";
+  vtkSmartPointer<vtkVolumeProperty> bone = orctest::CTBoneProperty();
+  bone->ShadeOn();
+  vtkNew<vtkOctreeRayCaster> caster;
+  caster->SetInputData(head);
+  caster->SetVolumeProperty(bone);
+  caster->SetImageSize(96, 96);
+  const std::vector<float> without = orctest::RenderRGBA(caster);
+  vtkNew<vtkPiecewiseFunction> one;
+  one->AddPoint(0.0, 1.0);
+  one->AddPoint(1.0, 1.0);
+  bone->SetGradientOpacity(one);
+  const std::vector<float> with = orctest::RenderRGBA(caster);
+  ASSERT_EQ(with.size(), without.size());
+  EXPECT_EQ(0, std::memcmp(with.data(), without.data(), with.size() * sizeof(float)));
+  bone->DisableGradientOpacityOn(); // and a disabled one is not applied either
+  one->AddPoint(0.5, 0.0);
+  const std::vector<float> disabled = orctest::RenderRGBA(caster);
+  EXPECT_EQ(0, std::memcmp(disabled.data(), without.data(), with.size() * sizeof(float)));
+}
+
+TEST(GradientOpacity, ShadedCTHeadIsTheSameWithOrWithoutTheOctreeAndSkipsMore)
+{
+  // Opacity only where the density changes fast (surfaces), none in homogeneous tissue: with early
+  // termination off, the octree on or off, any leaf size and threads give the same image, and the
+  // octree skips the homogeneous nodes that the scalar transfer function alone would march.
+  vtkSmartPointer<vtkImageData> head = orctest::ReadDataset("cthead");
+  ASSERT_TRUE(head) << "run Data/fetch_data.py first";
+  vtkSmartPointer<vtkVolumeProperty> bone = orctest::CTBoneProperty();
+  bone->ShadeOn();
+  vtkNew<vtkPiecewiseFunction> surfaces;
+  surfaces->AddPoint(0.0, 0.0);
+  surfaces->AddPoint(60.0, 0.0);
+  surfaces->AddPoint(300.0, 1.0);
+  const auto render = [&](bool gradient, int leaf, int threads, double& samples) {
+    bone->SetGradientOpacity(gradient ? surfaces.Get() : nullptr);
+    vtkNew<vtkOctreeRayCaster> caster;
+    caster->SetInputData(head);
+    caster->SetVolumeProperty(bone);
+    caster->SetImageSize(128, 128);
+    caster->EarlyRayTerminationOff();
+    caster->SetLeafSize(leaf);
+    caster->SetNumberOfThreads(threads);
+    const std::vector<float> rgba = orctest::RenderRGBA(caster);
+    samples = orctest::Statistic(caster, "Samples");
+    return rgba;
+  };
+  double samples = 0, other = 0;
+  const std::vector<float> reference = render(true, 8, 2, samples);
+  for (const auto& variant : { std::make_pair(0, 2), std::make_pair(4, 1), std::make_pair(16, 2) })
+  {
+    const std::vector<float> image = render(true, variant.first, variant.second, other);
+    ASSERT_EQ(image.size(), reference.size());
+    EXPECT_EQ(0, std::memcmp(image.data(), reference.data(), image.size() * sizeof(float)))
+      << "leaf " << variant.first << ", threads " << variant.second;
+  }
+  const std::vector<float> scalarOnly = render(false, 8, 2, other);
+  EXPECT_LT(samples, 0.9 * other) << "the gradient bounds made no node transparent";
+  double changed = 0;
+  for (size_t k = 3; k < reference.size(); k += 4)
+  {
+    changed += std::abs(reference[k] - scalarOnly[k]);
+  }
+  EXPECT_GT(changed / (reference.size() / 4), 0.01) << "gradient opacity changed little";
+}
+
+TEST(GradientOpacity, TwoDimensionalClassificationIsTheProductOfTheOneDimensionalCounts)
+{
+  // Scalar entries with opacity on [0.25, 0.75] of the range, gradient factors above 0 from g = 2 on.
+  orc::TransferFunctionTable scalars;
+  const int n = 101;
+  std::vector<float> rgb(3 * n, 1.0f), opacity(n, 0.0f), factor(n, 0.0f);
+  for (int i = 25; i <= 75; ++i)
+  {
+    opacity[i] = 0.5f;
+  }
+  for (int i = 20; i < n; ++i)
+  {
+    factor[i] = 1.0f;
+  }
+  scalars.Build(rgb.data(), opacity.data(), n, 0.0, 100.0, 1.0, 1.0);
+  orc::GradientOpacityTable gradient;
+  gradient.Build(factor.data(), n, 10.0); // entry i at g = i / 10
+  using orc::NodeState;
+  EXPECT_EQ(gradient.Classify(scalars, 40, 60, 1.0), NodeState::Transparent); // gradients too small
+  EXPECT_EQ(gradient.Classify(scalars, 5, 15, 9.0), NodeState::Transparent);  // scalars have none
+  EXPECT_EQ(gradient.Classify(scalars, 40, 60, 5.0), NodeState::Translucent);
+  EXPECT_EQ(scalars.Classify(40, 60), NodeState::Opaque);
+  EXPECT_EQ(gradient.At(1.0), 0.0);
+  EXPECT_EQ(gradient.At(5.0), 1.0);
+  EXPECT_EQ(gradient.At(std::nan("")), 0.0); // NaN reads the first entry
+  EXPECT_EQ(gradient.At(1e9), 1.0);          // beyond the table, the last
+}
