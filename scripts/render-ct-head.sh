@@ -9,6 +9,7 @@ here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 data=${OCTREERAYCAST_DATA_DIR:-$HOME/.cache/octreeraycast}
 out=${1:-$here/cthead.png}
 shift || true
-"${BUILD_DIR:-$here/build}/bin/orc-render" "$data/cthead.vti" "$out" --preset ct-bone --shade --zoom 1.5 \
+"${BUILD_DIR:-$here/build}/bin/orc-render" "$data/cthead.vti" "$out" --preset ct-skin-bone --shade \
+  --azimuth 30 --elevation 10 --zoom 1.5 \
   --stats "${out%.png}.json" "$@"
 echo "statistics in ${out%.png}.json"

@@ -4,16 +4,19 @@
 
     PYTHONPATH=<python3-paraview>/usr/lib/python3/dist-packages \\
       pvbatch Examples/ParaView/pvbatch_render.py PLUGIN.so IN.vti OUT.png [SIZE] [--shade]
-          [--geometry SURFACES.vtp]
+          [--geometry SURFACES.vtp] [--gradient-opacity FUNCTION.json]
     mpirun -np 2 pvbatch Examples/ParaView/pvbatch_render.py PLUGIN.so IN.vti OUT.png [SIZE]
 
 --shade lights the volume with VTK's default coefficients; --geometry renders opaque surfaces (any
-file ParaView reads as polygonal data) with the volume, on the filter's second input.
+file ParaView reads as polygonal data) with the volume, on the filter's second input;
+--gradient-opacity sets GradientOpacityPoints from a ParaView piecewise-function JSON file (its
+"Points": |gradient|, factor, midpoint, sharpness, ...).
 
 With several ranks, every rank runs the filter (bricks shared, tasks stolen) and the image is
 gathered to rank 0, which writes it. (ParaView's own PNG writer refuses image data in parallel
 runs, so the script writes the gathered image with VTK's vtkPNGWriter on rank 0.)
 """
+import json
 import sys
 
 from paraview.simple import LoadPlugin, OpenDataFile, XMLImageDataReader
@@ -21,11 +24,21 @@ from vtkmodules.vtkIOImage import vtkPNGWriter
 from vtkmodules.vtkImagingCore import vtkImageExtractComponents
 
 arguments = [a for a in sys.argv[1:] if a != "--shade"]
-geometry = None
-if "--geometry" in arguments:
-    at = arguments.index("--geometry")
-    geometry = arguments[at + 1] if at + 1 < len(arguments) else sys.exit(__doc__)
+
+
+def take_option(name):
+    """The value of `name VALUE` in the arguments (removed from them), or None."""
+    if name not in arguments:
+        return None
+    at = arguments.index(name)
+    if at + 1 >= len(arguments):
+        sys.exit(__doc__)
+    value = arguments[at + 1]
     del arguments[at:at + 2]
+    return value
+
+
+geometry, gradient = take_option("--geometry"), take_option("--gradient-opacity")
 if len(arguments) not in (3, 4):
     sys.exit(__doc__)
 plugin, volume, image = arguments[:3]
@@ -47,6 +60,10 @@ caster.CameraViewUp = [0, 0, 1]
 caster.Shade = 1 if "--shade" in sys.argv[1:] else 0
 if geometry:
     caster.Geometry = OpenDataFile(geometry)
+if gradient:
+    with open(gradient) as f:
+        points = json.load(f)[0]["Points"]
+    caster.GradientOpacityPoints = [v for k in range(0, len(points), 4) for v in points[k:k + 2]]
 caster.UpdatePipeline()
 
 # pvbatch runs this script on rank 0, where the filter's output holds the gathered image.

@@ -93,6 +93,20 @@ class ParaViewPlugin(unittest.TestCase):
         flat = read_png(os.path.join(A.baselines, "cthead-ct-bone-256.png"))[..., :3]
         self.assertGreater(np.abs(images[1] - flat).mean(), 1.0, "the geometry changed nothing")
 
+    def test_pvbatch_gradient_opacity_matches_the_standalone_baseline(self):
+        baseline = read_png(os.path.join(A.baselines, "cthead-ct-bone-gradient-256.png"))[..., :3]
+        out = os.path.join(A.work, "pvbatch-gradient.png")
+        result = self.pvbatch(1, out, "--gradient-opacity",
+                              os.path.join(A.baselines, "cthead-surfaces-gradient.json"))
+        self.assertEqual(result.returncode, 0, result.stdout + result.stderr)
+        image = read_png(out)[..., :3]
+        diff = np.abs(image - baseline)
+        print(f"pvbatch with gradient opacity: max difference {diff.max()}", file=sys.stderr)
+        self.assertLessEqual(diff.max(), MAX_LEVELS)
+        self.assertLessEqual((diff > 2).mean(), MAX_SHARE_OFF_BY_2)
+        flat = read_png(os.path.join(A.baselines, "cthead-ct-bone-256.png"))[..., :3]
+        self.assertGreater(np.abs(image - flat).mean(), 1.0, "gradient opacity changed nothing")
+
     def test_filter_renders_the_active_scalars_when_no_array_is_chosen(self):
         # OctreeRayCast(Input=reader) before the reader has run: the array selection is empty.
         script = os.path.join(A.work, "no_array.py")

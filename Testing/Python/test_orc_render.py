@@ -50,9 +50,11 @@ class OrcRender(unittest.TestCase):
 
     def test_ct_head_matches_baseline(self):
         slab = os.path.join(BASELINE_DIR, "cthead-slab.vtp")  # opaque geometry through the head
+        surfaces = os.path.join(BASELINE_DIR, "cthead-surfaces-gradient.json")  # a gradient opacity
         for preset, extra, suffix in (("ct-bone", (), ""), ("ct-skin-bone", (), ""),
                                       ("ct-bone", ("--shade",), "-shaded"),
-                                      ("ct-bone", ("--geometry", slab), "-slab")):
+                                      ("ct-bone", ("--geometry", slab), "-slab"),
+                                      ("ct-bone", ("--gradient-opacity", surfaces), "-gradient")):
             name = preset + suffix
             with self.subTest(baseline=name):
                 out, stats = self.path(f"{name}.png"), self.path(f"{name}.json")
