@@ -90,8 +90,9 @@ geometry (opaque surfaces ray traced with the volume, lit by the headlight as VT
 ray casting:
   --sample-distance S         world distance between samples (half the smallest spacing)
   --leaf K                    octree leaf size in cells; 0 turns the octree off (8)
-  --blend MODE                composite (default), maximum, minimum or average: compositing, or an
-                              intensity projection (the transfer function at the ray's value)
+  --blend MODE                composite (default), maximum (or mip), minimum (or minip) or average:
+                              compositing, or an intensity projection (the transfer function at the
+                              ray's value); --blend-mode MODE is the same
   --no-early-termination      march every ray to its end
   --termination-opacity A     stop a ray once its opacity reaches A (0.998046875)
   --threads N                 worker threads (vtkSMPTools default)
@@ -190,7 +191,7 @@ public:
       { "--png-alpha", 0 }, { "--preset", 1 }, { "--transfer-function", 1 },
       { "--unit-distance", 1 }, { "--array", 1 }, { "--sample-distance", 1 }, { "--leaf", 1 },
       { "--no-early-termination", 0 }, { "--termination-opacity", 1 }, { "--threads", 1 },
-      { "--segment-length", 1 }, { "--traversal", 1 }, { "--blend", 1 }, { "--float-output", 1 }, { "--stats", 1 },
+      { "--segment-length", 1 }, { "--traversal", 1 }, { "--blend", 1 }, { "--blend-mode", 1 }, { "--float-output", 1 }, { "--stats", 1 },
       { "--schedule", 1 }, { "--brick", 1 }, { "--cache-fraction", 1 }, { "--repeat", 1 }, { "--orbit", 2 }, { "--instruction-set", 1 },
       { "--shade", 0 }, { "--ambient", 1 }, { "--diffuse", 1 }, { "--specular", 1 },
       { "--specular-power", 1 }, { "--geometry", 1 }, { "--gradient-opacity", 1 }, { "--help", 0 } };
@@ -631,17 +632,25 @@ bool ConfigureCaster(const Options& options, vtkOctreeRayCaster* caster, int siz
     }
     caster->SetPixelOrder(t == "hilbert" ? vtkOctreeRayCaster::HILBERT : vtkOctreeRayCaster::SCANLINE);
   }
-  if (options.Has("--blend"))
+  if (options.Has("--blend") && options.Has("--blend-mode"))
+  {
+    return Refuse(error, "--blend and --blend-mode are the same option: give one");
+  }
+  const char* blendOption = options.Has("--blend-mode") ? "--blend-mode" : "--blend";
+  if (options.Has(blendOption))
   {
     static const std::map<std::string, int> blends = {
       { "composite", vtkOctreeRayCaster::COMPOSITE_BLEND },
       { "maximum", vtkOctreeRayCaster::MAXIMUM_INTENSITY_BLEND },
+      { "mip", vtkOctreeRayCaster::MAXIMUM_INTENSITY_BLEND },
       { "minimum", vtkOctreeRayCaster::MINIMUM_INTENSITY_BLEND },
+      { "minip", vtkOctreeRayCaster::MINIMUM_INTENSITY_BLEND },
       { "average", vtkOctreeRayCaster::AVERAGE_INTENSITY_BLEND } };
-    const auto blend = blends.find(options.Text("--blend"));
+    const auto blend = blends.find(options.Text(blendOption));
     if (blend == blends.end())
     {
-      return Refuse(error, "--blend must be composite, maximum, minimum or average");
+      return Refuse(error, std::string(blendOption) +
+          " must be composite, maximum (mip), minimum (minip) or average");
     }
     caster->SetBlendMode(blend->second);
   }

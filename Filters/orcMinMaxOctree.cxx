@@ -71,7 +71,7 @@ void MinMaxOctree::Coarsen(const Level& fine, Level& coarse, int factor, int zBe
     {
       for (int a = 0; a < coarse.Dims[0]; ++a)
       {
-        double lo = std::numeric_limits<double>::infinity(), hi = -lo, steepest = 0.0;
+        double lo = std::numeric_limits<double>::infinity(), hi = -lo, steepest = 0.0, gentlest = lo;
         for (int z = c * factor; z < std::min((c + 1) * factor, fine.Dims[2]); ++z)
         {
           for (int y = b * factor; y < std::min((b + 1) * factor, fine.Dims[1]); ++y)
@@ -82,6 +82,7 @@ void MinMaxOctree::Coarsen(const Level& fine, Level& coarse, int factor, int zBe
               lo = std::min(lo, fine.Min[i]);
               hi = std::max(hi, fine.Max[i]);
               steepest = gradients ? std::max(steepest, fine.GradientMax[i]) : steepest;
+              gentlest = gradients ? std::min(gentlest, fine.GradientMin[i]) : gentlest;
             }
           }
         }
@@ -90,6 +91,7 @@ void MinMaxOctree::Coarsen(const Level& fine, Level& coarse, int factor, int zBe
         coarse.Max[i] = hi;
         if (gradients)
         {
+          coarse.GradientMin[i] = gentlest;
           coarse.GradientMax[i] = steepest;
         }
       }
@@ -126,15 +128,20 @@ void MinMaxOctree::ComputeUpperLevels()
 
 void MinMaxOctree::PrepareGradientBounds()
 {
+  for (Level* level : { &this->Blocks })
+  {
+    level->GradientMin.assign(level->State.size(), 0.0);
+    level->GradientMax.assign(level->State.size(), 0.0);
+  }
   for (Level& level : this->Levels)
   {
+    level.GradientMin.assign(level.State.size(), 0.0);
     level.GradientMax.assign(level.State.size(), 0.0);
   }
-  this->Blocks.GradientMax.assign(this->Blocks.State.size(), 0.0);
 }
 
 void MinMaxOctree::ClassifyLevel(Level& level, const TransferFunctionTable& table,
-  const GradientOpacityTable* gradient, double gradientScale)
+  const GradientOpacityTable* gradient, const double gradientStretch[2])
 {
   const bool bounded = gradient && !level.GradientMax.empty();
   for (size_t i = 0; i < level.State.size(); ++i)
@@ -144,26 +151,28 @@ void MinMaxOctree::ClassifyLevel(Level& level, const TransferFunctionTable& tabl
                                                    : table.Classify(level.Min[i], level.Max[i]);
     if (state != NodeState::Transparent && bounded)
     {
-      // A little above the bound: a sample's magnitude is computed in another order.
-      const double steepest = level.GradientMax[i] * gradientScale * (1.0 + 1e-9);
-      state = gradient->Classify(table, level.Min[i], level.Max[i], steepest);
-    }
-    else if (state == NodeState::Opaque && gradient)
-    {
-      state = NodeState::Translucent; // the gradient may take its opacity anywhere
+      // A little beyond the bounds: a sample's magnitude is computed in another order. A node the
+      // scalars call opaque stays so unless it is transparent: the walk marches it whole either way,
+      // in long stretches (its gradients may still take some samples' opacity).
+      const double gentlest = level.GradientMin[i] * gradientStretch[0] * (1.0 - 1e-9);
+      const double steepest = level.GradientMax[i] * gradientStretch[1] * (1.0 + 1e-9);
+      const NodeState both = gradient->Classify(table, level.Min[i], level.Max[i], gentlest, steepest);
+      state = both == NodeState::Transparent ? both : state;
     }
     level.State[i] = state;
   }
 }
 
 void MinMaxOctree::Classify(
-  const TransferFunctionTable& table, const GradientOpacityTable* gradient, double gradientScale)
+  const TransferFunctionTable& table, const GradientOpacityTable* gradient, const double gradientStretch[2])
 {
+  const double none[2] = { 0.0, 0.0 };
+  gradientStretch = gradientStretch ? gradientStretch : none;
   for (Level& level : this->Levels)
   {
-    ClassifyLevel(level, table, gradient, gradientScale);
+    ClassifyLevel(level, table, gradient, gradientStretch);
   }
-  ClassifyLevel(this->Blocks, table, gradient, gradientScale);
+  ClassifyLevel(this->Blocks, table, gradient, gradientStretch);
   const Level& leaves = this->Levels[0];
   this->LeafReach.assign(leaves.State.size(), 0);
   int lo[3] = { leaves.Dims[0], leaves.Dims[1], leaves.Dims[2] }, hi[3] = { 0, 0, 0 }; // in leaves

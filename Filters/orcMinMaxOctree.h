@@ -22,8 +22,9 @@
  *
  * For gradient opacity, each node (and block) can also bound the gradient magnitude of its samples
  * (ComputeGradientBounds): the trilinear field's gradient is the trilinear interpolation of the
- * voxels' central differences (orcShading.h), so by convexity its length anywhere in a node is at
- * most the largest length of its voxels' differences. Classify() then uses the two-dimensional table
+ * voxels' central differences D (orcShading.h), so by convexity its length anywhere in a node is at
+ * most the largest |D| of its voxels; and where every voxel's difference along an axis has one sign,
+ * at least the smallest size of that component (else the lower bound is 0 along that axis). Classify() then uses the two-dimensional table
  * of the paper's section 1.2, over (scalar, gradient magnitude), and a node whose gradients are all
  * too small (or too large) to have opacity is transparent, whatever its scalars.
  *
@@ -55,7 +56,7 @@ public:
     int Dims[3];  // nodes along each axis
     int Span;     // cells along each edge of a node: K 2^l
     std::vector<double> Min, Max;
-    std::vector<double> GradientMax; // index space, if ComputeGradientBounds ran; else empty
+    std::vector<double> GradientMin, GradientMax; // index space, if ComputeGradientBounds ran
     std::vector<NodeState> State;
     size_t Index(int a, int b, int c) const
     {
@@ -147,8 +148,9 @@ public:
   /**
    * Bound the index-space gradient magnitude in each leaf and occupancy block with z index in
    * [zBegin, zEnd) of their level (leaves: level 0; blocks: if there are any, with the same range of
-   * block indices) by the largest |D| of their voxels, D a voxel's central differences (one-sided at
-   * the volume's faces; NaN voxels left out). Call PrepareGradientBounds() first, once; then, as for
+   * block indices): above by the largest |D| of their voxels, D a voxel's central differences
+   * (one-sided at the volume's faces; NaN left out), below by the length of the per-axis smallest
+   * |D_a| where all D_a share a sign (0 where a NaN is met: its gradient reads as 0). Call PrepareGradientBounds() first, once; then, as for
    * the ranges, ComputeUpperLevels() carries the bounds up. Disjoint calls may run at once.
    */
   void PrepareGradientBounds();
@@ -158,12 +160,15 @@ public:
 
   /**
    * Store the state of every node (and occupancy block) under the transfer function; with a
-   * gradient opacity table, under the two-dimensional one, each node's gradient bound (if any was
-   * computed) times `gradientScale` (the largest stretch of index-space gradients into the world).
-   * Without bounds, a node is classified by its scalars alone, and never called opaque.
+   * gradient opacity table, under the two-dimensional one, each node's gradient bounds (if they were
+   * computed) taken to the world by the least and the largest stretch of an index-space gradient
+   * (`gradientStretch`): a node is transparent if the two-dimensional table says so, else it keeps
+   * its scalar state (opaque then means: every scalar entry has opacity, which the walk marches in
+   * long stretches, though the gradient may take some samples'). Without bounds, a node is classified
+   * by its scalars alone.
    */
   void Classify(const TransferFunctionTable& table, const GradientOpacityTable* gradient = nullptr,
-    double gradientScale = 0.0);
+    const double gradientStretch[2] = nullptr);
 
   int GetLeafSize() const { return this->LeafSize; }
   int GetNumberOfLevels() const { return static_cast<int>(this->Levels.size()); }
@@ -181,7 +186,7 @@ public:
 
 private:
   static void ClassifyLevel(Level& level, const TransferFunctionTable& table,
-    const GradientOpacityTable* gradient, double gradientScale);
+    const GradientOpacityTable* gradient, const double gradientStretch[2]);
   static void ResetRanges(Level& level, int zBegin, int zEnd);
   /// Range the nodes of `coarse` with z index in [zBegin, zEnd), each over its factor^3 nodes of `fine`.
   static void Coarsen(const Level& fine, Level& coarse, int factor, int zBegin, int zEnd);
@@ -225,6 +230,8 @@ void MinMaxOctree::ComputeGradientBounds(const T* voxels, bool blocks, int zBegi
       for (int a = 0; a < nodes.Dims[0]; ++a)
       {
         double largest = 0.0; // squared
+        double lo[3] = { HUGE_VAL, HUGE_VAL, HUGE_VAL }, hi[3] = { -HUGE_VAL, -HUGE_VAL, -HUGE_VAL };
+        bool nan = false;
         for (int z = c * K; z <= std::min(c * K + K, n[2] - 1); ++z)
         {
           for (int y = b * K; y <= std::min(b * K + K, n[1] - 1); ++y)
@@ -232,12 +239,25 @@ void MinMaxOctree::ComputeGradientBounds(const T* voxels, bool blocks, int zBegi
             for (int x = a * K; x <= std::min(a * K + K, n[0] - 1); ++x)
             {
               const T* v = voxels + z * stride[2] + y * stride[1] + x;
-              const double dx = difference(v, x, 0), dy = difference(v, y, 1), dz = difference(v, z, 2);
-              const double squared = dx * dx + dy * dy + dz * dz;
+              const double d[3] = { difference(v, x, 0), difference(v, y, 1), difference(v, z, 2) };
+              const double squared = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
               largest = squared > largest ? squared : largest; // NaN compares false: left out
+              nan = nan || !(squared == squared);
+              for (int k = 0; k < 3; ++k)
+              {
+                lo[k] = d[k] < lo[k] ? d[k] : lo[k];
+                hi[k] = d[k] > hi[k] ? d[k] : hi[k];
+              }
             }
           }
         }
+        double least = 0.0; // squared: each axis whose differences share a sign adds its smallest
+        for (int k = 0; k < 3; ++k)
+        {
+          const double smallest = lo[k] > 0.0 ? lo[k] : (hi[k] < 0.0 ? -hi[k] : 0.0);
+          least += smallest * smallest;
+        }
+        nodes.GradientMin[nodes.Index(a, b, c)] = nan ? 0.0 : std::sqrt(least);
         nodes.GradientMax[nodes.Index(a, b, c)] = std::sqrt(largest);
       }
     }

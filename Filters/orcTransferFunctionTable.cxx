@@ -87,17 +87,24 @@ void GradientOpacityTable::Build(const float* factor, int n, double top)
   this->TopEntry = n - 2;
 }
 
-NodeState GradientOpacityTable::Classify(
-  const TransferFunctionTable& scalars, double minValue, double maxValue, double maxMagnitude) const
+NodeState GradientOpacityTable::Classify(const TransferFunctionTable& scalars, double minValue,
+  double maxValue, double minMagnitude, double maxMagnitude) const
 {
   int scalarEntries, scalarLit;
   scalars.CountEntries(minValue, maxValue, scalarEntries, scalarLit);
-  // Magnitudes 0 .. maxMagnitude read entries 0 .. floor(x) + 1; one more for rounding (a sample's
-  // magnitude may exceed the node's bound by an ulp or so), as for the scalars.
-  double x = maxMagnitude * this->Scale;
-  x = x < this->Top ? x : this->Top; // NaN: the whole table
-  const int last = std::min(this->GetSize() - 1, (x == x ? static_cast<int>(x) : this->GetSize()) + 2);
-  const int gradientEntries = last + 1, gradientLit = this->SummedArea[last + 1];
+  // Magnitudes in [min, max] read entries floor(x_min) .. floor(x_max) + 1; one more on each side
+  // for rounding (a sample's magnitude may leave the node's bounds by an ulp or so), as for the
+  // scalars. A NaN bound takes the whole table on its side.
+  const auto entry = [this](double magnitude, int ifNaN) {
+    double x = magnitude * this->Scale;
+    x = x > 0.0 ? x : 0.0;
+    x = x < this->Top ? x : this->Top;
+    return magnitude == magnitude ? static_cast<int>(x) : ifNaN;
+  };
+  const int first = std::max(0, entry(minMagnitude, 0) - 1);
+  const int last = std::min(this->GetSize() - 1, entry(maxMagnitude, this->GetSize()) + 2);
+  const int gradientEntries = last - first + 1;
+  const int gradientLit = this->SummedArea[last + 1] - this->SummedArea[first];
   // The rectangle's count of entries with opacity: S_s S_g, over its area.
   const long long lit = static_cast<long long>(scalarLit) * gradientLit;
   if (lit == 0)

@@ -113,8 +113,8 @@ private:
  * indicator [alpha(s, g) > 0] (its section 1.2). Since alpha is a product, that indicator is the
  * product of [alpha_s'(s) > 0] and [alpha_g(g) > 0], and its 2-D prefix sums are the product of the
  * two 1-D ones: S(i, j) = S_s(i) S_g(j). So a rectangle of (scalar, gradient) entries is counted, and
- * a node of scalar range [min, max] and gradient magnitudes in [0, g_max] classified, in O(1) from
- * the scalar table's prefix sums and this table's: Classify().
+ * a node of scalar range [min, max] and gradient magnitudes in [g_min, g_max] classified, in O(1)
+ * from the scalar table's prefix sums and this table's: Classify().
  */
 class OCTREERAYCASTFILTERS_EXPORT GradientOpacityTable
 {
@@ -140,11 +140,11 @@ public:
 
   /**
    * Classify a node of scalar range [minValue, maxValue] (under `scalars`) whose samples' gradient
-   * magnitudes are at most maxMagnitude: transparent if no (scalar, gradient) entry of that
-   * rectangle has opacity, opaque if all have.
+   * magnitudes lie in [minMagnitude, maxMagnitude]: transparent if no (scalar, gradient) entry of
+   * that rectangle has opacity, opaque if all have.
    */
   NodeState Classify(const TransferFunctionTable& scalars, double minValue, double maxValue,
-    double maxMagnitude) const;
+    double minMagnitude, double maxMagnitude) const;
 
 private:
   std::vector<double> Factors;

@@ -221,10 +221,11 @@ vtkMTimeType TransferFunctionTime(vtkVolumeProperty* property)
 }
 
 /**
- * The largest factor by which index-to-world stretches an index-space gradient into the world:
- * the norm of M^-T, 1 / (M's smallest singular value). 1 for a singular M (which SetUpRays refuses).
+ * The least and the largest factor by which M^-T (M = index-to-world) stretches an index-space
+ * gradient into the world: 1 / (M's largest singular value) and 1 / (its smallest). 1 and 1 for a
+ * singular M (which SetUpRays refuses).
  */
-double GradientStretch(const double indexToWorld[9])
+void GradientStretch(const double indexToWorld[9], double stretch[2])
 {
   double a[3][3], u[3][3], w[3], vt[3][3];
   for (int r = 0; r < 3; ++r)
@@ -236,8 +237,10 @@ double GradientStretch(const double indexToWorld[9])
   }
   vtkMath::SingularValueDecomposition3x3(a, u, w, vt);
   const double smallest = std::min({ std::abs(w[0]), std::abs(w[1]), std::abs(w[2]) });
-  const double stretch = 1.0 / smallest;
-  return smallest > 0.0 && std::isfinite(stretch) ? stretch : 1.0;
+  const double largest = std::max({ std::abs(w[0]), std::abs(w[1]), std::abs(w[2]) });
+  const bool regular = smallest > 0.0 && std::isfinite(1.0 / smallest) && std::isfinite(largest);
+  stretch[0] = regular ? 1.0 / largest : 1.0;
+  stretch[1] = regular ? 1.0 / smallest : 1.0;
 }
 
 void AddStatistic(vtkFieldData* fd, const char* name, double value)
@@ -264,7 +267,7 @@ struct vtkOctreeRayCaster::Internals
   OctreeKey BuiltOctree;
   orc::TransferFunctionTable Table;
   orc::GradientOpacityTable GradientTable; // with gradient opacity only
-  double GradientStretch = 1.0;            // of the index-space gradient bounds into the world
+  double GradientStretch[2] = { 1.0, 1.0 }; // least and largest, of index-space gradients into the world
   TableKey BuiltTable;
   bool Classified = false;
   std::vector<std::int32_t> Order;
@@ -914,12 +917,13 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
   tableKey.BlendMode = this->BlendMode;
   double indexToWorld[9], worldOrigin[3];
   this->ComputeIndexToWorld(input, setup.WholeExtent, indexToWorld, worldOrigin);
-  const double stretch = GradientStretch(indexToWorld);
+  double stretch[2];
+  GradientStretch(indexToWorld, stretch);
   if (gradientOpacity)
   {
     // No voxel's central difference is longer than sqrt(3) times the range in index space: a
     // bound every rank knows without reading the others' voxels, so every rank has the same table.
-    tableKey.GradientTop = std::sqrt(3.0) * (tableKey.Range[1] - tableKey.Range[0]) * stretch;
+    tableKey.GradientTop = std::sqrt(3.0) * (tableKey.Range[1] - tableKey.Range[0]) * stretch[1];
   }
   if (!composite)
   {
@@ -934,7 +938,7 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
       this->VolumeProperty->GetGradientOpacity(0)->GetTable(
         0.0, tableKey.GradientTop, this->TransferFunctionTableSize, factor.data());
       in.GradientTable.Build(factor.data(), this->TransferFunctionTableSize, tableKey.GradientTop);
-      in.GradientStretch = stretch;
+      std::copy(stretch, stretch + 2, in.GradientStretch);
     }
     in.BuiltTable = tableKey;
     in.Classified = false;

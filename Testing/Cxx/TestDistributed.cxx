@@ -320,7 +320,8 @@ TEST(Distributed, GradientOpacityRendersAreBitIdenticalToTheSerialOnes)
 TEST(Distributed, GeometryRendersAreBitIdenticalToTheSerialOnes)
 {
   // Every rank traces the same opaque geometry for the rays it marches: a slab through the head,
-  // and a sphere beside it that rays reach after leaving the volume.
+  // and a sphere beside it that rays reach after leaving the volume; with shading and gradient
+  // opacity on as well (everything at once).
   vtkSmartPointer<vtkImageData> head = orctest::ReadDataset("cthead");
   ASSERT_TRUE(head) << "run Data/fetch_data.py first";
   double b[6];
@@ -335,6 +336,10 @@ TEST(Distributed, GeometryRendersAreBitIdenticalToTheSerialOnes)
   both->AddInputConnection(sphere->GetOutputPort());
   vtkSmartPointer<vtkVolumeProperty> bone = orctest::CTBoneProperty();
   bone->ShadeOn();
+  vtkNew<vtkPiecewiseFunction> surfaces;
+  surfaces->AddPoint(0.0, 0.0);
+  surfaces->AddPoint(300.0, 1.0);
+  bone->SetGradientOpacity(surfaces);
   const auto withGeometry = [&](vtkOctreeRayCaster* c) {
     c->SetGeometryConnection(both->GetOutputPort());
     vtkNew<vtkCamera> camera;

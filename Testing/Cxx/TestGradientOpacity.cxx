@@ -129,6 +129,30 @@ TEST(GradientOpacity, FlatPartsVanishAndTheOctreeSkipsThem)
   EXPECT_LT(samples, 0.7 * orctest::Statistic(caster, "Samples"));
 }
 
+TEST(GradientOpacity, SteepPartsVanishAndTheOctreeSkipsThemByTheGradientsLowerBound)
+{
+  // The same volume, with the factor the other way: 1 where flat, 0 from |grad s| = 1 on. The
+  // ramp's nodes, whose voxels' x differences are all positive, are transparent by their lower bound.
+  const auto rampThenFlat = [](int i) { return Slope * std::min(i, 12); };
+  vtkNew<vtkPiecewiseFunction> gradient;
+  gradient->AddPoint(0.0, 1.0);
+  gradient->AddPoint(0.5, 1.0);
+  gradient->AddPoint(1.0, 0.0);
+  gradient->AddPoint(100.0, 0.0);
+  vtkSmartPointer<vtkOctreeRayCaster> caster =
+    RampScene(Ramp(rampThenFlat), RampProperty(gradient));
+  caster->SetLeafSize(4);
+  const std::vector<float> rgba = orctest::RenderRGBA(caster);
+  EXPECT_EQ(rgba[4 * (9 * 32 + 3) + 3], 0.0f); // on the ramp: gone
+  ExpectRampPixel(&rgba[4 * (9 * 32 + 28)], 1.0); // flat: factor 1
+  const double samples = orctest::Statistic(caster, "Samples");
+  caster->SetLeafSize(0);
+  const std::vector<float> everything = orctest::RenderRGBA(caster);
+  ASSERT_EQ(everything.size(), rgba.size());
+  EXPECT_EQ(0, std::memcmp(everything.data(), rgba.data(), rgba.size() * sizeof(float)));
+  EXPECT_LT(samples, 0.85 * orctest::Statistic(caster, "Samples"));
+}
+
 TEST(GradientOpacity, AFactorOfOneIsTheImageWithoutIt)
 {
   vtkSmartPointer<vtkImageData> head = orctest::ReadDataset("cthead");
@@ -155,19 +179,23 @@ TEST(GradientOpacity, AFactorOfOneIsTheImageWithoutIt)
 
 TEST(GradientOpacity, ShadedCTHeadIsTheSameWithOrWithoutTheOctreeAndSkipsMore)
 {
-  // Opacity only where the density changes fast (surfaces), none in homogeneous tissue: with early
-  // termination off, the octree on or off, any leaf size and threads give the same image, and the
-  // octree skips the homogeneous nodes that the scalar transfer function alone would march.
+  // Opacity only where the density changes fast (surfaces), none in homogeneous tissue, and the
+  // other way round (interiors, skipped by their gradients' lower bound): with early termination
+  // off, the octree on or off, any leaf size and threads give the same image, and the octree skips
+  // nodes that the scalar transfer function alone would march.
   vtkSmartPointer<vtkImageData> head = orctest::ReadDataset("cthead");
   ASSERT_TRUE(head) << "run Data/fetch_data.py first";
   vtkSmartPointer<vtkVolumeProperty> bone = orctest::CTBoneProperty();
   bone->ShadeOn();
-  vtkNew<vtkPiecewiseFunction> surfaces;
+  vtkNew<vtkPiecewiseFunction> surfaces, interiors;
   surfaces->AddPoint(0.0, 0.0);
   surfaces->AddPoint(60.0, 0.0);
   surfaces->AddPoint(300.0, 1.0);
-  const auto render = [&](bool gradient, int leaf, int threads, double& samples) {
-    bone->SetGradientOpacity(gradient ? surfaces.Get() : nullptr);
+  interiors->AddPoint(0.0, 1.0);
+  interiors->AddPoint(30.0, 1.0);
+  interiors->AddPoint(150.0, 0.0);
+  const auto render = [&](vtkPiecewiseFunction* gradient, int leaf, int threads, double& samples) {
+    bone->SetGradientOpacity(gradient);
     vtkNew<vtkOctreeRayCaster> caster;
     caster->SetInputData(head);
     caster->SetVolumeProperty(bone);
@@ -179,23 +207,38 @@ TEST(GradientOpacity, ShadedCTHeadIsTheSameWithOrWithoutTheOctreeAndSkipsMore)
     samples = orctest::Statistic(caster, "Samples");
     return rgba;
   };
-  double samples = 0, other = 0;
-  const std::vector<float> reference = render(true, 8, 2, samples);
-  for (const auto& variant : { std::make_pair(0, 2), std::make_pair(4, 1), std::make_pair(16, 2) })
+  double scalarOnlySamples = 0, other = 0;
+  const std::vector<float> scalarOnly = render(nullptr, 8, 2, scalarOnlySamples);
+  for (vtkPiecewiseFunction* gradient : { surfaces.Get(), interiors.Get() })
   {
-    const std::vector<float> image = render(true, variant.first, variant.second, other);
-    ASSERT_EQ(image.size(), reference.size());
-    EXPECT_EQ(0, std::memcmp(image.data(), reference.data(), image.size() * sizeof(float)))
-      << "leaf " << variant.first << ", threads " << variant.second;
+    SCOPED_TRACE(gradient == surfaces.Get() ? "surfaces" : "interiors");
+    double samples = 0;
+    const std::vector<float> reference = render(gradient, 8, 2, samples);
+    for (const auto& variant : { std::make_pair(0, 2), std::make_pair(4, 1), std::make_pair(16, 2) })
+    {
+      const std::vector<float> image = render(gradient, variant.first, variant.second, other);
+      ASSERT_EQ(image.size(), reference.size());
+      EXPECT_EQ(0, std::memcmp(image.data(), reference.data(), image.size() * sizeof(float)))
+        << "leaf " << variant.first << ", threads " << variant.second;
+    }
+    // Surfaces: the homogeneous nodes go (0.73 of the samples left, seen). Interiors: hardly a node
+    // of a CT has gradients of one sign along an axis throughout, so none goes here; but none is
+    // marched that the scalars alone would skip.
+    if (gradient == surfaces.Get())
+    {
+      EXPECT_LT(samples, 0.9 * scalarOnlySamples) << "the gradient bounds made no node transparent";
+    }
+    else
+    {
+      EXPECT_LE(samples, scalarOnlySamples);
+    }
+    double changed = 0;
+    for (size_t k = 3; k < reference.size(); k += 4)
+    {
+      changed += std::abs(reference[k] - scalarOnly[k]);
+    }
+    EXPECT_GT(changed / (reference.size() / 4), 0.01) << "gradient opacity changed little";
   }
-  const std::vector<float> scalarOnly = render(false, 8, 2, other);
-  EXPECT_LT(samples, 0.9 * other) << "the gradient bounds made no node transparent";
-  double changed = 0;
-  for (size_t k = 3; k < reference.size(); k += 4)
-  {
-    changed += std::abs(reference[k] - scalarOnly[k]);
-  }
-  EXPECT_GT(changed / (reference.size() / 4), 0.01) << "gradient opacity changed little";
 }
 
 TEST(GradientOpacity, TwoDimensionalClassificationIsTheProductOfTheOneDimensionalCounts)
@@ -216,9 +259,11 @@ TEST(GradientOpacity, TwoDimensionalClassificationIsTheProductOfTheOneDimensiona
   orc::GradientOpacityTable gradient;
   gradient.Build(factor.data(), n, 10.0); // entry i at g = i / 10
   using orc::NodeState;
-  EXPECT_EQ(gradient.Classify(scalars, 40, 60, 1.0), NodeState::Transparent); // gradients too small
-  EXPECT_EQ(gradient.Classify(scalars, 5, 15, 9.0), NodeState::Transparent);  // scalars have none
-  EXPECT_EQ(gradient.Classify(scalars, 40, 60, 5.0), NodeState::Translucent);
+  EXPECT_EQ(gradient.Classify(scalars, 40, 60, 0.0, 1.0), NodeState::Transparent); // gradients too small
+  EXPECT_EQ(gradient.Classify(scalars, 5, 15, 0.0, 9.0), NodeState::Transparent);  // scalars have none
+  EXPECT_EQ(gradient.Classify(scalars, 40, 60, 0.0, 5.0), NodeState::Translucent);
+  EXPECT_EQ(gradient.Classify(scalars, 40, 60, 3.0, 5.0), NodeState::Opaque); // steep enough everywhere
+  EXPECT_EQ(gradient.Classify(scalars, 40, 60, 1.85, 5.0), NodeState::Translucent); // may read entry 18
   EXPECT_EQ(scalars.Classify(40, 60), NodeState::Opaque);
   EXPECT_EQ(gradient.At(1.0), 0.0);
   EXPECT_EQ(gradient.At(5.0), 1.0);

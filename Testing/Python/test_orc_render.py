@@ -116,6 +116,12 @@ class OrcRender(unittest.TestCase):
             with open(stats) as f:
                 self.assertEqual(json.load(f)["blend_mode"], mode)
             images[mode] = read_png(out).astype(int)
+        # --blend-mode is the same option, with the short names too.
+        for mode, same in (("mip", "maximum"), ("minip", "minimum"), ("average", "average")):
+            out = self.path(f"{mode}-mode.png")
+            result = run(CT_HEAD, out, "--size", "64", "64", "--blend-mode", mode)
+            self.assertEqual(result.returncode, 0, result.stderr)
+            self.assertTrue((read_png(out).astype(int) == images[same]).all(), mode)
         # The maximum shows the skull brightest; each projection is its own picture.
         self.assertGreater(images["maximum"].mean(), images["average"].mean())
         for a, b in (("composite", "maximum"), ("maximum", "minimum"), ("maximum", "average")):
@@ -203,6 +209,8 @@ class OrcRender(unittest.TestCase):
             ([CT_HEAD, out, "--traversal", "zigzag"], "--traversal"),
             ([CT_HEAD, out, "--shade", "--ambient", "-1"], "--ambient"),
             ([CT_HEAD, out, "--blend", "brightest"], "--blend"),
+            ([CT_HEAD, out, "--blend-mode", "xip"], "--blend-mode must be"),
+            ([CT_HEAD, out, "--blend", "mip", "--blend-mode", "mip"], "give one"),
             ([CT_HEAD, out, "--orbit", "0", "10"], "--orbit"),
             ([CT_HEAD, out, "--orbit", "3", "nan"], "--orbit"),
             ([CT_HEAD, out, "--specular-power", "x"], "not a number"),
