@@ -32,14 +32,13 @@
  * and opacity 1 − T. The ray stops once 1 − T reaches the termination opacity, or when T is exactly 0.
  *
  * With shading on (MarchSettings::Shading, orcShading.h), samples with opacity are lit before they
- * are composited: in the classifier's lanes for single-precision samples, here for the others. The
+ * are composited: in the classifier's lanes for single-precision samples, here for the others.
  * With gradient opacity (MarchSettings::GradientOpacity), the opacity of each sample that has any is
  * multiplied by the table's factor at its gradient magnitude in world units, before it is
  * composited, as VTK's mappers apply it: the gradient is the shading's (double precision, from the
  * same cell and place on every path), taken to the world by the same inverse transpose. The octree's
  * nodes are then classified by both scalar and gradient ranges (MinMaxOctree::Classify), and a node
- * the gradient makes transparent is skipped as any other. The
- * intensity projections (BlendMode) walk the same samples for their maximum, minimum or average, with
+ * the gradient makes transparent is skipped as any other. The intensity projections (BlendMode) walk the same samples for their maximum, minimum or average, with
  * the octree skipping nodes whose range cannot change the result (the section after compositing).
  * A ray may begin late and end early, at Ray::Start and Ray::End (the camera's clipping planes, an
  * opaque surface drawn there from a z-buffer).

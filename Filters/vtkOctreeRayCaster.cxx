@@ -97,10 +97,12 @@ struct TableKey
   int Size = 0;
   int BlendMode = 0; // composite classifies nodes and bricks by opacity; projections see all
   double GradientTop = 0; // the gradient opacity table's largest magnitude; 0: no gradient opacity
+  double GradientStretch[2] = { 0, 0 }; // what node bounds are taken to the world by (ibid.)
   bool operator==(const TableKey& o) const
   {
     return PropertyTime == o.PropertyTime && Range[0] == o.Range[0] && Range[1] == o.Range[1] &&
-      Step == o.Step && Size == o.Size && BlendMode == o.BlendMode && GradientTop == o.GradientTop;
+      Step == o.Step && Size == o.Size && BlendMode == o.BlendMode && GradientTop == o.GradientTop &&
+      GradientStretch[0] == o.GradientStretch[0] && GradientStretch[1] == o.GradientStretch[1];
   }
 };
 
@@ -924,6 +926,7 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
     // No voxel's central difference is longer than sqrt(3) times the range in index space: a
     // bound every rank knows without reading the others' voxels, so every rank has the same table.
     tableKey.GradientTop = std::sqrt(3.0) * (tableKey.Range[1] - tableKey.Range[0]) * stretch[1];
+    std::copy(stretch, stretch + 2, tableKey.GradientStretch);
   }
   if (!composite)
   {

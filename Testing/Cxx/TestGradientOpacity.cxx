@@ -7,6 +7,8 @@
 
 #include "orcTransferFunctionTable.h"
 
+#include "vtkMatrix4x4.h"
+
 #include <cmath>
 #include <cstring>
 
@@ -151,6 +153,30 @@ TEST(GradientOpacity, SteepPartsVanishAndTheOctreeSkipsThemByTheGradientsLowerBo
   ASSERT_EQ(everything.size(), rgba.size());
   EXPECT_EQ(0, std::memcmp(everything.data(), rgba.data(), rgba.size() * sizeof(float)));
   EXPECT_LT(samples, 0.85 * orctest::Statistic(caster, "Samples"));
+
+  // Stretched 8 times along x by the volume's matrix, the ramp's gradient is 0.5 in the world: its
+  // factor is 1 and it shows again. The nodes' bounds must be taken to the world anew (the octree
+  // itself is kept), or the ramp would still be skipped.
+  caster->SetLeafSize(4);
+  caster->Update();
+  vtkNew<vtkMatrix4x4> stretch;
+  stretch->SetElement(0, 0, 8.0);
+  caster->SetVolumeMatrix(stretch);
+  caster->GetCamera()->SetParallelScale(4.5 * 8.0); // 8 times as wide: row 9 is y = 6
+  caster->GetCamera()->SetPosition(64, 4, 40);
+  caster->GetCamera()->SetFocalPoint(64, 4, 0);
+  const std::vector<float> stretched = orctest::RenderRGBA(caster);
+  EXPECT_EQ(orctest::Statistic(caster, "OctreeBuildSeconds"), 0.0);
+  caster->SetLeafSize(0);
+  const std::vector<float> stretchedEverything = orctest::RenderRGBA(caster);
+  ASSERT_EQ(stretched.size(), stretchedEverything.size());
+  EXPECT_EQ(0, std::memcmp(stretched.data(), stretchedEverything.data(), stretched.size() * sizeof(float)));
+  int shown = 0;
+  for (int i = 0; i < 32; ++i)
+  {
+    shown += stretched[4 * (9 * 32 + i) + 3] > 0.0f ? 1 : 0;
+  }
+  EXPECT_EQ(shown, 32) << "the stretched ramp must show, and the flat part beside it";
 }
 
 TEST(GradientOpacity, AFactorOfOneIsTheImageWithoutIt)
