@@ -154,17 +154,22 @@ TEST(GradientOpacity, SteepPartsVanishAndTheOctreeSkipsThemByTheGradientsLowerBo
   EXPECT_EQ(0, std::memcmp(everything.data(), rgba.data(), rgba.size() * sizeof(float)));
   EXPECT_LT(samples, 0.85 * orctest::Statistic(caster, "Samples"));
 
-  // Stretched 8 times along x by the volume's matrix, the ramp's gradient is 0.5 in the world: its
-  // factor is 1 and it shows again. The nodes' bounds must be taken to the world anew (the octree
-  // itself is kept), or the ramp would still be skipped.
+  // With y spacing 1/4 (the smallest axis, so the table's top stays), then stretched 8 times along
+  // x by the volume's matrix, the ramp's gradient is 0.5 in the world: its factor is 1 and it shows
+  // again. The nodes' bounds must be taken to the world anew (the octree itself is kept), or a stale
+  // lower bound would still skip the ramp.
+  vtkSmartPointer<vtkImageData> thin = Ramp(rampThenFlat);
+  thin->SetSpacing(Spacing, 0.25, 1.0);
+  caster->SetInputData(thin);
   caster->SetLeafSize(4);
   caster->Update();
   vtkNew<vtkMatrix4x4> stretch;
   stretch->SetElement(0, 0, 8.0);
   caster->SetVolumeMatrix(stretch);
-  caster->GetCamera()->SetParallelScale(4.5 * 8.0); // 8 times as wide: row 9 is y = 6
-  caster->GetCamera()->SetPosition(64, 4, 40);
-  caster->GetCamera()->SetFocalPoint(64, 4, 0);
+  caster->SetImageSize(64, 64);
+  caster->GetCamera()->SetParallelScale(64.0); // 2 units a pixel: row 32 is y = 1.5, x = 1 .. 127
+  caster->GetCamera()->SetPosition(64, 0.5, 40);
+  caster->GetCamera()->SetFocalPoint(64, 0.5, 0);
   const std::vector<float> stretched = orctest::RenderRGBA(caster);
   EXPECT_EQ(orctest::Statistic(caster, "OctreeBuildSeconds"), 0.0);
   caster->SetLeafSize(0);
@@ -172,11 +177,11 @@ TEST(GradientOpacity, SteepPartsVanishAndTheOctreeSkipsThemByTheGradientsLowerBo
   ASSERT_EQ(stretched.size(), stretchedEverything.size());
   EXPECT_EQ(0, std::memcmp(stretched.data(), stretchedEverything.data(), stretched.size() * sizeof(float)));
   int shown = 0;
-  for (int i = 0; i < 32; ++i)
+  for (int i = 0; i < 64; ++i)
   {
-    shown += stretched[4 * (9 * 32 + i) + 3] > 0.0f ? 1 : 0;
+    shown += stretched[4 * (32 * 64 + i) + 3] > 0.0f ? 1 : 0;
   }
-  EXPECT_EQ(shown, 32) << "the stretched ramp must show, and the flat part beside it";
+  EXPECT_EQ(shown, 64) << "the stretched ramp must show, and the flat part beside it";
 }
 
 TEST(GradientOpacity, AFactorOfOneIsTheImageWithoutIt)
