@@ -38,6 +38,9 @@ vtkOctreeRayCastVolumeRepresentation::vtkOctreeRayCastVolumeRepresentation()
   progress->SetClientData(this);
   mapper->AddObserver(vtkCommand::VolumeMapperRenderProgressEvent, progress);
   this->VolumeMapper = mapper;
+  // What ParaView's progress bar says while a frame renders (its session forwards the progress of
+  // the representation, registered as the algorithm of its proxy, at most every 0.1 s in the GUI).
+  this->SetProgressText("Octree Ray Cast Volume");
 }
 
 vtkOctreeRayCastVolumeRepresentation::~vtkOctreeRayCastVolumeRepresentation() = default;

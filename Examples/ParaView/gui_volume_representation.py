@@ -2,7 +2,9 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """Run inside the ParaView GUI (paraview --script=THIS [--exit]): load the plugin, open a volume, show
 it as the representation "Octree Ray Cast Volume" with the CT-bone colour map, turn the camera by 30
-degrees, then switch the colour map to a preset; a screenshot of the view after each step.
+degrees, then switch the colour map to a preset; a screenshot of the view after each step. Last, a
+slow frame (fine samples) whose progress, as the session's progress handler hands it to the GUI's
+progress bar, is recorded.
 
 The plugin, the volume and the outputs come from the environment: ORC_PLUGIN, ORC_VOLUME,
 ORC_SCREENSHOTS (a prefix: PREFIX-shown.png, PREFIX-turned.png, PREFIX-preset.png) and ORC_REPORT (a
@@ -11,6 +13,7 @@ JSON file the test reads).
 import json
 import os
 
+from paraview import servermanager
 from paraview.simple import (ColorBy, GetActiveViewOrCreate, GetColorTransferFunction,
                              GetOpacityTransferFunction, LoadPlugin, Render, ResetCamera, SaveScreenshot,
                              Show, XMLImageDataReader)
@@ -53,6 +56,20 @@ try:
     shot("preset")
     display.UpdatePropertyInformation()
     report["samples"] = float(display.GetProperty("OctreeRenderedSamples").GetElement(0))
+
+    # The progress bar: pqProgressManager shows what the session's progress handler reports, which
+    # it passes on at most every ProgressInterval (0.1 s in the GUI). A frame of fine samples takes
+    # longer than that, so its progress must come through, under the representation's text.
+    handler = servermanager.ActiveConnection.Session.GetProgressHandler()
+    report["progress_interval"] = handler.GetProgressInterval()
+    progress = []
+    tag = handler.AddObserver(
+        "ProgressEvent", lambda h, event: progress.append([h.GetLastProgressText(), h.GetLastProgress()]))
+    display.OctreeSampleDistance = 0.02
+    camera.Azimuth(10)
+    Render(view)
+    handler.RemoveObserver(tag)
+    report["progress"] = progress
 except Exception as error:  # reported to the test, which fails on it
     report["error"] = repr(error)
 with open(os.environ["ORC_REPORT"], "w") as f:

@@ -191,6 +191,16 @@ class ParaViewPlugin(unittest.TestCase):
         self.assertNotIn("error", facts)
         return facts
 
+    def test_representation_renders_coarser_while_interactive(self):
+        result = subprocess.run([A.pvbatch, os.path.join(os.path.dirname(__file__), "interactive_frames.py"),
+                                 A.plugin, os.path.join(A.data, "cthead.vti")],
+                                capture_output=True, text=True, env=paraview_env(), timeout=300)
+        self.assertEqual(result.returncode, 0, result.stdout + result.stderr)
+        frames = json.loads(result.stdout.strip().splitlines()[-1])
+        print(f"samples per frame: {frames}", file=sys.stderr)
+        self.assertLess(frames["interactive"], 0.8 * frames["still"])  # fewer rays to meet 5 frames/s
+        self.assertEqual(frames["still_again"], frames["still"])       # and the full frame after it
+
     def test_gui_shows_turns_and_recolours_the_representation(self):
         facts = self.run_gui("gui_volume_representation.py", ORC_SCREENSHOTS=os.path.join(A.work, "gui-volume"))
         self.assertEqual(facts["representation"], "Octree Ray Cast Volume")
@@ -207,6 +217,13 @@ class ParaViewPlugin(unittest.TestCase):
             middle = picture[h // 3: 2 * h // 3, w // 3: 2 * w // 3]
             return middle[..., 0].mean() - middle[..., 2].mean()
         self.assertGreater(warmth(turned) - warmth(preset), 10, "the preset changed no colour")
+        # The slow frame's progress reached the GUI's progress handler (at its own interval).
+        print(f"GUI progress (interval {facts['progress_interval']} s): {facts['progress']}", file=sys.stderr)
+        self.assertLessEqual(facts["progress_interval"], 0.1)
+        ours = [value for text, value in facts["progress"] if text == "Octree Ray Cast Volume"]
+        self.assertGreaterEqual(len(ours), 2, facts["progress"])
+        self.assertEqual(ours, sorted(ours), "progress must rise")
+        self.assertTrue(all(0 <= value <= 100 for value in ours))
 
     def test_gui_loads_applies_and_shows(self):
         shot = os.path.join(A.work, "gui.png")
