@@ -77,6 +77,7 @@ bool RayCamera::Configure(const View& view, int width, int height, const double 
   this->Width = width;
   this->Height = height;
   this->Parallel = view.ParallelProjection;
+  this->ClipToRange = view.ClipToRange;
   this->Near = view.ClipToRange ? view.ClippingRange[0] : 0.0;
   this->Far = view.ClipToRange ? view.ClippingRange[1] : HUGE_VAL;
   if (view.ClipToRange && !(this->Near >= 0.0 && this->Far > this->Near))
@@ -121,13 +122,23 @@ bool RayCamera::Configure(const View& view, int width, int height, const double 
     this->HalfHeight = view.HorizontalViewAngle ? halfAngle / aspect : halfAngle;
     this->HalfWidth = this->HalfHeight * aspect;
   }
+  // Each column's u and each row's v, once: a ray then costs no division for them.
+  this->ColumnU.resize(width);
+  this->RowV.resize(height);
+  for (int i = 0; i < width; ++i)
+  {
+    this->ColumnU[i] = (2.0 * (i + 0.5) / width - 1.0) * this->HalfWidth;
+  }
+  for (int j = 0; j < height; ++j)
+  {
+    this->RowV[j] = (2.0 * (j + 0.5) / height - 1.0) * this->HalfHeight;
+  }
   return true;
 }
 
 Ray RayCamera::PixelRay(int i, int j) const
 {
-  const double u = (2.0 * (i + 0.5) / this->Width - 1.0) * this->HalfWidth;
-  const double v = (2.0 * (j + 0.5) / this->Height - 1.0) * this->HalfHeight;
+  const double u = this->ColumnU[i], v = this->RowV[j];
   double start[3], direction[3];
   for (int k = 0; k < 3; ++k)
   {
@@ -144,11 +155,15 @@ Ray RayCamera::PixelRay(int i, int j) const
   }
   Normalize(direction);
   Ray ray;
-  // The planes are at distances Near and Far along Forward; along this ray they are 1/cos further.
-  const double along = direction[0] * this->Forward[0] + direction[1] * this->Forward[1] +
-    direction[2] * this->Forward[2];
-  ray.Start = this->Near / along;
-  ray.End = this->Far / along;
+  if (this->ClipToRange)
+  {
+    // The planes are at distances Near and Far along Forward; along this ray they are 1/cos further.
+    const double along = direction[0] * this->Forward[0] + direction[1] * this->Forward[1] +
+      direction[2] * this->Forward[2];
+    ray.Start = this->Near / along;
+    ray.End = this->Far / along;
+  } // else from the eye (0), without end (HUGE_VAL): what 0 / along and HUGE_VAL / along are
+
   double relative[3] = { start[0] - this->WorldOrigin[0], start[1] - this->WorldOrigin[1],
     start[2] - this->WorldOrigin[2] };
   Apply(this->WorldToIndex, relative, ray.Origin);
@@ -169,6 +184,32 @@ void RayCamera::GetTowardsCamera(double towards[3]) const
 void RayCamera::GetWorldToIndex(double m[9]) const
 {
   std::copy(this->WorldToIndex, this->WorldToIndex + 9, m);
+}
+
+bool RayCamera::BoxFootprint(const double lo[3], const double hi[3], int footprint[4]) const
+{
+  double x0 = HUGE_VAL, x1 = -HUGE_VAL, y0 = HUGE_VAL, y1 = -HUGE_VAL;
+  for (int corner = 0; corner < 8; ++corner)
+  {
+    const double ijk[3] = { corner & 1 ? hi[0] : lo[0], corner & 2 ? hi[1] : lo[1],
+      corner & 4 ? hi[2] : lo[2] };
+    double pixel[2];
+    if (!this->ProjectIndexPoint(ijk, pixel) || !std::isfinite(pixel[0]) || !std::isfinite(pixel[1]))
+    {
+      return false; // a corner behind the eye: the box's image is not the hull of its corners'
+    }
+    x0 = std::min(x0, pixel[0]);
+    x1 = std::max(x1, pixel[0]);
+    y0 = std::min(y0, pixel[1]);
+    y1 = std::max(y1, pixel[1]);
+  }
+  // A pixel at least one pixel outside is missed however the ray's arithmetic rounds.
+  const auto clamp = [](double v, int n) { return static_cast<int>(std::max(-1.0, std::min<double>(n, v))); };
+  footprint[0] = clamp(std::floor(x0) - 1.0, this->Width);
+  footprint[1] = clamp(std::ceil(x1) + 1.0, this->Width);
+  footprint[2] = clamp(std::floor(y0) - 1.0, this->Height);
+  footprint[3] = clamp(std::ceil(y1) + 1.0, this->Height);
+  return true;
 }
 
 bool RayCamera::ProjectIndexPoint(const double ijk[3], double pixel[2]) const

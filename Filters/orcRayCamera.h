@@ -19,7 +19,8 @@
 
 #include "OctreeRayCastFiltersModule.h" // for export macro
 
-#include <cmath> // for HUGE_VAL
+#include <cmath>  // for HUGE_VAL
+#include <vector> // for std::vector
 
 namespace orc
 {
@@ -70,6 +71,14 @@ public:
    */
   bool ProjectIndexPoint(const double ijk[3], double pixel[2]) const;
 
+  /**
+   * The pixels whose rays may meet the box [lo, hi] (index space): an inclusive rectangle x0, x1, y0,
+   * y1, one pixel wider on each side than the box's image (so that a pixel outside it is missed,
+   * however its ray rounds). False if the box has a corner that is not in front of the eye: then any
+   * pixel may see it.
+   */
+  bool BoxFootprint(const double lo[3], const double hi[3], int footprint[4]) const;
+
   /// The unit vector, in world space, opposite the direction of projection: towards a headlight.
   void GetTowardsCamera(double towards[3]) const;
 
@@ -80,7 +89,9 @@ private:
   double Eye[3], Forward[3], Right[3], Up[3];
   double HalfWidth = 0, HalfHeight = 0; // tangents for perspective, world lengths for parallel
   bool Parallel = false;
+  bool ClipToRange = false;
   double Near = 0.0, Far = HUGE_VAL; // clipping planes (world distances along Forward)
+  std::vector<double> ColumnU, RowV;  // each column's and row's offset in the image plane
   int Width = 0, Height = 0;
   double WorldOrigin[3];
   double WorldToIndex[9], IndexToWorld[9];

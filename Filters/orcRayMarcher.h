@@ -1273,6 +1273,15 @@ struct PixelJob
   const float* RayEnds = nullptr; // per pixel, where its ray stops (world distance); null: nowhere
   const SceneGeometry* Geometry = nullptr; // opaque surfaces behind which rays stop; null: none
   double TowardsLight[3] = { 0, 0, 1 };     // the headlight that lights them (world, unit)
+  // The pixels whose rays may meet the volume (RayCamera::BoxFootprint, inclusive x0, x1, y0, y1):
+  // the others are empty, and no ray is made for them. Everything by default.
+  int Footprint[4] = { 0, std::numeric_limits<int>::max(), 0, std::numeric_limits<int>::max() };
+
+  bool MaySeeVolume(int i, int j) const
+  {
+    return i >= this->Footprint[0] && i <= this->Footprint[1] && j >= this->Footprint[2] &&
+      j <= this->Footprint[3];
+  }
 
   std::int64_t NumberOfTasks() const
   {
@@ -1354,12 +1363,20 @@ void MarchPixels(const RayMarcher<T, Source>& marcher, const PixelJob& job, std:
     }
     job.Write(pixels[s], rgba);
   };
-  // Put the next pixel's ray in slot s (finishing at once the rays that are done at their start).
+  // Put the next pixel's ray in slot s (finishing at once the rays that are done at their start, and
+  // the pixels outside the volume's footprint without a ray: they are what a ray that misses gives).
+  const float empty[4] = { 0.0f, 0.0f, 0.0f, 0.0f };
   const auto start = [&](int s) {
     while (next < last)
     {
       pixels[s] = job.Order[next++];
-      Ray ray = job.Camera->PixelRay(pixels[s] % job.Width, pixels[s] / job.Width);
+      const int row = pixels[s] / job.Width, column = pixels[s] - row * job.Width;
+      if (!job.MaySeeVolume(column, row))
+      {
+        job.Write(pixels[s], empty);
+        continue;
+      }
+      Ray ray = job.Camera->PixelRay(column, row);
       if (job.RayEnds)
       {
         ray.End = std::min<double>(ray.End, job.RayEnds[pixels[s]]);

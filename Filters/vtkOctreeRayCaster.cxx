@@ -1022,6 +1022,13 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
   std::copy(this->Background, this->Background + 3, job.Background);
   job.Geometry = geometry;
   rays.GetTowardsCamera(job.TowardsLight);
+  const double volumeLo[3] = { 0.0, 0.0, 0.0 },
+               volumeHi[3] = { dims[0] - 1.0, dims[1] - 1.0, dims[2] - 1.0 };
+  if (!geometry && !rays.BoxFootprint(volumeLo, volumeHi, job.Footprint))
+  {
+    std::fill(job.Footprint, job.Footprint + 4, 0); // every pixel may see the volume
+    job.Footprint[1] = job.Footprint[3] = std::numeric_limits<int>::max();
+  }
   if (ranks || this->FloatOutput)
   {
     rgba->SetNumberOfTuples(static_cast<vtkIdType>(pixels));
