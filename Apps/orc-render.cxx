@@ -948,6 +948,25 @@ void PrintSummary(const std::string& inputPath, const std::string& outputPath, c
             << " threads x " << mpi.Ranks() << " ranks\n";
 }
 
+/// Read the geometry file (now, so that a bad file is named as such) onto the caster's input 1.
+bool ConnectGeometry(
+  const std::string& path, vtkOctreeRayCaster* caster, ErrorObserver& errors, std::string& error)
+{
+  vtkSmartPointer<vtkAlgorithm> geometry = orc::MakeGeometryReader(path, error);
+  if (!geometry)
+  {
+    return false;
+  }
+  errors.Watch(geometry);
+  geometry->Update(); // every rank takes all of it
+  if (errors.Failed)
+  {
+    return Refuse(error, errors.Explain("could not read geometry from " + path));
+  }
+  caster->SetGeometryConnection(geometry->GetOutputPort());
+  return true;
+}
+
 int Run(int argc, char* argv[], MPISession& mpi)
 {
   Options options;
@@ -1001,20 +1020,9 @@ int Run(int argc, char* argv[], MPISession& mpi)
   }
   caster->SetCamera(camera);
   caster->SetFloatOutput(options.Has("--float-output"));
-  if (options.Has("--geometry"))
+  if (options.Has("--geometry") && !ConnectGeometry(options.Text("--geometry"), caster, errors, error))
   {
-    vtkSmartPointer<vtkAlgorithm> geometry = orc::MakeGeometryReader(options.Text("--geometry"), error);
-    if (!geometry)
-    {
-      return Fail(error);
-    }
-    errors.Watch(geometry);
-    geometry->Update(); // now, so that a bad file is named as such (every rank takes all of it)
-    if (errors.Failed)
-    {
-      return Fail(errors.Explain("could not read geometry from " + options.Text("--geometry")));
-    }
-    caster->SetGeometryConnection(geometry->GetOutputPort());
+    return Fail(error);
   }
 
   caster->Update();

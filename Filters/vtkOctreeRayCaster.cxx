@@ -828,54 +828,93 @@ int vtkOctreeRayCaster::RequestData(
   return result;
 }
 
+/// What one render builds and hands from stage to stage (Render() names the stages).
+struct vtkOctreeRayCaster::Frame
+{
+  vtkImageData* Input = nullptr;
+  vtkMPIController* Ranks = nullptr; // null: one process
+  Setup In;
+  bool Composite = true;        // BlendMode composites (else an intensity projection)
+  bool GradientOpacity = false; // the property's gradient opacity applies
+  orc::RayCamera Rays;
+  orc::MarchSettings Settings;
+  orc::PixelJob Job{ nullptr, nullptr, 0, 0, 1, nullptr };
+  vtkNew<vtkFloatArray> RGBA;                    // raw results (several ranks, or FloatOutput)
+  vtkSmartPointer<vtkUnsignedCharArray> Image;   // over the background
+  vtkSMPThreadLocal<orc::MarchCounters> Counters;
+  orc::RankStatistics Mine; // this rank's statistics (several ranks)
+  vtkNew<vtkTimerLog> RenderTimer, MarchTimer;
+  double CpuStart = 0;
+};
+
 int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
-  vtkNew<vtkTimerLog> renderTimer;
-  renderTimer->StartTimer();
-  const double cpuStart = orc::ProcessCpuSeconds();
-  vtkImageData* input = vtkImageData::GetData(inputVector[0]);
-  vtkImageData* output = vtkImageData::GetData(outputVector);
-  Internals& in = *this->Internal;
+  Frame frame;
+  frame.RenderTimer->StartTimer();
+  frame.CpuStart = orc::ProcessCpuSeconds();
+  frame.Input = vtkImageData::GetData(inputVector[0]);
+  // Each stage reports its own error; with several ranks, every rank stops at the same stage.
+  if (!this->CheckAndAgree(inputVector, frame) || !this->PrepareVolume(frame))
+  {
+    return 0;
+  }
+  this->PrepareClassification(frame);
+  if (!this->SetUpFrame(inputVector, frame) || !this->MarchFrame(frame))
+  {
+    return 0;
+  }
+  this->GatherAndReport(frame, vtkImageData::GetData(outputVector));
+  return 1; // an aborted render is not a failure: the output is its partial image (warned)
+}
 
-  // 0. The ranks, and what we were given. Every rank checks, then all agree, so that a problem on
-  //    one rank stops them all instead of leaving the others waiting.
-  vtkMPIController* ranks = this->RankController();
-  if (!ranks && this->Controller && this->Controller->GetNumberOfProcesses() > 1)
+bool vtkOctreeRayCaster::CheckAndAgree(vtkInformationVector** inputVector, Frame& frame)
+{
+  // The ranks, and what we were given. Every rank checks, then all agree, so that a problem on one
+  // rank stops them all instead of leaving the others waiting.
+  frame.Ranks = this->RankController();
+  if (!frame.Ranks && this->Controller && this->Controller->GetNumberOfProcesses() > 1)
   {
     vtkErrorMacro("Rendering on " << this->Controller->GetNumberOfProcesses()
                                   << " processes needs a vtkMPIController, not a "
                                   << this->Controller->GetClassName() << ".");
-    return 0;
+    return false;
   }
-  Setup setup;
-  std::string problem = this->CheckInput(input, inputVector, setup);
-  if (ranks && !AgreeAcrossRanks(ranks, setup, problem))
+  std::string problem = this->CheckInput(frame.Input, inputVector, frame.In);
+  if (frame.Ranks && !AgreeAcrossRanks(frame.Ranks, frame.In, problem))
   {
     vtkErrorMacro(<< problem);
-    return 0;
+    return false;
   }
   if (!problem.empty())
   {
     vtkErrorMacro(<< problem);
-    return 0;
+    return false;
   }
-  if (setup.HasInfinities)
+  if (frame.In.HasInfinities)
   {
-    this->ClampInfinities(setup); // after the ranks agreed on the range: its ends are everyone's
+    this->ClampInfinities(frame.In); // after the ranks agreed on the range: its ends are everyone's
   }
-  const int* dims = setup.Dims;
-  const int width = this->ImageSize[0], height = this->ImageSize[1];
+  frame.Composite = this->BlendMode == COMPOSITE_BLEND;
+  frame.GradientOpacity = frame.Composite && UsesGradientOpacity(this->VolumeProperty);
+  return true;
+}
 
-  // 1. The min-max octree (section 1.1), once per volume and leaf size; with several ranks, with the
-  //    bricks of the shared buffer, each rank's leaves from its own bricks, combined.
+bool vtkOctreeRayCaster::PrepareVolume(Frame& frame)
+{
+  // The min-max octree (section 1.1), once per volume and leaf size; with several ranks, with the
+  // bricks of the shared buffer, each rank's leaves from its own bricks, combined.
+  Internals& in = *this->Internal;
+  const Setup& setup = frame.In;
+  const int* dims = setup.Dims;
+  vtkMPIController* ranks = frame.Ranks;
+  const bool composite = frame.Composite, gradientOpacity = frame.GradientOpacity;
+  std::string problem;
   OctreeKey octreeKey;
   octreeKey.Array = setup.Scalars;
   octreeKey.ArrayTime = setup.Scalars->GetMTime();
   std::copy(dims, dims + 3, octreeKey.Dims);
   octreeKey.LeafSize = this->LeafSize;
   octreeKey.BrickSize = ranks ? this->BrickSize : 0;
-  const bool composite = this->BlendMode == COMPOSITE_BLEND;
-  const bool gradientOpacity = composite && UsesGradientOpacity(this->VolumeProperty);
   octreeKey.Apron =
     ranks && (this->VolumeProperty->GetShade(0) || gradientOpacity) && composite ? 1 : 0;
   // The shared buffer's octree classifies by scalars alone (conservative: the factor is at most 1).
@@ -899,7 +938,7 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
     if (!built)
     {
       vtkErrorMacro(<< problem);
-      return 0;
+      return false;
     }
     timer->StopTimer();
     in.OctreeSeconds = timer->GetElapsedTime();
@@ -907,7 +946,16 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
     in.Classified = false;
   }
 
-  // 2. The tabulated transfer function and its summed-area table (section 1.2).
+  return true;
+}
+
+void vtkOctreeRayCaster::PrepareClassification(Frame& frame)
+{
+  // The tabulated transfer function and its summed-area table (section 1.2), then every node and
+  // brick classified once per transfer function (section 1.3).
+  Internals& in = *this->Internal;
+  const Setup& setup = frame.In;
+  const bool composite = frame.Composite, gradientOpacity = frame.GradientOpacity;
   vtkNew<vtkTimerLog> classifyTimer;
   classifyTimer->StartTimer();
   TableKey tableKey;
@@ -918,7 +966,7 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
   tableKey.Size = this->TransferFunctionTableSize;
   tableKey.BlendMode = this->BlendMode;
   double indexToWorld[9], worldOrigin[3];
-  this->ComputeIndexToWorld(input, setup.WholeExtent, indexToWorld, worldOrigin);
+  this->ComputeIndexToWorld(frame.Input, setup.WholeExtent, indexToWorld, worldOrigin);
   double stretch[2];
   GradientStretch(indexToWorld, stretch);
   if (gradientOpacity)
@@ -946,7 +994,6 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
     in.BuiltTable = tableKey;
     in.Classified = false;
   }
-  // 3. Every node (and brick) classified once per transfer function (section 1.3).
   if (!in.Classified)
   {
     if (this->LeafSize > 0)
@@ -963,16 +1010,20 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
   classifyTimer->StopTimer();
   in.ClassificationSeconds = classifyTimer->GetElapsedTime();
 
-  // 4. The view.
-  orc::RayCamera rays;
-  if (!this->SetUpRays(input, setup.WholeExtent, rays))
+}
+
+bool vtkOctreeRayCaster::SetUpFrame(vtkInformationVector** inputVector, Frame& frame)
+{
+  // The view, the pixels along the Hilbert curve (section 2.2) cut into tasks, the march's settings
+  // and the geometry, and where the results go.
+  Internals& in = *this->Internal;
+  const int width = this->ImageSize[0], height = this->ImageSize[1];
+  if (!this->SetUpRays(frame.Input, frame.In.WholeExtent, frame.Rays))
   {
     vtkErrorMacro("Degenerate view or volume: check the camera (position, focal point, view up, "
                   "view angle, parallel scale) and the input's spacing and direction.");
-    return 0;
+    return false;
   }
-
-  // 5. Pixels along the Hilbert curve (section 2.2), cut into tasks.
   if (in.OrderKey[0] != width || in.OrderKey[1] != height || in.OrderKey[2] != this->PixelOrder)
   {
     in.Order = this->PixelOrder == HILBERT ? orc::HilbertOrder(width, height)
@@ -981,21 +1032,21 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
     in.OrderKey[1] = height;
     in.OrderKey[2] = this->PixelOrder;
   }
-  const std::size_t pixels = in.Order.size();
 
-  // 6. March: on this rank's threads, or the paper's per-rank loop over the shared buffer.
-  orc::MarchSettings settings;
-  settings.Step = setup.Step;
+  orc::MarchSettings& settings = frame.Settings;
+  settings.Step = frame.In.Step;
   settings.TerminationOpacity = this->EarlyRayTermination ? this->EarlyRayTerminationThreshold : 2.0;
-  this->SetUpShading(rays, settings.Shading);
-  settings.Shading.On = settings.Shading.On && composite; // projections are not lit
+  this->SetUpShading(frame.Rays, settings.Shading);
+  settings.Shading.On = settings.Shading.On && frame.Composite; // projections are not lit
   settings.Blend = static_cast<orc::BlendMode>(this->BlendMode);
-  settings.GradientOpacity = gradientOpacity ? &in.GradientTable : nullptr;
+  settings.GradientOpacity = frame.GradientOpacity ? &in.GradientTable : nullptr;
+
+  std::string problem;
   const orc::SceneGeometry* geometry = this->SetUpGeometry(inputVector, problem);
-  if (ranks && this->GetNumberOfInputConnections(1) > 0)
+  if (frame.Ranks && this->GetNumberOfInputConnections(1) > 0)
   {
     int failed = problem.empty() ? 0 : 1, anyFailed = 0; // every rank has the geometry, or none
-    ranks->AllReduce(&failed, &anyFailed, 1, vtkCommunicator::MAX_OP);
+    frame.Ranks->AllReduce(&failed, &anyFailed, 1, vtkCommunicator::MAX_OP);
     if (anyFailed && problem.empty())
     {
       problem = "Another rank could not set up the geometry (see its error).";
@@ -1004,65 +1055,85 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
   if (!problem.empty())
   {
     vtkErrorMacro(<< problem);
-    return 0;
+    return false;
   }
-  // One rank writes every pixel, straight to bytes (and floats, if asked for). Several ranks sum
-  // their floats, so the pixels a rank does not compute must be 0.
-  vtkNew<vtkFloatArray> rgba;
-  rgba->SetName("RGBA");
-  rgba->SetNumberOfComponents(4);
-  auto image = vtkSmartPointer<vtkUnsignedCharArray>::New();
-  image->SetName("Image");
-  image->SetNumberOfComponents(4);
-  orc::PixelJob job{ &rays, in.Order.data(), pixels, width, this->SegmentLength, nullptr };
+
+  this->SetUpJob(frame, geometry);
+  return true;
+}
+
+void vtkOctreeRayCaster::SetUpJob(Frame& frame, const orc::SceneGeometry* geometry)
+{
+  // The image's share of the march: rays, tasks, where each pixel's ray ends and what lies behind
+  // it, the pixels that may see the volume, and where the results go.
+  const Internals& in = *this->Internal;
+  const int width = this->ImageSize[0];
+  const std::size_t pixels = in.Order.size();
+  orc::PixelJob& job = frame.Job;
+  job = orc::PixelJob{ &frame.Rays, in.Order.data(), pixels, width, this->SegmentLength, nullptr };
   if (this->RayEnds)
   {
     job.RayEnds = this->RayEnds->GetPointer(0);
   }
   std::copy(this->Background, this->Background + 3, job.Background);
   job.Geometry = geometry;
-  rays.GetTowardsCamera(job.TowardsLight);
+  frame.Rays.GetTowardsCamera(job.TowardsLight);
+  const int* dims = frame.In.Dims;
   const double volumeLo[3] = { 0.0, 0.0, 0.0 },
                volumeHi[3] = { dims[0] - 1.0, dims[1] - 1.0, dims[2] - 1.0 };
-  if (!geometry && !rays.BoxFootprint(volumeLo, volumeHi, job.Footprint))
+  if (!geometry && !frame.Rays.BoxFootprint(volumeLo, volumeHi, job.Footprint))
   {
     std::fill(job.Footprint, job.Footprint + 4, 0); // every pixel may see the volume
     job.Footprint[1] = job.Footprint[3] = std::numeric_limits<int>::max();
   }
-  if (ranks || this->FloatOutput)
+  // One rank writes every pixel, straight to bytes (and floats, if asked for). Several ranks sum
+  // their floats, so the pixels a rank does not compute must be 0.
+  frame.RGBA->SetName("RGBA");
+  frame.RGBA->SetNumberOfComponents(4);
+  frame.Image = vtkSmartPointer<vtkUnsignedCharArray>::New();
+  frame.Image->SetName("Image");
+  frame.Image->SetNumberOfComponents(4);
+  if (frame.Ranks || this->FloatOutput)
   {
-    rgba->SetNumberOfTuples(static_cast<vtkIdType>(pixels));
-    job.Result = rgba->GetPointer(0);
+    frame.RGBA->SetNumberOfTuples(static_cast<vtkIdType>(pixels));
+    job.Result = frame.RGBA->GetPointer(0);
   }
-  if (ranks)
+  if (frame.Ranks)
   {
-    std::fill(rgba->GetPointer(0), rgba->GetPointer(0) + 4 * pixels, 0.0f);
+    std::fill(frame.RGBA->GetPointer(0), frame.RGBA->GetPointer(0) + 4 * pixels, 0.0f);
   }
   else
   {
-    image->SetNumberOfTuples(static_cast<vtkIdType>(pixels));
-    job.Image = image->GetPointer(0);
+    frame.Image->SetNumberOfTuples(static_cast<vtkIdType>(pixels));
+    job.Image = frame.Image->GetPointer(0);
   }
-  vtkSMPThreadLocal<orc::MarchCounters> counters;
+}
+
+bool vtkOctreeRayCaster::MarchFrame(Frame& frame)
+{
+  // March: on this rank's threads, or the paper's per-rank loop over the shared buffer.
+  Internals& in = *this->Internal;
+  const Setup& setup = frame.In;
+  const int* dims = setup.Dims;
+  vtkMPIController* ranks = frame.Ranks;
   const orc::MinMaxOctree* octree = this->LeafSize > 0 ? &in.Octree : nullptr;
-  orc::RankStatistics mine;
-  vtkNew<vtkTimerLog> marchTimer;
-  marchTimer->StartTimer();
+  std::string problem;
   bool aborted = false;
+  frame.MarchTimer->StartTimer();
   switch (setup.Scalars->GetDataType())
   {
     vtkTemplateMacro(if (ranks) {
-      problem = orc::RunRankLoop<VTK_TT>(this, ranks, in.Buffer, in.Table, octree, dims, settings, job, counters,
-        static_cast<orc::Schedule>(this->Schedule), mine);
+      problem = orc::RunRankLoop<VTK_TT>(this, ranks, in.Buffer, in.Table, octree, dims, frame.Settings,
+        frame.Job, frame.Counters, static_cast<orc::Schedule>(this->Schedule), frame.Mine);
     } else {
       aborted = MarchAllTasks(this, static_cast<const VTK_TT*>(setup.Voxels), dims, in.Table,
-        octree, settings, job, counters);
+        octree, frame.Settings, frame.Job, frame.Counters);
     });
   }
-  marchTimer->StopTimer();
+  frame.MarchTimer->StopTimer();
   if (ranks)
   {
-    // The gathers below are collective: every rank stops if one failed.
+    // The gathers that follow are collective: every rank stops if one failed.
     int failed = problem.empty() ? 0 : 1, anyFailed = 0;
     ranks->AllReduce(&failed, &anyFailed, 1, vtkCommunicator::MAX_OP);
     if (anyFailed && problem.empty())
@@ -1073,23 +1144,42 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
   if (!problem.empty())
   {
     vtkErrorMacro(<< problem);
-    return 0;
+    return false;
   }
   if (aborted)
   {
     vtkWarningMacro("Render aborted: the image is incomplete.");
   }
   this->UpdateProgress(1.0);
+  return true;
+}
+
+void vtkOctreeRayCaster::GatherAndReport(Frame& frame, vtkImageData* output)
+{
   orc::MarchCounters total;
-  for (const orc::MarchCounters& c : counters)
+  for (const orc::MarchCounters& c : frame.Counters)
   {
     total += c;
   }
-
-  // 7. With several ranks: every pixel was computed by exactly one rank, so each sends only the
-  //    pixels it lit to the gatherer(s). The statistics of every rank go to rank 0.
-  const bool holdsImage = !ranks || this->GatherToAll || ranks->GetLocalProcessId() == 0;
   std::vector<double> perRank;
+  const bool holdsImage = this->GatherRanks(frame, total, perRank);
+  this->FillImage(frame, holdsImage, output);
+  frame.RenderTimer->StopTimer();
+  this->ReportStatistics(frame, total, perRank, output->GetFieldData());
+  Internals& in = *this->Internal;
+  in.OctreeSeconds = 0.0; // reported once, by the render that built them
+  in.GeometrySeconds = 0.0;
+}
+
+bool vtkOctreeRayCaster::GatherRanks(
+  Frame& frame, orc::MarchCounters& total, std::vector<double>& perRank)
+{
+  // Every pixel was computed by exactly one rank, so each sends only the pixels it lit to the
+  // gatherer(s); the statistics of every rank go to rank 0 (and the totals to the gatherers).
+  vtkMPIController* ranks = frame.Ranks;
+  orc::RankStatistics& mine = frame.Mine;
+  vtkFloatArray* rgba = frame.RGBA;
+  const bool holdsImage = !ranks || this->GatherToAll || ranks->GetLocalProcessId() == 0;
   if (ranks)
   {
     mine[orc::RankStatistics::ImageBytesSent] = GatherLitPixels(ranks, rgba, this->GatherToAll);
@@ -1124,7 +1214,15 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
     }
   }
 
-  // 8. The image: colour composited over the background, and the statistics.
+  return holdsImage;
+}
+
+void vtkOctreeRayCaster::FillImage(Frame& frame, bool holdsImage, vtkImageData* output)
+{
+  // The image (on the ranks that hold it): colour composited over the background.
+  const int width = this->ImageSize[0], height = this->ImageSize[1];
+  vtkFloatArray* rgba = frame.RGBA;
+  vtkSmartPointer<vtkUnsignedCharArray> image = frame.Image;
   output->SetExtent(0, width - 1, 0, height - 1, 0, 0);
   output->SetOrigin(0, 0, 0);
   output->SetSpacing(1, 1, 1);
@@ -1134,7 +1232,7 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
   }
   else
   {
-    if (ranks)
+    if (frame.Ranks)
     {
       image = this->CompositeOverBackground(rgba);
     }
@@ -1144,8 +1242,15 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
       output->GetPointData()->AddArray(rgba);
     }
   }
-  renderTimer->StopTimer();
-  vtkFieldData* fd = output->GetFieldData();
+}
+
+void vtkOctreeRayCaster::ReportStatistics(const Frame& frame, const orc::MarchCounters& total,
+  const std::vector<double>& perRank, vtkFieldData* fd)
+{
+  Internals& in = *this->Internal;
+  vtkMPIController* ranks = frame.Ranks;
+  const orc::MinMaxOctree* octree = this->LeafSize > 0 ? &in.Octree : nullptr;
+  const orc::SceneGeometry* geometry = frame.Job.Geometry;
   fd->Initialize();
   AddCount(fd, "Rays", total.Rays);
   AddCount(fd, "Samples", total.Samples);
@@ -1153,8 +1258,8 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
   AddCount(fd, "TransparentNodesSkipped", total.TransparentNodesSkipped);
   AddCount(fd, "EarlyTerminations", total.EarlyTerminations);
   AddCount(fd, "OctreeNodes", octree ? static_cast<std::int64_t>(in.Octree.GetNumberOfNodes()) : 0);
-  AddCount(fd, "Tasks", job.NumberOfTasks());
-  AddStatistic(fd, "SampleDistance", setup.Step);
+  AddCount(fd, "Tasks", frame.Job.NumberOfTasks());
+  AddStatistic(fd, "SampleDistance", frame.In.Step);
   AddStatistic(fd, "OctreeBuildSeconds", in.OctreeSeconds);
   if (geometry)
   {
@@ -1162,9 +1267,9 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
     AddStatistic(fd, "GeometryBuildSeconds", in.GeometrySeconds);
   }
   AddStatistic(fd, "ClassificationSeconds", in.ClassificationSeconds);
-  AddStatistic(fd, "MarchSeconds", marchTimer->GetElapsedTime());
-  AddStatistic(fd, "RenderSeconds", renderTimer->GetElapsedTime());
-  AddStatistic(fd, "CpuSeconds", orc::ProcessCpuSeconds() - cpuStart);
+  AddStatistic(fd, "MarchSeconds", frame.MarchTimer->GetElapsedTime());
+  AddStatistic(fd, "RenderSeconds", frame.RenderTimer->GetElapsedTime());
+  AddStatistic(fd, "CpuSeconds", orc::ProcessCpuSeconds() - frame.CpuStart);
   AddCount(fd, "Threads", vtkSMPTools::GetEstimatedNumberOfThreads());
   AddCount(fd, "Ranks", ranks ? ranks->GetNumberOfProcesses() : 1);
   if (ranks)
@@ -1194,9 +1299,6 @@ int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformatio
       }
     }
   }
-  in.OctreeSeconds = 0.0; // reported once, by the render that built it
-  in.GeometrySeconds = 0.0;
-  return 1; // an aborted render is not a failure: the output is its partial image (warned above)
 }
 
 //------------------------------------------------------------------------------

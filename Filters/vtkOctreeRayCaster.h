@@ -90,10 +90,12 @@
 
 #include <memory> // for std::unique_ptr
 #include <string> // for std::string
+#include <vector> // for std::vector
 
 class vtkAlgorithmOutput;
 class vtkCamera;
 class vtkDataObject;
+class vtkFieldData;
 class vtkFloatArray;
 class vtkMatrix4x4;
 class vtkImageData;
@@ -105,6 +107,7 @@ namespace orc
 {
 class RayCamera;
 class SceneGeometry;
+struct MarchCounters;
 struct ShadingModel;
 }
 
@@ -481,13 +484,33 @@ public:
   // Opaque to users; named here so the .cxx's helper templates can take them.
   struct Internals; // what persists between renders: octree, tables, pixel order, shared buffer
   struct Setup;     // the checked input and settings of one render
+  struct Frame;     // what one render builds and hands from stage to stage
 
 private:
   vtkCamera* EditableCamera();
   vtkVolumeProperty* EditableProperty();
 
-  /// The render itself, in the thread scope RequestData sets up.
+  /// The render itself, in the thread scope RequestData sets up: the stages below, in order.
   int Render(vtkInformationVector** inputVector, vtkInformationVector* outputVector);
+  /// Check the input and settings, and agree across the ranks; false (with an error) to stop.
+  bool CheckAndAgree(vtkInformationVector** inputVector, Frame& frame);
+  /// The octree, or on several ranks the shared buffer of bricks, when the volume changed.
+  bool PrepareVolume(Frame& frame);
+  /// The transfer function's tables, and the nodes' and bricks' states, when it changed.
+  void PrepareClassification(Frame& frame);
+  /// The view, the pixel order and its tasks, the march's settings, the geometry, the outputs.
+  bool SetUpFrame(vtkInformationVector** inputVector, Frame& frame);
+  /// The part of SetUpFrame that makes the pixel job and its outputs.
+  void SetUpJob(Frame& frame, const orc::SceneGeometry* geometry);
+  /// March every task (this rank's share, on several); false (with an error) if a rank failed.
+  bool MarchFrame(Frame& frame);
+  /// Gather the image and the statistics (several ranks), and fill the output: the three below.
+  void GatherAndReport(Frame& frame, vtkImageData* output);
+  /// Several ranks: each one's lit pixels and statistics to the gatherer(s). True where the image is.
+  bool GatherRanks(Frame& frame, orc::MarchCounters& total, std::vector<double>& perRank);
+  void FillImage(Frame& frame, bool holdsImage, vtkImageData* output);
+  void ReportStatistics(const Frame& frame, const orc::MarchCounters& total,
+    const std::vector<double>& perRank, vtkFieldData* fieldData);
   /// Check the input and settings; the problem found, or an empty string.
   std::string CheckInput(vtkImageData* input, vtkInformationVector** inputVector, Setup& setup);
   /// Point the setup at a copy of its scalars with +inf and -inf set to the range's ends.
