@@ -288,6 +288,11 @@ struct vtkOctreeRayCaster::Internals
   vtkMTimeType GeometryTime = 0;
   double GeometrySeconds = 0;
 
+  // A volume one voxel thick along some axis, extruded to two voxels there (ExtrudeThinAxes).
+  vtkSmartPointer<vtkImageData> Extruded;
+  vtkDataArray* ExtrudedFrom = nullptr;
+  vtkMTimeType ExtrudedTime = 0;
+
   // Scalars with infinities, clamped to the finite range's ends (made only for such input).
   vtkSmartPointer<vtkDataArray> Clamped;
   vtkDataArray* ClampedFrom = nullptr;
@@ -880,6 +885,10 @@ bool vtkOctreeRayCaster::CheckAndAgree(vtkInformationVector** inputVector, Frame
     return false;
   }
   std::string problem = this->CheckInput(frame.Input, inputVector, frame.In);
+  if (problem.empty())
+  {
+    this->ExtrudeThinAxes(frame); // before the ranks agree on the dimensions: the extruded ones
+  }
   if (frame.Ranks && !AgreeAcrossRanks(frame.Ranks, frame.In, problem))
   {
     vtkErrorMacro(<< problem);
@@ -897,6 +906,90 @@ bool vtkOctreeRayCaster::CheckAndAgree(vtkInformationVector** inputVector, Frame
   frame.Composite = this->BlendMode == COMPOSITE_BLEND;
   frame.GradientOpacity = frame.Composite && UsesGradientOpacity(this->VolumeProperty);
   return true;
+}
+
+void vtkOctreeRayCaster::ExtrudeThinAxes(Frame& frame)
+{
+  Setup& setup = frame.In;
+  bool thin[3], any = false;
+  for (int a = 0; a < 3; ++a)
+  {
+    thin[a] = setup.Dims[a] == 1;
+    any = any || thin[a];
+  }
+  if (!any)
+  {
+    return;
+  }
+  Internals& in = *this->Internal;
+  vtkImageData* input = frame.Input;
+  if (!in.Extruded || in.ExtrudedFrom != setup.Scalars ||
+    in.ExtrudedTime != std::max(setup.Scalars->GetMTime(), input->GetMTime()))
+  {
+    // Two voxels, half a spacing before and after the slice, along each thin axis: the same
+    // direction and spacing, the origin moved back by half a spacing along those axes.
+    int extent[6];
+    input->GetExtent(extent);
+    double origin[3];
+    input->GetOrigin(origin);
+    const double* spacing = input->GetSpacing();
+    const double* direction = input->GetDirectionMatrix()->GetData();
+    for (int a = 0; a < 3; ++a)
+    {
+      if (thin[a])
+      {
+        extent[2 * a + 1] = extent[2 * a] + 1;
+        for (int r = 0; r < 3; ++r)
+        {
+          origin[r] -= 0.5 * spacing[a] * direction[3 * r + a];
+        }
+      }
+    }
+    auto extruded = vtkSmartPointer<vtkImageData>::New();
+    extruded->SetExtent(extent);
+    extruded->SetOrigin(origin);
+    extruded->SetSpacing(input->GetSpacing());
+    extruded->SetDirectionMatrix(input->GetDirectionMatrix());
+    vtkSmartPointer<vtkDataArray> voxels;
+    voxels.TakeReference(setup.Scalars->NewInstance());
+    voxels->SetName(setup.Scalars->GetName());
+    voxels->SetNumberOfComponents(1);
+    voxels->SetNumberOfTuples(extruded->GetNumberOfPoints());
+    int before[3], after[3];
+    for (int a = 0; a < 3; ++a)
+    {
+      before[a] = setup.Piece[2 * a + 1] - setup.Piece[2 * a] + 1;
+      after[a] = thin[a] ? 2 : before[a];
+    }
+    vtkIdType to = 0;
+    for (int k = 0; k < after[2]; ++k)
+    {
+      for (int j = 0; j < after[1]; ++j)
+      {
+        for (int i = 0; i < after[0]; ++i, ++to)
+        {
+          const int from[3] = { thin[0] ? 0 : i, thin[1] ? 0 : j, thin[2] ? 0 : k };
+          voxels->SetTuple(to, from[0] + before[0] * (from[1] + before[1] * from[2]), setup.Scalars);
+        }
+      }
+    }
+    extruded->GetPointData()->SetScalars(voxels);
+    in.Extruded = extruded;
+    in.ExtrudedFrom = setup.Scalars;
+    in.ExtrudedTime = std::max(setup.Scalars->GetMTime(), input->GetMTime());
+  }
+  frame.Input = in.Extruded;
+  setup.Scalars = in.Extruded->GetPointData()->GetScalars();
+  setup.Voxels = setup.Scalars->GetVoidPointer(0);
+  for (int a = 0; a < 3; ++a)
+  {
+    if (thin[a])
+    {
+      setup.Dims[a] = 2;
+      setup.WholeExtent[2 * a + 1] = setup.WholeExtent[2 * a] + 1;
+      setup.Piece[2 * a + 1] = setup.Piece[2 * a] + 1;
+    }
+  }
 }
 
 bool vtkOctreeRayCaster::PrepareVolume(Frame& frame)
@@ -1353,10 +1446,10 @@ std::string vtkOctreeRayCaster::CheckInput(
             << " is not point data; only point scalars can be rendered.";
     return problem.str();
   }
-  if (dims[0] < 2 || dims[1] < 2 || dims[2] < 2)
+  if (dims[0] < 1 || dims[1] < 1 || dims[2] < 1)
   {
-    problem << "The volume must have at least 2 points along each axis, not " << dims[0] << " x "
-            << dims[1] << " x " << dims[2] << ".";
+    problem << "The volume has no points (" << dims[0] << " x " << dims[1] << " x " << dims[2]
+            << ").";
     return problem.str();
   }
   const bool whole = std::equal(extent, extent + 6, setup.WholeExtent);

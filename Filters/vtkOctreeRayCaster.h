@@ -73,6 +73,9 @@
  * transfer function; clipping planes, cropping and the camera's window centre are not applied
  * (nor its clipping range unless ClipToCameraRange). Rays start at the camera position (t >= 0).
  *
+ * A volume one voxel thick along an axis (a single slice) renders as the slab one spacing thick
+ * around it: its voxels extruded half a spacing to each side.
+ *
  * @warning Non-finite scalars render, by one rule: NaN voxels are empty (a sample whose trilinear
  * stencil touches one contributes nothing), and +inf and -inf voxels take the largest and smallest
  * finite value (the ends of the transfer function's range, which is the finite range). Input with
@@ -494,6 +497,12 @@ private:
   int Render(vtkInformationVector** inputVector, vtkInformationVector* outputVector);
   /// Check the input and settings, and agree across the ranks; false (with an error) to stop.
   bool CheckAndAgree(vtkInformationVector** inputVector, Frame& frame);
+  /**
+   * A volume one voxel thick along an axis renders as a slab one spacing thick: the slice's voxels
+   * extruded half a spacing to each side (a copy with two voxels along each such axis, made once per
+   * input), so that every sample across the slab has the slice's value.
+   */
+  void ExtrudeThinAxes(Frame& frame);
   /// The octree, or on several ranks the shared buffer of bricks, when the volume changed.
   bool PrepareVolume(Frame& frame);
   /// The transfer function's tables, and the nodes' and bricks' states, when it changed.

@@ -58,13 +58,11 @@ TEST(BadInput, MissingVolumeProperty)
   EXPECT_NE(RenderError(caster).find("VolumeProperty"), std::string::npos);
 }
 
-TEST(BadInput, FlatOrEmptyVolume)
+TEST(BadInput, EmptyVolume)
 {
-  const int dims[3] = { 5, 6, 1 };
+  // (A flat volume, one voxel thick, is not bad input: it renders as a slab; see HardCases.)
   vtkNew<vtkOctreeRayCaster> caster;
-  caster->SetInputData(orctest::MakeVolume(dims, [](int, int, int) { return 1.0; }));
   caster->SetVolumeProperty(SimpleProperty());
-  EXPECT_NE(RenderError(caster).find("at least 2 points"), std::string::npos);
   vtkNew<vtkImageData> empty;
   caster->SetInputData(empty);
   EXPECT_FALSE(RenderError(caster).empty());

@@ -317,6 +317,32 @@ TEST(Distributed, GradientOpacityRendersAreBitIdenticalToTheSerialOnes)
   }
 }
 
+TEST(Distributed, AVolumeOneVoxelThickIsTheSameSlabOnEveryRank)
+{
+  // Each rank extrudes its piece of the slice alike: the serial image, bit for bit.
+  const int dims[3] = { 37, 29, 1 }; // a disc of BlobProperty's values, seen face on (down z)
+  vtkSmartPointer<vtkImageData> blobs = orctest::MakeVolume(dims, [](int i, int j, int) {
+    const double r2 = ((i - 18) * (i - 18) + (j - 14) * (j - 14)) / 150.0;
+    return r2 < 1.0 ? 120.0 * (1.0 - r2) + 10.0 * std::sin(0.7 * i) : 0.0;
+  });
+  blobs->SetSpacing(1.0, 1.0, 4.0);
+  const Render serial = RenderWith(blobs, BlobProperty(), true);
+  for (int brick : { 13, 7 })
+  {
+    SCOPED_TRACE(testing::Message() << "ranks " << NumberOfRanks() << " brick " << brick);
+    const Render distributed = RenderWith(blobs, BlobProperty(), false, [&](vtkOctreeRayCaster* c) {
+      c->SetBrickSize(brick);
+    });
+    ExpectBitIdentical(serial.RGBA, distributed.RGBA);
+  }
+  double lit = 0;
+  for (size_t k = 3; k < serial.RGBA.size(); k += 4)
+  {
+    lit += serial.RGBA[k] > 0 ? 1 : 0;
+  }
+  EXPECT_GT(lit, 100) << "the slab must show";
+}
+
 TEST(Distributed, GeometryRendersAreBitIdenticalToTheSerialOnes)
 {
   // Every rank traces the same opaque geometry for the rays it marches: a slab through the head,

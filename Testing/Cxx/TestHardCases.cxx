@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 namespace
@@ -46,9 +47,11 @@ std::vector<float> RenderConstant(const Scene& s)
   return orctest::RenderScene(s.Volume, property, s.Camera, s.Width, s.Height, s.Step);
 }
 
-/// Render the constant scene and compare every pixel with the closed form.
-Outcome RenderAgainstClosedForm(const Scene& s)
+/// Render the constant scene and compare every pixel with the closed form, whose chords are those
+/// through `box` (the volume's own box unless given).
+Outcome RenderAgainstClosedForm(const Scene& s, vtkImageData* box = nullptr)
 {
+  box = box ? box : s.Volume.Get();
   const std::vector<float> image = RenderConstant(s);
   Outcome o;
   EXPECT_EQ(image.size(), 4u * s.Width * s.Height);
@@ -63,7 +66,7 @@ Outcome RenderAgainstClosedForm(const Scene& s)
     {
       const orctest::WorldRay ray = orctest::CameraRay(s.Camera, i, j, s.Width, s.Height);
       double t0, t1, origin[3], direction[3];
-      if (!orctest::Chord(s.Volume, ray, t0, t1, origin, direction))
+      if (!orctest::Chord(box, ray, t0, t1, origin, direction))
       {
         continue;
       }
@@ -229,6 +232,78 @@ TEST(HardCases, TheSmallestVolume)
     EXPECT_GT(o.Hits, 0);
     EXPECT_LE(o.MaxError, 0.01);
   }
+}
+
+TEST(HardCases, VolumesOneVoxelThickAreSlabsOneSpacingThick)
+{
+  // A volume one voxel thick along an axis is the slab one spacing thick around its voxels (and one
+  // voxel is a cube of one spacing): against the closed form of that box, seen face on and turned.
+  const double spacing = 1.5;
+  const int shapes[3][3] = { { 9, 7, 1 }, { 9, 1, 7 }, { 1, 1, 1 } };
+  for (const auto& shape : shapes)
+  {
+    SCOPED_TRACE(testing::Message() << shape[0] << " x " << shape[1] << " x " << shape[2]);
+    Scene s;
+    s.Volume = ConstantVolume(shape[0], shape[1], shape[2], spacing, 0.0);
+    s.Alpha = 0.6;
+    s.Unit = 1.0;
+    const int thick[3] = { std::max(shape[0], 2), std::max(shape[1], 2), std::max(shape[2], 2) };
+    vtkSmartPointer<vtkImageData> slab = ConstantVolume(thick[0], thick[1], thick[2], spacing, 0.0);
+    slab->SetOrigin(shape[0] == 1 ? -0.5 * spacing : 0.0, shape[1] == 1 ? -0.5 * spacing : 0.0,
+      shape[2] == 1 ? -0.5 * spacing : 0.0);
+    for (double azimuth : { 0.0, 35.0 })
+    {
+      s.Camera = orctest::FramingCamera(slab, azimuth, 25, double(s.Width) / s.Height);
+      const Outcome o = RenderAgainstClosedForm(s, slab);
+      EXPECT_GT(o.Hits, 10);
+      EXPECT_LE(o.MaxError, 0.01);
+    }
+  }
+}
+
+TEST(HardCases, ASingleSliceOfTheCTHeadIsItsSlab)
+{
+  // One slice of the real CT head renders as the two-voxel volume with that slice on both sides,
+  // half a slice spacing before and after it: bit for bit, with the octree on or off.
+  vtkSmartPointer<vtkImageData> head = orctest::ReadDataset("cthead");
+  ASSERT_TRUE(head) << "run Data/fetch_data.py first";
+  const int* d = head->GetDimensions();
+  const double* spacing = head->GetSpacing();
+  const int k = d[2] / 2;
+  vtkDataArray* voxels = head->GetPointData()->GetScalars();
+  const int sliceDims[3] = { d[0], d[1], 1 }, slabDims[3] = { d[0], d[1], 2 };
+  const auto at = [&](int i, int j, int) { return voxels->GetTuple1(i + d[0] * (j + d[1] * k)); };
+  vtkSmartPointer<vtkImageData> slice = orctest::MakeVolume(sliceDims, at, VTK_SHORT);
+  vtkSmartPointer<vtkImageData> slab = orctest::MakeVolume(slabDims, at, VTK_SHORT);
+  slice->SetSpacing(spacing);
+  slab->SetSpacing(spacing);
+  slice->SetOrigin(0, 0, k * spacing[2]);
+  slab->SetOrigin(0, 0, (k - 0.5) * spacing[2]);
+  vtkSmartPointer<vtkVolumeProperty> bone = orctest::CTBoneProperty();
+  bone->ShadeOn();
+  vtkSmartPointer<vtkCamera> camera = orctest::FramingCamera(slab, 20, 40, 1.0);
+  const auto render = [&](vtkImageData* volume, int leaf) {
+    vtkNew<vtkOctreeRayCaster> caster;
+    caster->SetInputData(volume);
+    caster->SetVolumeProperty(bone);
+    caster->SetCamera(camera);
+    caster->SetImageSize(96, 96);
+    caster->SetLeafSize(leaf);
+    return orctest::RenderRGBA(caster);
+  };
+  const std::vector<float> expected = render(slab, 8);
+  for (int leaf : { 8, 0 })
+  {
+    const std::vector<float> image = render(slice, leaf);
+    ASSERT_EQ(image.size(), expected.size());
+    EXPECT_EQ(0, std::memcmp(image.data(), expected.data(), image.size() * sizeof(float))) << "leaf " << leaf;
+  }
+  double lit = 0;
+  for (size_t p = 3; p < expected.size(); p += 4)
+  {
+    lit += expected[p] > 0.05f ? 1 : 0;
+  }
+  EXPECT_GT(lit, 500) << "the slice's bone must show";
 }
 
 TEST(HardCases, OpacitiesNearZeroAndOne)
