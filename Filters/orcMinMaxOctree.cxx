@@ -128,15 +128,14 @@ void MinMaxOctree::ComputeUpperLevels()
 
 void MinMaxOctree::PrepareGradientBounds()
 {
-  for (Level* level : { &this->Blocks })
-  {
-    level->GradientMin.assign(level->State.size(), 0.0);
-    level->GradientMax.assign(level->State.size(), 0.0);
-  }
-  for (Level& level : this->Levels)
-  {
+  const auto prepare = [](Level& level) {
     level.GradientMin.assign(level.State.size(), 0.0);
     level.GradientMax.assign(level.State.size(), 0.0);
+  };
+  prepare(this->Blocks);
+  for (Level& level : this->Levels)
+  {
+    prepare(level);
   }
 }
 

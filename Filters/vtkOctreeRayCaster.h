@@ -54,11 +54,11 @@
  *
  * With the property's gradient opacity set (and not disabled), a sample's opacity is multiplied by
  * that function of |grad s|, the shading's gradient in scalar units per world unit, as VTK's mappers
- * apply it to the step-corrected scalar opacity. The octree
- * then bounds each node's gradient magnitude, and classifies nodes with the paper's two-dimensional
- * summed-area table over (scalar, gradient magnitude) (orcTransferFunctionTable.h): a node whose
- * gradients cannot have opacity is skipped, whatever its scalars. (With several ranks nodes are
- * classified by their scalars alone: the same image, with less skipped.)
+ * apply it to the step-corrected scalar opacity. The octree then keeps each node's range of
+ * gradient magnitude, and classifies nodes with the paper's two-dimensional summed-area table over
+ * (scalar, gradient magnitude) (orcTransferFunctionTable.h): a node whose gradients cannot have
+ * opacity is skipped, whatever its scalars. (With several ranks nodes are classified by their scalars
+ * alone: the same image, with less skipped.)
  *
  * An optional second input (SetGeometryConnection) is opaque geometry, ray traced with the volume as
  * the paper's caster traces its simple geometry: vtkPolyData in world space, triangulated, put once
@@ -73,8 +73,8 @@
  * transfer function; clipping planes, cropping and the camera's window centre are not applied
  * (nor its clipping range unless ClipToCameraRange). Rays start at the camera position (t >= 0).
  *
- * A volume one voxel thick along an axis (a single slice) renders as the slab one spacing thick
- * around it: its voxels extruded half a spacing to each side.
+ * @warning A volume one voxel thick along an axis (a single slice) renders as the slab one spacing
+ * thick around it: its voxels extruded half a spacing to each side.
  *
  * @warning Non-finite scalars render, by one rule: NaN voxels are empty (a sample whose trilinear
  * stencil touches one contributes nothing), and +inf and -inf voxels take the largest and smallest
