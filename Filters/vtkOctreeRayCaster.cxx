@@ -1398,6 +1398,24 @@ void vtkOctreeRayCaster::ReportStatistics(const Frame& frame, const orc::MarchCo
 std::string vtkOctreeRayCaster::CheckInput(
   vtkImageData* input, vtkInformationVector** inputVector, Setup& setup)
 {
+  std::string problem = this->CheckSettings(setup);
+  if (problem.empty())
+  {
+    problem = this->FindScalars(input, inputVector, setup);
+  }
+  if (problem.empty())
+  {
+    problem = CheckRange(setup);
+  }
+  if (problem.empty())
+  {
+    problem = this->CheckPlacementAndStep(input, setup);
+  }
+  return problem;
+}
+
+std::string vtkOctreeRayCaster::CheckSettings(Setup& setup)
+{
   std::ostringstream problem;
   const int width = this->ImageSize[0], height = this->ImageSize[1];
   if (width < 1 || height < 1)
@@ -1417,6 +1435,19 @@ std::string vtkOctreeRayCaster::CheckInput(
   {
     return "No VolumeProperty set: a transfer function is required.";
   }
+  setup.UnitDistance = this->VolumeProperty->GetScalarOpacityUnitDistance(0);
+  if (!(setup.UnitDistance > 0.0))
+  {
+    problem << "ScalarOpacityUnitDistance must be positive, not " << setup.UnitDistance << ".";
+    return problem.str();
+  }
+  return std::string();
+}
+
+std::string vtkOctreeRayCaster::FindScalars(
+  vtkImageData* input, vtkInformationVector** inputVector, Setup& setup)
+{
+  std::ostringstream problem;
   int association = -1;
   vtkDataArray* scalars = this->GetInputArrayToProcess(0, inputVector, association);
   if (!scalars && input && NamesNoArray(this->GetInputArrayInformation(0)))
@@ -1469,6 +1500,14 @@ std::string vtkOctreeRayCaster::CheckInput(
             << " components; only single-component scalars are rendered.";
     return problem.str();
   }
+  setup.Scalars = scalars;
+  return std::string();
+}
+
+std::string vtkOctreeRayCaster::CheckRange(Setup& setup)
+{
+  std::ostringstream problem;
+  vtkDataArray* scalars = setup.Scalars;
   scalars->GetRange(setup.Range, 0);
   setup.HasInfinities = !std::isfinite(setup.Range[0]) || !std::isfinite(setup.Range[1]);
   if (setup.HasInfinities)
@@ -1486,12 +1525,11 @@ std::string vtkOctreeRayCaster::CheckInput(
   {
     setup.Range[0] = setup.Range[1] = 0.0;
   }
-  setup.UnitDistance = this->VolumeProperty->GetScalarOpacityUnitDistance(0);
-  if (!(setup.UnitDistance > 0.0))
-  {
-    problem << "ScalarOpacityUnitDistance must be positive, not " << setup.UnitDistance << ".";
-    return problem.str();
-  }
+  return std::string();
+}
+
+std::string vtkOctreeRayCaster::CheckPlacementAndStep(vtkImageData* input, Setup& setup)
+{
   const std::string geometry = CheckGeometry(input);
   if (!geometry.empty())
   {
@@ -1505,9 +1543,8 @@ std::string vtkOctreeRayCaster::CheckInput(
   {
     return "The sample distance is 0: the input spacing is degenerate.";
   }
-  setup.Scalars = scalars;
-  setup.Voxels = scalars->GetVoidPointer(0);
-  setup.DataType = scalars->GetDataType();
+  setup.Voxels = setup.Scalars->GetVoidPointer(0);
+  setup.DataType = setup.Scalars->GetDataType();
   return std::string();
 }
 

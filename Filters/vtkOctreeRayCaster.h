@@ -520,8 +520,16 @@ private:
   void FillImage(Frame& frame, bool holdsImage, vtkImageData* output);
   void ReportStatistics(const Frame& frame, const orc::MarchCounters& total,
     const std::vector<double>& perRank, vtkFieldData* fieldData);
-  /// Check the input and settings; the problem found, or an empty string.
+  /// Check the input and settings; the problem found, or an empty string. The four steps below.
   std::string CheckInput(vtkImageData* input, vtkInformationVector** inputVector, Setup& setup);
+  /// The image size, the ray ends, the property and its unit distance.
+  std::string CheckSettings(Setup& setup);
+  /// The array to render (point scalars, one component), and the extents of volume and piece.
+  std::string FindScalars(vtkImageData* input, vtkInformationVector** inputVector, Setup& setup);
+  /// The finite scalar range (infinities noted), which the table must be able to span.
+  static std::string CheckRange(Setup& setup);
+  /// Origin, spacing and direction (CheckGeometry), and the sample distance.
+  std::string CheckPlacementAndStep(vtkImageData* input, Setup& setup);
   /// Point the setup at a copy of its scalars with +inf and -inf set to the range's ends.
   void ClampInfinities(Setup& setup);
   void TabulateTransferFunction(const double range[2], double step, double unitDistance);
