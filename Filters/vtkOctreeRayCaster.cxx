@@ -1058,12 +1058,12 @@ void vtkOctreeRayCaster::PrepareClassification(Frame& frame)
   tableKey.Step = setup.Step;
   tableKey.Size = this->TransferFunctionTableSize;
   tableKey.BlendMode = this->BlendMode;
-  double indexToWorld[9], worldOrigin[3];
-  this->ComputeIndexToWorld(frame.Input, setup.WholeExtent, indexToWorld, worldOrigin);
-  double stretch[2];
-  GradientStretch(indexToWorld, stretch);
+  double stretch[2] = { 1.0, 1.0 };
   if (gradientOpacity)
   {
+    double indexToWorld[9], worldOrigin[3];
+    this->ComputeIndexToWorld(frame.Input, setup.WholeExtent, indexToWorld, worldOrigin);
+    GradientStretch(indexToWorld, stretch);
     // No voxel's central difference is longer than sqrt(3) times the range in index space: a
     // bound every rank knows without reading the others' voxels, so every rank has the same table.
     tableKey.GradientTop = std::sqrt(3.0) * (tableKey.Range[1] - tableKey.Range[0]) * stretch[1];
@@ -1174,10 +1174,10 @@ void vtkOctreeRayCaster::SetUpJob(Frame& frame, const orc::SceneGeometry* geomet
   const int* dims = frame.In.Dims;
   const double volumeLo[3] = { 0.0, 0.0, 0.0 },
                volumeHi[3] = { dims[0] - 1.0, dims[1] - 1.0, dims[2] - 1.0 };
-  if (!geometry && !frame.Rays.BoxFootprint(volumeLo, volumeHi, job.Footprint))
+  int footprint[4]; // else the job's default: every pixel may see the volume
+  if (!geometry && frame.Rays.BoxFootprint(volumeLo, volumeHi, footprint))
   {
-    std::fill(job.Footprint, job.Footprint + 4, 0); // every pixel may see the volume
-    job.Footprint[1] = job.Footprint[3] = std::numeric_limits<int>::max();
+    std::copy(footprint, footprint + 4, job.Footprint);
   }
   // One rank writes every pixel, straight to bytes (and floats, if asked for). Several ranks sum
   // their floats, so the pixels a rank does not compute must be 0.

@@ -335,12 +335,7 @@ TEST(Distributed, AVolumeOneVoxelThickIsTheSameSlabOnEveryRank)
     });
     ExpectBitIdentical(serial.RGBA, distributed.RGBA);
   }
-  double lit = 0;
-  for (size_t k = 3; k < serial.RGBA.size(); k += 4)
-  {
-    lit += serial.RGBA[k] > 0 ? 1 : 0;
-  }
-  EXPECT_GT(lit, 100) << "the slab must show";
+  EXPECT_GT(orctest::PixelsWithOpacityAbove(serial.RGBA, 0.0f), 100) << "the slab must show";
 }
 
 TEST(Distributed, GeometryRendersAreBitIdenticalToTheSerialOnes)
@@ -527,12 +522,7 @@ TEST(Distributed, RaysAlongBrickFacesAreBitIdenticalToTheSerialOnes)
       c->SetSampleDistance(step);
     });
     ExpectBitIdentical(again.RGBA, distributed.RGBA);
-    double lit = 0;
-    for (size_t k = 3; k < again.RGBA.size(); k += 4)
-    {
-      lit += again.RGBA[k] > 0 ? 1 : 0;
-    }
-    EXPECT_GT(lit, 100) << "the view must see the blob";
+    EXPECT_GT(orctest::PixelsWithOpacityAbove(again.RGBA, 0.0f), 100) << "the view must see the blob";
   }
 }
 

@@ -29,18 +29,10 @@ vtkSmartPointer<vtkImageData> Ramp(const std::function<double(int)>& along = nul
   return ramp;
 }
 
+/// One colour and opacity for every scalar, and the gradient opacity if one is given.
 vtkSmartPointer<vtkVolumeProperty> RampProperty(vtkPiecewiseFunction* gradient)
 {
-  vtkNew<vtkColorTransferFunction> color;
-  color->AddRGBPoint(0.0, Color[0], Color[1], Color[2]);
-  color->AddRGBPoint(100.0, Color[0], Color[1], Color[2]);
-  vtkNew<vtkPiecewiseFunction> opacity;
-  opacity->AddPoint(0.0, Alpha);
-  opacity->AddPoint(100.0, Alpha);
-  auto property = vtkSmartPointer<vtkVolumeProperty>::New();
-  property->SetColor(color);
-  property->SetScalarOpacity(opacity);
-  property->SetScalarOpacityUnitDistance(UnitDistance);
+  vtkSmartPointer<vtkVolumeProperty> property = orctest::ConstantProperty(Color, Alpha, UnitDistance);
   if (gradient)
   {
     property->SetGradientOpacity(gradient);
@@ -64,6 +56,28 @@ vtkSmartPointer<vtkOctreeRayCaster> RampScene(vtkImageData* ramp, vtkVolumePrope
   caster->SetImageSize(32, 18);
   caster->SetSampleDistance(Step);
   caster->EarlyRayTerminationOff();
+  return caster;
+}
+
+/// The ramp for i < 12, constant beyond: |grad s| = 4 on the ramp, 0 from i = 13 on.
+double RampThenFlat(int i)
+{
+  return Slope * std::min(i, 12);
+}
+
+/**
+ * The ramp that turns flat, with leaves of 4 and a gradient opacity of `flat` up to |grad s| = 0.5
+ * and `steep` from 1 on.
+ */
+vtkSmartPointer<vtkOctreeRayCaster> RampThenFlatScene(double flat, double steep)
+{
+  vtkNew<vtkPiecewiseFunction> gradient;
+  gradient->AddPoint(0.0, flat);
+  gradient->AddPoint(0.5, flat);
+  gradient->AddPoint(1.0, steep);
+  gradient->AddPoint(100.0, steep);
+  vtkSmartPointer<vtkOctreeRayCaster> caster = RampScene(Ramp(RampThenFlat), RampProperty(gradient));
+  caster->SetLeafSize(4);
   return caster;
 }
 
@@ -104,18 +118,9 @@ TEST(GradientOpacity, ItsFactorAtTheRampsGradientScalesEverySample)
 
 TEST(GradientOpacity, FlatPartsVanishAndTheOctreeSkipsThem)
 {
-  // The ramp for i < 12, constant beyond (|grad s| = 0 from i = 13 on): a factor of 0 at 0 empties
-  // the flat part, exactly, and its nodes are transparent by their gradients though not by their
-  // scalars.
-  const auto rampThenFlat = [](int i) { return Slope * std::min(i, 12); };
-  vtkNew<vtkPiecewiseFunction> gradient; // 0 up to 0.5, 1 from 1 on (the ramp's 4)
-  gradient->AddPoint(0.0, 0.0);
-  gradient->AddPoint(0.5, 0.0);
-  gradient->AddPoint(1.0, 1.0);
-  gradient->AddPoint(100.0, 1.0);
-  vtkSmartPointer<vtkOctreeRayCaster> caster =
-    RampScene(Ramp(rampThenFlat), RampProperty(gradient));
-  caster->SetLeafSize(4);
+  // The ramp that turns flat (|grad s| = 0 from i = 13 on): a factor of 0 at 0 empties the flat
+  // part, exactly, and its nodes are transparent by their gradients though not by their scalars.
+  vtkSmartPointer<vtkOctreeRayCaster> caster = RampThenFlatScene(0.0, 1.0);
   const std::vector<float> rgba = orctest::RenderRGBA(caster);
   ExpectRampPixel(&rgba[4 * (9 * 32 + 3)], 1.0); // x = 1.1: on the ramp, factor 1
   for (int i : { 24, 28, 31 })                    // x >= 11.6: i >= 23, flat
@@ -135,15 +140,7 @@ TEST(GradientOpacity, SteepPartsVanishAndTheOctreeSkipsThemByTheGradientsLowerBo
 {
   // The same volume, with the factor the other way: 1 where flat, 0 from |grad s| = 1 on. The
   // ramp's nodes, whose voxels' x differences are all positive, are transparent by their lower bound.
-  const auto rampThenFlat = [](int i) { return Slope * std::min(i, 12); };
-  vtkNew<vtkPiecewiseFunction> gradient;
-  gradient->AddPoint(0.0, 1.0);
-  gradient->AddPoint(0.5, 1.0);
-  gradient->AddPoint(1.0, 0.0);
-  gradient->AddPoint(100.0, 0.0);
-  vtkSmartPointer<vtkOctreeRayCaster> caster =
-    RampScene(Ramp(rampThenFlat), RampProperty(gradient));
-  caster->SetLeafSize(4);
+  vtkSmartPointer<vtkOctreeRayCaster> caster = RampThenFlatScene(1.0, 0.0);
   const std::vector<float> rgba = orctest::RenderRGBA(caster);
   EXPECT_EQ(rgba[4 * (9 * 32 + 3) + 3], 0.0f); // on the ramp: gone
   ExpectRampPixel(&rgba[4 * (9 * 32 + 28)], 1.0); // flat: factor 1
@@ -158,7 +155,7 @@ TEST(GradientOpacity, SteepPartsVanishAndTheOctreeSkipsThemByTheGradientsLowerBo
   // x by the volume's matrix, the ramp's gradient is 0.5 in the world: its factor is 1 and it shows
   // again. The nodes' bounds must be taken to the world anew (the octree itself is kept), or a stale
   // lower bound would still skip the ramp.
-  vtkSmartPointer<vtkImageData> thin = Ramp(rampThenFlat);
+  vtkSmartPointer<vtkImageData> thin = Ramp(RampThenFlat);
   thin->SetSpacing(Spacing, 0.25, 1.0);
   caster->SetInputData(thin);
   caster->SetLeafSize(4);

@@ -298,12 +298,7 @@ TEST(HardCases, ASingleSliceOfTheCTHeadIsItsSlab)
     ASSERT_EQ(image.size(), expected.size());
     EXPECT_EQ(0, std::memcmp(image.data(), expected.data(), image.size() * sizeof(float))) << "leaf " << leaf;
   }
-  double lit = 0;
-  for (size_t p = 3; p < expected.size(); p += 4)
-  {
-    lit += expected[p] > 0.05f ? 1 : 0;
-  }
-  EXPECT_GT(lit, 500) << "the slice's bone must show";
+  EXPECT_GT(orctest::PixelsWithOpacityAbove(expected, 0.05f), 500) << "the slice's bone must show";
 }
 
 TEST(HardCases, OpacitiesNearZeroAndOne)

@@ -172,6 +172,17 @@ inline vtkSmartPointer<vtkCamera> FramingCamera(
   return camera;
 }
 
+/// How many pixels of a float RGBA image have an opacity above `opacity`.
+inline int PixelsWithOpacityAbove(const std::vector<float>& rgba, float opacity)
+{
+  int count = 0;
+  for (size_t k = 3; k < rgba.size(); k += 4)
+  {
+    count += rgba[k] > opacity ? 1 : 0;
+  }
+  return count;
+}
+
 /// A statistic of the last render; a missing one fails the test (and is NaN, so no comparison holds).
 inline double Statistic(vtkOctreeRayCaster* caster, const char* name)
 {
