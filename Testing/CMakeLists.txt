@@ -32,6 +32,10 @@ gtest_discover_tests(OctreeRayCastTests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 
 
 # The volume mapper in a render window, under Xvfb (Debian's VTK renders through X).
 find_program(XVFB_RUN_EXECUTABLE xvfb-run REQUIRED)
+# -noreset: an X server resets when its last client disconnects, and drops a connection that arrives
+# during the reset without a reply. VTK then aborts ("bad X server connection"). That happens whenever
+# one process closes its display as another opens one: MPI ranks, pvserver and its client.
+set(OCTREERAYCAST_XVFB_RUN "${XVFB_RUN_EXECUTABLE}" -a -s "-noreset -screen 0 1024x768x24")
 add_executable(OctreeRayCastRenderingTests Cxx/TestVolumeMapper.cxx)
 target_link_libraries(OctreeRayCastRenderingTests PRIVATE
   OctreeRayCast::Rendering OctreeRayCast::Filters
@@ -42,7 +46,7 @@ target_compile_definitions(OctreeRayCastRenderingTests PRIVATE
 vtk_module_autoinit(TARGETS OctreeRayCastRenderingTests MODULES
   VTK::RenderingCore VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2)
 add_test(NAME rendering.volume_mapper
-  COMMAND "${XVFB_RUN_EXECUTABLE}" -a -s "-screen 0 1024x768x24" "$<TARGET_FILE:OctreeRayCastRenderingTests>")
+  COMMAND ${OCTREERAYCAST_XVFB_RUN} "$<TARGET_FILE:OctreeRayCastRenderingTests>")
 # xvfb-run -a picks a free display by its lock files: two started at once may pick the same one, so
 # the tests that run under Xvfb never run at the same time.
 set_tests_properties(rendering.volume_mapper PROPERTIES TIMEOUT 300 RESOURCE_LOCK x_display)
@@ -58,7 +62,7 @@ if (OCTREERAYCAST_WRAP_PYTHON)
     COMMAND "${Python3_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/Python/test_orc_render.py"
       "$<TARGET_FILE:orc-render>" "${OCTREERAYCAST_DATA_DIR}" "${CMAKE_CURRENT_SOURCE_DIR}/Data")
   add_test(NAME viewers
-    COMMAND "${XVFB_RUN_EXECUTABLE}" -a -s "-screen 0 1024x768x24"
+    COMMAND ${OCTREERAYCAST_XVFB_RUN}
       "${Python3_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/Python/test_viewers.py"
       "$<TARGET_FILE:orc-view>" "$<TARGET_FILE:orc-render>"
       "${PROJECT_SOURCE_DIR}/Examples/Python/orc_view.py" "${OCTREERAYCAST_DATA_DIR}")
@@ -109,7 +113,7 @@ vtk_module_autoinit(TARGETS OctreeRayCastDistributedMapperTest MODULES
   VTK::RenderingCore VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2)
 foreach (ranks IN ITEMS 2 3)
   add_test(NAME mpi.volume_mapper.${ranks}
-    COMMAND "${XVFB_RUN_EXECUTABLE}" -a -s "-screen 0 1024x768x24"
+    COMMAND ${OCTREERAYCAST_XVFB_RUN}
       "${MPIEXEC_EXECUTABLE}" ${MPIEXEC_NUMPROC_FLAG} ${ranks} ${MPIEXEC_PREFLAGS}
       "$<TARGET_FILE:OctreeRayCastDistributedMapperTest>" ${MPIEXEC_POSTFLAGS})
   set_tests_properties(mpi.volume_mapper.${ranks} PROPERTIES

@@ -13,7 +13,8 @@ set(OCTREERAYCAST_PARAVIEW_PYTHONPATH
   "ParaView's Python package (python3-paraview, unpacked beside Debian's VTK; see platform notes)")
 
 add_test(NAME paraview.plugin
-  COMMAND "${XVFB_RUN_EXECUTABLE}" -a -s "-screen 0 1280x800x24"
+  # -noreset: see Testing/CMakeLists.txt (Xvfb drops a connection that arrives while it resets).
+  COMMAND "${XVFB_RUN_EXECUTABLE}" -a -s "-noreset -screen 0 1280x800x24"
     /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/test_paraview.py"
     --pvbatch "${PVBATCH_EXECUTABLE}" --paraview "${PARAVIEW_EXECUTABLE}"
     --mpiexec "${MPIEXEC_EXECUTABLE}" --plugin "$<TARGET_FILE:OctreeRayCast>"

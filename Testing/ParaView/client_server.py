@@ -5,21 +5,28 @@ xvfb-run the test runs under.
 
 usage: client_server.py MPIEXEC RANKS PVSERVER PVPYTHON PORT SCRIPT [ARGS...]
 The client runs SCRIPT ARGS --connect localhost:PORT; the exit status is the client's (2 if the server
-never listened). The server ends when its client disconnects, or is killed after 60 s.
+never listened). The server ends when its client disconnects, or is killed after 60 s. When the client
+fails, the server's own output is printed after the client's, so that a crash on the server is seen.
 """
 import os
 import signal
 import subprocess
 import sys
+import threading
 
 mpiexec, ranks, pvserver, pvpython, port, script, *args = sys.argv[1:]
 server = subprocess.Popen([mpiexec, "-np", ranks, pvserver, f"--server-port={port}"], stdout=subprocess.PIPE,
                           stderr=subprocess.STDOUT, text=True, start_new_session=True)
+server_log = []
 listening = False
 for line in server.stdout:
+    server_log.append(line)
     if "Accepting connection" in line:
         listening = True
         break
+# Keep reading, so that a chatty server never blocks on a full pipe and its last words are kept.
+reader = threading.Thread(target=lambda: server_log.extend(server.stdout), daemon=True)
+reader.start()
 status = 2
 if listening:
     # Debian's pvpython puts VTK 9.1's own Python package first on sys.path: drop it for the client.
@@ -34,5 +41,10 @@ try:
 except subprocess.TimeoutExpired:
     os.killpg(server.pid, signal.SIGKILL)
     server.wait()
+reader.join(timeout=10)
 server.stdout.close()
+if status != 0:
+    print(f"client_server.py: the client exited with {status}; the server ({mpiexec} -np {ranks}) "
+          f"exited with {server.returncode} and printed:", file=sys.stderr)
+    sys.stderr.write("".join(server_log))
 sys.exit(status)
