@@ -15,6 +15,7 @@ set(nowrap_classes
   orcSampleClassifier
   orcSceneGeometry
   orcTaskQueue
+  orcTileEntryBounds
   orcTransferFunctionTable)
 
 set(nowrap_headers

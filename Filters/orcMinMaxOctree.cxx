@@ -211,6 +211,53 @@ void MinMaxOctree::Classify(
     this->VisibleLo[k] = lo[k] * this->LeafSize;
     this->VisibleHi[k] = std::min(hi[k] * this->LeafSize, this->PointDims[k] - 1);
   }
+  this->ComputeTransparentLeaps();
+}
+
+void MinMaxOctree::ComputeTransparentLeaps()
+{
+  // The largest cube of transparent leaves with its corner at a leaf is one more than the smallest of
+  // the cubes at its seven neighbours towards the octant (their union, with the leaf, covers the
+  // bigger cube): one pass per octant, from the octant's far corner of the grid back.
+  const Level& leaves = this->Levels[0];
+  const int* n = leaves.Dims;
+  const std::size_t count = leaves.State.size();
+  this->TransparentLeaps.assign(8 * count, 0);
+  for (int octant = 0; octant < 8; ++octant)
+  {
+    std::uint8_t* leap = this->TransparentLeaps.data() + octant * count;
+    int step[3], first[3];
+    for (int a = 0; a < 3; ++a)
+    {
+      step[a] = (octant >> a) & 1 ? -1 : 1; // the direction the cubes extend in
+      first[a] = step[a] > 0 ? n[a] - 1 : 0;
+    }
+    const auto at = [&](int a, int b, int c) -> int {
+      if (a < 0 || a >= n[0] || b < 0 || b >= n[1] || c < 0 || c >= n[2])
+      {
+        return MaximumLeap; // beyond the volume: nothing to see
+      }
+      return leap[leaves.Index(a, b, c)];
+    };
+    for (int c = first[2]; c >= 0 && c < n[2]; c -= step[2])
+    {
+      for (int b = first[1]; b >= 0 && b < n[1]; b -= step[1])
+      {
+        for (int a = first[0]; a >= 0 && a < n[0]; a -= step[0])
+        {
+          const std::size_t i = leaves.Index(a, b, c);
+          if (leaves.State[i] != NodeState::Transparent)
+          {
+            continue;
+          }
+          const int x = a + step[0], y = b + step[1], z = c + step[2];
+          const int smallest = std::min({ at(x, b, c), at(a, y, c), at(a, b, z), at(x, y, c),
+            at(x, b, z), at(a, y, z), at(x, y, z) });
+          leap[i] = static_cast<std::uint8_t>(std::min(smallest + 1, MaximumLeap));
+        }
+      }
+    }
+  }
 }
 
 size_t MinMaxOctree::GetNumberOfNodes() const

@@ -107,6 +107,22 @@ public:
   const std::uint8_t* GetLeafReach() const { return this->LeafReach.data(); }
 
   /**
+   * The transparent leaps of one octant of ray directions (0-7: bit a set for a ray going towards
+   * lower indices along axis a), indexed as the leaves: for a transparent leaf, the edge n >= 1, in
+   * leaves, of the largest cube of transparent leaves that has this leaf as its corner and extends
+   * from it along the octant's directions (leaves beyond the volume count as transparent; n is at
+   * most MaximumLeap); 0 for a leaf that is not transparent. Set by Classify(). A ray in that octant
+   * that is in the leaf leaves the cube only through its far faces, so it may skip to them: further
+   * than the transparent ancestor reaches, wherever space is empty in front of the ray but not behind
+   * it (empty-space skipping with directional Chebyshev distances, as in Deakin and Knackstedt 2020).
+   */
+  const std::uint8_t* GetTransparentLeaps(int octant) const
+  {
+    return this->TransparentLeaps.data() + static_cast<std::size_t>(octant) * this->Levels[0].State.size();
+  }
+  static constexpr int MaximumLeap = 255;
+
+  /**
    * The box of cells [lo, hi) per axis around every leaf that is not transparent, as Classify() left
    * it (lo >= hi on some axis if every leaf is transparent): outside it, nothing can be seen.
    */
@@ -185,6 +201,8 @@ public:
   }
 
 private:
+  /// Fill TransparentLeaps from the leaves' states (Classify's last step).
+  void ComputeTransparentLeaps();
   static void ClassifyLevel(Level& level, const TransferFunctionTable& table,
     const GradientOpacityTable* gradient, const double gradientStretch[2]);
   static void ResetRanges(Level& level, int zBegin, int zEnd);
@@ -199,6 +217,7 @@ private:
   std::vector<Level> Levels;
   Level Blocks; // the finer occupancy below the leaves (empty until InitializeOccupancy)
   std::vector<std::uint8_t> LeafReach;
+  std::vector<std::uint8_t> TransparentLeaps; // 8 octants, each a grid of leaves
   int VisibleLo[3] = { 0, 0, 0 }, VisibleHi[3] = { 0, 0, 0 };
   std::vector<int> LeafOfCell[3];
 };

@@ -212,6 +212,26 @@ bool RayCamera::BoxFootprint(const double lo[3], const double hi[3], int footpri
   return true;
 }
 
+double RayCamera::BoxNearestDistance(const double lo[3], const double hi[3]) const
+{
+  double nearest = HUGE_VAL, scale = 0.0;
+  for (int corner = 0; corner < 8; ++corner)
+  {
+    const double ijk[3] = { corner & 1 ? hi[0] : lo[0], corner & 2 ? hi[1] : lo[1],
+      corner & 4 ? hi[2] : lo[2] };
+    double world[3], d[3];
+    Apply(this->IndexToWorld, ijk, world);
+    for (int k = 0; k < 3; ++k)
+    {
+      d[k] = this->WorldOrigin[k] + world[k] - this->Eye[k];
+      scale = std::max({ scale, std::abs(this->WorldOrigin[k]), std::abs(world[k]), std::abs(this->Eye[k]) });
+    }
+    nearest = std::min(nearest, Dot(d, this->Forward));
+  }
+  // The terms above round by about 1e-16 of the largest coordinate; a ray's own arithmetic as much.
+  return nearest - 1e-9 * scale;
+}
+
 bool RayCamera::ProjectIndexPoint(const double ijk[3], double pixel[2]) const
 {
   double world[3];

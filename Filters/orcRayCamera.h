@@ -79,6 +79,14 @@ public:
    */
   bool BoxFootprint(const double lo[3], const double hi[3], int footprint[4]) const;
 
+  /**
+   * A lower bound of the distance at which any primary ray meets the box [lo, hi] (index space): the
+   * least depth of its corners along the direction of projection, less a margin for rounding (a
+   * ray's distance from the eye is at least the depth of where it is, and equal to it in a parallel
+   * projection). Negative if a corner is behind the eye.
+   */
+  double BoxNearestDistance(const double lo[3], const double hi[3]) const;
+
   /// The unit vector, in world space, opposite the direction of projection: towards a headlight.
   void GetTowardsCamera(double towards[3]) const;
 

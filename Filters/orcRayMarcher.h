@@ -5,9 +5,11 @@
  * @brief   octree-classified ray casting of one ray: skip, sample, composite, stop early
  *
  * The paper's section 1.3. A ray is clipped to the volume, then walked along its samples: at the next
- * sample not yet taken, the walk looks up the largest node around the sample's cell that is in one
- * state (a transparent or opaque leaf and its ancestors in the same state, found with one load of the
- * leaf's "reach"; inside a translucent leaf, the cell's 4x4x4 occupancy block). A transparent node is
+ * sample not yet taken, the walk looks up the largest box of cells around the sample's cell that is
+ * in one state: for a transparent leaf, the cube of transparent leaves ahead of the ray that the
+ * leaf's transparent leap gives for the ray's octant (MinMaxOctree::GetTransparentLeaps); for an
+ * opaque leaf, its largest ancestor in the same state (one load of the leaf's "reach"); inside a
+ * translucent leaf, the cell's 4x4x4 occupancy block. A transparent box is
  * skipped whole; otherwise the walk goes on to where the ray leaves the node, and consecutive
  * non-transparent stretches are the segments that are marched, in runs. Because "over" is
  * associative, compositing the runs one after the other gives the same colour as compositing the
@@ -44,7 +46,8 @@
  * opaque surface drawn there from a z-buffer).
  *
  * The walk is a state (RayWalk) advanced by Step(), so that MarchPixels can keep a few independent
- * rays in flight and interleave their steps.
+ * rays in flight and interleave their steps. MarchPixels starts each walk where the ray's tile of the
+ * image may first see anything (orc::TileEntryBounds), and casts no ray where it cannot.
  *
  * Samples are trilinear in the volume's index space (voxel i at coordinate i). A sample whose stencil
  * touches a NaN voxel is empty.
@@ -61,6 +64,7 @@
 #include "orcSampleClassifier.h"
 #include "orcSceneGeometry.h"
 #include "orcShading.h"
+#include "orcTileEntryBounds.h"
 #include "orcTransferFunctionTable.h"
 
 #include <algorithm>
@@ -254,8 +258,12 @@ public:
     this->Finish(walk, rgba, counters);
   }
 
-  /// Start a ray; false if it is finished already (it misses the volume, or all it meets is empty).
-  bool Begin(const Ray& ray, RayWalk& w, MarchCounters& counters) const
+  /**
+   * Start a ray; false if it is finished already (it misses the volume, or all it meets is empty).
+   * With the octree, `seenFrom` may bound where the ray can first meet a node that is not
+   * transparent (orc::TileEntryBounds): the walk then starts a sample before it.
+   */
+  bool Begin(const Ray& ray, RayWalk& w, MarchCounters& counters, double seenFrom = -HUGE_VAL) const
   {
     w.C.Count = 0;
     w.Comp = Composite();
@@ -283,7 +291,17 @@ public:
       w.K = w.C.Count;
       return true;
     }
-    return this->ClipToVisibleBox(w.C, w.K, w.Last);
+    if (!this->ClipToVisibleBox(w.C, w.K, w.Last))
+    {
+      return false;
+    }
+    if (seenFrom > w.C.Enter)
+    {
+      // LastSampleBefore errs by one sample at most: samples before the one before it lie a whole
+      // step before the bound, outside every node that is not transparent, in transparent cells.
+      w.K = std::max(w.K, LastSampleBefore(w.C, seenFrom) - 1);
+    }
+    return w.K <= w.Last;
   }
 
   /**
@@ -317,7 +335,7 @@ public:
     double p[3];
     this->Locate(c, SampleT(c, w.K), cell, p);
     NodeBox box;
-    if (this->FindNode(cell, box) == NodeState::Transparent)
+    if (this->FindNode(c, cell, box) == NodeState::Transparent)
     {
       if (w.RunStart >= 0 && this->MarchRun(c, w.RunStart, w.K - 1, w.Comp, counters))
       {
@@ -379,6 +397,7 @@ private:
     std::int64_t Count = 0; // samples on the chord
     double LastT = 0;       // the last, possibly shorter, interval's sample
     double LastFraction = 1; // that interval's length over the step
+    const std::uint8_t* Leaps = nullptr; // the octree's transparent leaps for this ray's octant
   };
 
   /// What has been composited so far.
@@ -456,6 +475,12 @@ private:
     const double lastStart = t0 + (c.Count - 1) * step;
     c.LastFraction = std::max(0.0, std::min(1.0, (t1 - lastStart) / step));
     c.LastT = lastStart + 0.5 * c.LastFraction * step;
+    if (this->Octree)
+    {
+      const int octant = (c.Direction[0] < 0.0 ? 1 : 0) | (c.Direction[1] < 0.0 ? 2 : 0) |
+        (c.Direction[2] < 0.0 ? 4 : 0);
+      c.Leaps = this->Octree->GetTransparentLeaps(octant);
+    }
     return true;
   }
 
@@ -501,7 +526,7 @@ private:
    * opaque leaf in the same state (an opaque node's parts are all opaque, so the ray marches it
    * whole); inside a translucent leaf, the cell's occupancy block. Returns that node's state and box.
    */
-  NodeState FindNode(const int cell[3], NodeBox& box) const
+  NodeState FindNode(const Chord& c, const int cell[3], NodeBox& box) const
   {
     int node[3] = { this->LeafOfCell[0][cell[0]], this->LeafOfCell[1][cell[1]],
       this->LeafOfCell[2][cell[2]] };
@@ -509,6 +534,18 @@ private:
       (static_cast<std::size_t>(node[2]) * this->LeafDims[1] + node[1]) * this->LeafDims[0] + node[0];
     NodeState state = this->LeafState[leaf];
     int span;
+    if (state == NodeState::Transparent)
+    {
+      // The cube of transparent leaves in front of the ray, from this leaf on (its leap).
+      const int leap = c.Leaps[leaf];
+      for (int a = 0; a < 3; ++a)
+      {
+        const int lo = c.Direction[a] < 0.0 ? node[a] - leap + 1 : node[a];
+        box.Lo[a] = std::max(0, lo * this->LeafSize);
+        box.Hi[a] = std::min((lo + leap) * this->LeafSize, this->Dims[a] - 1);
+      }
+      return state;
+    }
     if (state != NodeState::Translucent)
     {
       const int reach = this->LeafReach[leaf];
@@ -1276,6 +1313,8 @@ struct PixelJob
   // The pixels whose rays may meet the volume (RayCamera::BoxFootprint, inclusive x0, x1, y0, y1):
   // the others are empty, and no ray is made for them. Everything by default.
   int Footprint[4] = { 0, std::numeric_limits<int>::max(), 0, std::numeric_limits<int>::max() };
+  // Where each tile's rays may first see something (composite blend, no geometry); null: anywhere.
+  const TileEntryBounds* EntryBounds = nullptr;
 
   bool MaySeeVolume(int i, int j) const
   {
@@ -1376,13 +1415,19 @@ void MarchPixels(const RayMarcher<T, Source>& marcher, const PixelJob& job, std:
         job.Write(pixels[s], empty);
         continue;
       }
+      const double seenFrom = job.EntryBounds ? job.EntryBounds->At(column, row) : -HUGE_VAL;
+      if (seenFrom == HUGE_VAL)
+      {
+        job.Write(pixels[s], empty); // nothing but transparent cells lies on this ray
+        continue;
+      }
       Ray ray = job.Camera->PixelRay(column, row);
       if (job.RayEnds)
       {
         ray.End = std::min<double>(ray.End, job.RayEnds[pixels[s]]);
       }
       onSurface[s] = job.TraceGeometry(ray, surfaces[s]);
-      if (marcher.Begin(ray, walks[s], counters))
+      if (marcher.Begin(ray, walks[s], counters, seenFrom))
       {
         going[s] = true;
         return;

@@ -844,6 +844,7 @@ struct vtkOctreeRayCaster::Frame
   orc::RayCamera Rays;
   orc::MarchSettings Settings;
   orc::PixelJob Job{ nullptr, nullptr, 0, 0, 1, nullptr };
+  orc::TileEntryBounds EntryBounds; // where each tile's rays may first see something (Job's)
   vtkNew<vtkFloatArray> RGBA;                    // raw results (several ranks, or FloatOutput)
   vtkSmartPointer<vtkUnsignedCharArray> Image;   // over the background
   vtkSMPThreadLocal<orc::MarchCounters> Counters;
@@ -1178,6 +1179,11 @@ void vtkOctreeRayCaster::SetUpJob(Frame& frame, const orc::SceneGeometry* geomet
   if (!geometry && frame.Rays.BoxFootprint(volumeLo, volumeHi, footprint))
   {
     std::copy(footprint, footprint + 4, job.Footprint);
+  }
+  if (!geometry && frame.Composite && this->LeafSize > 0)
+  {
+    frame.EntryBounds.Compute(frame.Rays, in.Octree, width, this->ImageSize[1]);
+    job.EntryBounds = &frame.EntryBounds;
   }
   // One rank writes every pixel, straight to bytes (and floats, if asked for). Several ranks sum
   // their floats, so the pixels a rank does not compute must be 0.

@@ -20,6 +20,7 @@ add_executable(OctreeRayCastTests
   Cxx/TestProgressAndAbort.cxx
   Cxx/TestShading.cxx
   Cxx/TestSharedBufferParts.cxx
+  Cxx/TestTileEntryBounds.cxx
   Cxx/TestTransferFunctionTable.cxx)
 target_link_libraries(OctreeRayCastTests PRIVATE
   OctreeRayCast::Filters

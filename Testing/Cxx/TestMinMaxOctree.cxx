@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -184,4 +185,102 @@ TEST(MinMaxOctree, ClassifiesEveryNodeWithTheTable)
     }
   const orc::MinMaxOctree::Level& root = tree.GetLevel(tree.GetNumberOfLevels() - 1);
   EXPECT_EQ(root.State[0], orc::NodeState::Translucent);
+}
+
+// Each leaf's transparent leap, for each octant, is the edge of the largest cube of transparent leaves
+// that has the leaf as its corner and extends along the octant (leaves beyond the grid count as
+// transparent), against brute force on blobs of material in empty space; 0 for the other leaves.
+TEST(MinMaxOctree, TransparentLeapsAreTheLargestTransparentCubesAhead)
+{
+  const int dims[3] = { 47, 38, 29 };
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  double blobs[5][4];
+  for (auto& b : blobs)
+  {
+    b[0] = u(rng) * dims[0], b[1] = u(rng) * dims[1], b[2] = u(rng) * dims[2], b[3] = 2.0 + 6.0 * u(rng);
+  }
+  std::vector<float> voxels(static_cast<size_t>(dims[0]) * dims[1] * dims[2]);
+  for (int z = 0; z < dims[2]; ++z)
+    for (int y = 0; y < dims[1]; ++y)
+      for (int x = 0; x < dims[0]; ++x)
+      {
+        float v = 0.0f;
+        for (const auto& b : blobs)
+        {
+          const double d2 = (x - b[0]) * (x - b[0]) + (y - b[1]) * (y - b[1]) + (z - b[2]) * (z - b[2]);
+          v = d2 < b[3] * b[3] ? 100.0f : v;
+        }
+        voxels[(static_cast<size_t>(z) * dims[1] + y) * dims[0] + x] = v;
+      }
+  const int n = 101;
+  std::vector<float> rgb(3 * n, 1.0f), alpha(n, 0.0f);
+  std::fill(alpha.begin() + 51, alpha.end(), 0.5f);
+  orc::TransferFunctionTable table;
+  table.Build(rgb.data(), alpha.data(), n, 0.0, 100.0, 1.0, 1.0);
+  for (int leafSize : { 2, 3, 8 })
+  {
+    SCOPED_TRACE(testing::Message() << "leaf " << leafSize);
+    orc::MinMaxOctree tree;
+    tree.Initialize(dims, leafSize);
+    tree.ComputeLeaves(voxels.data(), 0, tree.GetLevel(0).Dims[2]);
+    tree.ComputeUpperLevels();
+    tree.Classify(table);
+    const orc::MinMaxOctree::Level& leaves = tree.GetLevel(0);
+    const int* g = leaves.Dims;
+    const auto transparent = [&](int a, int b, int c) {
+      return a < 0 || b < 0 || c < 0 || a >= g[0] || b >= g[1] || c >= g[2] ||
+        leaves.State[leaves.Index(a, b, c)] == orc::NodeState::Transparent;
+    };
+    // Leaves that are not transparent, summed over boxes: a cube is tested in constant time.
+    std::vector<int> sums(static_cast<size_t>(g[0] + 1) * (g[1] + 1) * (g[2] + 1), 0);
+    const auto sum = [&](int a, int b, int c) -> int& {
+      return sums[(static_cast<size_t>(c) * (g[1] + 1) + b) * (g[0] + 1) + a];
+    };
+    for (int c = 1; c <= g[2]; ++c)
+      for (int b = 1; b <= g[1]; ++b)
+        for (int a = 1; a <= g[0]; ++a)
+          sum(a, b, c) = (transparent(a - 1, b - 1, c - 1) ? 0 : 1) + sum(a - 1, b, c) + sum(a, b - 1, c) +
+            sum(a, b, c - 1) - sum(a - 1, b - 1, c) - sum(a - 1, b, c - 1) - sum(a, b - 1, c - 1) +
+            sum(a - 1, b - 1, c - 1);
+    const auto cubeIsTransparent = [&](int a, int b, int c, const int step[3], int edge) {
+      int lo[3], hi[3]; // the cube's leaves inside the grid, [lo, hi)
+      const int corner[3] = { a, b, c };
+      for (int k = 0; k < 3; ++k)
+      {
+        const int far = corner[k] + (edge - 1) * step[k];
+        lo[k] = std::max(0, std::min(corner[k], far));
+        hi[k] = std::min(g[k], std::max(corner[k], far) + 1);
+      }
+      const int inside = sum(hi[0], hi[1], hi[2]) - sum(lo[0], hi[1], hi[2]) - sum(hi[0], lo[1], hi[2]) -
+        sum(hi[0], hi[1], lo[2]) + sum(lo[0], lo[1], hi[2]) + sum(lo[0], hi[1], lo[2]) +
+        sum(hi[0], lo[1], lo[2]) - sum(lo[0], lo[1], lo[2]);
+      return inside == 0;
+    };
+    int leapsLongerThanOne = 0;
+    for (int octant = 0; octant < 8; ++octant)
+    {
+      const std::uint8_t* leaps = tree.GetTransparentLeaps(octant);
+      const int step[3] = { octant & 1 ? -1 : 1, octant & 2 ? -1 : 1, octant & 4 ? -1 : 1 };
+      for (int c = 0; c < g[2]; ++c)
+        for (int b = 0; b < g[1]; ++b)
+          for (int a = 0; a < g[0]; ++a)
+          {
+            const int leap = leaps[leaves.Index(a, b, c)];
+            if (!transparent(a, b, c))
+            {
+              ASSERT_EQ(leap, 0) << "a leaf that is not transparent at " << a << "," << b << "," << c;
+              continue;
+            }
+            ASSERT_GE(leap, 1);
+            ASSERT_TRUE(cubeIsTransparent(a, b, c, step, leap))
+              << "octant " << octant << " leaf " << a << "," << b << "," << c << " leap " << leap;
+            ASSERT_TRUE(leap == orc::MinMaxOctree::MaximumLeap || !cubeIsTransparent(a, b, c, step, leap + 1))
+              << "octant " << octant << " leaf " << a << "," << b << "," << c << " leap " << leap
+              << " is not the largest";
+            leapsLongerThanOne += leap > 1 ? 1 : 0;
+          }
+    }
+    EXPECT_GT(leapsLongerThanOne, 0);
+  }
 }

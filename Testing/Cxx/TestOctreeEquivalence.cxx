@@ -134,6 +134,48 @@ TEST(OctreeEquivalence, OctreeSkipsSpaceOnTheRealCTHead)
   }
 }
 
+// The walk starts where each tile's rays may first see something (orc::TileEntryBounds), and the
+// pixels whose rays see nothing get no ray at all: the image stays the one without the octree, from
+// outside the head, from inside it and in a parallel projection.
+TEST(OctreeEquivalence, RaysStartingAtTheirTilesBoundKeepTheImageFromAnyView)
+{
+  vtkSmartPointer<vtkImageData> head = orctest::ReadDataset("cthead");
+  ASSERT_TRUE(head) << "run Data/fetch_data.py first (data folder " << orctest::DataDirectory() << ")";
+  vtkSmartPointer<vtkVolumeProperty> property = orctest::CTBoneProperty();
+  vtkSmartPointer<vtkCamera> outside = orctest::FramingCamera(head, 20, 10, 96.0 / 80.0);
+  vtkSmartPointer<vtkCamera> parallel = orctest::FramingCamera(head, 110, -20, 96.0 / 80.0);
+  parallel->ParallelProjectionOn();
+  parallel->SetParallelScale(80.0);
+  vtkNew<vtkCamera> inside;
+  inside->SetPosition(122, 122, 80);
+  inside->SetFocalPoint(122, -300, 100);
+  inside->SetViewUp(0, 0, 1);
+  inside->SetViewAngle(70);
+  for (vtkCamera* camera : { outside.Get(), parallel.Get(), inside.Get() })
+  {
+    vtkNew<vtkOctreeRayCaster> plain, octree;
+    for (vtkOctreeRayCaster* c : { plain.Get(), octree.Get() })
+    {
+      c->SetInputData(head);
+      c->SetVolumeProperty(property);
+      c->SetCamera(camera);
+      c->SetImageSize(96, 80);
+    }
+    plain->SetLeafSize(0);
+    octree->SetLeafSize(8);
+    SCOPED_TRACE(testing::Message() << "camera at " << camera->GetPosition()[0] << ","
+                                    << camera->GetPosition()[1] << "," << camera->GetPosition()[2]);
+    const std::vector<float> image = orctest::RenderRGBA(plain);
+    ExpectBitIdentical(image, orctest::RenderRGBA(octree), "CT head");
+    EXPECT_GT(orctest::PixelsWithOpacityAbove(image, 0.5f), 96 * 80 / 10) << "the view sees bone";
+    if (camera == outside.Get())
+    {
+      EXPECT_LT(orctest::Statistic(octree, "Rays"), 0.8 * orctest::Statistic(plain, "Rays"))
+        << "the rays of pixels beside the bone are not cast";
+    }
+  }
+}
+
 TEST(OctreeEquivalence, ImageIndependentOfThreadsOrderAndTasks)
 {
   std::mt19937 rng(99);
