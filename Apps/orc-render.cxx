@@ -93,6 +93,8 @@ ray casting:
   --blend MODE                composite (default), maximum (or mip), minimum (or minip) or average:
                               compositing, or an intensity projection (the transfer function at the
                               ray's value); --blend-mode MODE is the same
+  --preintegrate              integrate each step's interval whole from the scalars at its ends
+                              (preintegrated classification) instead of sampling its middle
   --no-early-termination      march every ray to its end
   --termination-opacity A     stop a ray once its opacity reaches A (0.998046875)
   --threads N                 worker threads (vtkSMPTools default)
@@ -190,7 +192,7 @@ public:
       { "--azimuth", 1 }, { "--elevation", 1 }, { "--zoom", 1 }, { "--background", 3 },
       { "--png-alpha", 0 }, { "--preset", 1 }, { "--transfer-function", 1 },
       { "--unit-distance", 1 }, { "--array", 1 }, { "--sample-distance", 1 }, { "--leaf", 1 },
-      { "--no-early-termination", 0 }, { "--termination-opacity", 1 }, { "--threads", 1 },
+      { "--no-early-termination", 0 }, { "--preintegrate", 0 }, { "--termination-opacity", 1 }, { "--threads", 1 },
       { "--segment-length", 1 }, { "--traversal", 1 }, { "--blend", 1 }, { "--blend-mode", 1 }, { "--float-output", 1 }, { "--stats", 1 },
       { "--schedule", 1 }, { "--brick", 1 }, { "--cache-fraction", 1 }, { "--repeat", 1 }, { "--orbit", 2 }, { "--instruction-set", 1 },
       { "--shade", 0 }, { "--ambient", 1 }, { "--diffuse", 1 }, { "--specular", 1 },
@@ -615,6 +617,7 @@ bool ConfigureCaster(const Options& options, vtkOctreeRayCaster* caster, int siz
   {
     caster->EarlyRayTerminationOff();
   }
+  caster->SetPreIntegration(options.Has("--preintegrate"));
   if (options.Has("--termination-opacity"))
   {
     if (!options.Numbers("--termination-opacity", value, error) || !(value[0] > 0 && value[0] <= 1))
@@ -849,6 +852,7 @@ Json::Value Statistics(const std::string& inputPath, const std::string& outputPa
   stats["image_size"].append(size[1]);
   stats["leaf_size"] = caster->GetLeafSize();
   stats["early_termination"] = caster->GetEarlyRayTermination();
+  stats["preintegration"] = caster->GetPreIntegration();
   stats["shade"] = caster->GetVolumeProperty()->GetShade() != 0;
   stats["gradient_opacity"] = caster->GetVolumeProperty()->HasGradientOpacity() &&
     !caster->GetVolumeProperty()->GetDisableGradientOpacity();

@@ -42,6 +42,10 @@
  * nodes are then classified by both scalar and gradient ranges (MinMaxOctree::Classify), and a node
  * the gradient makes transparent is skipped as any other. The intensity projections (BlendMode) walk the same samples for their maximum, minimum or average, with
  * the octree skipping nodes whose range cannot change the result (the section after compositing).
+ * With preintegration (MarchSettings::Preintegrated), each interval is integrated whole from the
+ * values at its two ends (TransferFunctionTable::Preintegrate) instead of sampled at its middle: the
+ * walk's points are then the intervals' fronts (and the chord's end), and a stretch of intervals is
+ * skipped only if both ends of each lie in one transparent box, where its integral is exactly 0.
  * A ray may begin late and end early, at Ray::Start and Ray::End (the camera's clipping planes, an
  * opaque surface drawn there from a z-buffer).
  *
@@ -94,6 +98,9 @@ struct MarchSettings
   // Opacity's factor of |grad s| (world units); null: none. Its gradients are Shading's (whose frame
   // is set even with Shade off), and bricks need the same apron.
   const GradientOpacityTable* GradientOpacity = nullptr;
+  // Composite only: each interval between two points of the ray is integrated whole
+  // (TransferFunctionTable::Preintegrate) instead of sampled at its middle.
+  bool Preintegrated = false;
 };
 
 /// What marching did; summed over rays by the caller.
@@ -187,6 +194,7 @@ public:
     , Lowest(table.GetLowestScalar())
     , Scale(table.GetScale())
     , Top(table.GetSize() - 1)
+    , Table(table)
     , Octree(octree)
     , Settings(settings)
   {
@@ -231,6 +239,11 @@ public:
       this->UsesClassifier = true; // bricks are small (BrickSize cubed)
     }
     this->Lanes = ClassifierLanes();
+    if (settings.Preintegrated && settings.Blend == BlendMode::Composite)
+    {
+      this->Preintegrated = true;
+      this->UsesClassifier = false; // intervals are integrated one at a time
+    }
     if (settings.Shading.On)
     {
       this->Shaded = true;
@@ -335,7 +348,9 @@ public:
     double p[3];
     this->Locate(c, SampleT(c, w.K), cell, p);
     NodeBox box;
-    if (this->FindNode(c, cell, box) == NodeState::Transparent)
+    const std::int64_t after =
+      this->FindNode(c, cell, box) == NodeState::Transparent ? this->FirstAfter(c, box, w.K) : w.K;
+    if (after > w.K)
     {
       if (w.RunStart >= 0 && this->MarchRun(c, w.RunStart, w.K - 1, w.Comp, counters))
       {
@@ -344,7 +359,7 @@ public:
       }
       w.RunStart = -1;
       ++counters.TransparentNodesSkipped;
-      w.K = this->LastSampleInside(c, box, w.K, LastSampleBefore(c, ExitT(c, box))) + 1;
+      w.K = after;
       return true;
     }
     if (w.RunStart < 0)
@@ -397,6 +412,10 @@ private:
     std::int64_t Count = 0; // samples on the chord
     double LastT = 0;       // the last, possibly shorter, interval's sample
     double LastFraction = 1; // that interval's length over the step
+    double Exit = 0;         // where the chord ends
+    // Where the walk's point k sits in interval k, in steps: 1/2 (sample k at its middle), or 0
+    // with preintegration (the interval's front; point Count is the chord's end).
+    double Offset = 0.5;
     const std::uint8_t* Leaps = nullptr; // the octree's transparent leaps for this ray's octant
   };
 
@@ -475,6 +494,8 @@ private:
     const double lastStart = t0 + (c.Count - 1) * step;
     c.LastFraction = std::max(0.0, std::min(1.0, (t1 - lastStart) / step));
     c.LastT = lastStart + 0.5 * c.LastFraction * step;
+    c.Exit = t1;
+    c.Offset = this->Preintegrated ? 0.0 : 0.5;
     if (this->Octree)
     {
       const int octant = (c.Direction[0] < 0.0 ? 1 : 0) | (c.Direction[1] < 0.0 ? 2 : 0) |
@@ -484,8 +505,18 @@ private:
     return true;
   }
 
-  /// Where sample k is along the ray.
+  /// Where the walk's point k is along the ray: sample k, or with preintegration interval k's front.
   static double SampleT(const Chord& c, std::int64_t k)
+  {
+    if (c.Offset == 0.0)
+    {
+      return k >= c.Count ? c.Exit : c.Enter + static_cast<double>(k) * c.Step;
+    }
+    return k == c.Count - 1 ? c.LastT : c.Enter + (static_cast<double>(k) + 0.5) * c.Step;
+  }
+
+  /// The middle of interval k (where its sample is without preintegration).
+  static double MiddleT(const Chord& c, std::int64_t k)
   {
     return k == c.Count - 1 ? c.LastT : c.Enter + (static_cast<double>(k) + 0.5) * c.Step;
   }
@@ -500,7 +531,7 @@ private:
   /// matters. (A multiplication and a truncation, not a division and a floor: it is only a guess.)
   static std::int64_t LastSampleBefore(const Chord& c, double t)
   {
-    const double k = (t - c.Enter) * c.InverseStep - 0.5;
+    const double k = (t - c.Enter) * c.InverseStep - c.Offset;
     return k >= static_cast<double>(c.Count - 1) ? c.Count - 1
                                                  : (k < 0.0 ? 0 : static_cast<std::int64_t>(k));
   }
@@ -634,13 +665,24 @@ private:
     }
     if (before >= first && outside(before, true))
     {
-      first = before + 1;
+      first = c.Offset == 0.0 ? before : before + 1; // interval `before` may end inside the box
     }
     if (after <= last && outside(after, false))
     {
       last = after - 1;
     }
     return first <= last;
+  }
+
+  /**
+   * The first sample after those from k on that a transparent box holds (sample k's cell is in it).
+   * With preintegration, interval j spans points j and j + 1, so the last point in the box ends no
+   * interval that may be skipped: the first after may be k itself (a box too thin for an interval).
+   */
+  std::int64_t FirstAfter(const Chord& c, const NodeBox& box, std::int64_t k) const
+  {
+    const std::int64_t inside = this->LastSampleInside(c, box, k, LastSampleBefore(c, ExitT(c, box)));
+    return c.Offset == 0.0 ? inside : inside + 1;
   }
 
   /// The last of samples first..guess that lies in `box` (sample `first` does), checked.
@@ -675,6 +717,14 @@ private:
     Composite s = composite;
     std::int64_t k = first;
     bool finished = false;
+    if (this->Preintegrated)
+    {
+      finished = this->MarchIntervals(c, k, last, s);
+      counters.Samples += k - first;
+      s.Next = k;
+      composite = s;
+      return finished;
+    }
     if (this->UsesClassifier)
     {
       if constexpr (IsFlatSource<Source>::value)
@@ -1140,6 +1190,63 @@ private:
     return 1.0 - s.Transmittance >= terminationOpacity || !(s.Transmittance > 0.0);
   }
 
+  /**
+   * Intervals k..last, each integrated whole from the values at its two ends (preintegration); k ends
+   * after the last interval composited. An interval with an end where the voxels are unknown (a NaN
+   * in the stencil, or a brick known empty) is empty. With shading or gradient opacity, the
+   * interval's colour is lit, and its opacity weighted, at its middle, as its sample would be.
+   */
+  bool MarchIntervals(const Chord& c, std::int64_t& k, std::int64_t last, Composite& s) const
+  {
+    double front = 0.0, back = 0.0;
+    bool frontKnown = this->PointValue(c, k, front);
+    for (; k <= last; ++k)
+    {
+      const bool backKnown = this->PointValue(c, k + 1, back);
+      if (frontKnown && backKnown)
+      {
+        const double length = k == c.Count - 1 ? c.LastFraction * c.Step : c.Step;
+        double alpha, rgb[3];
+        this->Table.Preintegrate(front, back, length, alpha, rgb);
+        if (alpha > 0.0 && (this->GradientOpacity || this->Shaded))
+        {
+          int cell[3];
+          double p[3];
+          this->Locate(c, MiddleT(c, k), cell, p);
+          alpha *= this->GradientOpacity ? this->GradientFactor(cell, p) : 1.0;
+          if (this->Shaded)
+          {
+            this->LightWide(cell, p, rgb);
+          }
+        }
+        if (CompositeSample(s, alpha, rgb[0], rgb[1], rgb[2], this->Settings.TerminationOpacity))
+        {
+          ++k;
+          return true;
+        }
+      }
+      front = back;
+      frontKnown = backKnown;
+    }
+    return false;
+  }
+
+  /// The trilinear value at the walk's point k; false where it is unknown (as an empty sample).
+  bool PointValue(const Chord& c, std::int64_t k, double& value) const
+  {
+    double p[3];
+    int cell[3];
+    this->Locate(c, SampleT(c, k), cell, p);
+    const T* corner;
+    std::ptrdiff_t sy, sz;
+    if (!this->Voxels.Stencil(cell, corner, sy, sz))
+    {
+      return false;
+    }
+    value = Trilinear(corner, sy, sz, p);
+    return value == value;
+  }
+
   /// Take the sample at t; true if the ray is finished after it. The last one has its own length.
   template <bool LastOfRay>
   bool Sample(const Chord& c, double t, Composite& s) const
@@ -1248,6 +1355,8 @@ private:
   static double Lerp(double a, double b, double f) { return a + f * (b - a); }
 
   const Source& Voxels;
+  const TransferFunctionTable& Table;
+  bool Preintegrated = false; // intervals are integrated whole (MarchSettings::Preintegrated)
   int Dims[3];
   double Upper[3];  // the volume's far corner in index space
   int LastCell[3];  // the last cell along each axis: Dims - 2

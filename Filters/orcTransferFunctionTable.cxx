@@ -31,6 +31,7 @@ void TransferFunctionTable::Build(const float* rgb, const float* opacity, int n,
     this->SummedArea[i + 1] = this->SummedArea[i] + (entry[3] > 0.0f ? 1 : 0);
   }
   this->WideEntries.assign(this->Entries.begin(), this->Entries.end());
+  this->BuildIntegrals(opacity, unitDistance);
   this->FirstLit = n + 1; // none: [n, n) is empty, and every coordinate is below it
   this->LastLit = n - 1;
   for (int i = 0; i < n; ++i)
@@ -39,6 +40,36 @@ void TransferFunctionTable::Build(const float* rgb, const float* opacity, int n,
     {
       this->FirstLit = std::min(this->FirstLit, i);
       this->LastLit = i;
+    }
+  }
+}
+
+void TransferFunctionTable::BuildIntegrals(const float* opacity, double unitDistance)
+{
+  const int n = this->Size;
+  this->Integrals.assign(8 * static_cast<std::size_t>(n), 0.0);
+  for (int i = 0; i < n; ++i)
+  {
+    double* entry = &this->Integrals[8 * static_cast<std::size_t>(i)];
+    const double alpha = std::min(1.0, std::max(0.0, static_cast<double>(opacity[i])));
+    // Zero exactly where the corrected opacity is, so that the octree's classification holds.
+    const bool lit = this->Entries[4 * static_cast<std::size_t>(i) + 3] > 0.0f;
+    entry[0] = !lit ? 0.0 : (alpha >= 1.0 ? MaximumOpticalDepth : -std::log1p(-alpha)) / unitDistance;
+    for (int c = 0; c < 3; ++c)
+    {
+      entry[c + 1] = this->Entries[4 * static_cast<std::size_t>(i) + c];
+    }
+    if (i > 0)
+    {
+      // The integrals up to entry i: those up to i - 1 and the whole step from i - 1 (IntegralsAt, f = 1).
+      const double* before = entry - 8;
+      const double tau = before[0], dtau = entry[0] - before[0];
+      entry[4] = before[4] + tau + 0.5 * dtau;
+      for (int c = 0; c < 3; ++c)
+      {
+        const double colour = before[c + 1], dcolour = entry[c + 1] - before[c + 1];
+        entry[c + 5] = before[c + 5] + colour * tau + 0.5 * (colour * dtau + tau * dcolour) + dcolour * dtau / 3.0;
+      }
     }
   }
 }

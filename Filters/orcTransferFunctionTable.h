@@ -27,6 +27,8 @@
 
 #include "OctreeRayCastFiltersModule.h" // for export macro
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -82,6 +84,60 @@ public:
     hi = this->LastLit + 1.0;
   }
 
+  /**
+   * Preintegrated classification (Engel, Kraus and Ertl 2001): the opacity and colour of a whole
+   * interval of `length` world units along which the scalar goes linearly from `front` to `back`,
+   * instead of a sample at its middle. So a feature of the transfer function narrower than the step
+   * (a spike of opacity crossed between two samples) is integrated, not missed.
+   *
+   * The model is the continuous one that point samples converge to: extinction tau(s) = -ln(1 -
+   * alpha(s)) / unitDistance from the tabulated opacity per unit distance, and colour c(s), both
+   * linear between the table's entries; opacity 1 reads tau = MaximumOpticalDepth / unitDistance.
+   * The interval's optical depth is length times the mean of tau over [front, back], from the exact
+   * integral D(x) of tau along the table (Engel et al.'s integral functions, which give their
+   * (front, back) table without storing it); its opacity is -expm1(-depth). Its colour is the mean
+   * of c weighted by tau, E / D with E the integral of c tau: exact for a constant colour, and
+   * otherwise blind only to the order of colours inside one interval. Where front and back are
+   * within 1e-6 entries, the integrals' quotients become the values at their middle.
+   *
+   * An interval whose two ends lie where a node is transparent (in one connected region of such
+   * nodes) gets opacity and colour exactly 0, as a sample there does: entries without opacity have
+   * tau = 0, so D and E are constant, bit for bit, along every run of them.
+   */
+  void Preintegrate(double front, double back, double length, double& alpha, double rgb[3]) const
+  {
+    const double xf = this->Coordinate(front), xb = this->Coordinate(back);
+    const double span = xb - xf;
+    double tau, emitted[3]; // the interval's mean of tau and of c tau
+    if (span > 1e-6 || span < -1e-6)
+    {
+      double f[4], b[4];
+      this->IntegralsAt(xf, f);
+      this->IntegralsAt(xb, b);
+      tau = (b[0] - f[0]) / span;
+      for (int c = 0; c < 3; ++c)
+      {
+        emitted[c] = (b[c + 1] - f[c + 1]) / span;
+      }
+    }
+    else
+    {
+      double m[4];
+      this->ValuesAt(0.5 * (xf + xb), m);
+      tau = m[0];
+      std::copy(m + 1, m + 4, emitted);
+    }
+    const double depth = length * tau;
+    alpha = -std::expm1(-depth);
+    for (int c = 0; c < 3; ++c)
+    {
+      rgb[c] = tau > 0.0 ? emitted[c] / tau : 0.0;
+    }
+  }
+
+  /// Opacity 1 has no finite extinction: it reads this optical depth per unit distance.
+  static constexpr double MaximumOpticalDepth = 40.0;
+
   /// Table coordinate of a scalar, clamped to [0, n - 1]; NaN stays NaN (callers test for it).
   double Coordinate(double v) const
   {
@@ -93,6 +149,40 @@ public:
 private:
   int EntryIndex(double v) const;
 
+  /// tau and c tau (per channel) at table coordinate x, each linear between entries.
+  void ValuesAt(double x, double v[4]) const
+  {
+    const int e = std::min(static_cast<int>(x), this->Size - 2);
+    const double f = x - e;
+    const double* lo = &this->Integrals[8 * static_cast<std::size_t>(e)];
+    const double tau = lo[0] + f * (lo[8] - lo[0]);
+    v[0] = tau;
+    for (int c = 0; c < 3; ++c)
+    {
+      v[c + 1] = (lo[c + 1] + f * (lo[c + 9] - lo[c + 1])) * tau;
+    }
+  }
+
+  /// D and E (per channel) at table coordinate x: the exact integrals, from 0, of tau and c tau.
+  void IntegralsAt(double x, double v[4]) const
+  {
+    const int e = std::min(static_cast<int>(x), this->Size - 2);
+    const double f = x - e;
+    const double* lo = &this->Integrals[8 * static_cast<std::size_t>(e)];
+    const double tau = lo[0], dtau = lo[8] - lo[0];
+    v[0] = lo[4] + f * (tau + 0.5 * f * dtau);
+    for (int c = 0; c < 3; ++c)
+    {
+      // The integral over [e, e + f] of (c + g dc)(tau + g dtau) dg.
+      const double colour = lo[c + 1], dcolour = lo[c + 9] - lo[c + 1];
+      v[c + 1] = lo[c + 5] +
+        f * (colour * tau + f * (0.5 * (colour * dtau + tau * dcolour) + f * (dcolour * dtau / 3.0)));
+    }
+  }
+
+  /// Fill Integrals from the entries (Build's last step).
+  void BuildIntegrals(const float* opacity, double unitDistance);
+
   int Size = 0;
   double Lowest = 0.0;
   double Scale = 1.0;
@@ -100,6 +190,8 @@ private:
   std::vector<float> Entries;
   std::vector<double> WideEntries;
   std::vector<std::int32_t> SummedArea; // Size + 1 prefix counts of entries with opacity > 0
+  // Per entry, for Preintegrate: tau, colour (3), then D and E (3) from coordinate 0 to the entry.
+  std::vector<double> Integrals;
   int FirstLit = 0, LastLit = -1;        // the first and last entries with opacity > 0
 };
 

@@ -96,12 +96,14 @@ struct TableKey
   double Step = 0;
   int Size = 0;
   int BlendMode = 0; // composite classifies nodes and bricks by opacity; projections see all
+  bool PreIntegration = false; // nodes by scalars only, and every brick seen on ranks
   double GradientTop = 0; // the gradient opacity table's largest magnitude; 0: no gradient opacity
   double GradientStretch[2] = { 0, 0 }; // what node bounds are taken to the world by (ibid.)
   bool operator==(const TableKey& o) const
   {
     return PropertyTime == o.PropertyTime && Range[0] == o.Range[0] && Range[1] == o.Range[1] &&
-      Step == o.Step && Size == o.Size && BlendMode == o.BlendMode && GradientTop == o.GradientTop &&
+      Step == o.Step && Size == o.Size && BlendMode == o.BlendMode &&
+      PreIntegration == o.PreIntegration && GradientTop == o.GradientTop &&
       GradientStretch[0] == o.GradientStretch[0] && GradientStretch[1] == o.GradientStretch[1];
   }
 };
@@ -482,6 +484,7 @@ vtkOctreeRayCaster::vtkOctreeRayCaster()
   , LeafSize(8)
   , EarlyRayTermination(true)
   , EarlyRayTerminationThreshold(1.0 - 1.0 / 512.0)
+  , PreIntegration(false)
   , FloatOutput(false)
   , TransferFunctionTableSize(4096)
   , NumberOfThreads(0)
@@ -1059,6 +1062,8 @@ void vtkOctreeRayCaster::PrepareClassification(Frame& frame)
   tableKey.Step = setup.Step;
   tableKey.Size = this->TransferFunctionTableSize;
   tableKey.BlendMode = this->BlendMode;
+  const bool preintegrated = composite && this->PreIntegration;
+  tableKey.PreIntegration = preintegrated;
   double stretch[2] = { 1.0, 1.0 };
   if (gradientOpacity)
   {
@@ -1092,12 +1097,16 @@ void vtkOctreeRayCaster::PrepareClassification(Frame& frame)
   {
     if (this->LeafSize > 0)
     {
-      in.Octree.Classify(in.Table, gradientOpacity ? &in.GradientTable : nullptr, in.GradientStretch);
+      // Preintegration's skipping holds for nodes transparent by their scalars (an interval's ends
+      // in such nodes integrate to 0), not for nodes that only the gradient makes transparent.
+      const bool byGradient = gradientOpacity && !preintegrated;
+      in.Octree.Classify(in.Table, byGradient ? &in.GradientTable : nullptr, in.GradientStretch);
     }
     in.Buffer.ClassifyBricks(in.Table);
-    if (!composite)
+    if (!composite || preintegrated)
     {
-      in.Buffer.ShowEveryBrick(); // a projection's value may lie where the opacity is 0
+      // A projection's value may lie where the opacity is 0, and so may an interval's end.
+      in.Buffer.ShowEveryBrick();
     }
     in.Classified = true;
   }
@@ -1134,6 +1143,7 @@ bool vtkOctreeRayCaster::SetUpFrame(vtkInformationVector** inputVector, Frame& f
   settings.Shading.On = settings.Shading.On && frame.Composite; // projections are not lit
   settings.Blend = static_cast<orc::BlendMode>(this->BlendMode);
   settings.GradientOpacity = frame.GradientOpacity ? &in.GradientTable : nullptr;
+  settings.Preintegrated = this->PreIntegration && frame.Composite;
 
   std::string problem;
   const orc::SceneGeometry* geometry = this->SetUpGeometry(inputVector, problem);
@@ -1877,6 +1887,7 @@ void vtkOctreeRayCaster::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "LeafSize: " << this->LeafSize << "\n";
   os << indent << "EarlyRayTermination: " << this->EarlyRayTermination << "\n";
   os << indent << "EarlyRayTerminationThreshold: " << this->EarlyRayTerminationThreshold << "\n";
+  os << indent << "PreIntegration: " << this->PreIntegration << "\n";
   os << indent << "Background: " << this->Background[0] << ", " << this->Background[1] << ", "
      << this->Background[2] << "\n";
   os << indent << "FloatOutput: " << this->FloatOutput << "\n";

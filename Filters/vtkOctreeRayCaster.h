@@ -273,6 +273,22 @@ public:
 
   ///@{
   /**
+   * Preintegrated classification (Engel, Kraus and Ertl 2001), for the composite blend mode: each
+   * interval of one step between two points of a ray is integrated whole, from the scalars at its two
+   * ends, instead of sampled at its middle, so that a coarse step keeps features of the transfer
+   * function that lie between its samples (orc::TransferFunctionTable::Preintegrate). The image
+   * converges to the same continuous integral as point sampling, and faster. Default off.
+   * @warning Intervals are integrated one at a time, not in SIMD lanes. With shading or gradient
+   * opacity, an interval is lit and weighted at its middle; the octree then classifies nodes by their
+   * scalars only. With several ranks every brick with a value is visible (more bricks move).
+   */
+  vtkSetMacro(PreIntegration, bool);
+  vtkGetMacro(PreIntegration, bool);
+  vtkBooleanMacro(PreIntegration, bool);
+  ///@}
+
+  ///@{
+  /**
    * Colour behind the volume, composited into the unsigned char image (not into "RGBA").
    * Default black.
    */
@@ -462,6 +478,7 @@ protected:
   int LeafSize;
   bool EarlyRayTermination;
   double EarlyRayTerminationThreshold;
+  bool PreIntegration;
   double Background[3];
   bool FloatOutput;
   int TransferFunctionTableSize;

@@ -159,6 +159,12 @@
         number_of_elements="1" default_values="0.998046875">
         <DoubleRangeDomain name="range" min="0" max="1"/>
       </DoubleVectorProperty>
+      <IntVectorProperty name="PreIntegration" command="SetPreIntegration"
+        number_of_elements="1" default_values="0">
+        <BooleanDomain name="bool"/>
+        <Documentation>Integrate each step's interval whole from the scalars at its ends (preintegrated
+          classification), so that a coarse step keeps narrow features of the transfer function.</Documentation>
+      </IntVectorProperty>
       <DoubleVectorProperty name="Background" command="SetBackground" number_of_elements="3"
         default_values="0 0 0">
         <DoubleRangeDomain name="range" min="0 0 0" max="1 1 1"/>
@@ -216,6 +222,7 @@
         <Property name="LeafSize"/>
         <Property name="EarlyRayTermination"/>
         <Property name="EarlyRayTerminationThreshold"/>
+        <Property name="PreIntegration"/>
         <Property name="Background"/>
         <Property name="FloatOutput"/>
       </PropertyGroup>

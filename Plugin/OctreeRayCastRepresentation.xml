@@ -30,6 +30,11 @@
         <BooleanDomain name="bool"/>
         <Documentation>Stop a ray once it is (nearly) opaque.</Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="OctreePreIntegration" label="Preintegration"
+        command="SetPreIntegration" number_of_elements="1" default_values="0">
+        <BooleanDomain name="bool"/>
+        <Documentation>Integrate each step's interval whole from the scalars at its ends.</Documentation>
+      </IntVectorProperty>
       <IntVectorProperty name="OctreeSchedule" label="Task Schedule" command="SetSchedule"
         number_of_elements="1" default_values="3">
         <EnumerationDomain name="enum">
@@ -74,6 +79,7 @@
             <Property name="OctreeLeafSize"/>
             <Property name="OctreeSampleDistance"/>
             <Property name="OctreeEarlyRayTermination"/>
+            <Property name="OctreePreIntegration"/>
             <Property name="OctreeSchedule"/>
             <Property name="OctreeBrickSize"/>
             <Property name="OctreeCacheFraction"/>

@@ -85,6 +85,11 @@ void vtkOctreeRayCastVolumeRepresentation::SetEarlyRayTermination(bool on)
   this->GetOctreeRayCastMapper()->GetCaster()->SetEarlyRayTermination(on);
 }
 
+void vtkOctreeRayCastVolumeRepresentation::SetPreIntegration(bool on)
+{
+  this->GetOctreeRayCastMapper()->GetCaster()->SetPreIntegration(on);
+}
+
 void vtkOctreeRayCastVolumeRepresentation::SetSchedule(int schedule)
 {
   this->GetOctreeRayCastMapper()->GetCaster()->SetSchedule(schedule);

@@ -47,6 +47,7 @@ public:
   void SetLeafSize(int size);
   void SetSampleDistance(double distance);
   void SetEarlyRayTermination(bool on);
+  void SetPreIntegration(bool on);
   void SetSchedule(int schedule);
   void SetBrickSize(int size);
   void SetCacheFraction(double fraction);

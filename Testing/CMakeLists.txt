@@ -17,6 +17,7 @@ add_executable(OctreeRayCastTests
   Cxx/TestHilbertCurve.cxx
   Cxx/TestMinMaxOctree.cxx
   Cxx/TestOctreeEquivalence.cxx
+  Cxx/TestPreintegration.cxx
   Cxx/TestProgressAndAbort.cxx
   Cxx/TestShading.cxx
   Cxx/TestSharedBufferParts.cxx

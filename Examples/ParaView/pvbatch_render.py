@@ -4,10 +4,11 @@
 
     PYTHONPATH=<python3-paraview>/usr/lib/python3/dist-packages \\
       pvbatch Examples/ParaView/pvbatch_render.py PLUGIN.so IN.vti OUT.png [SIZE] [--shade]
-          [--geometry SURFACES.vtp] [--gradient-opacity FUNCTION.json]
+          [--preintegrate] [--geometry SURFACES.vtp] [--gradient-opacity FUNCTION.json]
     mpirun -np 2 pvbatch Examples/ParaView/pvbatch_render.py PLUGIN.so IN.vti OUT.png [SIZE]
 
---shade lights the volume with VTK's default coefficients; --geometry renders opaque surfaces (any
+--shade lights the volume with VTK's default coefficients; --preintegrate integrates each step's
+interval whole (the filter's PreIntegration); --geometry renders opaque surfaces (any
 file ParaView reads as polygonal data) with the volume, on the filter's second input;
 --gradient-opacity sets GradientOpacityPoints from a ParaView piecewise-function JSON file (its
 "Points": |gradient|, factor, midpoint, sharpness, ...).
@@ -23,7 +24,7 @@ from paraview.simple import LoadPlugin, OpenDataFile, XMLImageDataReader
 from vtkmodules.vtkIOImage import vtkPNGWriter
 from vtkmodules.vtkImagingCore import vtkImageExtractComponents
 
-arguments = [a for a in sys.argv[1:] if a != "--shade"]
+arguments = [a for a in sys.argv[1:] if a not in ("--shade", "--preintegrate")]
 
 
 def take_option(name):
@@ -58,6 +59,7 @@ caster.CameraPosition = [0, 1, 0]  # framed from the front (+y), +z up
 caster.CameraFocalPoint = [0, 0, 0]
 caster.CameraViewUp = [0, 0, 1]
 caster.Shade = 1 if "--shade" in sys.argv[1:] else 0
+caster.PreIntegration = 1 if "--preintegrate" in sys.argv[1:] else 0
 if geometry:
     caster.Geometry = OpenDataFile(geometry)
 if gradient:

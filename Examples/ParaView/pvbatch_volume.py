@@ -5,11 +5,13 @@ own "Volume", to compare), with the CT-bone colour map, and save a screenshot.
 
     PYTHONPATH=<python3-paraview>/usr/lib/python3/dist-packages \\
       pvbatch Examples/ParaView/pvbatch_volume.py PLUGIN.so IN.vti OUT.png [SIZE] [--stock] [--azimuth A]
+          [--shade] [--preintegrate]
     mpirun -np 2 pvbatch Examples/ParaView/pvbatch_volume.py PLUGIN.so IN.vti OUT.png
     mpirun -np 2 pvserver --server-port=11111 &
     pvpython Examples/ParaView/pvbatch_volume.py PLUGIN.so IN.vti OUT.png --connect localhost:11111
 
---stock renders with ParaView's own Volume representation instead. As with any representation type,
+--stock renders with ParaView's own Volume representation instead; --shade and --preintegrate set
+the representation's Shade and OctreePreIntegration. As with any representation type,
 the colour array is chosen first (ColorBy), then the type; the colour map is edited as usual.
 """
 import argparse
@@ -26,6 +28,7 @@ parser.add_argument("size", nargs="?", type=int, default=400)
 parser.add_argument("--stock", action="store_true", help="ParaView's own Volume representation")
 parser.add_argument("--azimuth", type=float, default=0.0)
 parser.add_argument("--shade", action="store_true")
+parser.add_argument("--preintegrate", action="store_true", help="the representation's OctreePreIntegration")
 parser.add_argument("--connect", metavar="HOST:PORT", help="render on a pvserver (pvpython as its client)")
 args = parser.parse_args()
 if args.connect:
@@ -57,6 +60,8 @@ opacity = GetOpacityTransferFunction(name)
 opacity.Points = [-3024, 0, 0.5, 0, -16.4458, 0, 0.5, 0, 641.385, 0.715686, 0.5, 0, 3071, 0.705882, 0.5, 0]
 display.ScalarOpacityUnitDistance = 1.0
 display.Shade = 1 if args.shade else 0
+if args.preintegrate:
+    display.OctreePreIntegration = 1
 camera = view.GetActiveCamera()
 ResetCamera(view)
 camera.SetFocalPoint(*camera.GetFocalPoint())

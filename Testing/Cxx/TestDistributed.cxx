@@ -410,6 +410,36 @@ TEST(Distributed, IntensityProjectionsAreBitIdenticalToTheSerialOnes)
   }
 }
 
+TEST(Distributed, PreintegratedRendersAreBitIdenticalToTheSerialOnes)
+{
+  // An interval's end may lie in a brick whose own samples are all empty: every brick with a value is
+  // seen, shaded or not, at a step finer and one coarser than a brick's apron.
+  vtkSmartPointer<vtkImageData> head = orctest::ReadDataset("cthead");
+  ASSERT_TRUE(head) << "run Data/fetch_data.py first";
+  vtkSmartPointer<vtkVolumeProperty> property = orctest::CTBoneProperty();
+  for (bool shade : { false, true })
+  {
+    property->SetShade(shade);
+    for (double step : { 0.0, 3.0 })
+    {
+      SCOPED_TRACE(testing::Message() << "ranks " << NumberOfRanks() << " shade " << shade << " step " << step);
+      const auto configure = [&](vtkOctreeRayCaster* c) {
+        c->PreIntegrationOn();
+        c->SetBrickSize(24);
+        if (step > 0)
+        {
+          c->SetSampleDistance(step);
+        }
+      };
+      const Render serial = RenderWith(head, property, true, configure);
+      const Render distributed = RenderWith(head, property, false, configure);
+      ExpectBitIdentical(serial.RGBA, distributed.RGBA);
+      EXPECT_GT(orctest::PixelsWithOpacityAbove(serial.RGBA, 0.5f), 72 * 64 / 10);
+    }
+  }
+  property->SetShade(false);
+}
+
 /// This process's resident memory, bytes (from /proc/self/statm).
 double ResidentBytes()
 {

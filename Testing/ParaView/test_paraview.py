@@ -76,6 +76,20 @@ class ParaViewPlugin(unittest.TestCase):
         flat = read_png(os.path.join(A.baselines, "cthead-ct-bone-256.png"))[..., :3]
         self.assertGreater(np.abs(image - flat).mean(), 1.0, "Shade changed nothing")
 
+    def test_pvbatch_preintegrated_on_one_and_two_ranks_matches_the_standalone_baseline(self):
+        baseline = read_png(os.path.join(A.baselines, "cthead-ct-bone-preintegrated-256.png"))[..., :3]
+        for ranks in (1, 2):
+            out = os.path.join(A.work, f"pvbatch-preintegrated-{ranks}.png")
+            result = self.pvbatch(ranks, out, "--preintegrate")
+            self.assertEqual(result.returncode, 0, result.stdout + result.stderr)
+            image = read_png(out)[..., :3]
+            diff = np.abs(image - baseline)
+            print(f"pvbatch, preintegrated, {ranks} rank(s): max difference {diff.max()}", file=sys.stderr)
+            self.assertLessEqual(diff.max(), MAX_LEVELS)
+            self.assertLessEqual((diff > 2).mean(), MAX_SHARE_OFF_BY_2)
+        flat = read_png(os.path.join(A.baselines, "cthead-ct-bone-256.png"))[..., :3]
+        self.assertGreater(np.abs(image - flat).mean(), 0.05, "PreIntegration changed nothing")
+
     def test_pvbatch_geometry_on_one_and_two_ranks_matches_the_standalone_baseline(self):
         baseline = read_png(os.path.join(A.baselines, "cthead-ct-bone-slab-256.png"))[..., :3]
         slab = os.path.join(A.baselines, "cthead-slab.vtp")
@@ -152,6 +166,16 @@ class ParaViewPlugin(unittest.TestCase):
             self.assertGreater(ours.mean(), 5.0, "nothing rendered")
             pictures[azimuth] = ours
         self.assertGreater(np.abs(pictures["0"] - pictures["30"]).mean(), 1.0, "turning changed nothing")
+
+    def test_representation_preintegrates_and_still_agrees_with_paraview_volume(self):
+        _, plain = self.volume(os.path.join(A.work, "orc-plain.png"))
+        log, preintegrated = self.volume(os.path.join(A.work, "orc-preintegrated.png"), "--preintegrate")
+        _, stock = self.volume(os.path.join(A.work, "stock-0.png"), "--stock")
+        mse = ((preintegrated.astype(float) - stock) ** 2).mean()
+        psnr = 10 * np.log10(255.0 ** 2 / max(mse, 1e-12))
+        print(f"representation, preintegrated: {psnr:.1f} dB against ParaView's Volume", file=sys.stderr)
+        self.assertGreaterEqual(psnr, 30.0)
+        self.assertGreater(np.abs(preintegrated.astype(float) - plain).mean(), 0.05, "PreIntegration changed nothing")
 
     def test_representation_on_two_ranks_and_in_pvserver_equals_one_rank(self):
         _, one = self.volume(os.path.join(A.work, "orc-1.png"))

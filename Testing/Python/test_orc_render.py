@@ -53,6 +53,7 @@ class OrcRender(unittest.TestCase):
         surfaces = os.path.join(BASELINE_DIR, "cthead-surfaces-gradient.json")  # a gradient opacity
         for preset, extra, suffix in (("ct-bone", (), ""), ("ct-skin-bone", (), ""),
                                       ("ct-bone", ("--shade",), "-shaded"),
+                                      ("ct-bone", ("--preintegrate",), "-preintegrated"),
                                       ("ct-bone", ("--geometry", slab), "-slab"),
                                       ("ct-bone", ("--gradient-opacity", surfaces), "-gradient")):
             name = preset + suffix
