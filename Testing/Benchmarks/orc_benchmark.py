@@ -269,6 +269,12 @@ class Bench:
                                  **reference_renderer.errors(image, reference)})
                     if fraction == 0.5:
                         self.save_image(image, f"{vname}-{tname}-ours.png")
+                    image, report = self.ours(volume, tf, camera, step,
+                                              ["--threads", str(self.threads), "--preintegrate"])
+                    rows.append({"volume": vname, "tf": tname, "step_voxels": fraction,
+                                 "renderer": "octreeraycast-preintegrated",
+                                 "time": summary(report["repeat_seconds"]), "samples": report["samples"],
+                                 **reference_renderer.errors(image, reference)})
                     for kind in ("fixedpoint", "gpu"):
                         image, times = self.peer(kind, volume, tf, camera, step)
                         rows.append({"volume": vname, "tf": tname, "step_voxels": fraction, "renderer": kind,

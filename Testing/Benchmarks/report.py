@@ -9,7 +9,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import matplotlib.ticker  # noqa: E402
 
-NAMES = {"octreeraycast": "OctreeRayCast", "fixedpoint": "VTK FixedPoint", "gpu": "VTK GPU (llvmpipe)"}
+NAMES = {"octreeraycast": "OctreeRayCast", "octreeraycast-preintegrated": "OctreeRayCast, preintegrated",
+         "fixedpoint": "VTK FixedPoint", "gpu": "VTK GPU (llvmpipe)"}
 
 
 def ms(t):
@@ -123,9 +124,12 @@ def plot_speed_error(results, out):
     cases = sorted({(r["volume"], r["tf"]) for r in rows})
     fig, axes = plt.subplots(1, len(cases), figsize=(4.2 * len(cases), 3.8), squeeze=False)
     for ax, (volume, tf) in zip(axes[0], cases):
-        for renderer, marker in (("octreeraycast", "o"), ("fixedpoint", "s"), ("gpu", "^")):
+        for renderer, marker in (("octreeraycast", "o"), ("octreeraycast-preintegrated", "D"),
+                                 ("fixedpoint", "s"), ("gpu", "^")):
             pts = sorted((r["time"]["median"], r["psnr"], r["step_voxels"]) for r in rows
                          if r["volume"] == volume and r["tf"] == tf and r["renderer"] == renderer)
+            if not pts:
+                continue  # a run from before the preintegrated renderer
             ax.plot([p[0] for p in pts], [p[1] for p in pts], marker=marker, label=NAMES[renderer])
             for t, psnr, step in pts:
                 ax.annotate(f"{step:g}", (t, psnr), fontsize=6, xytext=(2, 2), textcoords="offset points")
@@ -176,7 +180,9 @@ def write(results, out):
     md.append("Same volume, camera, transfer function, image size, thread count and sample distance for all "
               "three; errors on the 0–255 scale of the RGB image over black, against a float64 renderer at "
               "1/32 voxel (`Testing/Benchmarks/reference_renderer.py`, numpy/scipy, no shared code). "
-              "Step in voxels of the smallest spacing.\n")
+              "Step in voxels of the smallest spacing. \"Preintegrated\" is OctreeRayCast with "
+              "`--preintegrate` (each interval integrated from the scalars at its ends); the targets use "
+              "point sampling.\n")
     md.append("![speed against error](speed_error.png)\n")
     rows = []
     for r in results["speed_error"]:

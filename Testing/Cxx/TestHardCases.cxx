@@ -161,8 +161,8 @@ TEST(HardCases, RaysAlongVoxelFacesAndParallelToAnAxis)
 {
   // A parallel view straight down x with the image's pixel centres on the inner voxel planes y = j
   // and z = k: every ray runs along the faces of voxels (and of octree nodes and bricks), parallel to
-  // an axis. (Rays on the box's own faces are left out: there, whether a ray is in or out is decided
-  // by the last bit of its position, in the caster as in the reference.)
+  // an axis. (Rays on the box's own faces are the next test's, with pixel centres exact in binary;
+  // here they would fall on a face or beside it by the last bit of their position.)
   Scene s;
   s.Volume = ConstantVolume(9, 11, 7, 1.0, 0.0);
   s.Width = 9;  // pixel centres at y = 1 .. 9
@@ -180,6 +180,33 @@ TEST(HardCases, RaysAlongVoxelFacesAndParallelToAnAxis)
     SCOPED_TRACE(testing::Message() << "step " << step);
     EXPECT_EQ(o.Hits, s.Width * s.Height);
     EXPECT_LE(o.MaxError, 0.01);
+  }
+}
+
+TEST(HardCases, RaysOnTheBoxsFacesAndEdgesAreInside)
+{
+  // The box is closed: a ray that runs exactly on one of its faces, or along an edge, sees the
+  // voxels there. A parallel view down x whose pixel centres are exact in binary (8 x 8 pixels,
+  // half height 8: centres at y, z = 0, 2, ..., 14) puts the outer rays on the faces y = 0, y = 14,
+  // z = 0 and z = 14 of a 9 x 15 x 15 volume, and the corner rays on its edges, in the caster as
+  // in the closed form.
+  Scene s;
+  s.Volume = ConstantVolume(9, 15, 15, 1.0, 0.0);
+  s.Width = 8;
+  s.Height = 8;
+  s.Camera = vtkSmartPointer<vtkCamera>::New();
+  s.Camera->ParallelProjectionOn();
+  s.Camera->SetPosition(-20, 7, 7);
+  s.Camera->SetFocalPoint(0, 7, 7);
+  s.Camera->SetViewUp(0, 0, 1);
+  s.Camera->SetParallelScale(8.0);
+  for (double step : { 0.5, 0.37 })
+  {
+    s.Step = step;
+    const Outcome o = RenderAgainstClosedForm(s);
+    SCOPED_TRACE(testing::Message() << "step " << step);
+    EXPECT_EQ(o.Hits, s.Width * s.Height) << "the closed form sees every ray inside";
+    EXPECT_LE(o.MaxError, 0.01) << "and so does the caster, on the faces and edges too";
   }
 }
 
