@@ -72,6 +72,19 @@ class PythonPipeline(unittest.TestCase):
         c = numpy_support.vtk_to_numpy(with_tree.GetOutput().GetPointData().GetArray("RGBA"))
         self.assertFalse((a == c).all())  # the camera did move
 
+    def test_preintegration_from_python_and_through_the_mapper(self):
+        from octreeraycast import vtkOctreeRayCastVolumeMapper
+        plain = self.render(LeafSize=4, SampleDistance=3.0)
+        integrated = self.render(LeafSize=4, SampleDistance=3.0, PreIntegration=True)
+        without_tree = self.render(LeafSize=0, SampleDistance=3.0, PreIntegration=True)
+        rgba = lambda c: numpy_support.vtk_to_numpy(c.GetOutput().GetPointData().GetArray("RGBA"))
+        self.assertTrue((rgba(integrated) == rgba(without_tree)).all())  # the octree changes no bit
+        self.assertGreater(abs(rgba(integrated) - rgba(plain)).max(), 1e-3)  # but the integration does
+        self.assertIn("PreIntegration: 1", str(integrated))
+        mapper = vtkOctreeRayCastVolumeMapper()
+        mapper.GetCaster().PreIntegrationOn()  # the mapper renders with its caster's settings
+        self.assertTrue(mapper.GetCaster().GetPreIntegration())
+
     def test_error_reaches_python(self):
         caster = vtkOctreeRayCaster()
         caster.SetInputConnection(self.source.GetOutputPort())
