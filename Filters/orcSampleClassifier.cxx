@@ -389,59 +389,23 @@ HWY_INLINE void LightLanes(DF df, DI di, const SampleRun& run, hn::Vec<DI> index
   }
 }
 
-/**
- * One vector of single-precision samples (orc::SampledInSinglePrecision), first + j onward, one per
- * lane of df: the points found as two halves of doubles, their cells and places (rounded to float)
- * joined; then corners, trilinear value, table coordinate and entries in float, as
- * SampleInSinglePrecision does. Results are widened to double (exactly) for compositing.
- */
+/// What one vector of single-precision samples holds between the stages of ClassifyNarrowVectors.
+template <class DF>
+struct NarrowLanes
+{
+  hn::Vec<hn::RebindToSigned<DF>> Cell[3], Index;
+  hn::Vec<DF> Place[3], Corner[8], Value, Coordinate;
+};
+
+/// The last stage of ClassifyNarrowVectors for one vector, whose samples go to out from index j.
 template <typename T, class DF>
-HWY_INLINE void ClassifyNarrowVector(
-  DF df, const SampleRun& run, std::int64_t first, int j, ClassifiedSamples<float>& out)
+HWY_INLINE void ClassifyNarrowEntries(
+  DF df, const SampleRun& run, const NarrowLanes<DF>& l, int j, ClassifiedSamples<float>& out)
 {
   const hn::RebindToSigned<DF> di;
-  const hn::Half<DF> dfh;
-  const hn::Rebind<double, decltype(dfh)> dd;
-  const hn::Rebind<std::int32_t, decltype(dd)> dih;
-  const int halfLanes = static_cast<int>(hn::Lanes(dd));
   const auto zero = hn::Zero(df);
   const auto lerp = [](auto a, auto b, auto f) { return hn::Add(a, hn::Mul(f, hn::Sub(b, a))); };
-
-  // The points, in double precision, a half vector at a time; cells and places joined.
-  hn::Vec<decltype(di)> cell[3];
-  hn::Vec<DF> place[3];
-  hn::Vec<decltype(dih)> cells[2][3];
-  hn::Vec<decltype(dd)> places[2][3];
-  for (int h = 0; h < 2; ++h)
-  {
-    LocateLanes(dd, dih, run, first + j + h * halfLanes, cells[h], places[h]);
-  }
-  for (int a = 0; a < 3; ++a)
-  {
-    cell[a] = hn::Combine(di, cells[1][a], cells[0][a]);
-    place[a] = hn::Combine(df, hn::DemoteTo(dfh, places[1][a]), hn::DemoteTo(dfh, places[0][a]));
-  }
-  const auto index = CornerIndex(di, run, cell);
-
-  // The corners, and the trilinear value.
-  hn::Vec<DF> corner[8];
-  const std::int32_t sy = static_cast<std::int32_t>(run.RowStride);
-  const std::int32_t sz = static_cast<std::int32_t>(run.SliceStride);
-  const std::int32_t rowOffsets[4] = { 0, sy, sz, sy + sz };
-  for (int r = 0; r < 4; ++r)
-  {
-    ReadPair<T>(df, di, run, hn::Add(index, hn::Set(di, rowOffsets[r])), corner[2 * r], corner[2 * r + 1]);
-  }
-  const auto c00 = lerp(corner[0], corner[1], place[0]);
-  const auto c10 = lerp(corner[2], corner[3], place[0]);
-  const auto c01 = lerp(corner[4], corner[5], place[0]);
-  const auto c11 = lerp(corner[6], corner[7], place[0]);
-  const auto v = lerp(lerp(c00, c10, place[1]), lerp(c01, c11, place[1]), place[2]);
-
-  // Its place in the table (a NaN goes to 0 here, and is emptied below), then the entries.
-  auto x = hn::Mul(hn::Sub(v, hn::Set(df, static_cast<float>(run.Lowest))),
-    hn::Set(df, static_cast<float>(run.Scale)));
-  x = hn::Min(hn::Max(x, zero), hn::Set(df, static_cast<float>(run.Top)));
+  const auto x = l.Coordinate;
   const auto store = [&](hn::Vec<DF> w, float* to) { hn::Store(w, df, to + j); };
   float* const channels[4] = { out.Alpha, out.Red, out.Green, out.Blue };
   if (hn::AllTrue(df, hn::Or(hn::Lt(x, hn::Set(df, static_cast<float>(run.OpaqueLow))),
@@ -458,7 +422,7 @@ HWY_INLINE void ClassifyNarrowVector(
   const auto e = hn::Min(hn::ConvertTo(di, x), hn::Set(di, run.TopEntry));
   const auto f = hn::Sub(x, hn::ConvertTo(df, e));
   const auto entry = hn::ShiftLeft<2>(e);
-  const auto empty = hn::Ne(v, v);
+  const auto empty = hn::Ne(l.Value, l.Value);
   const auto between = [&](int c) {
     const auto below = hn::GatherIndex(df, run.Entries, hn::Add(entry, hn::Set(di, c)));
     const auto above = hn::GatherIndex(df, run.Entries, hn::Add(entry, hn::Set(di, c + 4)));
@@ -481,13 +445,85 @@ HWY_INLINE void ClassifyNarrowVector(
   hn::Vec<DF> rgb[3] = { between(0), between(1), between(2) };
   if (run.Lighting)
   {
-    LightLanes<T>(df, di, run, index, cell, place, corner, rgb);
+    LightLanes<T>(df, di, run, l.Index, l.Cell, l.Place, l.Corner, rgb);
   }
   for (int c = 0; c < 3; ++c)
   {
     store(rgb[c], colours[c]);
   }
 }
+/**
+ * N vectors of single-precision samples (orc::SampledInSinglePrecision), first + j onward, one per
+ * lane of df, vector by vector: the points found as two halves of doubles, their cells and places
+ * (rounded to float) joined; then corners, trilinear value, table coordinate and entries in float, as
+ * SampleInSinglePrecision does. Results are widened to double (exactly) for compositing. Each stage
+ * runs for all N vectors before the next, so that the gathers of one vector wait while the others'
+ * are already under way (they are independent, and a gather's latency is what a vector costs).
+ */
+template <typename T, int N, class DF>
+HWY_INLINE void ClassifyNarrowVectors(
+  DF df, const SampleRun& run, std::int64_t first, int j, ClassifiedSamples<float>& out)
+{
+  const hn::RebindToSigned<DF> di;
+  const hn::Half<DF> dfh;
+  const hn::Rebind<double, decltype(dfh)> dd;
+  const hn::Rebind<std::int32_t, decltype(dd)> dih;
+  const int lanes = static_cast<int>(hn::Lanes(df)), halfLanes = static_cast<int>(hn::Lanes(dd));
+  const auto lerp = [](auto a, auto b, auto f) { return hn::Add(a, hn::Mul(f, hn::Sub(b, a))); };
+  NarrowLanes<DF> l[N];
+
+  // The points, in double precision, a half vector at a time; cells and places joined.
+  for (int n = 0; n < N; ++n)
+  {
+    hn::Vec<decltype(dih)> cells[2][3];
+    hn::Vec<decltype(dd)> places[2][3];
+    for (int h = 0; h < 2; ++h)
+    {
+      LocateLanes(dd, dih, run, first + j + n * lanes + h * halfLanes, cells[h], places[h]);
+    }
+    for (int a = 0; a < 3; ++a)
+    {
+      l[n].Cell[a] = hn::Combine(di, cells[1][a], cells[0][a]);
+      l[n].Place[a] = hn::Combine(df, hn::DemoteTo(dfh, places[1][a]), hn::DemoteTo(dfh, places[0][a]));
+    }
+    l[n].Index = CornerIndex(di, run, l[n].Cell);
+  }
+
+  // The corners.
+  const std::int32_t sy = static_cast<std::int32_t>(run.RowStride);
+  const std::int32_t sz = static_cast<std::int32_t>(run.SliceStride);
+  const std::int32_t rowOffsets[4] = { 0, sy, sz, sy + sz };
+  for (int n = 0; n < N; ++n)
+  {
+    for (int r = 0; r < 4; ++r)
+    {
+      ReadPair<T>(df, di, run, hn::Add(l[n].Index, hn::Set(di, rowOffsets[r])), l[n].Corner[2 * r],
+        l[n].Corner[2 * r + 1]);
+    }
+  }
+
+  // The trilinear value, and its place in the table (a NaN goes to 0 here, and is emptied below).
+  for (int n = 0; n < N; ++n)
+  {
+    const hn::Vec<DF>* corner = l[n].Corner;
+    const hn::Vec<DF>* place = l[n].Place;
+    const auto c00 = lerp(corner[0], corner[1], place[0]);
+    const auto c10 = lerp(corner[2], corner[3], place[0]);
+    const auto c01 = lerp(corner[4], corner[5], place[0]);
+    const auto c11 = lerp(corner[6], corner[7], place[0]);
+    l[n].Value = lerp(lerp(c00, c10, place[1]), lerp(c01, c11, place[1]), place[2]);
+    const auto x = hn::Mul(hn::Sub(l[n].Value, hn::Set(df, static_cast<float>(run.Lowest))),
+      hn::Set(df, static_cast<float>(run.Scale)));
+    l[n].Coordinate = hn::Min(hn::Max(x, hn::Zero(df)), hn::Set(df, static_cast<float>(run.Top)));
+  }
+
+  // The entries, opacity and colour.
+  for (int n = 0; n < N; ++n)
+  {
+    ClassifyNarrowEntries<T>(df, run, l[n], j + n * lanes, out);
+  }
+}
+
 #endif
 
 /**
@@ -535,13 +571,18 @@ void ClassifyNarrow(const SampleRun& run, std::int64_t first, int count, Classif
 
   if (count <= static_cast<int>(hn::Lanes(half)))
   {
-    ClassifyNarrowVector<T>(half, run, first, 0, out);
+    ClassifyNarrowVectors<T, 1>(half, run, first, 0, out);
     return;
   }
   const int lanes = static_cast<int>(hn::Lanes(df));
-  for (int j = 0; j < count; j += lanes) // whole vectors; the extra lanes are unused
+  int j = 0;
+  for (; j + lanes < count; j += 2 * lanes) // two whole vectors at a time; extra lanes are unused
   {
-    ClassifyNarrowVector<T>(df, run, first, j, out);
+    ClassifyNarrowVectors<T, 2>(df, run, first, j, out);
+  }
+  if (j < count)
+  {
+    ClassifyNarrowVectors<T, 1>(df, run, first, j, out);
   }
 #endif
 }

@@ -110,7 +110,7 @@ using SampleValue = std::conditional_t<SampledInSinglePrecision<T>(), float, dou
 template <typename V>
 struct ClassifiedSamples
 {
-  static constexpr int MaxSamples = 16;
+  static constexpr int MaxSamples = 32;
   std::uint32_t Lit; // bit j: sample j has opacity above 0 (the only ones that change a composite)
   alignas(64) V Alpha[MaxSamples];
   alignas(64) V Red[MaxSamples];
