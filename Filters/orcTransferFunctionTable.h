@@ -108,31 +108,31 @@ public:
   {
     const double xf = this->Coordinate(front), xb = this->Coordinate(back);
     const double span = xb - xf;
-    double tau, emitted[3]; // the interval's mean of tau and of c tau
+    double tau, colour[3]; // the interval's mean of tau, and its tau-weighted mean colour
     if (span > 1e-6 || span < -1e-6)
     {
       double f[4], b[4];
       this->IntegralsAt(xf, f);
       this->IntegralsAt(xb, b);
-      tau = (b[0] - f[0]) / span;
+      const double integral = b[0] - f[0]; // of tau over [xf, xb], with the sign of span
+      tau = integral / span;
+      const double weight = tau > 0.0 ? 1.0 / integral : 0.0;
       for (int c = 0; c < 3; ++c)
       {
-        emitted[c] = (b[c + 1] - f[c + 1]) / span;
+        colour[c] = (b[c + 1] - f[c + 1]) * weight;
       }
     }
     else
     {
-      double m[4];
-      this->ValuesAt(0.5 * (xf + xb), m);
-      tau = m[0];
-      std::copy(m + 1, m + 4, emitted);
+      this->ValuesAt(0.5 * (xf + xb), tau, colour);
     }
-    const double depth = length * tau;
-    alpha = -std::expm1(-depth);
-    for (int c = 0; c < 3; ++c)
+    if (!(tau > 0.0)) // none (or a rounding below none): exactly empty
     {
-      rgb[c] = tau > 0.0 ? emitted[c] / tau : 0.0;
+      alpha = rgb[0] = rgb[1] = rgb[2] = 0.0;
+      return;
     }
+    alpha = -std::expm1(-length * tau);
+    std::copy(colour, colour + 3, rgb);
   }
 
   /// Opacity 1 has no finite extinction: it reads this optical depth per unit distance.
@@ -149,17 +149,16 @@ public:
 private:
   int EntryIndex(double v) const;
 
-  /// tau and c tau (per channel) at table coordinate x, each linear between entries.
-  void ValuesAt(double x, double v[4]) const
+  /// tau and colour at table coordinate x, each linear between entries.
+  void ValuesAt(double x, double& tau, double colour[3]) const
   {
     const int e = std::min(static_cast<int>(x), this->Size - 2);
     const double f = x - e;
     const double* lo = &this->Integrals[8 * static_cast<std::size_t>(e)];
-    const double tau = lo[0] + f * (lo[8] - lo[0]);
-    v[0] = tau;
+    tau = lo[0] + f * (lo[8] - lo[0]);
     for (int c = 0; c < 3; ++c)
     {
-      v[c + 1] = (lo[c + 1] + f * (lo[c + 9] - lo[c + 1])) * tau;
+      colour[c] = lo[c + 1] + f * (lo[c + 9] - lo[c + 1]);
     }
   }
 
