@@ -222,6 +222,11 @@ void MinMaxOctree::ComputeTransparentLeaps()
   const Level& leaves = this->Levels[0];
   const int* n = leaves.Dims;
   const std::size_t count = leaves.State.size();
+  if (count > MaximumLeapLeaves)
+  {
+    this->TransparentLeaps.clear(); // too many leaves to keep 8 bytes each: ancestors only
+    return;
+  }
   this->TransparentLeaps.assign(8 * count, 0);
   for (int octant = 0; octant < 8; ++octant)
   {

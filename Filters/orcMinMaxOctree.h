@@ -115,12 +115,17 @@ public:
    * that is in the leaf leaves the cube only through its far faces, so it may skip to them: further
    * than the transparent ancestor reaches, wherever space is empty in front of the ray but not behind
    * it (empty-space skipping with directional Chebyshev distances, as in Deakin and Knackstedt 2020).
+   * Null for a tree of more than MaximumLeapLeaves leaves (8 bytes a leaf): rays then skip a
+   * transparent leaf's largest transparent ancestor, as the reach gives it.
    */
   const std::uint8_t* GetTransparentLeaps(int octant) const
   {
-    return this->TransparentLeaps.data() + static_cast<std::size_t>(octant) * this->Levels[0].State.size();
+    return this->TransparentLeaps.empty()
+      ? nullptr
+      : this->TransparentLeaps.data() + static_cast<std::size_t>(octant) * this->Levels[0].State.size();
   }
   static constexpr int MaximumLeap = 255;
+  static constexpr std::size_t MaximumLeapLeaves = std::size_t(1) << 24;
 
   /**
    * The box of cells [lo, hi) per axis around every leaf that is not transparent, as Classify() left

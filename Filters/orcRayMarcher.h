@@ -522,7 +522,7 @@ private:
   }
 
   /// The cell of the point at t, and the point's place in it. Points are clamped into the volume.
-  void Locate(const Chord& c, double t, int cell[3], double p[3]) const
+  ORC_ALWAYS_INLINE void Locate(const Chord& c, double t, int cell[3], double p[3]) const
   {
     LocateInVolume(c.Origin, c.Direction, t, this->Upper, this->LastCell, cell, p);
   }
@@ -565,7 +565,7 @@ private:
       (static_cast<std::size_t>(node[2]) * this->LeafDims[1] + node[1]) * this->LeafDims[0] + node[0];
     NodeState state = this->LeafState[leaf];
     int span;
-    if (state == NodeState::Transparent)
+    if (state == NodeState::Transparent && c.Leaps)
     {
       // The cube of transparent leaves in front of the ray, from this leaf on (its leap).
       const int leap = c.Leaps[leaf];
