@@ -218,7 +218,10 @@ void MinMaxOctree::ComputeTransparentLeaps()
 {
   // The largest cube of transparent leaves with its corner at a leaf is one more than the smallest of
   // the cubes at its seven neighbours towards the octant (their union, with the leaf, covers the
-  // bigger cube): one pass per octant, from the octant's far corner of the grid back.
+  // bigger cube). Each octant is computed as the one towards higher indices, on a grid mirrored
+  // along the axes its rays go down, padded by one layer of "beyond the volume" ahead; row by row,
+  // from the far corner back: first the least of the six neighbours in the rows ahead (which the
+  // compiler vectorizes), then the chain along the row itself.
   const Level& leaves = this->Levels[0];
   const int* n = leaves.Dims;
   const std::size_t count = leaves.State.size();
@@ -228,37 +231,36 @@ void MinMaxOctree::ComputeTransparentLeaps()
     return;
   }
   this->TransparentLeaps.assign(8 * count, 0);
+  const std::size_t px = n[0] + 1, py = n[1] + 1;
+  std::vector<std::uint8_t> grid(px * py * (n[2] + 1)), ahead(px);
+  const auto at = [&](int a, int b, int c) { return grid.data() + (c * py + b) * px + a; };
   for (int octant = 0; octant < 8; ++octant)
   {
+    const bool down[3] = { (octant & 1) != 0, (octant & 2) != 0, (octant & 4) != 0 };
     std::uint8_t* leap = this->TransparentLeaps.data() + octant * count;
-    int step[3], first[3];
-    for (int a = 0; a < 3; ++a)
+    std::fill(grid.begin(), grid.end(), static_cast<std::uint8_t>(MaximumLeap)); // the padding
+    for (int c = n[2] - 1; c >= 0; --c)
     {
-      step[a] = (octant >> a) & 1 ? -1 : 1; // the direction the cubes extend in
-      first[a] = step[a] > 0 ? n[a] - 1 : 0;
-    }
-    const auto at = [&](int a, int b, int c) -> int {
-      if (a < 0 || a >= n[0] || b < 0 || b >= n[1] || c < 0 || c >= n[2])
+      for (int b = n[1] - 1; b >= 0; --b)
       {
-        return MaximumLeap; // beyond the volume: nothing to see
-      }
-      return leap[leaves.Index(a, b, c)];
-    };
-    for (int c = first[2]; c >= 0 && c < n[2]; c -= step[2])
-    {
-      for (int b = first[1]; b >= 0 && b < n[1]; b -= step[1])
-      {
-        for (int a = first[0]; a >= 0 && a < n[0]; a -= step[0])
+        const std::uint8_t* up = at(0, b + 1, c);
+        const std::uint8_t* next = at(0, b, c + 1);
+        const std::uint8_t* both = at(0, b + 1, c + 1);
+        for (int a = 0; a < n[0]; ++a)
         {
-          const std::size_t i = leaves.Index(a, b, c);
-          if (leaves.State[i] != NodeState::Transparent)
-          {
-            continue;
-          }
-          const int x = a + step[0], y = b + step[1], z = c + step[2];
-          const int smallest = std::min({ at(x, b, c), at(a, y, c), at(a, b, z), at(x, y, c),
-            at(x, b, z), at(a, y, z), at(x, y, z) });
-          leap[i] = static_cast<std::uint8_t>(std::min(smallest + 1, MaximumLeap));
+          ahead[a] = std::min({ up[a], up[a + 1], next[a], next[a + 1], both[a], both[a + 1] });
+        }
+        std::uint8_t* row = at(0, b, c);
+        const std::size_t first = (static_cast<std::size_t>(down[2] ? n[2] - 1 - c : c) * n[1] +
+                                    (down[1] ? n[1] - 1 - b : b)) * n[0];
+        for (int a = n[0] - 1; a >= 0; --a)
+        {
+          const std::size_t i = first + (down[0] ? n[0] - 1 - a : a);
+          const int smallest = std::min(ahead[a], row[a + 1]);
+          row[a] = leaves.State[i] == NodeState::Transparent
+            ? static_cast<std::uint8_t>(std::min(smallest + 1, MaximumLeap))
+            : 0;
+          leap[i] = row[a];
         }
       }
     }
