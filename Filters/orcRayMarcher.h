@@ -512,7 +512,7 @@ private:
     {
       return k >= c.Count ? c.Exit : c.Enter + static_cast<double>(k) * c.Step;
     }
-    return k == c.Count - 1 ? c.LastT : c.Enter + (static_cast<double>(k) + 0.5) * c.Step;
+    return MiddleT(c, k);
   }
 
   /// The middle of interval k (where its sample is without preintegration).

@@ -107,18 +107,6 @@ Render RenderPieces(const std::string& path, vtkVolumeProperty* property, int br
   });
 }
 
-void ExpectBitIdentical(const std::vector<float>& a, const std::vector<float>& b)
-{
-  ASSERT_EQ(a.size(), b.size());
-  ASSERT_FALSE(a.empty());
-  size_t differing = 0;
-  for (size_t k = 0; k < a.size(); ++k)
-  {
-    differing += std::memcmp(&a[k], &b[k], sizeof(float)) != 0 ? 1 : 0;
-  }
-  EXPECT_EQ(differing, 0u) << differing << " of " << a.size() << " values differ";
-}
-
 double Total(vtkOctreeRayCaster* caster, const char* perRankName)
 {
   vtkDataArray* a = caster->GetOutput()->GetFieldData()->GetArray(perRankName);
@@ -165,7 +153,7 @@ TEST(Distributed, CTHeadIsBitIdenticalForEveryScheduleAndOrder)
         c->SetPixelOrder(order);
         c->SetSchedule(schedule);
       });
-      ExpectBitIdentical(serial.RGBA, distributed.RGBA);
+      orctest::ExpectBitIdentical(serial.RGBA, distributed.RGBA);
       EXPECT_EQ(orctest::Statistic(distributed.Caster, "Samples"),
         orctest::Statistic(serial.Caster, "Samples"));
       if (NumberOfRanks() > 1)
@@ -202,7 +190,7 @@ TEST(Distributed, EachRankReadsOnlyItsPieceOfTheVolume)
   {
     const Render pieces = RenderPieces(path, property, brick);
     SCOPED_TRACE(testing::Message() << "ranks " << NumberOfRanks() << " brick " << brick);
-    ExpectBitIdentical(serial.RGBA, pieces.RGBA);
+    orctest::ExpectBitIdentical(serial.RGBA, pieces.RGBA);
     vtkImageData* piece = vtkImageData::SafeDownCast(pieces.Caster->GetInputDataObject(0, 0));
     ASSERT_TRUE(piece);
     if (NumberOfRanks() > 1)
@@ -242,7 +230,7 @@ TEST(Distributed, InfinitiesInOneRanksPieceClampToTheRangeAllRanksAgreeOn)
   vtkSmartPointer<vtkVolumeProperty> property = BlobProperty();
   const Render serial = RenderWith(blobs, property, true);
   SCOPED_TRACE(testing::Message() << "ranks " << NumberOfRanks());
-  ExpectBitIdentical(serial.RGBA, RenderPieces(path, property, 9).RGBA);
+  orctest::ExpectBitIdentical(serial.RGBA, RenderPieces(path, property, 9).RGBA);
   Ranks()->Barrier();
   if (Rank() == 0)
   {
@@ -279,7 +267,7 @@ TEST(Distributed, ShadedRendersAreBitIdenticalToTheSerialOnes)
         c->SetBrickSize(brick);
         c->SetCacheFraction(0.5);
       });
-      ExpectBitIdentical(serial.RGBA, distributed.RGBA);
+      orctest::ExpectBitIdentical(serial.RGBA, distributed.RGBA);
     }
   }
   // And lighting is on: the flat render of the head differs.
@@ -312,7 +300,7 @@ TEST(Distributed, GradientOpacityRendersAreBitIdenticalToTheSerialOnes)
       const Render distributed = RenderWith(head, bone, false, [&](vtkOctreeRayCaster* c) {
         c->SetBrickSize(brick);
       });
-      ExpectBitIdentical(serial.RGBA, distributed.RGBA);
+      orctest::ExpectBitIdentical(serial.RGBA, distributed.RGBA);
     }
   }
 }
@@ -333,7 +321,7 @@ TEST(Distributed, AVolumeOneVoxelThickIsTheSameSlabOnEveryRank)
     const Render distributed = RenderWith(blobs, BlobProperty(), false, [&](vtkOctreeRayCaster* c) {
       c->SetBrickSize(brick);
     });
-    ExpectBitIdentical(serial.RGBA, distributed.RGBA);
+    orctest::ExpectBitIdentical(serial.RGBA, distributed.RGBA);
   }
   EXPECT_GT(orctest::PixelsWithOpacityAbove(serial.RGBA, 0.0f), 100) << "the slab must show";
 }
@@ -386,7 +374,7 @@ TEST(Distributed, GeometryRendersAreBitIdenticalToTheSerialOnes)
       c->SetBrickSize(13);
       c->SetSchedule(schedule);
     });
-    ExpectBitIdentical(serial.RGBA, distributed.RGBA);
+    orctest::ExpectBitIdentical(serial.RGBA, distributed.RGBA);
   }
 }
 
@@ -406,7 +394,7 @@ TEST(Distributed, IntensityProjectionsAreBitIdenticalToTheSerialOnes)
     };
     const Render serial = RenderWith(head, property, true, configure);
     const Render distributed = RenderWith(head, property, false, configure);
-    ExpectBitIdentical(serial.RGBA, distributed.RGBA);
+    orctest::ExpectBitIdentical(serial.RGBA, distributed.RGBA);
   }
 }
 
@@ -433,7 +421,7 @@ TEST(Distributed, PreintegratedRendersAreBitIdenticalToTheSerialOnes)
       };
       const Render serial = RenderWith(head, property, true, configure);
       const Render distributed = RenderWith(head, property, false, configure);
-      ExpectBitIdentical(serial.RGBA, distributed.RGBA);
+      orctest::ExpectBitIdentical(serial.RGBA, distributed.RGBA);
       EXPECT_GT(orctest::PixelsWithOpacityAbove(serial.RGBA, 0.5f), 72 * 64 / 10);
     }
   }
@@ -509,7 +497,7 @@ TEST(Distributed, BrickCountNotAMultipleOfRanksAndMoreRanksThanBricks)
         c->SetCacheFraction(cache);
         c->SetLeafSize(4);
       });
-      ExpectBitIdentical(serial.RGBA, distributed.RGBA);
+      orctest::ExpectBitIdentical(serial.RGBA, distributed.RGBA);
       if (NumberOfRanks() > 1)
       {
         EXPECT_EQ(orctest::Statistic(distributed.Caster, "Bricks"), dims == odd ? 35 : 5);
@@ -551,7 +539,7 @@ TEST(Distributed, RaysAlongBrickFacesAreBitIdenticalToTheSerialOnes)
       alongFaces(c);
       c->SetSampleDistance(step);
     });
-    ExpectBitIdentical(again.RGBA, distributed.RGBA);
+    orctest::ExpectBitIdentical(again.RGBA, distributed.RGBA);
     EXPECT_GT(orctest::PixelsWithOpacityAbove(again.RGBA, 0.0f), 100) << "the view must see the blob";
   }
 }
@@ -572,7 +560,7 @@ TEST(Distributed, MoreRanksThanTasks)
       c->SetSchedule(schedule);
       c->SetBrickSize(4);
     });
-    ExpectBitIdentical(serial.RGBA, distributed.RGBA);
+    orctest::ExpectBitIdentical(serial.RGBA, distributed.RGBA);
   }
 }
 
@@ -589,7 +577,7 @@ TEST(Distributed, CacheStaysWithinBudgetAndFetchesEachBrickOnceWhenWhole)
       c->SetCacheFraction(cache);
       c->SetBrickSize(16);
     });
-    ExpectBitIdentical(serial.RGBA, distributed.RGBA);
+    orctest::ExpectBitIdentical(serial.RGBA, distributed.RGBA);
     if (NumberOfRanks() == 1)
     {
       continue;
@@ -619,7 +607,7 @@ TEST(Distributed, TransparentBricksAreNeverFetched)
     c->SetBrickSize(8); // 6 x 2 x 2 bricks; x bricks 0-2 (cells 0-23, voxels up to 24) ...
     c->SetCacheFraction(1.0);
   });
-  ExpectBitIdentical(serial.RGBA, distributed.RGBA);
+  orctest::ExpectBitIdentical(serial.RGBA, distributed.RGBA);
   if (NumberOfRanks() > 1)
   {
     // Bricks with x index 0..1 hold only zeros (voxels 0..16): 8 of the 24 bricks are transparent.
@@ -671,7 +659,7 @@ TEST(Distributed, IdleRanksStealFromBusyOnes)
   };
   const Render serial = RenderWith(head, orctest::CTBoneProperty(), true, setup);
   const Render distributed = RenderWith(head, orctest::CTBoneProperty(), false, setup);
-  ExpectBitIdentical(serial.RGBA, distributed.RGBA);
+  orctest::ExpectBitIdentical(serial.RGBA, distributed.RGBA);
   if (Rank() == 0)
   {
     EXPECT_GT(Total(distributed.Caster, "PerRank_steals"), 0);
@@ -696,7 +684,7 @@ TEST(Distributed, SecondRenderWithNewViewAndTransferFunctionReusesTheOctree)
   distributed.RGBA = orctest::RenderRGBA(distributed.Caster);
   EXPECT_EQ(orctest::Statistic(distributed.Caster, "OctreeBuildSeconds"), 0.0);
   const Render serial = RenderWith(head, property, true, [&](vtkOctreeRayCaster* c) { c->SetCamera(camera); });
-  ExpectBitIdentical(serial.RGBA, distributed.RGBA);
+  orctest::ExpectBitIdentical(serial.RGBA, distributed.RGBA);
 }
 
 TEST(Distributed, AProblemOnOneRankStopsEveryRank)

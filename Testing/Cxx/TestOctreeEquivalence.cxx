@@ -63,18 +63,6 @@ std::vector<float> Render(vtkImageData* volume, vtkVolumeProperty* property, int
   return orctest::RenderRGBA(caster);
 }
 
-void ExpectBitIdentical(const std::vector<float>& a, const std::vector<float>& b, const char* what)
-{
-  ASSERT_EQ(a.size(), b.size()) << what;
-  ASSERT_FALSE(a.empty()) << what;
-  size_t differing = 0;
-  for (size_t k = 0; k < a.size(); ++k)
-  {
-    differing += std::memcmp(&a[k], &b[k], sizeof(float)) != 0 ? 1 : 0;
-  }
-  EXPECT_EQ(differing, 0u) << what << ": " << differing << " of " << a.size() << " values differ";
-}
-
 } // namespace
 
 TEST(OctreeEquivalence, OctreeOnEqualsOffOnRandomVolumes)
@@ -96,7 +84,7 @@ TEST(OctreeEquivalence, OctreeOnEqualsOffOnRandomVolumes)
         for (int leaf : { 1, 2, 3, 8, 64 })
         {
           SCOPED_TRACE(testing::Message() << "trial " << trial << " leaf " << leaf << " early " << early);
-          ExpectBitIdentical(plain, Render(volume, property, leaf, early), "octree vs none");
+          orctest::ExpectBitIdentical(plain, Render(volume, property, leaf, early), "octree vs none");
         }
       }
       ++trial;
@@ -122,7 +110,7 @@ TEST(OctreeEquivalence, OctreeSkipsSpaceOnTheRealCTHead)
     plain->SetLeafSize(0);
     octree->SetLeafSize(8);
     SCOPED_TRACE(testing::Message() << "early termination " << early);
-    ExpectBitIdentical(orctest::RenderRGBA(plain), orctest::RenderRGBA(octree), "CT head");
+    orctest::ExpectBitIdentical(orctest::RenderRGBA(plain), orctest::RenderRGBA(octree), "CT head");
     // And the octree earns its keep: fewer samples for the same image.
     const double withTree = orctest::Statistic(octree, "Samples");
     const double without = orctest::Statistic(plain, "Samples");
@@ -166,7 +154,7 @@ TEST(OctreeEquivalence, RaysStartingAtTheirTilesBoundKeepTheImageFromAnyView)
     SCOPED_TRACE(testing::Message() << "camera at " << camera->GetPosition()[0] << ","
                                     << camera->GetPosition()[1] << "," << camera->GetPosition()[2]);
     const std::vector<float> image = orctest::RenderRGBA(plain);
-    ExpectBitIdentical(image, orctest::RenderRGBA(octree), "CT head");
+    orctest::ExpectBitIdentical(image, orctest::RenderRGBA(octree), "CT head");
     EXPECT_GT(orctest::PixelsWithOpacityAbove(image, 0.5f), 96 * 80 / 10) << "the view sees bone";
     if (camera == outside.Get())
     {
@@ -192,14 +180,14 @@ TEST(OctreeEquivalence, ImageIndependentOfThreadsOrderAndTasks)
     SCOPED_TRACE(name);
     for (int threads : { 1, 2, 3, 4 })
     {
-      ExpectBitIdentical(reference, Render(volume, property, 8, true, nullptr, threads), "threads");
+      orctest::ExpectBitIdentical(reference, Render(volume, property, 8, true, nullptr, threads), "threads");
     }
   }
-  ExpectBitIdentical(reference,
+  orctest::ExpectBitIdentical(reference,
     Render(volume, property, 8, true, nullptr, 2, vtkOctreeRayCaster::SCANLINE), "scan lines");
-  ExpectBitIdentical(reference,
+  orctest::ExpectBitIdentical(reference,
     Render(volume, property, 8, true, nullptr, 2, vtkOctreeRayCaster::HILBERT, 1), "tasks of 1");
-  ExpectBitIdentical(reference,
+  orctest::ExpectBitIdentical(reference,
     Render(volume, property, 8, true, nullptr, 2, vtkOctreeRayCaster::HILBERT, 100000), "one task");
 }
 
@@ -232,7 +220,7 @@ TEST(OctreeEquivalence, ReusesTheOctreeWhenOnlyViewOrTransferFunctionChange)
   fresh->SetVolumeProperty(property);
   fresh->SetImageSize(32, 32);
   fresh->SetCamera(camera);
-  ExpectBitIdentical(orctest::RenderRGBA(fresh), orctest::RenderRGBA(caster), "reused octree");
+  orctest::ExpectBitIdentical(orctest::RenderRGBA(fresh), orctest::RenderRGBA(caster), "reused octree");
   // A changed volume rebuilds it.
   volume->GetPointData()->GetScalars()->SetTuple1(0, 200.0);
   volume->GetPointData()->GetScalars()->Modified();
@@ -285,10 +273,10 @@ TEST(OctreeEquivalence, ImageIndependentOfTheInstructionSet)
         SCOPED_TRACE(target);
         ASSERT_TRUE(orc::ForceClassifierTarget(target));
         EXPECT_EQ(orc::ClassifierTarget(), target);
-        ExpectBitIdentical(best, Render(volume, property, 4, true), "instruction set");
+        orctest::ExpectBitIdentical(best, Render(volume, property, 4, true), "instruction set");
       }
       ASSERT_TRUE(orc::ForceClassifierTarget(""));
-      ExpectBitIdentical(best, Render(volume, property, 0, true), "octree off");
+      orctest::ExpectBitIdentical(best, Render(volume, property, 0, true), "octree off");
       if (shade)
       {
         EXPECT_NE(0, std::memcmp(best.data(), flat.data(), best.size() * sizeof(float)))

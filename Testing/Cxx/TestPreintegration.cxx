@@ -118,13 +118,6 @@ double PSNR(const std::vector<float>& a, const std::vector<float>& b)
   return 10.0 * std::log10(1.0 / std::max(squared / a.size(), 1e-30));
 }
 
-void ExpectBitIdentical(const std::vector<float>& a, const std::vector<float>& b, const char* what)
-{
-  ASSERT_EQ(a.size(), b.size()) << what;
-  ASSERT_FALSE(a.empty()) << what;
-  EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(float)), 0) << what;
-}
-
 } // namespace
 
 TEST(Preintegration, ASpikeNarrowerThanAVoxelAgainstItsClosedForm)
@@ -212,7 +205,7 @@ TEST(Preintegration, SameImageWithOrWithoutTheOctreeOnAnyThreadsOnTheCTHead)
         EXPECT_GT(orctest::PixelsWithOpacityAbove(plain, 0.5f), 80 * 64 / 10);
         for (int leaf : { 2, 8 })
         {
-          ExpectBitIdentical(plain, Render(head, property, camera, 80, 64, step, true, leaf, 2, early), "octree");
+          orctest::ExpectBitIdentical(plain, Render(head, property, camera, 80, 64, step, true, leaf, 2, early), "octree");
         }
       }
     }

@@ -7,6 +7,7 @@
 #include "orcMessageReceiver.h"
 #include "orcRayCamera.h"
 #include "orcTaskQueue.h"
+#include "orcTestHelpers.h"
 
 #include "vtkCamera.h"
 #include "vtkMatrix4x4.h"
@@ -201,13 +202,7 @@ TEST(RayCamera, RaysProjectToTheirPixelCentresAsVTKsCamera)
     camera->SetParallelProjection(parallel);
     camera->SetParallelScale(9);
     const int width = 31, height = 17;
-    orc::RayCamera::View view;
-    camera->GetPosition(view.Position);
-    camera->GetFocalPoint(view.FocalPoint);
-    camera->GetViewUp(view.ViewUp);
-    view.ViewAngle = camera->GetViewAngle();
-    view.ParallelProjection = parallel;
-    view.ParallelScale = camera->GetParallelScale();
+    const orc::RayCamera::View view = orctest::ViewOf(camera);
     // A volume with origin and anisotropic spacing: rays come back in index space.
     const double origin[3] = { -5, 2, 7 };
     const double indexToWorld[9] = { 0.5, 0, 0, 0, 2, 0, 0, 0, 1.5 };

@@ -114,17 +114,6 @@ Tally CheckBounds(const orc::RayCamera& camera, const orc::MinMaxOctree& tree, i
   return tally;
 }
 
-orc::RayCamera::View ViewOf(vtkCamera* camera)
-{
-  orc::RayCamera::View view;
-  camera->GetPosition(view.Position);
-  camera->GetFocalPoint(view.FocalPoint);
-  camera->GetViewUp(view.ViewUp);
-  view.ViewAngle = camera->GetViewAngle();
-  view.ParallelProjection = camera->GetParallelProjection() != 0;
-  view.ParallelScale = camera->GetParallelScale();
-  return view;
-}
 
 } // namespace
 
@@ -154,7 +143,7 @@ TEST(TileEntryBounds, LieBeforeEveryLeafThatIsNotTransparentFromAnyView)
     SCOPED_TRACE(testing::Message() << "camera at " << view->GetPosition()[0] << ","
                                     << view->GetPosition()[1] << "," << view->GetPosition()[2]);
     orc::RayCamera camera;
-    ASSERT_TRUE(camera.Configure(ViewOf(view), w, h, origin, indexToWorld));
+    ASSERT_TRUE(camera.Configure(orctest::ViewOf(view), w, h, origin, indexToWorld));
     const Tally tally = CheckBounds(camera, tree, w, h);
     std::cout << "rays meeting bone leaves " << tally.Hit << ", missing them " << tally.Missed
               << ", of which culled " << tally.Culled << "\n";

@@ -4,6 +4,7 @@
 #ifndef orcTestHelpers_h
 #define orcTestHelpers_h
 
+#include "orcRayCamera.h"
 #include "vtkOctreeRayCaster.h"
 
 #include "vtkCamera.h"
@@ -22,6 +23,7 @@
 #include "vtkXMLImageDataReader.h"
 
 #include <cstdlib>
+#include <cstring>
 #include <functional>
 #include <limits>
 #include <random>
@@ -170,6 +172,33 @@ inline vtkSmartPointer<vtkCamera> FramingCamera(
   camera->Elevation(elevation);
   camera->OrthogonalizeViewUp();
   return camera;
+}
+
+/// Expect two float images to be the same bit for bit (and not empty); `what` names the comparison.
+inline void ExpectBitIdentical(const std::vector<float>& a, const std::vector<float>& b, const char* what = "")
+{
+  ASSERT_EQ(a.size(), b.size()) << what;
+  ASSERT_FALSE(a.empty()) << what;
+  size_t differing = 0;
+  for (size_t k = 0; k < a.size(); ++k)
+  {
+    differing += std::memcmp(&a[k], &b[k], sizeof(float)) != 0 ? 1 : 0;
+  }
+  EXPECT_EQ(differing, 0u) << what << ": " << differing << " of " << a.size() << " values differ";
+}
+
+/// A vtkCamera's view as orc::RayCamera takes it (as the caster's SetUpRays reads it).
+inline orc::RayCamera::View ViewOf(vtkCamera* camera)
+{
+  orc::RayCamera::View view;
+  camera->GetPosition(view.Position);
+  camera->GetFocalPoint(view.FocalPoint);
+  camera->GetViewUp(view.ViewUp);
+  view.ViewAngle = camera->GetViewAngle();
+  view.HorizontalViewAngle = camera->GetUseHorizontalViewAngle() != 0;
+  view.ParallelProjection = camera->GetParallelProjection() != 0;
+  view.ParallelScale = camera->GetParallelScale();
+  return view;
 }
 
 /// How many pixels of a float RGBA image have an opacity above `opacity`.
