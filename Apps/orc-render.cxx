@@ -95,6 +95,9 @@ ray casting:
                               ray's value); --blend-mode MODE is the same
   --preintegrate              integrate each step's interval whole from the scalars at its ends
                               (preintegrated classification) instead of sampling its middle
+  --max-error E               render to an error bound instead of at one step: at most about E
+                              per channel (0..1 scale), each octree leaf at its own step (replaces
+                              --sample-distance for the composite blend; one rank)
   --no-early-termination      march every ray to its end
   --termination-opacity A     stop a ray once its opacity reaches A (0.998046875)
   --threads N                 worker threads (vtkSMPTools default)
@@ -192,7 +195,8 @@ public:
       { "--azimuth", 1 }, { "--elevation", 1 }, { "--zoom", 1 }, { "--background", 3 },
       { "--png-alpha", 0 }, { "--preset", 1 }, { "--transfer-function", 1 },
       { "--unit-distance", 1 }, { "--array", 1 }, { "--sample-distance", 1 }, { "--leaf", 1 },
-      { "--no-early-termination", 0 }, { "--preintegrate", 0 }, { "--termination-opacity", 1 }, { "--threads", 1 },
+      { "--no-early-termination", 0 }, { "--preintegrate", 0 }, { "--max-error", 1 },
+      { "--termination-opacity", 1 }, { "--threads", 1 },
       { "--segment-length", 1 }, { "--traversal", 1 }, { "--blend", 1 }, { "--blend-mode", 1 }, { "--float-output", 1 }, { "--stats", 1 },
       { "--schedule", 1 }, { "--brick", 1 }, { "--cache-fraction", 1 }, { "--repeat", 1 }, { "--orbit", 2 }, { "--instruction-set", 1 },
       { "--shade", 0 }, { "--ambient", 1 }, { "--diffuse", 1 }, { "--specular", 1 },
@@ -618,6 +622,18 @@ bool ConfigureCaster(const Options& options, vtkOctreeRayCaster* caster, int siz
     caster->EarlyRayTerminationOff();
   }
   caster->SetPreIntegration(options.Has("--preintegrate"));
+  if (options.Has("--max-error"))
+  {
+    if (!options.Numbers("--max-error", value, error) || !(value[0] > 0 && value[0] <= 1))
+    {
+      return Refuse(error, error.empty() ? "--max-error must be in (0, 1]" : error);
+    }
+    if (options.Has("--sample-distance"))
+    {
+      return Refuse(error, "--max-error replaces --sample-distance: give one");
+    }
+    caster->SetMaximumError(value[0]);
+  }
   if (options.Has("--termination-opacity"))
   {
     if (!options.Numbers("--termination-opacity", value, error) || !(value[0] > 0 && value[0] <= 1))
@@ -853,6 +869,10 @@ Json::Value Statistics(const std::string& inputPath, const std::string& outputPa
   stats["leaf_size"] = caster->GetLeafSize();
   stats["early_termination"] = caster->GetEarlyRayTermination();
   stats["preintegration"] = caster->GetPreIntegration();
+  if (caster->GetMaximumError() > 0)
+  {
+    stats["max_error"] = caster->GetMaximumError();
+  }
   stats["shade"] = caster->GetVolumeProperty()->GetShade() != 0;
   stats["gradient_opacity"] = caster->GetVolumeProperty()->HasGradientOpacity() &&
     !caster->GetVolumeProperty()->GetDisableGradientOpacity();
@@ -906,6 +926,13 @@ Json::Value Statistics(const std::string& inputPath, const std::string& outputPa
     stats[k.first] = static_cast<Json::Int64>(FieldValue(first, k.second));
   }
   stats["sample_distance"] = FieldValue(first, "SampleDistance");
+  if (vtkDataArray* levels = first->GetArray("NodeStepLeaves"))
+  {
+    for (vtkIdType l = 0; l < levels->GetNumberOfTuples(); ++l)
+    {
+      stats["node_step_leaves"].append(static_cast<Json::Int64>(levels->GetTuple1(l)));
+    }
+  }
   stats["octree_build_seconds"] = FieldValue(first, "OctreeBuildSeconds");
   if (first->GetArray("GeometryTriangles"))
   {

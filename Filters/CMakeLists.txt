@@ -11,6 +11,7 @@ set(nowrap_classes
   orcExchangeMessage
   orcHilbertCurve
   orcMinMaxOctree
+  orcNodeSteps
   orcRayCamera
   orcSampleClassifier
   orcSceneGeometry
@@ -19,6 +20,7 @@ set(nowrap_classes
   orcTransferFunctionTable)
 
 set(nowrap_headers
+  orcNodeStepMarcher.h
   orcRankLoop.h
   orcRayMarcher.h
   orcShading.h

@@ -64,6 +64,7 @@
 #define orcRayMarcher_h
 
 #include "orcMinMaxOctree.h"
+#include "orcNodeSteps.h"
 #include "orcRayCamera.h"
 #include "orcSampleClassifier.h"
 #include "orcSceneGeometry.h"
@@ -101,6 +102,9 @@ struct MarchSettings
   // Composite only: each interval between two points of the ray is integrated whole
   // (TransferFunctionTable::Preintegrate) instead of sampled at its middle.
   bool Preintegrated = false;
+  // Composite, point samples and the octree only: each leaf's own step for a maximum error
+  // (orc::NodeSteps; marched by orc::NodeStepMarcher); null: Step everywhere.
+  const NodeSteps* ErrorBound = nullptr;
 };
 
 /// What marching did; summed over rays by the caller.
@@ -278,18 +282,44 @@ public:
    */
   bool Begin(const Ray& ray, RayWalk& w, MarchCounters& counters, double seenFrom = -HUGE_VAL) const
   {
+    Clear(w);
+    return this->BeginWalk(ray, w, counters, seenFrom, true);
+  }
+
+  /// Nothing composited yet, and no walk under way.
+  static void Clear(RayWalk& w)
+  {
     w.C.Count = 0;
     w.Comp = Composite();
+    w.Finished = false;
+    w.Sum = w.Weight = 0.0;
+  }
+
+  /**
+   * Start the walk over one segment of a ray, [segment.Start, segment.End], at this marcher's step,
+   * carrying on with what `w` has composited so far (Clear() first, for a new ray): so that a ray can
+   * be marched in segments of different steps (orc::NodeStepMarcher). Composite blend only; false if
+   * the segment leaves nothing to take. The segment's last interval is cut at its end.
+   */
+  bool BeginSegment(const Ray& segment, RayWalk& w, MarchCounters& counters) const
+  {
+    w.Comp.Next = 0;
+    return this->BeginWalk(segment, w, counters, -HUGE_VAL, false);
+  }
+
+private:
+  bool BeginWalk(const Ray& ray, RayWalk& w, MarchCounters& counters, double seenFrom, bool newRay) const
+  {
+    w.C.Count = 0;
     w.K = 0;
     w.RunStart = -1;
     w.RunLength = 16;
     w.Finished = false;
-    w.Sum = w.Weight = 0.0;
     if (!this->SetUpChord(ray, w.C))
     {
       return false;
     }
-    ++counters.Rays;
+    counters.Rays += newRay ? 1 : 0;
     w.Last = w.C.Count - 1;
     if (this->Settings.Blend != BlendMode::Composite)
     {
@@ -317,6 +347,7 @@ public:
     return w.K <= w.Last;
   }
 
+public:
   /**
    * One step of the paper's classified ray casting, as a walk along the samples: at the next sample
    * not yet taken, find the largest transparent node that holds it and skip every sample inside; or
@@ -1489,13 +1520,14 @@ struct PixelJob
  * March the pixels at positions [first, last) of the job's pixel order, a few rays in flight at
  * once: each step of one ray's walk is a chain of dependent loads and arithmetic, and interleaving
  * the steps of independent rays lets the processor overlap them. Each ray is still computed whole,
- * in its own order, so the image is the same as one ray at a time.
+ * in its own order, so the image is the same as one ray at a time. `marcher` is an orc::RayMarcher or
+ * an orc::NodeStepMarcher (anything with their RayWalk, Begin, Step and Finish).
  */
-template <typename T, typename Source>
-void MarchPixels(const RayMarcher<T, Source>& marcher, const PixelJob& job, std::size_t first,
-  std::size_t last, MarchCounters& counters)
+template <typename Marcher>
+void MarchPixels(const Marcher& marcher, const PixelJob& job, std::size_t first, std::size_t last,
+  MarchCounters& counters)
 {
-  using Walk = typename RayMarcher<T, Source>::RayWalk;
+  using Walk = typename Marcher::RayWalk;
   constexpr int InFlight = 2;
   Walk walks[InFlight];
   std::int32_t pixels[InFlight];

@@ -135,6 +135,9 @@ public:
     std::copy(colour, colour + 3, rgb);
   }
 
+  /// Entry i's extinction per world unit, as Preintegrate reads it (0 where the entry has no opacity).
+  double GetExtinction(int i) const { return this->Integrals[8 * static_cast<std::size_t>(i)]; }
+
   /// Opacity 1 has no finite extinction: it reads this optical depth per unit distance.
   static constexpr double MaximumOpticalDepth = 40.0;
 

@@ -5,6 +5,8 @@
 #include "orcHilbertCurve.h"
 #include "orcMinMaxOctree.h"
 #include "orcRayCamera.h"
+#include "orcNodeStepMarcher.h"
+#include "orcNodeSteps.h"
 #include "orcRayMarcher.h"
 #include "orcSceneGeometry.h"
 #include "orcTransferFunctionTable.h"
@@ -149,16 +151,12 @@ void ComputeOctreeLeaves(orc::MinMaxOctree& octree, const T* voxels, bool gradie
  * one loop. With one, the tasks go in 20 loops, between which the calling thread reports progress and
  * honours an abort (a worker on the calling thread is not guaranteed by every SMP backend, so the
  * reports cannot come from inside a loop). On one thread, the tasks are marched here. Returns true if
- * the render was aborted.
+ * the render was aborted. `marcher` is an orc::RayMarcher or an orc::NodeStepMarcher.
  */
-template <typename T>
-bool MarchAllTasks(vtkAlgorithm* self, const T* voxels, const int dims[3],
-  const orc::TransferFunctionTable& table, const orc::MinMaxOctree* octree,
-  const orc::MarchSettings& settings, const orc::PixelJob& job,
+template <typename Marcher>
+bool MarchTasksWith(vtkAlgorithm* self, const Marcher& marcher, const orc::PixelJob& job,
   vtkSMPThreadLocal<orc::MarchCounters>& counters)
 {
-  const orc::FlatVolume<T> volume(voxels, dims);
-  const orc::RayMarcher<T> marcher(volume, dims, table, octree, settings);
   const std::int64_t tasks = job.NumberOfTasks();
   std::atomic<std::int64_t> next{ 0 };
   std::int64_t end = 0; // the current loop's tasks: next .. end - 1
@@ -203,14 +201,38 @@ bool MarchAllTasks(vtkAlgorithm* self, const T* voxels, const int dims[3],
   return aborted;
 }
 
-/// Latest change to the transfer function: the property or any of its functions.
-/// (Only the colour function in use is asked for: asking for the other makes it, and switches to it.)
+/// The leaves' largest voxel differences (orc::NodeSteps), slabs of leaves in parallel.
+template <typename T>
+void ComputeLeafSlopes(orc::NodeSteps& steps, const orc::MinMaxOctree& octree, const T* voxels)
+{
+  vtkSMPTools::For(0, octree.GetLevel(0).Dims[2], [&](vtkIdType first, vtkIdType last) {
+    steps.ComputeSlopes(voxels, static_cast<int>(first), static_cast<int>(last));
+  });
+}
+
+/// MarchTasksWith the marcher that `settings` ask for, over the flat volume.
+template <typename T>
+bool MarchAllTasks(vtkAlgorithm* self, const T* voxels, const int dims[3],
+  const orc::TransferFunctionTable& table, const orc::MinMaxOctree* octree,
+  const orc::MarchSettings& settings, const orc::PixelJob& job,
+  vtkSMPThreadLocal<orc::MarchCounters>& counters)
+{
+  const orc::FlatVolume<T> volume(voxels, dims);
+  bool aborted = false;
+  orc::WithMarcher<T>(volume, dims, table, octree, settings, [&](const auto& marcher) {
+    aborted = MarchTasksWith(self, marcher, job, counters);
+  });
+  return aborted;
+}
+
 /// Whether the property's gradient opacity applies: one was set and it is not disabled.
 bool UsesGradientOpacity(vtkVolumeProperty* property)
 {
   return property->HasGradientOpacity(0) && !property->GetDisableGradientOpacity(0);
 }
 
+/// Latest change to the transfer function: the property or any of its functions.
+/// (Only the colour function in use is asked for: asking for the other makes it, and switches to it.)
 vtkMTimeType TransferFunctionTime(vtkVolumeProperty* property)
 {
   vtkMTimeType t = property->GetMTime();
@@ -274,6 +296,14 @@ struct vtkOctreeRayCaster::Internals
   double GradientStretch[2] = { 1.0, 1.0 }; // least and largest, of index-space gradients into the world
   TableKey BuiltTable;
   bool Classified = false;
+  std::vector<float> TableColours, TableOpacities; // what Table was built from (for NodeSteps)
+
+  // Rendering to an error bound (MaximumError): the leaves' slopes, once per octree, and their
+  // steps, once per classification, error and volume matrix.
+  orc::NodeSteps Steps;
+  bool SlopesComputed = false;
+  bool StepsChosen = false;
+  double StepsKey[10] = { 0, 0, 0, 0, 0, 0, 0, 0, 0, 0 }; // the error and the index-to-world matrix
   std::vector<std::int32_t> Order;
   int OrderKey[3] = { -1, -1, -1 }; // width, height, pixel order
   vtkNew<vtkCamera> LastCamera;
@@ -485,6 +515,7 @@ vtkOctreeRayCaster::vtkOctreeRayCaster()
   , EarlyRayTermination(true)
   , EarlyRayTerminationThreshold(1.0 - 1.0 / 512.0)
   , PreIntegration(false)
+  , MaximumError(0.0)
   , FloatOutput(false)
   , TransferFunctionTableSize(4096)
   , NumberOfThreads(0)
@@ -844,6 +875,7 @@ struct vtkOctreeRayCaster::Frame
   Setup In;
   bool Composite = true;        // BlendMode composites (else an intensity projection)
   bool GradientOpacity = false; // the property's gradient opacity applies
+  bool ErrorBounded = false;    // each leaf at its own step, for MaximumError (composite)
   orc::RayCamera Rays;
   orc::MarchSettings Settings;
   orc::PixelJob Job{ nullptr, nullptr, 0, 0, 1, nullptr };
@@ -889,6 +921,10 @@ bool vtkOctreeRayCaster::CheckAndAgree(vtkInformationVector** inputVector, Frame
     return false;
   }
   std::string problem = this->CheckInput(frame.Input, inputVector, frame.In);
+  if (problem.empty() && frame.Ranks && this->MaximumError > 0.0 && this->BlendMode == COMPOSITE_BLEND)
+  {
+    problem = "MaximumError renders on one rank only, for now: set a SampleDistance instead.";
+  }
   if (problem.empty())
   {
     this->ExtrudeThinAxes(frame); // before the ranks agree on the dimensions: the extruded ones
@@ -909,6 +945,7 @@ bool vtkOctreeRayCaster::CheckAndAgree(vtkInformationVector** inputVector, Frame
   }
   frame.Composite = this->BlendMode == COMPOSITE_BLEND;
   frame.GradientOpacity = frame.Composite && UsesGradientOpacity(this->VolumeProperty);
+  frame.ErrorBounded = frame.Composite && this->MaximumError > 0.0; // CheckInput checked the rest
   return true;
 }
 
@@ -1041,8 +1078,22 @@ bool vtkOctreeRayCaster::PrepareVolume(Frame& frame)
     in.OctreeSeconds = timer->GetElapsedTime();
     in.BuiltOctree = octreeKey;
     in.Classified = false;
+    in.SlopesComputed = false;
   }
-
+  if (frame.ErrorBounded && !in.SlopesComputed)
+  {
+    vtkNew<vtkTimerLog> timer;
+    timer->StartTimer();
+    in.Steps.InitializeSlopes(in.Octree);
+    switch (setup.Scalars->GetDataType())
+    {
+      vtkTemplateMacro(ComputeLeafSlopes(in.Steps, in.Octree, static_cast<const VTK_TT*>(setup.Voxels)));
+    }
+    timer->StopTimer();
+    in.OctreeSeconds += timer->GetElapsedTime();
+    in.SlopesComputed = true;
+    in.StepsChosen = false;
+  }
   return true;
 }
 
@@ -1109,6 +1160,11 @@ void vtkOctreeRayCaster::PrepareClassification(Frame& frame)
       in.Buffer.ShowEveryBrick();
     }
     in.Classified = true;
+    in.StepsChosen = false;
+  }
+  if (frame.ErrorBounded)
+  {
+    this->ChooseNodeSteps(frame);
   }
   classifyTimer->StopTimer();
   in.ClassificationSeconds = classifyTimer->GetElapsedTime();
@@ -1144,6 +1200,12 @@ bool vtkOctreeRayCaster::SetUpFrame(vtkInformationVector** inputVector, Frame& f
   settings.Blend = static_cast<orc::BlendMode>(this->BlendMode);
   settings.GradientOpacity = frame.GradientOpacity ? &in.GradientTable : nullptr;
   settings.Preintegrated = this->PreIntegration && frame.Composite;
+  if (frame.ErrorBounded)
+  {
+    settings.ErrorBound = &in.Steps;
+    // What the early termination leaves out (at most 1 - its opacity per channel) counts against E.
+    settings.TerminationOpacity = std::min(settings.TerminationOpacity, 1.0 - this->MaximumError / 16.0);
+  }
 
   std::string problem;
   const orc::SceneGeometry* geometry = this->SetUpGeometry(inputVector, problem);
@@ -1369,6 +1431,17 @@ void vtkOctreeRayCaster::ReportStatistics(const Frame& frame, const orc::MarchCo
   AddCount(fd, "OctreeNodes", octree ? static_cast<std::int64_t>(in.Octree.GetNumberOfNodes()) : 0);
   AddCount(fd, "Tasks", frame.Job.NumberOfTasks());
   AddStatistic(fd, "SampleDistance", frame.In.Step);
+  if (frame.ErrorBounded)
+  {
+    AddStatistic(fd, "MaximumError", this->MaximumError);
+    vtkNew<vtkTypeInt64Array> levels; // leaves that are not transparent, by step: 1/16 voxel up
+    levels->SetName("NodeStepLeaves");
+    for (int level = 0; level < orc::NodeSteps::Levels; ++level)
+    {
+      levels->InsertNextValue(in.Steps.GetLevelCounts()[level]);
+    }
+    fd->AddArray(levels);
+  }
   AddStatistic(fd, "OctreeBuildSeconds", in.OctreeSeconds);
   if (geometry)
   {
@@ -1450,6 +1523,17 @@ std::string vtkOctreeRayCaster::CheckSettings(Setup& setup)
   if (!this->VolumeProperty)
   {
     return "No VolumeProperty set: a transfer function is required.";
+  }
+  if (this->MaximumError > 0.0 && this->BlendMode == COMPOSITE_BLEND)
+  {
+    if (this->LeafSize <= 0)
+    {
+      return "MaximumError needs the octree (LeafSize > 0): its leaves carry the steps.";
+    }
+    if (this->PreIntegration)
+    {
+      return "MaximumError and PreIntegration do not combine: turn one off.";
+    }
   }
   setup.UnitDistance = this->VolumeProperty->GetScalarOpacityUnitDistance(0);
   if (!(setup.UnitDistance > 0.0))
@@ -1635,6 +1719,32 @@ void vtkOctreeRayCaster::TabulateTransferFunction(
   }
   this->VolumeProperty->GetScalarOpacity(0)->GetTable(range[0], range[1], n, opacity.data());
   this->Internal->Table.Build(rgb.data(), opacity.data(), n, range[0], range[1], step, unitDistance);
+  this->Internal->TableColours = std::move(rgb);
+  this->Internal->TableOpacities = std::move(opacity);
+}
+
+//------------------------------------------------------------------------------
+void vtkOctreeRayCaster::ChooseNodeSteps(Frame& frame)
+{
+  // Each leaf's step for MaximumError (orc::NodeSteps), once per classification, error and matrix.
+  Internals& in = *this->Internal;
+  const Setup& setup = frame.In;
+  double key[10], worldOrigin[3];
+  key[0] = this->MaximumError;
+  this->ComputeIndexToWorld(frame.Input, setup.WholeExtent, key + 1, worldOrigin);
+  if (in.StepsChosen && std::equal(key, key + 10, in.StepsKey))
+  {
+    return;
+  }
+  const double* spacing = frame.Input->GetSpacing();
+  const double voxel =
+    std::min({ std::fabs(spacing[0]), std::fabs(spacing[1]), std::fabs(spacing[2]) });
+  double worldToIndex[9];
+  vtkMatrix3x3::Invert(key + 1, worldToIndex); // CheckPlacementAndStep refused singular ones
+  in.Steps.Choose(in.Octree, in.Table, worldToIndex, this->MaximumError, voxel / 16.0,
+    in.BuiltTable.Range, in.TableColours.data(), in.TableOpacities.data(), setup.UnitDistance);
+  std::copy(key, key + 10, in.StepsKey);
+  in.StepsChosen = true;
 }
 
 //------------------------------------------------------------------------------
@@ -1888,6 +1998,7 @@ void vtkOctreeRayCaster::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "EarlyRayTermination: " << this->EarlyRayTermination << "\n";
   os << indent << "EarlyRayTerminationThreshold: " << this->EarlyRayTerminationThreshold << "\n";
   os << indent << "PreIntegration: " << this->PreIntegration << "\n";
+  os << indent << "MaximumError: " << this->MaximumError << "\n";
   os << indent << "Background: " << this->Background[0] << ", " << this->Background[1] << ", "
      << this->Background[2] << "\n";
   os << indent << "FloatOutput: " << this->FloatOutput << "\n";

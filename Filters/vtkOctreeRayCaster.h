@@ -289,6 +289,25 @@ public:
 
   ///@{
   /**
+   * Render to an error bound instead of at one step: when positive, the largest error E wanted in
+   * any channel of the premultiplied RGBA result (0-1 scale), which then replaces SampleDistance for
+   * the composite blend mode. Each leaf of the octree is marched at its own step, a power of two
+   * from 1/16 to 16 voxels, chosen from the leaf's value range, the field's largest voxel
+   * differences in it and the transfer function's variation over that range (orc::NodeSteps:
+   * long steps through smooth or transparent parts, short ones at edges), and each run of leaves
+   * of one step is marched as a segment of its own (orc::NodeStepMarcher). The early termination
+   * counts against E: its opacity is lowered to 1 - E/4 where it is above. Default 0: off.
+   * @warning The bound is an estimate, not a proof; orc::NodeSteps says how it is derived and where
+   * it can fail, and the README what it measured on real data. It needs the octree (LeafSize > 0)
+   * and one rank, and does not combine with PreIntegration (each an error); the intensity
+   * projections use SampleDistance.
+   */
+  vtkSetClampMacro(MaximumError, double, 0.0, 1.0);
+  vtkGetMacro(MaximumError, double);
+  ///@}
+
+  ///@{
+  /**
    * Colour behind the volume, composited into the unsigned char image (not into "RGBA").
    * Default black.
    */
@@ -479,6 +498,7 @@ protected:
   bool EarlyRayTermination;
   double EarlyRayTerminationThreshold;
   bool PreIntegration;
+  double MaximumError;
   double Background[3];
   bool FloatOutput;
   int TransferFunctionTableSize;
@@ -526,6 +546,8 @@ private:
   void PrepareClassification(Frame& frame);
   /// The view, the pixel order and its tasks, the march's settings, the geometry, the outputs.
   bool SetUpFrame(vtkInformationVector** inputVector, Frame& frame);
+  /// With MaximumError: each leaf's step (orc::NodeSteps), when the classification, error or matrix changed.
+  void ChooseNodeSteps(Frame& frame);
   /// The part of SetUpFrame that makes the pixel job and its outputs.
   void SetUpJob(Frame& frame, const orc::SceneGeometry* geometry);
   /// March every task (this rank's share, on several); false (with an error) if a rank failed.

@@ -165,6 +165,14 @@
         <Documentation>Integrate each step's interval whole from the scalars at its ends (preintegrated
           classification), so that a coarse step keeps narrow features of the transfer function.</Documentation>
       </IntVectorProperty>
+      <DoubleVectorProperty name="MaximumError" command="SetMaximumError" number_of_elements="1"
+        default_values="0">
+        <DoubleRangeDomain name="range" min="0" max="1"/>
+        <Documentation>Render to an error bound instead of at one step: about the largest error per
+          channel of the premultiplied RGBA (0-1 scale), each octree leaf marched at its own step, long
+          where the transfer function is smooth, short at edges (replaces SampleDistance; one rank).
+          0: off.</Documentation>
+      </DoubleVectorProperty>
       <DoubleVectorProperty name="Background" command="SetBackground" number_of_elements="3"
         default_values="0 0 0">
         <DoubleRangeDomain name="range" min="0 0 0" max="1 1 1"/>
@@ -223,6 +231,7 @@
         <Property name="EarlyRayTermination"/>
         <Property name="EarlyRayTerminationThreshold"/>
         <Property name="PreIntegration"/>
+        <Property name="MaximumError"/>
         <Property name="Background"/>
         <Property name="FloatOutput"/>
       </PropertyGroup>

@@ -35,6 +35,12 @@
         <BooleanDomain name="bool"/>
         <Documentation>Integrate each step's interval whole from the scalars at its ends.</Documentation>
       </IntVectorProperty>
+      <DoubleVectorProperty name="OctreeMaximumError" label="Maximum Error"
+        command="SetMaximumError" number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="0" max="1"/>
+        <Documentation>Render to an error bound instead of at one step: about the largest error per
+          channel (0-1 scale), each octree leaf at its own step (one rank); 0: off.</Documentation>
+      </DoubleVectorProperty>
       <IntVectorProperty name="OctreeSchedule" label="Task Schedule" command="SetSchedule"
         number_of_elements="1" default_values="3">
         <EnumerationDomain name="enum">
@@ -80,6 +86,7 @@
             <Property name="OctreeSampleDistance"/>
             <Property name="OctreeEarlyRayTermination"/>
             <Property name="OctreePreIntegration"/>
+            <Property name="OctreeMaximumError"/>
             <Property name="OctreeSchedule"/>
             <Property name="OctreeBrickSize"/>
             <Property name="OctreeCacheFraction"/>

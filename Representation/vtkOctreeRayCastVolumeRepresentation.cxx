@@ -90,6 +90,11 @@ void vtkOctreeRayCastVolumeRepresentation::SetPreIntegration(bool on)
   this->GetOctreeRayCastMapper()->GetCaster()->SetPreIntegration(on);
 }
 
+void vtkOctreeRayCastVolumeRepresentation::SetMaximumError(double error)
+{
+  this->GetOctreeRayCastMapper()->GetCaster()->SetMaximumError(error);
+}
+
 void vtkOctreeRayCastVolumeRepresentation::SetSchedule(int schedule)
 {
   this->GetOctreeRayCastMapper()->GetCaster()->SetSchedule(schedule);

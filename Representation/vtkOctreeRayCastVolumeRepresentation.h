@@ -48,6 +48,7 @@ public:
   void SetSampleDistance(double distance);
   void SetEarlyRayTermination(bool on);
   void SetPreIntegration(bool on);
+  void SetMaximumError(double error);
   void SetSchedule(int schedule);
   void SetBrickSize(int size);
   void SetCacheFraction(double fraction);

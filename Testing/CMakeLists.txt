@@ -15,6 +15,7 @@ add_executable(OctreeRayCastTests
   Cxx/TestHardCases.cxx
   Cxx/TestHardCasesAgainstReference.cxx
   Cxx/TestHilbertCurve.cxx
+  Cxx/TestMaximumError.cxx
   Cxx/TestMinMaxOctree.cxx
   Cxx/TestOctreeEquivalence.cxx
   Cxx/TestPreintegration.cxx

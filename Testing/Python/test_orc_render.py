@@ -96,6 +96,21 @@ class OrcRender(unittest.TestCase):
         self.assertLessEqual(stats["rays"], 64 * 48)
         self.assertGreater(stats["samples"], stats["rays"])
 
+    def test_max_error_renders_the_head_and_reports_its_steps(self):
+        coarse, fine = self.path("coarse.json"), self.path("fine.json")
+        for error, stats in (("0.05", coarse), ("0.005", fine)):
+            result = run(CT_HEAD, self.path("e.png"), "--size", "96", "96", "--max-error", error,
+                         "--stats", stats)
+            self.assertEqual(result.returncode, 0, result.stderr)
+        with open(coarse) as f:
+            a = json.load(f)
+        with open(fine) as f:
+            b = json.load(f)
+        self.assertEqual(a["max_error"], 0.05)
+        self.assertEqual(len(a["node_step_leaves"]), 15)  # leaves by step, 1/16 voxel to 8 voxels
+        self.assertEqual(sum(a["node_step_leaves"]), sum(b["node_step_leaves"]))
+        self.assertGreater(b["samples"], 1.5 * a["samples"])  # a smaller error takes more samples
+
     def test_shade_lights_the_head_and_says_so(self):
         flat, lit, stats = self.path("flat.png"), self.path("lit.png"), self.path("lit.json")
         self.assertEqual(run(CT_HEAD, flat, "--size", "96", "96").returncode, 0)
@@ -215,6 +230,10 @@ class OrcRender(unittest.TestCase):
             ([CT_HEAD, out, "--orbit", "0", "10"], "--orbit"),
             ([CT_HEAD, out, "--orbit", "3", "nan"], "--orbit"),
             ([CT_HEAD, out, "--specular-power", "x"], "not a number"),
+            ([CT_HEAD, out, "--max-error", "0"], "--max-error must be in (0, 1]"),
+            ([CT_HEAD, out, "--max-error", "0.01", "--sample-distance", "1"], "replaces --sample-distance"),
+            ([CT_HEAD, out, "--max-error", "0.01", "--leaf", "0"], "needs the octree"),
+            ([CT_HEAD, out, "--max-error", "0.01", "--preintegrate"], "do not combine"),
             ([CT_HEAD, out, "--camera-position", "0", "0", "0", "--focal-point", "0", "0", "0"],
              "Degenerate view"),
             ([CT_HEAD, "/nonexistent-dir/x.png"], "could not write"),

@@ -85,6 +85,18 @@ class PythonPipeline(unittest.TestCase):
         mapper.GetCaster().PreIntegrationOn()  # the mapper renders with its caster's settings
         self.assertTrue(mapper.GetCaster().GetPreIntegration())
 
+    def test_maximum_error_from_python_and_through_the_mapper(self):
+        from octreeraycast import vtkOctreeRayCastVolumeMapper
+        bounded = self.render(LeafSize=4, MaximumError=0.01)
+        fine = self.render(LeafSize=4, SampleDistance=0.05)
+        rgba = lambda c: numpy_support.vtk_to_numpy(c.GetOutput().GetPointData().GetArray("RGBA"))
+        self.assertLess(abs(rgba(bounded) - rgba(fine)).max(), 0.02)  # within 2E of a fine render
+        self.assertIn("MaximumError: 0.01", str(bounded))
+        self.assertIsNotNone(bounded.GetOutput().GetFieldData().GetArray("NodeStepLeaves"))
+        mapper = vtkOctreeRayCastVolumeMapper()
+        mapper.GetCaster().SetMaximumError(0.02)  # the mapper renders with its caster's settings
+        self.assertEqual(mapper.GetCaster().GetMaximumError(), 0.02)
+
     def test_error_reaches_python(self):
         caster = vtkOctreeRayCaster()
         caster.SetInputConnection(self.source.GetOutputPort())

@@ -1,0 +1,300 @@
+// SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * @class   orc::NodeStepMarcher
+ * @brief   a ray marched in segments, each at the step its octree leaves ask for
+ *
+ * Rendering to an error bound (orc::NodeSteps): every leaf of the octree has a step level. The walk
+ * goes through the leaves the ray crosses, in order (a 3-D DDA over the leaf grid, Amanatides and
+ * Woo 1987), and gathers them into segments: a segment runs from the entry of a leaf that is not
+ * transparent to the exit of the last leaf of the same level before one of another level comes
+ * (transparent leaves between them are taken in and skipped by the segment's own walk; transparent
+ * leaves between segments are not marched at all). Each segment is marched by the RayMarcher of its
+ * level, with its own samples: from the segment's start, one step apart, the last interval cut at
+ * the segment's end, each sample's opacity corrected to its interval's length (the level's table),
+ * composited on where the segment before left off. The segments' samples depend only on the ray and
+ * the leaves' levels, so the image is the same for any number of threads and any schedule.
+ *
+ * The interface is RayMarcher's (RayWalk, Begin, Step, Finish), so MarchPixels drives either. The
+ * march is the composite blend with point samples; the octree is needed (its leaves carry the steps).
+ *
+ * @sa orc::NodeSteps orc::RayMarcher
+ */
+#ifndef orcNodeStepMarcher_h
+#define orcNodeStepMarcher_h
+
+#include "orcNodeSteps.h"
+#include "orcRayMarcher.h"
+
+#include <cmath>
+#include <limits>
+#include <vector>
+
+namespace orc
+{
+
+template <typename T, typename Source = FlatVolume<T>>
+class NodeStepMarcher
+{
+public:
+  using LevelMarcher = RayMarcher<T, Source>;
+
+  /// `settings.ErrorBound` gives the levels; `octree` must be the one they were chosen for.
+  NodeStepMarcher(
+    const Source& source, const int dims[3], const MinMaxOctree* octree, const MarchSettings& settings)
+    : Steps(*settings.ErrorBound)
+    , Octree(octree)
+  {
+    this->Marchers.reserve(NodeSteps::Levels);
+    for (int level = 0; level < NodeSteps::Levels; ++level)
+    {
+      MarchSettings at = settings;
+      at.Step = this->Steps.GetStep(level);
+      at.ErrorBound = nullptr;
+      this->Marchers.emplace_back(source, dims, this->Steps.GetTable(level), octree, at);
+    }
+    const MinMaxOctree::Level& leaves = octree->GetLevel(0);
+    std::copy(leaves.Dims, leaves.Dims + 3, this->LeafDims);
+    this->LeafState = leaves.State.data();
+    this->LeafSize = octree->GetLeafSize();
+    for (int a = 0; a < 3; ++a)
+    {
+      this->Upper[a] = dims[a] - 1.0;
+    }
+  }
+
+  /// One ray in flight: the walk over its leaves, and the segment being marched.
+  struct RayWalk
+  {
+    typename LevelMarcher::RayWalk Segment; // its walk, and what the ray has composited so far
+    Ray Whole;                              // the ray
+    bool Marching = false;                  // Segment is under way ...
+    int Level = 0;                          // ... at this level's step
+    // The walk over the leaves (a DDA): the leaf the ray is in from At on, where it crosses the next
+    // leaf plane along each axis, the distance between such planes, and the way it goes.
+    int Leaf[3] = { 0, 0, 0 }, Stride[3] = { 0, 0, 0 };
+    double Next[3] = { 0, 0, 0 }, Across[3] = { 0, 0, 0 };
+    double At = 0, End = 0;
+    bool LeavesDone = true;
+    const std::uint8_t* Leaps = nullptr; // the octree's transparent leaps for the ray's octant
+  };
+
+  /// Start a ray (see RayMarcher::Begin); false if it is finished already.
+  bool Begin(const Ray& ray, RayWalk& w, MarchCounters& counters, double seenFrom = -HUGE_VAL) const
+  {
+    LevelMarcher::Clear(w.Segment);
+    w.Marching = false;
+    w.Whole = ray;
+    w.LeavesDone = true;
+    double t0 = ray.Start, t1 = ray.End;
+    if (!this->ClipToVolume(ray, t0, t1))
+    {
+      return false;
+    }
+    ++counters.Rays;
+    const int octant = (ray.Direction[0] < 0.0 ? 1 : 0) | (ray.Direction[1] < 0.0 ? 2 : 0) |
+      (ray.Direction[2] < 0.0 ? 4 : 0);
+    w.Leaps = this->Octree->GetTransparentLeaps(octant);
+    this->StartLeaves(w, std::max(t0, seenFrom), t1);
+    return this->Step(w, counters);
+  }
+
+  /// One step: of the segment under way, or on to the next segment. False once the ray is finished.
+  bool Step(RayWalk& w, MarchCounters& counters) const
+  {
+    if (w.Marching)
+    {
+      if (this->Marchers[w.Level].Step(w.Segment, counters))
+      {
+        return true;
+      }
+      w.Marching = false;
+      if (w.Segment.Finished)
+      {
+        return false; // stopped early
+      }
+    }
+    int level;
+    double from, to;
+    while (this->NextSegment(w, level, from, to))
+    {
+      Ray segment = w.Whole;
+      segment.Start = from;
+      segment.End = to;
+      if (this->Marchers[level].BeginSegment(segment, w.Segment, counters))
+      {
+        w.Marching = true;
+        w.Level = level;
+        return true;
+      }
+    }
+    return false;
+  }
+
+  /// The finished ray's premultiplied (r, g, b) and opacity.
+  void Finish(const RayWalk& w, float rgba[4], MarchCounters& counters) const
+  {
+    this->Marchers[0].Finish(w.Segment, rgba, counters);
+  }
+
+private:
+  /// The ray's chord [t0, t1] through the volume's box (in index space); false if it misses.
+  bool ClipToVolume(const Ray& ray, double& t0, double& t1) const
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      const double o = ray.Origin[a], d = ray.Direction[a];
+      if (d == 0.0)
+      {
+        if (o < 0.0 || o > this->Upper[a])
+        {
+          return false;
+        }
+        continue;
+      }
+      double ta = (0.0 - o) / d, tb = (this->Upper[a] - o) / d;
+      if (ta > tb)
+      {
+        std::swap(ta, tb);
+      }
+      t0 = std::max(t0, ta);
+      t1 = std::min(t1, tb);
+    }
+    return t1 > t0;
+  }
+
+  /**
+   * Jump across the cube of transparent leaves ahead of the ray from `leaf` (its transparent leap,
+   * MinMaxOctree::GetTransparentLeaps) to the cube's far faces; false if that is no way on.
+   */
+  bool Leap(RayWalk& w, std::size_t leaf) const
+  {
+    const int leap = w.Leaps[leaf];
+    double exit = w.End;
+    for (int a = 0; a < 3; ++a)
+    {
+      const double d = w.Whole.Direction[a];
+      if (d != 0.0)
+      {
+        const int face = d > 0.0 ? w.Leaf[a] + leap : w.Leaf[a] - leap + 1;
+        exit = std::min(exit, (face * static_cast<double>(this->LeafSize) - w.Whole.Origin[a]) / d);
+      }
+    }
+    if (!(exit > w.At))
+    {
+      return false;
+    }
+    this->StartLeaves(w, exit, w.End);
+    return true;
+  }
+
+  /// Put the leaf walk at t (inside the volume), to go on to `end`.
+  void StartLeaves(RayWalk& w, double t, double end) const
+  {
+    w.At = t;
+    w.End = end;
+    w.LeavesDone = !(t < end);
+    for (int a = 0; a < 3; ++a)
+    {
+      const double o = w.Whole.Origin[a], d = w.Whole.Direction[a];
+      const double p = std::min(std::max(o + t * d, 0.0), this->Upper[a]);
+      int at = std::min(static_cast<int>(p / this->LeafSize), this->LeafDims[a] - 1);
+      if (d < 0.0 && at > 0 && at * static_cast<double>(this->LeafSize) == p)
+      {
+        --at; // on a leaf's face, going down: in the leaf below
+      }
+      w.Leaf[a] = at;
+      if (d > 0.0)
+      {
+        w.Stride[a] = 1;
+        w.Next[a] = ((w.Leaf[a] + 1) * static_cast<double>(this->LeafSize) - o) / d;
+        w.Across[a] = this->LeafSize / d;
+      }
+      else if (d < 0.0)
+      {
+        w.Stride[a] = -1;
+        w.Next[a] = (w.Leaf[a] * static_cast<double>(this->LeafSize) - o) / d;
+        w.Across[a] = -this->LeafSize / d;
+      }
+      else
+      {
+        w.Stride[a] = 0;
+        w.Next[a] = w.Across[a] = std::numeric_limits<double>::infinity();
+      }
+    }
+  }
+
+  /**
+   * Walk the leaves to the next segment: its level and [from, to], from the entry of its first leaf
+   * that is not transparent to the exit of its last. The walk stops at the first leaf of another
+   * level (where the next segment begins). False when no leaf that is not transparent is left.
+   */
+  bool NextSegment(RayWalk& w, int& level, double& from, double& to) const
+  {
+    level = -1;
+    const int shift = NodeSteps::TransmittanceShift(w.Segment.Comp.Transmittance);
+    while (!w.LeavesDone)
+    {
+      const int axis = w.Next[0] <= w.Next[1] ? (w.Next[0] <= w.Next[2] ? 0 : 2)
+                                               : (w.Next[1] <= w.Next[2] ? 1 : 2);
+      const double exit = std::min(w.Next[axis], w.End);
+      const std::size_t leaf =
+        (static_cast<std::size_t>(w.Leaf[2]) * this->LeafDims[1] + w.Leaf[1]) * this->LeafDims[0] +
+        w.Leaf[0];
+      if (this->LeafState[leaf] != NodeState::Transparent)
+      {
+        const int at = this->Steps.LevelAt(leaf, shift);
+        if (level >= 0 && (at > level + 1 || at < level - 1))
+        {
+          return true; // this leaf begins the next segment
+        }
+        if (level < 0)
+        {
+          level = at;
+          from = w.At;
+        }
+        level = std::min(level, at); // a leaf a level apart joins the segment, at the finer step
+        to = exit;
+      }
+      else if (w.Leaps && w.Leaps[leaf] > 1 && this->Leap(w, leaf))
+      {
+        continue; // across a cube of transparent leaves
+      }
+      w.At = exit;
+      w.Leaf[axis] += w.Stride[axis];
+      w.Next[axis] += w.Across[axis];
+      w.LeavesDone =
+        !(exit < w.End) || w.Leaf[axis] < 0 || w.Leaf[axis] >= this->LeafDims[axis];
+    }
+    return level >= 0;
+  }
+
+  const NodeSteps& Steps;
+  const MinMaxOctree* Octree;
+  std::vector<LevelMarcher> Marchers; // one per step level
+  int LeafDims[3] = { 0, 0, 0 };
+  int LeafSize = 1;
+  double Upper[3] = { 0, 0, 0 };
+  const NodeState* LeafState = nullptr;
+};
+
+/**
+ * Call `march` with the marcher `settings` ask for: a NodeStepMarcher for a maximum error (with the
+ * octree, composite, point samples), else a RayMarcher at settings.Step.
+ */
+template <typename T, typename Source, typename March>
+void WithMarcher(const Source& source, const int dims[3], const TransferFunctionTable& table,
+  const MinMaxOctree* octree, const MarchSettings& settings, March&& march)
+{
+  if (settings.ErrorBound && octree && settings.Blend == BlendMode::Composite &&
+    !settings.Preintegrated)
+  {
+    march(NodeStepMarcher<T, Source>(source, dims, octree, settings));
+    return;
+  }
+  march(RayMarcher<T, Source>(source, dims, table, octree, settings));
+}
+
+} // namespace orc
+
+#endif
