@@ -75,6 +75,8 @@ public:
     int Leaf[3] = { 0, 0, 0 }, Stride[3] = { 0, 0, 0 };
     double Next[3] = { 0, 0, 0 }, Across[3] = { 0, 0, 0 };
     double At = 0, End = 0;
+    double Carry = -HUGE_VAL; // where the last segment ended: the next one starts there at the earliest,
+    bool CarryOn = false;     // or exactly (the last one ended short of its leaves)
     bool LeavesDone = true;
     const std::uint8_t* Leaps = nullptr; // the octree's transparent leaps for the ray's octant
   };
@@ -86,6 +88,8 @@ public:
     w.Marching = false;
     w.Whole = ray;
     w.LeavesDone = true;
+    w.Carry = -HUGE_VAL;
+    w.CarryOn = false;
     double t0 = ray.Start, t1 = ray.End;
     if (!this->ClipToVolume(ray, t0, t1))
     {
@@ -114,13 +118,22 @@ public:
         return false; // stopped early
       }
     }
-    int level;
+    int level, next;
     double from, to;
-    while (this->NextSegment(w, level, from, to))
+    while (this->NextSegment(w, level, next, from, to))
     {
+      // End on a whole number of steps, so that no interval of the segment is cut short: up to a
+      // step past its last leaf if the next segment is not finer (this finer step takes a little of
+      // it), else a step before (the finer one then takes what is left), or just at its last leaf's
+      // exit if it is shorter than a step.
+      const double h = this->Steps.GetStep(level), steps = (to - from) / h;
+      const bool finerNext = next >= 0 && next < level;
       Ray segment = w.Whole;
       segment.Start = from;
-      segment.End = to;
+      segment.End = !finerNext ? from + std::ceil(steps) * h
+                               : (steps >= 1.0 ? from + std::floor(steps) * h : to);
+      w.Carry = segment.End;
+      w.CarryOn = finerNext; // then the next segment takes what is left, from the end of this one
       if (this->Marchers[level].BeginSegment(segment, w.Segment, counters))
       {
         w.Marching = true;
@@ -226,13 +239,15 @@ private:
 
   /**
    * Walk the leaves to the next segment: its level and [from, to], from the entry of its first leaf
-   * that is not transparent to the exit of its last. The walk stops at the first leaf of another
-   * level (where the next segment begins). False when no leaf that is not transparent is left.
+   * that is not transparent (or where the segment before ended, if later) to the exit of its last.
+   * The walk stops at the first leaf of another level (where the next segment begins; `next` is its
+   * level, -1 if no such leaf was met). False when no leaf that is not transparent is left.
    */
-  bool NextSegment(RayWalk& w, int& level, double& from, double& to) const
+  bool NextSegment(RayWalk& w, int& level, int& next, double& from, double& to) const
   {
-    level = -1;
+    level = next = -1;
     const int shift = NodeSteps::TransmittanceShift(w.Segment.Comp.Transmittance);
+    int taken = 0;
     while (!w.LeavesDone)
     {
       const int axis = w.Next[0] <= w.Next[1] ? (w.Next[0] <= w.Next[2] ? 0 : 2)
@@ -244,14 +259,17 @@ private:
       if (this->LeafState[leaf] != NodeState::Transparent)
       {
         const int at = this->Steps.LevelAt(leaf, shift);
-        if (level >= 0 && (at > level + 1 || at < level - 1))
+        if (level >= 0 && (at > level + 1 || at < level - 1 || taken == LeavesPerSegment))
         {
+          next = at;
           return true; // this leaf begins the next segment
         }
+        ++taken;
         if (level < 0)
         {
           level = at;
-          from = w.At;
+          // The segment before may have taken a little of this leaf, or left a little of its own.
+          from = w.CarryOn ? w.Carry : std::max(w.At, w.Carry);
         }
         level = std::min(level, at); // a leaf a level apart joins the segment, at the finer step
         to = exit;
@@ -268,6 +286,13 @@ private:
     }
     return level >= 0;
   }
+
+  /**
+   * At most this many leaves that are not transparent go into one segment: the walk over the leaves
+   * then runs only a little ahead of a ray that is about to stop, and the next segment starts behind
+   * a newer transmittance (and so perhaps with longer steps).
+   */
+  static constexpr int LeavesPerSegment = 64;
 
   const NodeSteps& Steps;
   const MinMaxOctree* Octree;

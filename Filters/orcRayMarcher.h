@@ -334,7 +334,7 @@ private:
       w.K = w.C.Count;
       return true;
     }
-    if (!this->ClipToVisibleBox(w.C, w.K, w.Last))
+    if (newRay && !this->ClipToVisibleBox(w.C, w.K, w.Last)) // a segment lies in visible leaves
     {
       return false;
     }

@@ -149,12 +149,13 @@ TEST(MaximumError, TheBoundHoldsOnTheCTHeadAgainstAFloat64Reference)
   const double voxel = head->GetSpacing()[0];
   vtkSmartPointer<vtkVolumeProperty> property = orctest::CTBoneProperty();
   property->SetScalarOpacityUnitDistance(voxel);
-  const int w = 96, h = 96;
+  const int w = 160, h = 160;
   vtkSmartPointer<vtkCamera> camera = orctest::FramingCamera(head, 20, 10, 1.0);
   const std::vector<double> reference = orctest::RenderReference(head, property, camera, w, h, voxel / 8);
-  for (const double e : { 0.04, 0.01 })
+  for (const auto& [leaf, e] : { std::pair<int, double>(8, 0.04), { 8, 0.01 }, { 4, 0.04 } })
   {
     vtkSmartPointer<vtkOctreeRayCaster> caster = BoundedCaster(head, property, camera, w, h, e);
+    caster->SetLeafSize(leaf);
     const std::vector<float> image = orctest::RenderRGBA(caster);
     ASSERT_EQ(image.size(), reference.size());
     size_t within = 0, beyond = 0;
@@ -167,7 +168,7 @@ TEST(MaximumError, TheBoundHoldsOnTheCTHeadAgainstAFloat64Reference)
       worst = std::max(worst, error);
     }
     const double share = double(within) / image.size();
-    std::cout << "E " << e << ": " << 100 * share << " % within E, " << beyond << " beyond 2E, largest "
+    std::cout << "leaf " << leaf << ", E " << e << ": " << 100 * share << " % within E, " << beyond << " beyond 2E, largest "
               << worst << ", " << orctest::Statistic(caster, "Samples") << " samples\n";
     EXPECT_GE(share, 0.999);
     EXPECT_EQ(beyond, 0u);
