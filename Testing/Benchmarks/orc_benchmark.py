@@ -166,8 +166,8 @@ class Bench:
         png, stats = os.path.join(self.tmp, f"{tag}.png"), os.path.join(self.tmp, f"{tag}.json")
         command = [self.args.orc_render, volume.path, png, "--size", str(self.size), str(self.size),
                    "--transfer-function", tf_path, "--unit-distance", repr(volume.voxel),
-                   "--sample-distance", repr(step), "--repeat", str(repeats), "--stats", stats,
-                   *camera_arguments(camera), *extra]
+                   *(["--sample-distance", repr(step)] if step is not None else []),
+                   "--repeat", str(repeats), "--stats", stats, *camera_arguments(camera), *extra]
         if ranks > 1 or self.args.mpi_always:
             command = [self.args.mpiexec, "-np", str(ranks), *command]
         if pin is not None:
@@ -285,6 +285,54 @@ class Bench:
                     self.save_image((np.clip(reference[..., :3], 0, 1) * 255 + 0.5).astype(np.uint8),
                                     f"{vname}-{tname}-reference.png")
         self.results["speed_error"] = rows
+
+    def ours_float(self, volume, tf, camera, step, extra=()):
+        """ours() with the float RGBA result (premultiplied, as the reference), and its report."""
+        path = os.path.join(self.tmp, "float.vti")
+        _, report = self.ours(volume, tf, camera, step, ["--threads", str(self.threads), "--float-output", path,
+                                                         *extra])
+        reader = vtk.vtkXMLImageDataReader()
+        reader.SetFileName(path)
+        reader.Update()
+        rgba = numpy_support.vtk_to_numpy(reader.GetOutput().GetPointData().GetArray("RGBA"))
+        return rgba.reshape(self.size, self.size, 4).astype(np.float64), report
+
+    def error_bound(self):
+        """Rendering to an error bound (--max-error E) against uniform steps, errors of the float RGBA
+        (every channel, 0-1 scale) against the float64 reference: the share within E, the count beyond
+        2E, and the largest uniform step whose 99.9th percentile and maximum are no larger."""
+        errors = [0.1, 0.04] if self.quick else [0.1, 0.04, 0.02, 0.01]
+        steps = [1.0, 0.5] if self.quick else [1.0, 0.71, 0.5, 0.35, 0.25, 0.18, 0.125]
+        ref_fraction = 1 / 8 if self.quick else 1 / 32
+        rows = []
+        for vname, volume in self.volumes.items():
+            camera = front_camera(volume, self.size)
+            for tname, tf in TRANSFER_FUNCTIONS[vname].items():
+                reference = self.reference(volume, tf, camera, volume.voxel * ref_fraction)
+
+                def measure(kind, value, image, report):
+                    d = np.abs(image - reference)
+                    rgb8 = (np.clip(image[..., :3], 0, 1) * 255 + 0.5).astype(np.uint8)  # the PNG over black
+                    row = {"volume": vname, "tf": tname, "kind": kind, "value": value,
+                           "psnr": reference_renderer.errors(rgb8, reference)["psnr"],
+                           "time": summary(report["repeat_seconds"]), "samples": report["samples"],
+                           "segments": report["segments"], "rays": report["rays"],
+                           "p999": float(np.quantile(d, 0.999)), "max": float(d.max()),
+                           "rmse": float(np.sqrt(np.mean(d ** 2)))}
+                    if kind == "max_error":
+                        row["within"] = float(np.mean(d <= value))
+                        row["beyond_2e"] = int(np.sum(d > 2 * value))
+                        row["node_step_leaves"] = report.get("node_step_leaves", [])
+                    rows.append(row)
+                for fraction in steps:
+                    log(f"error bound: {vname} {tname} uniform step {fraction} voxel")
+                    image, report = self.ours_float(volume, tf, camera, volume.voxel * fraction)
+                    measure("step", fraction, image, report)
+                for e in errors:
+                    log(f"error bound: {vname} {tname} --max-error {e}")
+                    image, report = self.ours_float(volume, tf, camera, None, ["--max-error", repr(e)])
+                    measure("max_error", e, image, report)
+        self.results["error_bound"] = rows
 
     def leaf_sizes(self):
         leaves = [8, 0] if self.quick else [2, 4, 8, 16, 32, 64, 128, 0]
@@ -507,7 +555,7 @@ class Bench:
                          "first_seconds": report["render_seconds"], "warm": summary(report["orbit_seconds"])})
         self.results["camera_path"] = rows
 
-    STUDIES = ("speed_against_error", "leaf_sizes", "ranks", "cache_fractions", "orders_and_schedules",
+    STUDIES = ("speed_against_error", "error_bound", "leaf_sizes", "ranks", "cache_fractions", "orders_and_schedules",
                "worst_case", "shading", "network", "camera_path")
 
     def run(self):

@@ -133,6 +133,13 @@ def plot_speed_error(results, out):
             ax.plot([p[0] for p in pts], [p[1] for p in pts], marker=marker, label=NAMES[renderer])
             for t, psnr, step in pts:
                 ax.annotate(f"{step:g}", (t, psnr), fontsize=6, xytext=(2, 2), textcoords="offset points")
+        bounded = sorted((r["time"]["median"], r["psnr"], r["value"]) for r in results.get("error_bound", [])
+                         if r["volume"] == volume and r["tf"] == tf and r["kind"] == "max_error")
+        if bounded:
+            ax.plot([p[0] for p in bounded], [p[1] for p in bounded], marker="*", linestyle="--",
+                    label="OctreeRayCast, --max-error E")
+            for t, psnr, e in bounded:
+                ax.annotate(f"E={e:g}", (t, psnr), fontsize=6, xytext=(2, -7), textcoords="offset points")
         ax.set_xscale("log")
         ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.set_xlabel("render time, s (median)")
@@ -143,6 +150,66 @@ def plot_speed_error(results, out):
     fig.tight_layout()
     fig.savefig(os.path.join(out, "speed_error.png"), dpi=110)
     plt.close(fig)
+
+
+def same_error_step(uniform, row):
+    """The largest uniform step whose 99.9th percentile and maximum error are no larger than row's."""
+    reaching = [u for u in uniform if u["p999"] <= row["p999"] and u["max"] <= row["max"]]
+    return max(reaching, key=lambda u: u["value"]) if reaching else None
+
+
+def error_bound_section(results, out):
+    """Section 1b: --max-error E against uniform steps, the bound and whether it pays."""
+    rows = results["error_bound"]
+    md = ["## 1b. Rendering to an error bound (`--max-error E`)\n",
+          "Each octree leaf at its own step (`orc::NodeSteps`). Errors here are of the float RGBA result, "
+          "every channel on the 0–1 scale, against the same float64 reference as section 1. The bound: "
+          "99.9 % of the channels within E and none beyond 2E. It pays if it is faster than the largest "
+          "uniform step (of this caster, measured just before on the same scene) whose 99.9th percentile "
+          "and maximum error are no larger.\n"]
+    table_rows = []
+    cases = sorted({(r["volume"], r["tf"]) for r in rows})
+    for v, tf in cases:
+        uniform = [r for r in rows if r["volume"] == v and r["tf"] == tf and r["kind"] == "step"]
+        for r in sorted((r for r in rows if r["volume"] == v and r["tf"] == tf and r["kind"] == "max_error"),
+                        key=lambda r: -r["value"]):
+            holds = r["within"] >= 0.999 and r["beyond_2e"] == 0
+            peer = same_error_step(uniform, r)
+            pays = peer is not None and r["time"]["median"] < peer["time"]["median"]
+            table_rows.append([v, tf, f"{r['value']:g}", ms(r["time"]), f"{r['samples']:,}",
+                               f"{r['segments'] / max(r['rays'], 1):.2f}", f"{100 * r['within']:.3f}",
+                               r["beyond_2e"], f"{r['p999']:.4f}", f"{r['max']:.4f}", ok(holds),
+                               f"{peer['value']:g}" if peer else "none measured",
+                               ms(peer["time"]) if peer else "", f"{peer['samples']:,}" if peer else "",
+                               ok(pays)])
+    md.append(table(["volume", "tf", "E", "ms", "samples", "segments / ray", "% within E", "beyond 2E",
+                     "99.9th pct", "max", "bound holds", "same-error step", "its ms", "its samples", "pays"],
+                    table_rows))
+    uniform_rows = [[r["volume"], r["tf"], f"{r['value']:g}", ms(r["time"]), f"{r['samples']:,}",
+                     f"{r['p999']:.4f}", f"{r['max']:.4f}"] for r in rows if r["kind"] == "step"]
+    md.append("The uniform steps it is compared with (voxels):\n")
+    md.append(table(["volume", "tf", "step", "ms", "samples", "99.9th pct", "max"], uniform_rows))
+    fig, axes = plt.subplots(1, len(cases), figsize=(4.2 * len(cases), 3.6), squeeze=False)
+    for ax, (v, tf) in zip(axes[0], cases):
+        for kind, marker, label in (("step", "o", "uniform step (voxels)"), ("max_error", "*", "--max-error E")):
+            pts = sorted((r["time"]["median"], r["max"], r["value"]) for r in rows
+                         if r["volume"] == v and r["tf"] == tf and r["kind"] == kind)
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], marker=marker, label=label)
+            for t, e, value in pts:
+                ax.annotate(f"{value:g}", (t, e), fontsize=6, xytext=(2, 2), textcoords="offset points")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+        ax.set_xlabel("render time, s (median)")
+        ax.set_ylabel("largest channel error, 0–1")
+        ax.set_title(f"{v}, {tf}", fontsize=9)
+        ax.grid(True, alpha=0.3)
+    axes[0][0].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "error_bound.png"), dpi=110)
+    plt.close(fig)
+    md.append("![error bound against uniform steps](error_bound.png)\n")
+    return "\n".join(md)
 
 
 def plot_lines(path, xlabel, ylabel, series, logx=False):
@@ -203,6 +270,9 @@ def write(results, out):
                        f"{peers['gpu']['time']['median'] / r['time']['median']:.2f}"])
     md.append("Speed ratio (peer time / OctreeRayCast time, > 1: OctreeRayCast faster) at equal step:\n")
     md.append(table(["volume", "tf", "step", "FixedPoint / ours", "GPU / ours"], ratios))
+
+    if results.get("error_bound"):
+        md.append(error_bound_section(results, out))
 
     md.append("## 2. The paper's Table 1: octree leaf size\n")
     vols = sorted({r["volume"] for r in results["leaf_sizes"]})
