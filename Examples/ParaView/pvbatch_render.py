@@ -4,11 +4,12 @@
 
     PYTHONPATH=<python3-paraview>/usr/lib/python3/dist-packages \\
       pvbatch Examples/ParaView/pvbatch_render.py PLUGIN.so IN.vti OUT.png [SIZE] [--shade]
-          [--preintegrate] [--geometry SURFACES.vtp] [--gradient-opacity FUNCTION.json]
+          [--preintegrate] [--max-error E] [--geometry SURFACES.vtp] [--gradient-opacity FUNCTION.json]
     mpirun -np 2 pvbatch Examples/ParaView/pvbatch_render.py PLUGIN.so IN.vti OUT.png [SIZE]
 
 --shade lights the volume with VTK's default coefficients; --preintegrate integrates each step's
-interval whole (the filter's PreIntegration); --geometry renders opaque surfaces (any
+interval whole (the filter's PreIntegration); --max-error renders to an error bound E instead of
+at one step (the filter's MaximumError; one rank); --geometry renders opaque surfaces (any
 file ParaView reads as polygonal data) with the volume, on the filter's second input;
 --gradient-opacity sets GradientOpacityPoints from a ParaView piecewise-function JSON file (its
 "Points": |gradient|, factor, midpoint, sharpness, ...).
@@ -40,6 +41,7 @@ def take_option(name):
 
 
 geometry, gradient = take_option("--geometry"), take_option("--gradient-opacity")
+max_error = take_option("--max-error")
 if len(arguments) not in (3, 4):
     sys.exit(__doc__)
 plugin, volume, image = arguments[:3]
@@ -60,6 +62,8 @@ caster.CameraFocalPoint = [0, 0, 0]
 caster.CameraViewUp = [0, 0, 1]
 caster.Shade = 1 if "--shade" in sys.argv[1:] else 0
 caster.PreIntegration = 1 if "--preintegrate" in sys.argv[1:] else 0
+if max_error:
+    caster.MaximumError = float(max_error)
 if geometry:
     caster.Geometry = OpenDataFile(geometry)
 if gradient:

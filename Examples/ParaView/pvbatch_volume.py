@@ -5,7 +5,7 @@ own "Volume", to compare), with the CT-bone colour map, and save a screenshot.
 
     PYTHONPATH=<python3-paraview>/usr/lib/python3/dist-packages \\
       pvbatch Examples/ParaView/pvbatch_volume.py PLUGIN.so IN.vti OUT.png [SIZE] [--stock] [--azimuth A]
-          [--shade] [--preintegrate]
+          [--shade] [--preintegrate] [--max-error E]
     mpirun -np 2 pvbatch Examples/ParaView/pvbatch_volume.py PLUGIN.so IN.vti OUT.png
     mpirun -np 2 pvserver --server-port=11111 &
     pvpython Examples/ParaView/pvbatch_volume.py PLUGIN.so IN.vti OUT.png --connect localhost:11111
@@ -29,6 +29,7 @@ parser.add_argument("--stock", action="store_true", help="ParaView's own Volume 
 parser.add_argument("--azimuth", type=float, default=0.0)
 parser.add_argument("--shade", action="store_true")
 parser.add_argument("--preintegrate", action="store_true", help="the representation's OctreePreIntegration")
+parser.add_argument("--max-error", type=float, help="the representation's OctreeMaximumError")
 parser.add_argument("--connect", metavar="HOST:PORT", help="render on a pvserver (pvpython as its client)")
 args = parser.parse_args()
 if args.connect:
@@ -62,6 +63,8 @@ display.ScalarOpacityUnitDistance = 1.0
 display.Shade = 1 if args.shade else 0
 if args.preintegrate:
     display.OctreePreIntegration = 1
+if args.max_error:
+    display.OctreeMaximumError = args.max_error
 camera = view.GetActiveCamera()
 ResetCamera(view)
 camera.SetFocalPoint(*camera.GetFocalPoint())

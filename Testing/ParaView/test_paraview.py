@@ -90,6 +90,19 @@ class ParaViewPlugin(unittest.TestCase):
         flat = read_png(os.path.join(A.baselines, "cthead-ct-bone-256.png"))[..., :3]
         self.assertGreater(np.abs(image - flat).mean(), 0.05, "PreIntegration changed nothing")
 
+    def test_pvbatch_max_error_matches_the_standalone_baseline_and_refuses_two_ranks(self):
+        out = os.path.join(A.work, "pvbatch-max-error.png")
+        result = self.pvbatch(1, out, "--max-error", "0.02")
+        self.assertEqual(result.returncode, 0, result.stdout + result.stderr)
+        image = read_png(out)[..., :3]
+        diff = np.abs(image - read_png(os.path.join(A.baselines, "cthead-ct-bone-max-error-256.png"))[..., :3])
+        print(f"pvbatch, --max-error 0.02: max difference {diff.max()} from the baseline", file=sys.stderr)
+        self.assertLessEqual(diff.max(), MAX_LEVELS)
+        self.assertLessEqual((diff > 2).mean(), MAX_SHARE_OFF_BY_2)
+        result = self.pvbatch(2, os.path.join(A.work, "pvbatch-max-error-2.png"), "--max-error", "0.02")
+        self.assertNotEqual(result.returncode, 0)
+        self.assertIn("MaximumError renders on one rank only", result.stdout + result.stderr)
+
     def test_pvbatch_geometry_on_one_and_two_ranks_matches_the_standalone_baseline(self):
         baseline = read_png(os.path.join(A.baselines, "cthead-ct-bone-slab-256.png"))[..., :3]
         slab = os.path.join(A.baselines, "cthead-slab.vtp")
@@ -176,6 +189,16 @@ class ParaViewPlugin(unittest.TestCase):
         print(f"representation, preintegrated: {psnr:.1f} dB against ParaView's Volume", file=sys.stderr)
         self.assertGreaterEqual(psnr, 30.0)
         self.assertGreater(np.abs(preintegrated.astype(float) - plain).mean(), 0.05, "PreIntegration changed nothing")
+
+    def test_representation_renders_to_an_error_bound_and_still_agrees_with_paraview_volume(self):
+        _, plain = self.volume(os.path.join(A.work, "orc-plain.png"))
+        _, bounded = self.volume(os.path.join(A.work, "orc-max-error.png"), "--max-error", "0.05")
+        _, stock = self.volume(os.path.join(A.work, "stock-0.png"), "--stock")
+        mse = ((bounded.astype(float) - stock) ** 2).mean()
+        psnr = 10 * np.log10(255.0 ** 2 / max(mse, 1e-12))
+        print(f"representation, OctreeMaximumError 0.05: {psnr:.1f} dB against ParaView's Volume", file=sys.stderr)
+        self.assertGreaterEqual(psnr, 30.0)
+        self.assertGreater(np.abs(bounded.astype(float) - plain).mean(), 0.05, "OctreeMaximumError changed nothing")
 
     def test_representation_on_two_ranks_and_in_pvserver_equals_one_rank(self):
         _, one = self.volume(os.path.join(A.work, "orc-1.png"))

@@ -54,6 +54,7 @@ class OrcRender(unittest.TestCase):
         for preset, extra, suffix in (("ct-bone", (), ""), ("ct-skin-bone", (), ""),
                                       ("ct-bone", ("--shade",), "-shaded"),
                                       ("ct-bone", ("--preintegrate",), "-preintegrated"),
+                                      ("ct-bone", ("--max-error", "0.02"), "-max-error"),
                                       ("ct-bone", ("--geometry", slab), "-slab"),
                                       ("ct-bone", ("--gradient-opacity", surfaces), "-gradient")):
             name = preset + suffix
