@@ -51,22 +51,44 @@ void NodeSteps::BuildVariation(const TransferFunctionTable& table)
   {
     this->StepPrefix[i + 1] = this->StepPrefix[i] + steps[i];
   }
-  this->Steepest.assign(1, steps);
-  for (std::size_t width = 2; width <= steps.size(); width *= 2)
+  this->Steepest.Build(steps);
+  std::vector<double> extinction(n);
+  for (int i = 0; i < n; ++i)
   {
-    const std::vector<double>& finer = this->Steepest.back();
-    std::vector<double> coarser(steps.size() - width + 1);
+    extinction[i] = table.GetExtinction(i);
+  }
+  this->Densest.Build(extinction);
+}
+
+void NodeSteps::RangeMaximum::Build(const std::vector<double>& values)
+{
+  this->Levels.assign(1, values);
+  for (std::size_t width = 2; width <= values.size(); width *= 2)
+  {
+    const std::vector<double>& finer = this->Levels.back();
+    std::vector<double> coarser(values.size() - width + 1);
     for (std::size_t i = 0; i < coarser.size(); ++i)
     {
       coarser[i] = std::max(finer[i], finer[i + width / 2]);
     }
-    this->Steepest.push_back(std::move(coarser));
+    this->Levels.push_back(std::move(coarser));
   }
 }
 
-void NodeSteps::Variation(double minValue, double maxValue, double& steepest, double& total) const
+double NodeSteps::RangeMaximum::Of(int i, int j) const
 {
-  steepest = total = 0.0;
+  int k = 0;
+  while ((2 << k) <= j - i + 1)
+  {
+    ++k;
+  }
+  return std::max(this->Levels[k][i], this->Levels[k][j - (1 << k) + 1]);
+}
+
+void NodeSteps::Variation(
+  double minValue, double maxValue, double& steepest, double& total, double& densest) const
+{
+  steepest = total = densest = 0.0;
   if (!(minValue <= maxValue) || this->Entries < 2)
   {
     return; // no values (NaN only)
@@ -86,31 +108,27 @@ void NodeSteps::Variation(double minValue, double maxValue, double& steepest, do
     return;
   }
   total = this->StepPrefix[j + 1] - this->StepPrefix[i];
-  int k = 0;
-  while ((2 << k) <= j - i + 1)
-  {
-    ++k;
-  }
-  steepest = std::max(this->Steepest[k][i], this->Steepest[k][j - (1 << k) + 1]) * this->Scale;
+  steepest = this->Steepest.Of(i, j) * this->Scale;
+  densest = this->Densest.Of(i, j + 1);
 }
 
-int NodeSteps::LevelOf(double a, double b) const
+int NodeSteps::LevelOf(double a, double b, double allowed) const
 {
   if (!(a > 0.0 && b > 0.0))
   {
     return Levels - 1; // the field, or the transfer function over its values, is constant here
   }
   // The longest h with e(h) = min(a h, b) h <= Budget E (e grows with h), then the level below it.
-  const double resolved = std::sqrt(this->Allowed / a); // where a h^2 reaches the allowance
-  const double h = a * resolved <= b ? resolved : this->Allowed / b;
+  const double resolved = std::sqrt(allowed / a); // where a h^2 reaches the allowance
+  const double h = a * resolved <= b ? resolved : allowed / b;
   const double level = std::floor(2.0 * std::log2(h / this->FinestStep)); // h_m <= h
   return level < 0.0 ? 0 : (level >= Levels - 1 ? Levels - 1 : static_cast<int>(level));
 }
 
 double NodeSteps::EstimateError(double minValue, double maxValue, double slope, double h) const
 {
-  double steepest, total;
-  this->Variation(minValue, maxValue, steepest, total);
+  double steepest, total, densest;
+  this->Variation(minValue, maxValue, steepest, total, densest);
   return std::min(Kink * steepest * slope * h, 0.5 * total) * h;
 }
 
@@ -142,10 +160,10 @@ void NodeSteps::Choose(const MinMaxOctree& octree, const TransferFunctionTable& 
   const double unitRowsNorm = skew < 1e-9 ? 1.0 : std::sqrt(3.0);
   const MinMaxOctree::Level& leaves = octree.GetLevel(0);
   const std::size_t count = leaves.State.size();
+  const double crossing = octree.GetLeafSize() * 16.0 * finestStep; // a leaf's edge: K voxels
   this->LeafLevels.assign(count, 0);
   this->Coefficients.assign(2 * count, 0.0f);
   std::fill(this->LevelCounts, this->LevelCounts + Levels, 0);
-  this->Allowed = Budget * maximumError;
   for (std::size_t leaf = 0; leaf < count; ++leaf)
   {
     if (leaves.State[leaf] == NodeState::Transparent)
@@ -159,15 +177,18 @@ void NodeSteps::Choose(const MinMaxOctree& octree, const TransferFunctionTable& 
       slope += g * g;
     }
     slope = std::sqrt(slope) * unitRowsNorm;
-    double steepest, total;
-    this->Variation(leaves.Min[leaf], leaves.Max[leaf], steepest, total);
+    double steepest, total, densest;
+    this->Variation(leaves.Min[leaf], leaves.Max[leaf], steepest, total, densest);
     // Rounded up to floats: the estimate only grows.
     const auto up = [](double v) {
       return v > 0.0 ? std::nextafter(static_cast<float>(v), HUGE_VALF) : 0.0f;
     };
     this->Coefficients[2 * leaf] = up(Kink * steepest * slope);
     this->Coefficients[2 * leaf + 1] = up(0.5 * total);
-    const int level = this->LevelOf(this->Coefficients[2 * leaf], this->Coefficients[2 * leaf + 1]);
+    // Its share of E: in proportion to the most it can absorb along one leaf's edge.
+    const double absorbed = -std::expm1(-densest * crossing);
+    const int level = this->LevelOf(
+      this->Coefficients[2 * leaf], this->Coefficients[2 * leaf + 1], Budget * maximumError * absorbed);
     this->LeafLevels[leaf] = static_cast<std::uint8_t>(level);
     ++this->LevelCounts[level];
   }

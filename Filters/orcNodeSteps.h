@@ -116,7 +116,7 @@ public:
   {
     int exponent; // T in [2^(e - 1), 2^e): log2(1 / T) > -e
     std::frexp(transmittance, &exponent);
-    return exponent < 0 ? -exponent : 0;
+    return exponent < 0 ? -exponent / 2 : 0;
   }
 
   /// Leaf l's step level with `shift` levels more (TransmittanceShift).
@@ -146,9 +146,17 @@ private:
   /// The per-entry steps of the channels of f, their prefix sums and a sparse table of their maxima.
   void BuildVariation(const TransferFunctionTable& table);
   /// The level of the longest step h_m with e(h_m) = min(a h_m, b) h_m <= Budget E.
-  int LevelOf(double a, double b) const;
+  int LevelOf(double a, double b, double allowed) const;
   /// The steepest table step and the total variation over the entries that [lo, hi] can read.
-  void Variation(double minValue, double maxValue, double& steepest, double& total) const;
+  void Variation(double minValue, double maxValue, double& steepest, double& total, double& densest) const;
+
+  /// The largest of values i .. j in O(1), from a sparse table of the maxima of runs of 2^k.
+  struct RangeMaximum
+  {
+    void Build(const std::vector<double>& values);
+    double Of(int i, int j) const;
+    std::vector<std::vector<double>> Levels;
+  };
 
   std::vector<double> Differences; // 3 per leaf
   int LeafDims[3] = { 0, 0, 0 };
@@ -157,7 +165,6 @@ private:
 
   std::vector<std::uint8_t> LeafLevels;
   std::vector<float> Coefficients; // per leaf, a = sigma G / 2 and b = V / 2: e(h) = min(a h, b) h
-  double Allowed = 0.0;            // Budget E
 
   std::vector<TransferFunctionTable> Tables;
   double FinestStep = 0.0;
@@ -166,7 +173,8 @@ private:
   // The transfer function's variation: entry i's step is the largest change of a channel of f from
   // entry i to i + 1.
   std::vector<double> StepPrefix;            // Size prefix sums of the steps
-  std::vector<std::vector<double>> Steepest; // Steepest[k][i]: the largest step of i .. i + 2^k - 1
+  RangeMaximum Steepest; // of the steps
+  RangeMaximum Densest;  // of the entries' extinctions
   double Lowest = 0.0, Scale = 1.0;
   int Entries = 0;
 };
