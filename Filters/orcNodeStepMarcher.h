@@ -128,13 +128,24 @@ public:
       // exit if it is shorter than a step.
       const double h = this->Steps.GetStep(level), steps = (to - from) / h;
       const bool finerNext = next >= 0 && next < level;
-      Ray segment = w.Whole;
-      segment.Start = from;
-      segment.End = !finerNext ? from + std::ceil(steps) * h
-                               : (steps >= 1.0 ? from + std::floor(steps) * h : to);
-      w.Carry = segment.End;
+      const double end = !finerNext ? from + std::ceil(steps) * h
+                                    : (steps >= 1.0 ? from + std::floor(steps) * h : to);
+      w.Carry = end;
       w.CarryOn = finerNext; // then the next segment takes what is left, from the end of this one
-      if (this->Marchers[level].BeginSegment(segment, w.Segment, counters))
+      const LevelMarcher& marcher = this->Marchers[level];
+      bool begun;
+      if (w.Segment.C.Count == 0) // the ray's first: its chord from scratch
+      {
+        Ray segment = w.Whole;
+        segment.Start = from;
+        segment.End = end;
+        begun = marcher.BeginSegment(segment, w.Segment, counters);
+      }
+      else
+      {
+        begun = marcher.NextSegment(from, std::min(end, w.End), w.Segment);
+      }
+      if (begun)
       {
         w.Marching = true;
         w.Level = level;

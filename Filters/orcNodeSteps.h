@@ -33,18 +33,27 @@
  *
  * with kappa = 1/8 the bound at one bend, and kappa = Kink = 1/32 what the caster uses: the errors
  * measured on the CT head and chest (bone and skin transfer functions, against float64 references)
- * are about 4 times below the bound at one bend. Each leaf gets the longest step h_m with
- * e(h_m) <= Budget E, and a leaf where the field or the transfer function over its values is constant
- * (G = 0 or V = 0) the longest step there is. A segment that starts where the ray's transmittance
- * is T may err by Budget E / T, as everything it gets wrong is scaled by T: so it takes
- * floor(log2(1 / T)) levels more (TransmittanceShift).
+ * are about 4 times below the bound at one bend.
  *
- * Where it can fail (it is an estimate, not a proof): kappa is measured, not derived; errors of
- * several features along one ray add up (each behind what the ones before let through); e ignores
- * how an interval's opacity saturates (it only over-counts); and a leaf is judged by its steepest
- * cell and steepest table step together, which over-counts where they lie apart. vtkOctreeRayCaster
- * also counts the early termination (at most 1 - its opacity per channel) against E. The tests and
- * the benchmark measure the bound on real data (README).
+ * The budget. Errors add up along a ray, each scaled by the transmittance T in front of it, so a
+ * leaf's share of E is what it can absorb: a leaf may err by
+ *
+ *     Budget E A / sqrt(T),   A = 1 - exp(-tau_max K voxels)
+ *
+ * (tau_max the largest extinction its values can read, K the leaf size): scaled by T, the shares of
+ * the leaves along a ray add up to Budget E times the sum of sqrt(T) A, which is at most about 2
+ * (the integral of sqrt(T) dA from 1 to 0): with Budget = 1/2, at most E. (A share of E / T each
+ * would let a long translucent path add up its leaves' shares without end.) Each leaf gets the longest step h_m with
+ * e(h_m) <= Budget E A (a leaf where the field or the transfer function over its values is constant,
+ * G = 0 or V = 0, the longest step there is), and a segment that starts at transmittance T
+ * floor(log2(1 / T) / 2) levels more (TransmittanceShift). vtkOctreeRayCaster stops rays at opacity
+ * 1 - E/16, which leaves out at most E/16 per channel.
+ *
+ * Where it can fail (it is an estimate, not a proof): kappa is measured, not derived; e ignores how an interval's
+ * opacity saturates (it only over-counts); a leaf is judged by its steepest cell and steepest table
+ * step together (over-counting where they lie apart) and by its largest extinction (under-counting
+ * the share of a ray that grazes it, which also crosses less of it). Measured on the CT head and
+ * chest (README, benchmark section 1b).
  *
  * @sa orc::NodeStepMarcher orc::MinMaxOctree orc::TransferFunctionTable
  */
@@ -68,8 +77,7 @@ class OCTREERAYCASTFILTERS_EXPORT NodeSteps
 public:
   /// Steps from 1/16 of a voxel to 8 voxels, each sqrt(2) times the one before.
   static constexpr int Levels = 15;
-  /// The share of E that one leaf's estimate may take: the rest is for the early termination and
-  /// for features that add up along a ray.
+  /// The share of E that a leaf which can absorb everything may take (see the budget above).
   static constexpr double Budget = 0.5;
   /// kappa in e(h): the share of sigma G h^2 that a smooth feature's crossing errs by (see above).
   static constexpr double Kink = 1.0 / 32.0;
@@ -93,10 +101,10 @@ public:
 
   /**
    * Choose every leaf's step level (and the coefficients of its estimate, for LevelAt) for
-   * maximum error `maximumError`, with the octree's ranges and
-   * states, `table`'s extinctions and colours (any step: they do not depend on it), and
-   * `worldToIndex` (3 x 3, row major: the inverse of direction times spacing). `finestStep` is h_0 in world units. Transparent leaves get level 0 (they are
-   * never marched). Then tabulate the transfer function at each level's step, from `rgb` and
+   * maximum error `maximumError`, with the octree's ranges and states, `table`'s extinctions and
+   * colours (any step: they do not depend on it), and `worldToIndex` (3 x 3, row major: the inverse
+   * of direction times spacing). `finestStep` is h_0 in world units (1/16 voxel). Transparent leaves
+   * get level 0 (they are never marched). Then tabulate the transfer function at each level's step, from `rgb` and
    * `opacity` as TransferFunctionTable::Build takes them (n = table's size, over `range`).
    */
   void Choose(const MinMaxOctree& octree, const TransferFunctionTable& table,
@@ -107,10 +115,9 @@ public:
   const std::uint8_t* GetLeafLevels() const { return this->LeafLevels.data(); }
 
   /**
-   * How many levels more a segment may take where the ray's transmittance is T: what it gets wrong
-   * is scaled by T, so its leaves may err by Budget E / T, which allows at least floor(log2(1 / T))
-   * levels more (each level at most doubles e(h)). Exact arithmetic: the same on every path and
-   * thread.
+   * How many levels more a segment may take where the ray's transmittance is T: its leaves may err
+   * by their share over sqrt(T), which allows at least floor(log2(1 / T) / 2) levels more (each level
+   * at most doubles e(h)). Exact arithmetic: the same on every path and thread.
    */
   static int TransmittanceShift(double transmittance)
   {

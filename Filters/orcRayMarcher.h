@@ -307,6 +307,26 @@ public:
     return this->BeginWalk(segment, w, counters, -HUGE_VAL, false);
   }
 
+  /**
+   * BeginSegment for a later segment of the same ray, [from, to] inside the volume: the chord's
+   * terms of the ray's direction are kept from the segment before, only the samples laid out anew.
+   */
+  bool NextSegment(double from, double to, RayWalk& w) const
+  {
+    w.Comp.Next = 0;
+    w.K = 0;
+    w.RunStart = -1;
+    w.RunLength = 16;
+    w.Finished = false;
+    if (!(to > from))
+    {
+      return false;
+    }
+    this->LayOutSamples(w.C, from, to);
+    w.Last = w.C.Count - 1;
+    return true;
+  }
+
 private:
   bool BeginWalk(const Ray& ray, RayWalk& w, MarchCounters& counters, double seenFrom, bool newRay) const
   {
@@ -513,6 +533,20 @@ private:
     {
       return false;
     }
+    this->LayOutSamples(c, t0, t1);
+    c.Offset = this->Preintegrated ? 0.0 : 0.5;
+    if (this->Octree)
+    {
+      const int octant = (c.Direction[0] < 0.0 ? 1 : 0) | (c.Direction[1] < 0.0 ? 2 : 0) |
+        (c.Direction[2] < 0.0 ? 4 : 0);
+      c.Leaps = this->Octree->GetTransparentLeaps(octant);
+    }
+    return true;
+  }
+
+  /// The chord's samples over [t0, t1], t1 > t0: one step apart from t0, the last interval cut at t1.
+  void LayOutSamples(Chord& c, double t0, double t1) const
+  {
     const double step = this->Settings.Step;
     c.Enter = t0;
     c.Step = step;
@@ -526,14 +560,6 @@ private:
     c.LastFraction = std::max(0.0, std::min(1.0, (t1 - lastStart) / step));
     c.LastT = lastStart + 0.5 * c.LastFraction * step;
     c.Exit = t1;
-    c.Offset = this->Preintegrated ? 0.0 : 0.5;
-    if (this->Octree)
-    {
-      const int octant = (c.Direction[0] < 0.0 ? 1 : 0) | (c.Direction[1] < 0.0 ? 2 : 0) |
-        (c.Direction[2] < 0.0 ? 4 : 0);
-      c.Leaps = this->Octree->GetTransparentLeaps(octant);
-    }
-    return true;
   }
 
   /// Where the walk's point k is along the ray: sample k, or with preintegration interval k's front.

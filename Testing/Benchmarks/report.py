@@ -152,9 +152,9 @@ def plot_speed_error(results, out):
     plt.close(fig)
 
 
-def same_error_step(uniform, row):
-    """The largest uniform step whose 99.9th percentile and maximum error are no larger than row's."""
-    reaching = [u for u in uniform if u["p999"] <= row["p999"] and u["max"] <= row["max"]]
+def largest_step(uniform, p999, largest):
+    """The largest uniform step whose 99.9th percentile and maximum error are at most these."""
+    reaching = [u for u in uniform if u["p999"] <= p999 and u["max"] <= largest]
     return max(reaching, key=lambda u: u["value"]) if reaching else None
 
 
@@ -164,9 +164,11 @@ def error_bound_section(results, out):
     md = ["## 1b. Rendering to an error bound (`--max-error E`)\n",
           "Each octree leaf at its own step (`orc::NodeSteps`). Errors here are of the float RGBA result, "
           "every channel on the 0–1 scale, against the same float64 reference as section 1. The bound: "
-          "99.9 % of the channels within E and none beyond 2E. It pays if it is faster than the largest "
-          "uniform step (of this caster, measured just before on the same scene) whose 99.9th percentile "
-          "and maximum error are no larger.\n"]
+          "99.9 % of the channels within E and none beyond 2E. It is compared with the uniform steps of "
+          "this caster measured just before on the same scene: the largest step that meets the same bound "
+          "(99.9th percentile at most E, maximum at most 2E: what a user asking for E needs, found here "
+          "with the reference in hand), and the largest whose 99.9th percentile and maximum are no larger "
+          "than those E reached. It pays if it is faster than the first.\n"]
     table_rows = []
     cases = sorted({(r["volume"], r["tf"]) for r in rows})
     for v, tf in cases:
@@ -174,17 +176,19 @@ def error_bound_section(results, out):
         for r in sorted((r for r in rows if r["volume"] == v and r["tf"] == tf and r["kind"] == "max_error"),
                         key=lambda r: -r["value"]):
             holds = r["within"] >= 0.999 and r["beyond_2e"] == 0
-            peer = same_error_step(uniform, r)
+            peer = largest_step(uniform, r["value"], 2 * r["value"])
+            measured = largest_step(uniform, r["p999"], r["max"])
             pays = peer is not None and r["time"]["median"] < peer["time"]["median"]
             table_rows.append([v, tf, f"{r['value']:g}", ms(r["time"]), f"{r['samples']:,}",
                                f"{r['segments'] / max(r['rays'], 1):.2f}", f"{100 * r['within']:.3f}",
                                r["beyond_2e"], f"{r['p999']:.4f}", f"{r['max']:.4f}", ok(holds),
                                f"{peer['value']:g}" if peer else "none measured",
                                ms(peer["time"]) if peer else "", f"{peer['samples']:,}" if peer else "",
-                               ok(pays)])
+                               ok(pays), f"{measured['value']:g}" if measured else "none measured",
+                               ms(measured["time"]) if measured else ""])
     md.append(table(["volume", "tf", "E", "ms", "samples", "segments / ray", "% within E", "beyond 2E",
-                     "99.9th pct", "max", "bound holds", "same-error step", "its ms", "its samples", "pays"],
-                    table_rows))
+                     "99.9th pct", "max", "bound holds", "same-bound step", "its ms", "its samples", "pays",
+                     "same-error step", "its ms"], table_rows))
     uniform_rows = [[r["volume"], r["tf"], f"{r['value']:g}", ms(r["time"]), f"{r['samples']:,}",
                      f"{r['p999']:.4f}", f"{r['max']:.4f}"] for r in rows if r["kind"] == "step"]
     md.append("The uniform steps it is compared with (voxels):\n")

@@ -213,11 +213,20 @@ TEST(MaximumError, StepsFollowTheDataAndTheError)
   const auto coarsest = [&](const std::vector<double>& counts) {
     return static_cast<int>(counts.rend() - std::find_if(counts.rbegin(), counts.rend(), used)) - 1;
   };
+  const auto mean = [](const std::vector<double>& counts) {
+    double sum = 0, n = 0;
+    for (size_t l = 0; l < counts.size(); ++l)
+    {
+      sum += l * counts[l];
+      n += counts[l];
+    }
+    return sum / n;
+  };
   const std::vector<double> coarse = leaves(0.05), fine = leaves(0.005);
   ASSERT_EQ(coarse.size(), static_cast<size_t>(orc::NodeSteps::Levels));
   EXPECT_LT(finest(coarse), coarsest(coarse)); // the step's leaves finer than the ramp's
   EXPECT_LT(finest(fine), finest(coarse));     // a smaller error: shorter steps
-  EXPECT_LT(coarsest(fine), coarsest(coarse));
+  EXPECT_LT(mean(fine), mean(coarse) - 1.0);
 
   opacity->RemoveAllPoints();
   opacity->AddPoint(0, 0.2);
