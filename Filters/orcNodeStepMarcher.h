@@ -6,13 +6,15 @@
  *
  * Rendering to an error bound (orc::NodeSteps): every leaf of the octree has a step level. The walk
  * goes through the leaves the ray crosses, in order (a 3-D DDA over the leaf grid, Amanatides and
- * Woo 1987), and gathers them into segments: a segment runs from the entry of a leaf that is not
- * transparent to the exit of the last leaf of the same level before one of another level comes
- * (transparent leaves between them are taken in and skipped by the segment's own walk; transparent
- * leaves between segments are not marched at all). Each segment is marched by the RayMarcher of its
- * level, with its own samples: from the segment's start, one step apart, the last interval cut at
- * the segment's end, each sample's opacity corrected to its interval's length (the level's table),
- * composited on where the segment before left off. The segments' samples depend only on the ray and
+ * Woo 1987; cubes of transparent leaves crossed in one leap), and gathers them into segments: a
+ * segment runs from the entry of a leaf that is not transparent over the leaves whose levels lie
+ * within one of each other (at the finest of them), until a leaf of another level comes or it holds
+ * LeavesPerSegment (transparent leaves between them are taken in and skipped by the segment's own
+ * walk; transparent leaves between segments are not marched at all). The levels are the leaves'
+ * at the transmittance where the segment begins (NodeSteps::TransmittanceShift). Each segment is
+ * marched by the RayMarcher of its level, with its own samples, one step apart from the segment's
+ * start, over a whole number of steps (BeginSegment says how it ends), each sample's opacity
+ * corrected for the step (the level's table), composited on where the segment before left off. The segments' samples depend only on the ray and
  * the leaves' levels, so the image is the same for any number of threads and any schedule.
  *
  * The interface is RayMarcher's (RayWalk, Begin, Step, Finish), so MarchPixels drives either. The
@@ -122,33 +124,8 @@ public:
     double from, to;
     while (this->NextSegment(w, level, next, from, to))
     {
-      // End on a whole number of steps, so that no interval of the segment is cut short: up to a
-      // step past its last leaf if the next segment is not finer (this finer step takes a little of
-      // it), else a step before (the finer one then takes what is left), or just at its last leaf's
-      // exit if it is shorter than a step.
-      const double h = this->Steps.GetStep(level), steps = (to - from) / h;
-      const bool finerNext = next >= 0 && next < level;
-      const double end = !finerNext ? from + std::ceil(steps) * h
-                                    : (steps >= 1.0 ? from + std::floor(steps) * h : to);
-      w.Carry = end;
-      w.CarryOn = finerNext; // then the next segment takes what is left, from the end of this one
-      const LevelMarcher& marcher = this->Marchers[level];
-      bool begun;
-      if (w.Segment.C.Count == 0) // the ray's first: its chord from scratch
+      if (this->BeginSegment(w, level, next, from, to, counters))
       {
-        Ray segment = w.Whole;
-        segment.Start = from;
-        segment.End = end;
-        begun = marcher.BeginSegment(segment, w.Segment, counters);
-      }
-      else
-      {
-        begun = marcher.NextSegment(from, std::min(end, w.End), w.Segment);
-      }
-      if (begun)
-      {
-        w.Marching = true;
-        w.Level = level;
         return true;
       }
     }
@@ -162,6 +139,39 @@ public:
   }
 
 private:
+  /**
+   * Begin marching the segment [from, to] at `level` (`next`: the next segment's level, -1 if none
+   * follows). It ends on a whole number of its steps, so that no interval is cut short: up to a step
+   * past its last leaf if the next segment is not finer (this finer step takes a little of it), else
+   * a step before (the finer one then takes what is left), or at its last leaf's exit if it is
+   * shorter than a step. False if it leaves nothing to take.
+   */
+  bool BeginSegment(RayWalk& w, int level, int next, double from, double to, MarchCounters& counters) const
+  {
+    const double h = this->Steps.GetStep(level), steps = (to - from) / h;
+    const bool finerNext = next >= 0 && next < level;
+    const double end = !finerNext ? from + std::ceil(steps) * h
+                                  : (steps >= 1.0 ? from + std::floor(steps) * h : to);
+    w.Carry = end;
+    w.CarryOn = finerNext; // then the next segment takes what is left, from the end of this one
+    const LevelMarcher& marcher = this->Marchers[level];
+    bool begun;
+    if (w.Segment.C.Count == 0) // the ray's first: its chord from scratch
+    {
+      Ray segment = w.Whole;
+      segment.Start = from;
+      segment.End = end;
+      begun = marcher.BeginSegment(segment, w.Segment, counters);
+    }
+    else
+    {
+      begun = marcher.NextSegment(from, std::min(end, w.End), w.Segment);
+    }
+    w.Marching = begun;
+    w.Level = level;
+    return begun;
+  }
+
   /// The ray's chord [t0, t1] through the volume's box (in index space); false if it misses.
   bool ClipToVolume(const Ray& ray, double& t0, double& t1) const
   {

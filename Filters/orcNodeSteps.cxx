@@ -13,7 +13,7 @@ void NodeSteps::InitializeSlopes(const MinMaxOctree& octree)
   std::copy(leaves.Dims, leaves.Dims + 3, this->LeafDims);
   std::copy(octree.GetPointDimensions(), octree.GetPointDimensions() + 3, this->PointDims);
   this->LeafSize = octree.GetLeafSize();
-  this->Differences.assign(3 * leaves.State.size(), 0.0);
+  this->Differences.assign(3 * leaves.State.size(), 0.0f);
 }
 
 void NodeSteps::BuildVariation(const TransferFunctionTable& table)
@@ -125,13 +125,6 @@ int NodeSteps::LevelOf(double a, double b, double allowed) const
   return level < 0.0 ? 0 : (level >= Levels - 1 ? Levels - 1 : static_cast<int>(level));
 }
 
-double NodeSteps::EstimateError(double minValue, double maxValue, double slope, double h) const
-{
-  double steepest, total, densest;
-  this->Variation(minValue, maxValue, steepest, total, densest);
-  return std::min(Kink * steepest * slope * h, 0.5 * total) * h;
-}
-
 void NodeSteps::Choose(const MinMaxOctree& octree, const TransferFunctionTable& table,
   const double worldToIndex[9], double maximumError, double finestStep, const double range[2],
   const float* rgb, const float* opacity, double unitDistance)
@@ -162,7 +155,6 @@ void NodeSteps::Choose(const MinMaxOctree& octree, const TransferFunctionTable& 
   const std::size_t count = leaves.State.size();
   const double crossing = octree.GetLeafSize() * 16.0 * finestStep; // a leaf's edge: K voxels
   this->LeafLevels.assign(count, 0);
-  this->Coefficients.assign(2 * count, 0.0f);
   std::fill(this->LevelCounts, this->LevelCounts + Levels, 0);
   for (std::size_t leaf = 0; leaf < count; ++leaf)
   {
@@ -179,16 +171,10 @@ void NodeSteps::Choose(const MinMaxOctree& octree, const TransferFunctionTable& 
     slope = std::sqrt(slope) * unitRowsNorm;
     double steepest, total, densest;
     this->Variation(leaves.Min[leaf], leaves.Max[leaf], steepest, total, densest);
-    // Rounded up to floats: the estimate only grows.
-    const auto up = [](double v) {
-      return v > 0.0 ? std::nextafter(static_cast<float>(v), HUGE_VALF) : 0.0f;
-    };
-    this->Coefficients[2 * leaf] = up(Kink * steepest * slope);
-    this->Coefficients[2 * leaf + 1] = up(0.5 * total);
     // Its share of E: in proportion to the most it can absorb along one leaf's edge.
     const double absorbed = -std::expm1(-densest * crossing);
-    const int level = this->LevelOf(
-      this->Coefficients[2 * leaf], this->Coefficients[2 * leaf + 1], Budget * maximumError * absorbed);
+    const int level =
+      this->LevelOf(Kink * steepest * slope, 0.5 * total, Budget * maximumError * absorbed);
     this->LeafLevels[leaf] = static_cast<std::uint8_t>(level);
     ++this->LevelCounts[level];
   }

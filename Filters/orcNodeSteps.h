@@ -89,7 +89,8 @@ public:
 
   /**
    * The largest voxel difference along each axis in the leaves with z index in [leafZBegin,
-   * leafZEnd), from the whole volume (NaN differences left out). Disjoint calls may run at once.
+   * leafZEnd), from the whole volume (NaN differences left out), kept as floats rounded up (12 bytes
+   * a leaf). Disjoint calls may run at once.
    */
   template <typename T>
   void ComputeSlopes(const T* voxels, int leafZBegin, int leafZEnd);
@@ -100,12 +101,12 @@ public:
   // -- The steps: once per transfer function, error and volume matrix ------------------------------
 
   /**
-   * Choose every leaf's step level (and the coefficients of its estimate, for LevelAt) for
-   * maximum error `maximumError`, with the octree's ranges and states, `table`'s extinctions and
-   * colours (any step: they do not depend on it), and `worldToIndex` (3 x 3, row major: the inverse
-   * of direction times spacing). `finestStep` is h_0 in world units (1/16 voxel). Transparent leaves
-   * get level 0 (they are never marched). Then tabulate the transfer function at each level's step, from `rgb` and
-   * `opacity` as TransferFunctionTable::Build takes them (n = table's size, over `range`).
+   * Choose every leaf's step level at full transmittance for maximum error `maximumError`, with the
+   * octree's ranges and states, `table`'s extinctions and colours (any step: they do not depend on
+   * it), and `worldToIndex` (3 x 3, row major: the inverse of direction times spacing). `finestStep`
+   * is h_0 in world units (1/16 voxel). Transparent leaves get level 0 (they are never marched). Then
+   * tabulate the transfer function at each level's step, from `rgb` and `opacity` as
+   * TransferFunctionTable::Build takes them (n = table's size, over `range`).
    */
   void Choose(const MinMaxOctree& octree, const TransferFunctionTable& table,
     const double worldToIndex[9], double maximumError, double finestStep, const double range[2],
@@ -133,18 +134,14 @@ public:
     return level < Levels - 1 ? level : Levels - 1;
   }
 
+  /// h_m = h_0 2^(m/2).
   double GetStep(int level) const
   {
-    return this->FinestStep * static_cast<double>(1 << (level / 2)) * (level % 2 ? M_SQRT2 : 1.0);
+    constexpr double Sqrt2 = 1.4142135623730951;
+    return this->FinestStep * static_cast<double>(1 << (level / 2)) * (level % 2 ? Sqrt2 : 1.0);
   }
   double GetFinestStep() const { return this->FinestStep; }
   const TransferFunctionTable& GetTable(int level) const { return this->Tables[level]; }
-
-  /**
-   * The estimate e(h) above for a leaf of value range [minValue, maxValue] and slope bound G
-   * (scalar units per world unit), under the extinctions and colours of the last Choose().
-   */
-  double EstimateError(double minValue, double maxValue, double slope, double h) const;
 
   /// How many leaves take each level (the last Choose(), leaves that are not transparent).
   const std::int64_t* GetLevelCounts() const { return this->LevelCounts; }
@@ -152,9 +149,10 @@ public:
 private:
   /// The per-entry steps of the channels of f, their prefix sums and a sparse table of their maxima.
   void BuildVariation(const TransferFunctionTable& table);
-  /// The level of the longest step h_m with e(h_m) = min(a h_m, b) h_m <= Budget E.
+  /// The level of the longest step h_m with e(h_m) = min(a h_m, b) h_m <= allowed.
   int LevelOf(double a, double b, double allowed) const;
-  /// The steepest table step and the total variation over the entries that [lo, hi] can read.
+  /// The steepest table step (per scalar unit), the total variation and the largest extinction over
+  /// the entries that [minValue, maxValue] can read.
   void Variation(double minValue, double maxValue, double& steepest, double& total, double& densest) const;
 
   /// The largest of values i .. j in O(1), from a sparse table of the maxima of runs of 2^k.
@@ -165,13 +163,12 @@ private:
     std::vector<std::vector<double>> Levels;
   };
 
-  std::vector<double> Differences; // 3 per leaf
+  std::vector<float> Differences; // 3 per leaf
   int LeafDims[3] = { 0, 0, 0 };
   int LeafSize = 0;
   int PointDims[3] = { 0, 0, 0 };
 
   std::vector<std::uint8_t> LeafLevels;
-  std::vector<float> Coefficients; // per leaf, a = sigma G / 2 and b = V / 2: e(h) = min(a h, b) h
 
   std::vector<TransferFunctionTable> Tables;
   double FinestStep = 0.0;
@@ -226,7 +223,12 @@ void NodeSteps::ComputeSlopes(const T* voxels, int leafZBegin, int leafZEnd)
         }
         const std::size_t leaf =
           (static_cast<std::size_t>(c) * this->LeafDims[1] + b) * this->LeafDims[0] + a;
-        std::copy(g, g + 3, &this->Differences[3 * leaf]);
+        for (int axis = 0; axis < 3; ++axis)
+        {
+          // As a float, rounded up: a bound stays a bound.
+          const float d = static_cast<float>(g[axis]);
+          this->Differences[3 * leaf + axis] = d < g[axis] ? std::nextafter(d, HUGE_VALF) : d;
+        }
       }
     }
   }

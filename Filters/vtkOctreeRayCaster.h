@@ -291,16 +291,18 @@ public:
   /**
    * Render to an error bound instead of at one step: when positive, the largest error E wanted in
    * any channel of the premultiplied RGBA result (0-1 scale), which then replaces SampleDistance for
-   * the composite blend mode. Each leaf of the octree is marched at its own step, a power of two
-   * from 1/16 to 16 voxels, chosen from the leaf's value range, the field's largest voxel
+   * the composite blend mode. Each leaf of the octree is marched at its own step, from 1/16 to 8
+   * voxels in steps of sqrt(2), chosen from the leaf's value range, the field's largest voxel
    * differences in it and the transfer function's variation over that range (orc::NodeSteps:
-   * long steps through smooth or transparent parts, short ones at edges), and each run of leaves
-   * of one step is marched as a segment of its own (orc::NodeStepMarcher). The early termination
-   * counts against E: its opacity is lowered to 1 - E/4 where it is above. Default 0: off.
+   * long steps through smooth or transparent parts, short ones at edges, longer behind what has
+   * absorbed light), and each run of leaves of one step is marched as a segment of its own
+   * (orc::NodeStepMarcher). The early termination counts against E: its opacity is lowered to
+   * 1 - E/16 where it is above. Default 0: off.
    * @warning The bound is an estimate, not a proof; orc::NodeSteps says how it is derived and where
-   * it can fail, and the README what it measured on real data. It needs the octree (LeafSize > 0)
-   * and one rank, and does not combine with PreIntegration (each an error); the intensity
-   * projections use SampleDistance.
+   * it can fail, and the README what it measured on real data (it held on the CT head and chest, but
+   * a uniform step chosen with a reference to just meet the same bound was faster). It needs the
+   * octree (LeafSize > 0) and one rank, and does not combine with PreIntegration (each an error);
+   * the intensity projections use SampleDistance.
    */
   vtkSetClampMacro(MaximumError, double, 0.0, 1.0);
   vtkGetMacro(MaximumError, double);

@@ -37,5 +37,5 @@ if [ "$kind" = address ]; then
 else
   # The threaded tests: threads, pixel orders and tasks on every backend, and the shaded head on 2 threads.
   export VTK_SMP_BACKEND_IN_USE=STDThread
-  exec ctest --output-on-failure -R "ImageIndependentOfThreadsOrderAndTasks|ShadedCTHead|ProjectionsOfTheCTHead|Progress"
+  exec ctest --output-on-failure -R "ImageIndependentOfThreadsOrderAndTasks|ShadedCTHead|ProjectionsOfTheCTHead|Progress|MaximumError.SameImage"
 fi
