@@ -97,7 +97,7 @@ ray casting:
                               (preintegrated classification) instead of sampling its middle
   --max-error E               render to an error bound instead of at one step: at most about E
                               per channel (0..1 scale), each octree leaf at its own step (replaces
-                              --sample-distance for the composite blend; one rank)
+                              --sample-distance for the composite blend)
   --no-early-termination      march every ray to its end
   --termination-opacity A     stop a ray once its opacity reaches A (0.998046875)
   --threads N                 worker threads (vtkSMPTools default)

@@ -95,6 +95,16 @@ public:
   template <typename T>
   void ComputeSlopes(const T* voxels, int leafZBegin, int leafZEnd);
 
+  /**
+   * Widen the leaves' largest differences by those between the voxels of a box (inclusive voxel
+   * bounds x0, x1, y0, y1, z0, z1, stored x fastest from `voxels`), as ComputeSlopes for the whole
+   * volume. The union of boxes that hold every cell, as the ranks' own bricks do, gives every leaf
+   * its differences; those of different ranks combine by max (GetDifferences).
+   */
+  template <typename T>
+  void AccumulateSlopes(const T* voxels, const int box[6], int leafZBegin, int leafZEnd);
+  std::vector<float>& GetDifferences() { return this->Differences; }
+
   /// Leaf l's largest voxel difference along axis a (index space).
   double GetDifference(std::size_t leaf, int a) const { return this->Differences[3 * leaf + a]; }
 
@@ -186,7 +196,15 @@ private:
 template <typename T>
 void NodeSteps::ComputeSlopes(const T* voxels, int leafZBegin, int leafZEnd)
 {
-  const std::ptrdiff_t nx = this->PointDims[0], nxy = nx * this->PointDims[1];
+  const int whole[6] = { 0, this->PointDims[0] - 1, 0, this->PointDims[1] - 1, 0,
+    this->PointDims[2] - 1 };
+  this->AccumulateSlopes(voxels, whole, leafZBegin, leafZEnd);
+}
+
+template <typename T>
+void NodeSteps::AccumulateSlopes(const T* voxels, const int box[6], int leafZBegin, int leafZEnd)
+{
+  const std::ptrdiff_t nx = box[1] - box[0] + 1, nxy = nx * (box[3] - box[2] + 1);
   const int k = this->LeafSize;
   for (int c = leafZBegin; c < leafZEnd; ++c)
   {
@@ -194,26 +212,34 @@ void NodeSteps::ComputeSlopes(const T* voxels, int leafZBegin, int leafZEnd)
     {
       for (int a = 0; a < this->LeafDims[0]; ++a)
       {
-        // The leaf's voxels: its cells' corners, [lo, hi] per axis.
-        const int lo[3] = { a * k, b * k, c * k };
-        int hi[3];
+        // The leaf's voxels (its cells' corners, [lo, hi] per axis) that lie in the box.
+        const int leafLo[3] = { a * k, b * k, c * k };
+        int lo[3], hi[3];
+        bool inside = true;
         for (int axis = 0; axis < 3; ++axis)
         {
-          hi[axis] = std::min(lo[axis] + k, this->PointDims[axis] - 1);
+          lo[axis] = std::max(leafLo[axis], box[2 * axis]);
+          hi[axis] = std::min({ leafLo[axis] + k, this->PointDims[axis] - 1, box[2 * axis + 1] });
+          inside = inside && lo[axis] <= hi[axis];
+        }
+        if (!inside)
+        {
+          continue;
         }
         double g[3] = { 0.0, 0.0, 0.0 };
         for (int z = lo[2]; z <= hi[2]; ++z)
         {
           for (int y = lo[1]; y <= hi[1]; ++y)
           {
-            const T* row = voxels + z * nxy + y * nx;
+            const T* row = voxels + (z - box[4]) * nxy + (y - box[2]) * nx;
             for (int x = lo[0]; x <= hi[0]; ++x)
             {
-              const double v = static_cast<double>(row[x]);
-              // Differences to the next voxel along each axis, inside the leaf (NaN fails each test).
-              const double along[3] = { x < hi[0] ? std::fabs(static_cast<double>(row[x + 1]) - v) : 0.0,
-                y < hi[1] ? std::fabs(static_cast<double>(row[x + nx]) - v) : 0.0,
-                z < hi[2] ? std::fabs(static_cast<double>(row[x + nxy]) - v) : 0.0 };
+              const T* at = row + (x - box[0]);
+              const double v = static_cast<double>(*at);
+              // Differences to the next voxel along each axis, inside both (NaN fails each test).
+              const double along[3] = { x < hi[0] ? std::fabs(static_cast<double>(at[1]) - v) : 0.0,
+                y < hi[1] ? std::fabs(static_cast<double>(at[nx]) - v) : 0.0,
+                z < hi[2] ? std::fabs(static_cast<double>(at[nxy]) - v) : 0.0 };
               for (int axis = 0; axis < 3; ++axis)
               {
                 g[axis] = along[axis] > g[axis] ? along[axis] : g[axis];
@@ -227,7 +253,9 @@ void NodeSteps::ComputeSlopes(const T* voxels, int leafZBegin, int leafZEnd)
         {
           // As a float, rounded up: a bound stays a bound.
           const float d = static_cast<float>(g[axis]);
-          this->Differences[3 * leaf + axis] = d < g[axis] ? std::nextafter(d, HUGE_VALF) : d;
+          const float up = d < g[axis] ? std::nextafter(d, HUGE_VALF) : d;
+          float& kept = this->Differences[3 * leaf + axis];
+          kept = up > kept ? up : kept;
         }
       }
     }

@@ -25,6 +25,7 @@
 
 #include "orcBrickExchange.h"
 #include "orcBrickStore.h"
+#include "orcNodeStepMarcher.h"
 #include "orcRayMarcher.h"
 #include "orcSharedBuffer.h"
 #include "orcTaskQueue.h"
@@ -390,6 +391,23 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
   const BrickedVolume<T> faulting(lookup, in.Store.Table(), in.BrickStates, &fault);
   const RayMarcher<T, BrickedVolume<T>> marcher(prefetched, dims, table, octree, settings);
   const RayMarcher<T, BrickedVolume<T>> faultMarcher(faulting, dims, table, octree, settings);
+  // For a maximum error, each leaf at its own step (orc::NodeStepMarcher) instead.
+  std::unique_ptr<const NodeStepMarcher<T, BrickedVolume<T>>> stepped, steppedFaulting;
+  if (settings.ErrorBound && octree && settings.Blend == BlendMode::Composite && !settings.Preintegrated)
+  {
+    stepped.reset(new NodeStepMarcher<T, BrickedVolume<T>>(prefetched, dims, octree, settings));
+    steppedFaulting.reset(new NodeStepMarcher<T, BrickedVolume<T>>(faulting, dims, octree, settings));
+  }
+  const auto march = [&](bool faults, std::size_t first, std::size_t last, MarchCounters& mine) {
+    if (stepped)
+    {
+      MarchPixels(faults ? *steppedFaulting : *stepped, job, first, last, mine);
+    }
+    else
+    {
+      MarchPixels(faults ? faultMarcher : marcher, job, first, last, mine);
+    }
+  };
   const std::size_t chunk = 64; // pixels marched between two polls
 
   std::vector<std::uint8_t> pinned(bricks);
@@ -428,8 +446,7 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
         busy(RankStatistics::CpuMarchSeconds, [&] {
           vtkSMPTools::For(static_cast<vtkIdType>(first), static_cast<vtkIdType>(last), 16,
             [&](vtkIdType b, vtkIdType e) {
-              MarchPixels(marcher, job, static_cast<std::size_t>(b), static_cast<std::size_t>(e),
-                counters.Local());
+              march(false, static_cast<std::size_t>(b), static_cast<std::size_t>(e), counters.Local());
             });
         });
         exchange.Poll();
@@ -442,8 +459,7 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
       ++statistics[orc::RankStatistics::FaultedTasks];
       exchange.SetPinned(nullptr);
       busy(RankStatistics::CpuMarchSeconds, [&] {
-        MarchPixels(faultMarcher, job, job.TaskBegin(current.Task), job.TaskEnd(current.Task),
-          counters.Local());
+        march(true, job.TaskBegin(current.Task), job.TaskEnd(current.Task), counters.Local());
       });
       next = planNext();
       requested = false;

@@ -210,6 +210,24 @@ void ComputeLeafSlopes(orc::NodeSteps& steps, const orc::MinMaxOctree& octree, c
   });
 }
 
+/// The same from this rank's own bricks of the shared buffer (T is the voxels' type; the argument
+/// only names it).
+template <typename T>
+void AccumulateBrickSlopes(
+  orc::NodeSteps& steps, const orc::MinMaxOctree& octree, orc::SharedBuffer& buffer, T*)
+{
+  for (int b = 0; b < buffer.Layout.GetNumberOfBricks(); ++b)
+  {
+    if (buffer.Store.IsOwn(b))
+    {
+      int box[6];
+      buffer.Layout.VoxelBox(b, box);
+      const T* voxels = reinterpret_cast<const T*>(buffer.Store.Find(b));
+      steps.AccumulateSlopes(voxels, box, 0, octree.GetLevel(0).Dims[2]);
+    }
+  }
+}
+
 /// MarchTasksWith the marcher that `settings` ask for, over the flat volume.
 template <typename T>
 bool MarchAllTasks(vtkAlgorithm* self, const T* voxels, const int dims[3],
@@ -921,10 +939,6 @@ bool vtkOctreeRayCaster::CheckAndAgree(vtkInformationVector** inputVector, Frame
     return false;
   }
   std::string problem = this->CheckInput(frame.Input, inputVector, frame.In);
-  if (problem.empty() && frame.Ranks && this->MaximumError > 0.0 && this->BlendMode == COMPOSITE_BLEND)
-  {
-    problem = "MaximumError renders on one rank only, for now: set a SampleDistance instead.";
-  }
   if (problem.empty())
   {
     this->ExtrudeThinAxes(frame); // before the ranks agree on the dimensions: the extruded ones
@@ -1087,7 +1101,17 @@ bool vtkOctreeRayCaster::PrepareVolume(Frame& frame)
     in.Steps.InitializeSlopes(in.Octree);
     switch (setup.Scalars->GetDataType())
     {
-      vtkTemplateMacro(ComputeLeafSlopes(in.Steps, in.Octree, static_cast<const VTK_TT*>(setup.Voxels)));
+      vtkTemplateMacro(ranks
+          ? AccumulateBrickSlopes(in.Steps, in.Octree, in.Buffer, static_cast<VTK_TT*>(nullptr))
+          : ComputeLeafSlopes(in.Steps, in.Octree, static_cast<const VTK_TT*>(setup.Voxels)));
+    }
+    if (ranks)
+    {
+      // Every rank has its own bricks' differences: together, every cell's.
+      std::vector<float>& differences = in.Steps.GetDifferences();
+      const std::vector<float> mine = differences;
+      ranks->AllReduce(mine.data(), differences.data(), static_cast<vtkIdType>(mine.size()),
+        vtkCommunicator::MAX_OP);
     }
     timer->StopTimer();
     in.OctreeSeconds += timer->GetElapsedTime();

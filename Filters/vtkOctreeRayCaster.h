@@ -301,7 +301,7 @@ public:
    * @warning The bound is an estimate, not a proof; orc::NodeSteps says how it is derived and where
    * it can fail, and the README what it measured on real data (it held on the CT head and chest, but
    * a uniform step chosen with a reference to just meet the same bound was faster). It needs the
-   * octree (LeafSize > 0) and one rank, and does not combine with PreIntegration (each an error);
+   * octree (LeafSize > 0) and does not combine with PreIntegration (each an error);
    * the intensity projections use SampleDistance.
    */
   vtkSetClampMacro(MaximumError, double, 0.0, 1.0);

@@ -170,7 +170,7 @@
         <DoubleRangeDomain name="range" min="0" max="1"/>
         <Documentation>Render to an error bound instead of at one step: about the largest error per
           channel of the premultiplied RGBA (0-1 scale), each octree leaf marched at its own step, long
-          where the transfer function is smooth, short at edges (replaces SampleDistance; one rank).
+          where the transfer function is smooth, short at edges (replaces SampleDistance).
           0: off.</Documentation>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="Background" command="SetBackground" number_of_elements="3"

@@ -39,7 +39,7 @@
         command="SetMaximumError" number_of_elements="1" default_values="0">
         <DoubleRangeDomain name="range" min="0" max="1"/>
         <Documentation>Render to an error bound instead of at one step: about the largest error per
-          channel (0-1 scale), each octree leaf at its own step (one rank); 0: off.</Documentation>
+          channel (0-1 scale), each octree leaf at its own step; 0: off.</Documentation>
       </DoubleVectorProperty>
       <IntVectorProperty name="OctreeSchedule" label="Task Schedule" command="SetSchedule"
         number_of_elements="1" default_values="3">

@@ -9,7 +9,7 @@
 
 --shade lights the volume with VTK's default coefficients; --preintegrate integrates each step's
 interval whole (the filter's PreIntegration); --max-error renders to an error bound E instead of
-at one step (the filter's MaximumError; one rank); --geometry renders opaque surfaces (any
+at one step (the filter's MaximumError); --geometry renders opaque surfaces (any
 file ParaView reads as polygonal data) with the volume, on the filter's second input;
 --gradient-opacity sets GradientOpacityPoints from a ParaView piecewise-function JSON file (its
 "Points": |gradient|, factor, midpoint, sharpness, ...).

@@ -428,6 +428,32 @@ TEST(Distributed, PreintegratedRendersAreBitIdenticalToTheSerialOnes)
   property->SetShade(false);
 }
 
+TEST(Distributed, ErrorBoundedRendersAreBitIdenticalToTheSerialOnes)
+{
+  // Each leaf's step comes from its differences, which every rank finds in its own bricks and the
+  // ranks combine: the same steps, segments and samples as one rank's, so the same bits.
+  vtkSmartPointer<vtkImageData> head = orctest::ReadDataset("cthead");
+  ASSERT_TRUE(head) << "run Data/fetch_data.py first";
+  vtkSmartPointer<vtkVolumeProperty> property = orctest::CTBoneProperty();
+  for (bool shade : { false, true })
+  {
+    property->SetShade(shade);
+    for (double e : { 0.05, 0.01 })
+    {
+      SCOPED_TRACE(testing::Message() << "ranks " << NumberOfRanks() << " shade " << shade << " E " << e);
+      const auto configure = [&](vtkOctreeRayCaster* c) {
+        c->SetMaximumError(e);
+        c->SetBrickSize(24);
+      };
+      const Render serial = RenderWith(head, property, true, configure);
+      const Render distributed = RenderWith(head, property, false, configure);
+      orctest::ExpectBitIdentical(serial.RGBA, distributed.RGBA);
+      EXPECT_GT(orctest::PixelsWithOpacityAbove(serial.RGBA, 0.5f), 72 * 64 / 10);
+    }
+  }
+  property->SetShade(false);
+}
+
 /// This process's resident memory, bytes (from /proc/self/statm).
 double ResidentBytes()
 {

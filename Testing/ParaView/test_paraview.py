@@ -90,18 +90,16 @@ class ParaViewPlugin(unittest.TestCase):
         flat = read_png(os.path.join(A.baselines, "cthead-ct-bone-256.png"))[..., :3]
         self.assertGreater(np.abs(image - flat).mean(), 0.05, "PreIntegration changed nothing")
 
-    def test_pvbatch_max_error_matches_the_standalone_baseline_and_refuses_two_ranks(self):
-        out = os.path.join(A.work, "pvbatch-max-error.png")
-        result = self.pvbatch(1, out, "--max-error", "0.02")
-        self.assertEqual(result.returncode, 0, result.stdout + result.stderr)
-        image = read_png(out)[..., :3]
-        diff = np.abs(image - read_png(os.path.join(A.baselines, "cthead-ct-bone-max-error-256.png"))[..., :3])
-        print(f"pvbatch, --max-error 0.02: max difference {diff.max()} from the baseline", file=sys.stderr)
-        self.assertLessEqual(diff.max(), MAX_LEVELS)
-        self.assertLessEqual((diff > 2).mean(), MAX_SHARE_OFF_BY_2)
-        result = self.pvbatch(2, os.path.join(A.work, "pvbatch-max-error-2.png"), "--max-error", "0.02")
-        self.assertNotEqual(result.returncode, 0)
-        self.assertIn("MaximumError renders on one rank only", result.stdout + result.stderr)
+    def test_pvbatch_max_error_on_one_and_two_ranks_matches_the_standalone_baseline(self):
+        baseline = read_png(os.path.join(A.baselines, "cthead-ct-bone-max-error-256.png"))[..., :3]
+        for ranks in (1, 2):
+            out = os.path.join(A.work, f"pvbatch-max-error-{ranks}.png")
+            result = self.pvbatch(ranks, out, "--max-error", "0.02")
+            self.assertEqual(result.returncode, 0, result.stdout + result.stderr)
+            diff = np.abs(read_png(out)[..., :3] - baseline)
+            print(f"pvbatch, --max-error 0.02, {ranks} rank(s): max difference {diff.max()}", file=sys.stderr)
+            self.assertLessEqual(diff.max(), MAX_LEVELS)
+            self.assertLessEqual((diff > 2).mean(), MAX_SHARE_OFF_BY_2)
 
     def test_pvbatch_geometry_on_one_and_two_ranks_matches_the_standalone_baseline(self):
         baseline = read_png(os.path.join(A.baselines, "cthead-ct-bone-slab-256.png"))[..., :3]
