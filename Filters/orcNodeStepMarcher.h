@@ -324,16 +324,19 @@ private:
   const NodeState* LeafState = nullptr;
 };
 
-/**
- * Call `march` with the marcher `settings` ask for: a NodeStepMarcher for a maximum error (with the
- * octree, composite, point samples), else a RayMarcher at settings.Step.
- */
+/// Whether `settings` ask for a NodeStepMarcher: a maximum error, the octree, composite, point samples.
+inline bool MarchesByNodeSteps(const MarchSettings& settings, const MinMaxOctree* octree)
+{
+  return settings.ErrorBound && octree && settings.Blend == BlendMode::Composite &&
+    !settings.Preintegrated;
+}
+
+/// Call `march` with the marcher `settings` ask for: a NodeStepMarcher, else a RayMarcher.
 template <typename T, typename Source, typename March>
 void WithMarcher(const Source& source, const int dims[3], const TransferFunctionTable& table,
   const MinMaxOctree* octree, const MarchSettings& settings, March&& march)
 {
-  if (settings.ErrorBound && octree && settings.Blend == BlendMode::Composite &&
-    !settings.Preintegrated)
+  if (MarchesByNodeSteps(settings, octree))
   {
     march(NodeStepMarcher<T, Source>(source, dims, octree, settings));
     return;

@@ -393,7 +393,7 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
   const RayMarcher<T, BrickedVolume<T>> faultMarcher(faulting, dims, table, octree, settings);
   // For a maximum error, each leaf at its own step (orc::NodeStepMarcher) instead.
   std::unique_ptr<const NodeStepMarcher<T, BrickedVolume<T>>> stepped, steppedFaulting;
-  if (settings.ErrorBound && octree && settings.Blend == BlendMode::Composite && !settings.Preintegrated)
+  if (MarchesByNodeSteps(settings, octree))
   {
     stepped.reset(new NodeStepMarcher<T, BrickedVolume<T>>(prefetched, dims, octree, settings));
     steppedFaulting.reset(new NodeStepMarcher<T, BrickedVolume<T>>(faulting, dims, octree, settings));
