@@ -14,8 +14,9 @@
  * at the transmittance where the segment begins (NodeSteps::TransmittanceShift). Each segment is
  * marched by the RayMarcher of its level, with its own samples, one step apart from the segment's
  * start, over a whole number of steps (BeginSegment says how it ends), each sample's opacity
- * corrected for the step (the level's table), composited on where the segment before left off. The segments' samples depend only on the ray and
- * the leaves' levels, so the image is the same for any number of threads and any schedule.
+ * corrected for the step (the level's table), composited on where the segment before left off.
+ * The segments' samples depend only on the ray, the leaves' levels and the transmittance, so the
+ * image is the same for any number of threads, ranks and any schedule.
  *
  * The interface is RayMarcher's (RayWalk, Begin, Step, Finish), so MarchPixels drives either. The
  * march is the composite blend with point samples; the octree is needed (its leaves carry the steps).
@@ -92,15 +93,13 @@ public:
     w.LeavesDone = true;
     w.Carry = -HUGE_VAL;
     w.CarryOn = false;
-    double t0 = ray.Start, t1 = ray.End;
-    if (!this->ClipToVolume(ray, t0, t1))
+    double t0 = ray.Start, t1 = ray.End, inverse[3];
+    if (!ClipRayToVolume(ray, this->Upper, t0, t1, inverse)) // as the segments' chords are clipped
     {
       return false;
     }
     ++counters.Rays;
-    const int octant = (ray.Direction[0] < 0.0 ? 1 : 0) | (ray.Direction[1] < 0.0 ? 2 : 0) |
-      (ray.Direction[2] < 0.0 ? 4 : 0);
-    w.Leaps = this->Octree->GetTransparentLeaps(octant);
+    w.Leaps = this->Octree->GetTransparentLeaps(OctantOf(ray.Direction));
     this->StartLeaves(w, std::max(t0, seenFrom), t1);
     return this->Step(w, counters);
   }
@@ -170,31 +169,6 @@ private:
     w.Marching = begun;
     w.Level = level;
     return begun;
-  }
-
-  /// The ray's chord [t0, t1] through the volume's box (in index space); false if it misses.
-  bool ClipToVolume(const Ray& ray, double& t0, double& t1) const
-  {
-    for (int a = 0; a < 3; ++a)
-    {
-      const double o = ray.Origin[a], d = ray.Direction[a];
-      if (d == 0.0)
-      {
-        if (o < 0.0 || o > this->Upper[a])
-        {
-          return false;
-        }
-        continue;
-      }
-      double ta = (0.0 - o) / d, tb = (this->Upper[a] - o) / d;
-      if (ta > tb)
-      {
-        std::swap(ta, tb);
-      }
-      t0 = std::max(t0, ta);
-      t1 = std::min(t1, tb);
-    }
-    return t1 > t0;
   }
 
   /**

@@ -184,6 +184,43 @@ struct IsBrickedSource<Source, std::void_t<decltype(Source::IsBricked)>>
 {
 };
 
+/**
+ * Narrow [t0, t1] to the ray's chord through the volume's box [0, upper] (index space), and give the
+ * inverse of its direction (infinite along an axis it does not move on); false if it misses.
+ */
+inline bool ClipRayToVolume(
+  const Ray& ray, const double upper[3], double& t0, double& t1, double inverse[3])
+{
+  for (int k = 0; k < 3; ++k)
+  {
+    const double o = ray.Origin[k], d = ray.Direction[k];
+    inverse[k] = 1.0 / d;
+    if (d == 0.0)
+    {
+      if (o < 0.0 || o > upper[k])
+      {
+        return false;
+      }
+      continue;
+    }
+    double ta = (0.0 - o) * inverse[k];
+    double tb = (upper[k] - o) * inverse[k];
+    if (ta > tb)
+    {
+      std::swap(ta, tb);
+    }
+    t0 = ta > t0 ? ta : t0;
+    t1 = tb < t1 ? tb : t1;
+  }
+  return t1 > t0;
+}
+
+/// The octant of a direction, as MinMaxOctree::GetTransparentLeaps numbers them.
+inline int OctantOf(const double direction[3])
+{
+  return (direction[0] < 0.0 ? 1 : 0) | (direction[1] < 0.0 ? 2 : 0) | (direction[2] < 0.0 ? 4 : 0);
+}
+
 template <typename T, typename Source = FlatVolume<T>>
 class RayMarcher
 {
@@ -505,31 +542,10 @@ private:
 
   bool SetUpChord(const Ray& ray, Chord& c) const
   {
+    std::copy(ray.Origin, ray.Origin + 3, c.Origin);
+    std::copy(ray.Direction, ray.Direction + 3, c.Direction);
     double t0 = ray.Start, t1 = ray.End;
-    for (int k = 0; k < 3; ++k)
-    {
-      const double o = ray.Origin[k], d = ray.Direction[k];
-      c.Origin[k] = o;
-      c.Direction[k] = d;
-      c.Inverse[k] = 1.0 / d;
-      if (d == 0.0)
-      {
-        if (o < 0.0 || o > this->Upper[k])
-        {
-          return false;
-        }
-        continue;
-      }
-      double ta = (0.0 - o) * c.Inverse[k];
-      double tb = (this->Upper[k] - o) * c.Inverse[k];
-      if (ta > tb)
-      {
-        std::swap(ta, tb);
-      }
-      t0 = ta > t0 ? ta : t0;
-      t1 = tb < t1 ? tb : t1;
-    }
-    if (!(t1 > t0))
+    if (!ClipRayToVolume(ray, this->Upper, t0, t1, c.Inverse))
     {
       return false;
     }
@@ -537,9 +553,7 @@ private:
     c.Offset = this->Preintegrated ? 0.0 : 0.5;
     if (this->Octree)
     {
-      const int octant = (c.Direction[0] < 0.0 ? 1 : 0) | (c.Direction[1] < 0.0 ? 2 : 0) |
-        (c.Direction[2] < 0.0 ? 4 : 0);
-      c.Leaps = this->Octree->GetTransparentLeaps(octant);
+      c.Leaps = this->Octree->GetTransparentLeaps(OctantOf(c.Direction));
     }
     return true;
   }

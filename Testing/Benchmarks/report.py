@@ -140,15 +140,24 @@ def plot_speed_error(results, out):
                     label="OctreeRayCast, --max-error E")
             for t, psnr, e in bounded:
                 ax.annotate(f"E={e:g}", (t, psnr), fontsize=6, xytext=(2, -7), textcoords="offset points")
-        ax.set_xscale("log")
-        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
-        ax.set_xlabel("render time, s (median)")
-        ax.set_ylabel("PSNR against float64 reference, dB")
-        ax.set_title(f"{volume}, {tf}", fontsize=9)
-        ax.grid(True, alpha=0.3)
+        time_axes(ax, "PSNR against float64 reference, dB", f"{volume}, {tf}")
+    save_panels(fig, axes, os.path.join(out, "speed_error.png"))
+
+
+def time_axes(ax, ylabel, title):
+    """One panel of a speed plot: median render time on a log axis, against `ylabel`."""
+    ax.set_xscale("log")
+    ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+    ax.set_xlabel("render time, s (median)")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=9)
+    ax.grid(True, alpha=0.3)
+
+
+def save_panels(fig, axes, path):
     axes[0][0].legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(os.path.join(out, "speed_error.png"), dpi=110)
+    fig.savefig(path, dpi=110)
     plt.close(fig)
 
 
@@ -201,17 +210,9 @@ def error_bound_section(results, out):
             ax.plot([p[0] for p in pts], [p[1] for p in pts], marker=marker, label=label)
             for t, e, value in pts:
                 ax.annotate(f"{value:g}", (t, e), fontsize=6, xytext=(2, 2), textcoords="offset points")
-        ax.set_xscale("log")
+        time_axes(ax, "largest channel error, 0–1", f"{v}, {tf}")
         ax.set_yscale("log")
-        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
-        ax.set_xlabel("render time, s (median)")
-        ax.set_ylabel("largest channel error, 0–1")
-        ax.set_title(f"{v}, {tf}", fontsize=9)
-        ax.grid(True, alpha=0.3)
-    axes[0][0].legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "error_bound.png"), dpi=110)
-    plt.close(fig)
+    save_panels(fig, axes, os.path.join(out, "error_bound.png"))
     md.append("![error bound against uniform steps](error_bound.png)\n")
     return "\n".join(md)
 

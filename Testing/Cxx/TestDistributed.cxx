@@ -96,6 +96,16 @@ Render RenderWith(vtkImageData* volume, vtkVolumeProperty* property, bool serial
   return r;
 }
 
+/// Render serially and on all ranks with the same settings, expect the same bits; the serial render.
+Render ExpectDistributedIsSerial(vtkImageData* volume, vtkVolumeProperty* property,
+  const std::function<void(vtkOctreeRayCaster*)>& configure)
+{
+  Render serial = RenderWith(volume, property, true, configure);
+  const Render distributed = RenderWith(volume, property, false, configure);
+  orctest::ExpectBitIdentical(serial.RGBA, distributed.RGBA);
+  return serial;
+}
+
 /// As RenderWith on all ranks, from a reader of `path`: each rank's pipeline reads only its piece.
 Render RenderPieces(const std::string& path, vtkVolumeProperty* property, int brick)
 {
@@ -392,9 +402,7 @@ TEST(Distributed, IntensityProjectionsAreBitIdenticalToTheSerialOnes)
       c->SetBlendMode(mode);
       c->SetBrickSize(24);
     };
-    const Render serial = RenderWith(head, property, true, configure);
-    const Render distributed = RenderWith(head, property, false, configure);
-    orctest::ExpectBitIdentical(serial.RGBA, distributed.RGBA);
+    ExpectDistributedIsSerial(head, property, configure);
   }
 }
 
@@ -419,9 +427,7 @@ TEST(Distributed, PreintegratedRendersAreBitIdenticalToTheSerialOnes)
           c->SetSampleDistance(step);
         }
       };
-      const Render serial = RenderWith(head, property, true, configure);
-      const Render distributed = RenderWith(head, property, false, configure);
-      orctest::ExpectBitIdentical(serial.RGBA, distributed.RGBA);
+      const Render serial = ExpectDistributedIsSerial(head, property, configure);
       EXPECT_GT(orctest::PixelsWithOpacityAbove(serial.RGBA, 0.5f), 72 * 64 / 10);
     }
   }
@@ -445,9 +451,7 @@ TEST(Distributed, ErrorBoundedRendersAreBitIdenticalToTheSerialOnes)
         c->SetMaximumError(e);
         c->SetBrickSize(24);
       };
-      const Render serial = RenderWith(head, property, true, configure);
-      const Render distributed = RenderWith(head, property, false, configure);
-      orctest::ExpectBitIdentical(serial.RGBA, distributed.RGBA);
+      const Render serial = ExpectDistributedIsSerial(head, property, configure);
       EXPECT_GT(orctest::PixelsWithOpacityAbove(serial.RGBA, 0.5f), 72 * 64 / 10);
     }
   }

@@ -178,25 +178,24 @@ class ParaViewPlugin(unittest.TestCase):
             pictures[azimuth] = ours
         self.assertGreater(np.abs(pictures["0"] - pictures["30"]).mean(), 1.0, "turning changed nothing")
 
-    def test_representation_preintegrates_and_still_agrees_with_paraview_volume(self):
+    def assert_setting_changes_and_agrees_with_paraview_volume(self, setting, name, *extra):
+        """The representation with `extra` options differs from without and stays 30 dB from ParaView's Volume."""
         _, plain = self.volume(os.path.join(A.work, "orc-plain.png"))
-        log, preintegrated = self.volume(os.path.join(A.work, "orc-preintegrated.png"), "--preintegrate")
+        _, changed = self.volume(os.path.join(A.work, f"orc-{name}.png"), *extra)
         _, stock = self.volume(os.path.join(A.work, "stock-0.png"), "--stock")
-        mse = ((preintegrated.astype(float) - stock) ** 2).mean()
+        mse = ((changed.astype(float) - stock) ** 2).mean()
         psnr = 10 * np.log10(255.0 ** 2 / max(mse, 1e-12))
-        print(f"representation, preintegrated: {psnr:.1f} dB against ParaView's Volume", file=sys.stderr)
+        print(f"representation, {name}: {psnr:.1f} dB against ParaView's Volume", file=sys.stderr)
         self.assertGreaterEqual(psnr, 30.0)
-        self.assertGreater(np.abs(preintegrated.astype(float) - plain).mean(), 0.05, "PreIntegration changed nothing")
+        self.assertGreater(np.abs(changed.astype(float) - plain).mean(), 0.05, f"{setting} changed nothing")
+
+    def test_representation_preintegrates_and_still_agrees_with_paraview_volume(self):
+        self.assert_setting_changes_and_agrees_with_paraview_volume("PreIntegration", "preintegrated",
+                                                                   "--preintegrate")
 
     def test_representation_renders_to_an_error_bound_and_still_agrees_with_paraview_volume(self):
-        _, plain = self.volume(os.path.join(A.work, "orc-plain.png"))
-        _, bounded = self.volume(os.path.join(A.work, "orc-max-error.png"), "--max-error", "0.05")
-        _, stock = self.volume(os.path.join(A.work, "stock-0.png"), "--stock")
-        mse = ((bounded.astype(float) - stock) ** 2).mean()
-        psnr = 10 * np.log10(255.0 ** 2 / max(mse, 1e-12))
-        print(f"representation, OctreeMaximumError 0.05: {psnr:.1f} dB against ParaView's Volume", file=sys.stderr)
-        self.assertGreaterEqual(psnr, 30.0)
-        self.assertGreater(np.abs(bounded.astype(float) - plain).mean(), 0.05, "OctreeMaximumError changed nothing")
+        self.assert_setting_changes_and_agrees_with_paraview_volume("OctreeMaximumError", "max-error",
+                                                                   "--max-error", "0.05")
 
     def test_representation_on_two_ranks_and_in_pvserver_equals_one_rank(self):
         _, one = self.volume(os.path.join(A.work, "orc-1.png"))
