@@ -3,16 +3,15 @@
 #include "vtkOctreeRayCaster.h"
 
 #include "orcHilbertCurve.h"
+#include "orcMarchTasks.h"
 #include "orcMinMaxOctree.h"
 #include "orcRayCamera.h"
-#include "orcNodeStepMarcher.h"
 #include "orcNodeSteps.h"
 #include "orcRayMarcher.h"
 #include "orcSceneGeometry.h"
 #include "orcTransferFunctionTable.h"
 #include "orcBrickExchange.h"
 #include "orcBrickStore.h"
-#include "orcRankLoop.h"
 #include "orcSharedBuffer.h"
 #include "orcTaskQueue.h"
 
@@ -145,62 +144,6 @@ void ComputeOctreeLeaves(orc::MinMaxOctree& octree, const T* voxels, bool gradie
   });
 }
 
-/**
- * March every task, on this rank's threads, in parallel loops whose workers take tasks from one
- * counter, so that no thread waits for another until a loop ends. With no progress observer there is
- * one loop. With one, the tasks go in 20 loops, between which the calling thread reports progress and
- * honours an abort (a worker on the calling thread is not guaranteed by every SMP backend, so the
- * reports cannot come from inside a loop). On one thread, the tasks are marched here. Returns true if
- * the render was aborted. `marcher` is an orc::RayMarcher or an orc::NodeStepMarcher.
- */
-template <typename Marcher>
-bool MarchTasksWith(vtkAlgorithm* self, const Marcher& marcher, const orc::PixelJob& job,
-  vtkSMPThreadLocal<orc::MarchCounters>& counters)
-{
-  const std::int64_t tasks = job.NumberOfTasks();
-  std::atomic<std::int64_t> next{ 0 };
-  std::int64_t end = 0; // the current loop's tasks: next .. end - 1
-  const auto work = [&]() {
-    orc::MarchCounters& mine = counters.Local();
-    for (std::int64_t task = next++; task < end; task = next++)
-    {
-      orc::MarchPixels(marcher, job, job.TaskBegin(task), job.TaskEnd(task), mine);
-    }
-  };
-  const int threads = vtkSMPTools::GetEstimatedNumberOfThreads();
-  const std::int64_t loops =
-    self->HasObserver(vtkCommand::ProgressEvent) ? std::min<std::int64_t>(tasks, 20) : 1;
-  bool aborted = false;
-  for (std::int64_t loop = 0; loop < loops && !aborted; ++loop)
-  {
-    next = loop * tasks / loops;
-    end = (loop + 1) * tasks / loops;
-    if (threads <= 1)
-    {
-      work(); // here, not on a pool thread: "one thread" means this one
-    }
-    else
-    {
-      vtkSMPTools::For(0, threads, 1, [&](vtkIdType, vtkIdType) { work(); });
-    }
-    if (loop + 1 < loops)
-    {
-      self->UpdateProgress(static_cast<double>(end) / tasks);
-      aborted = self->GetAbortExecute() != 0;
-    }
-  }
-  if (aborted)
-  {
-    // The loops that ran marched every task up to `end`; the pixels of the others stay transparent.
-    const float empty[4] = { 0, 0, 0, 0 };
-    for (std::size_t p = job.TaskBegin(end); p < job.Pixels; ++p)
-    {
-      job.Write(job.Order[p], empty);
-    }
-  }
-  return aborted;
-}
-
 /// The leaves' largest voxel differences (orc::NodeSteps), slabs of leaves in parallel.
 template <typename T>
 void ComputeLeafSlopes(orc::NodeSteps& steps, const orc::MinMaxOctree& octree, const T* voxels)
@@ -226,21 +169,6 @@ void AccumulateBrickSlopes(
       steps.AccumulateSlopes(voxels, box, 0, octree.GetLevel(0).Dims[2]);
     }
   }
-}
-
-/// MarchTasksWith the marcher that `settings` ask for, over the flat volume.
-template <typename T>
-bool MarchAllTasks(vtkAlgorithm* self, const T* voxels, const int dims[3],
-  const orc::TransferFunctionTable& table, const orc::MinMaxOctree* octree,
-  const orc::MarchSettings& settings, const orc::PixelJob& job,
-  vtkSMPThreadLocal<orc::MarchCounters>& counters)
-{
-  const orc::FlatVolume<T> volume(voxels, dims);
-  bool aborted = false;
-  orc::WithMarcher<T>(volume, dims, table, octree, settings, [&](const auto& marcher) {
-    aborted = MarchTasksWith(self, marcher, job, counters);
-  });
-  return aborted;
 }
 
 /// Whether the property's gradient opacity applies: one was set and it is not disabled.
@@ -1317,13 +1245,9 @@ bool vtkOctreeRayCaster::MarchFrame(Frame& frame)
   frame.MarchTimer->StartTimer();
   switch (setup.Scalars->GetDataType())
   {
-    vtkTemplateMacro(if (ranks) {
-      problem = orc::RunRankLoop<VTK_TT>(this, ranks, in.Buffer, in.Table, octree, dims, frame.Settings,
-        frame.Job, frame.Counters, static_cast<orc::Schedule>(this->Schedule), frame.Mine);
-    } else {
-      aborted = MarchAllTasks(this, static_cast<const VTK_TT*>(setup.Voxels), dims, in.Table,
-        octree, frame.Settings, frame.Job, frame.Counters);
-    });
+    vtkTemplateMacro(problem = orc::MarchTasks(this, ranks, in.Buffer, static_cast<const VTK_TT*>(setup.Voxels),
+      dims, in.Table, octree, frame.Settings, frame.Job, frame.Counters,
+      static_cast<orc::Schedule>(this->Schedule), frame.Mine, aborted));
   }
   frame.MarchTimer->StopTimer();
   if (ranks)

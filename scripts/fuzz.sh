@@ -16,11 +16,13 @@ targets=${2:-fuzz_exchange_message fuzz_transfer_function_file fuzz_preset}
 "$here/scripts/setup.sh" --fuzz >/dev/null # packages (clang, libFuzzer) and the standard tree
 tree=${FUZZ_BUILD_DIR:-$here/build-fuzz}
 # The project's code is instrumented for coverage and the sanitizers; each target adds libFuzzer's main.
+# No fuzzed input reaches the SIMD classifier, so only its emulated instruction set is compiled.
 flags="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
 if [ ! -f "$tree/build.ninja" ]; then
   cmake -S "$here" -B "$tree" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
     -DOCTREERAYCAST_WRAP_PYTHON=OFF -DBUILD_TESTING=OFF -DOCTREERAYCAST_FUZZ=ON \
+    -DOCTREERAYCAST_DISABLED_SIMD_TARGETS="HWY_AVX3_DL|HWY_AVX3|HWY_AVX2|HWY_SSE4|HWY_SSSE3" \
     -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_C_FLAGS="$flags" \
     -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" >/dev/null
 fi

@@ -21,7 +21,11 @@ case $kind in
 esac
 tree=${SANITIZE_BUILD_DIR:-$here/build-$kind}
 if [ ! -f "$tree/build.ninja" ]; then
+  # One SIMD instruction set besides the emulated one: the classifier's lanes are checked on AVX-512 (on
+  # a CPU without it, on the emulated set), and the build takes minutes less. scripts/test.sh's tree
+  # holds every set to the same image.
   cmake -S "$here" -B "$tree" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DOCTREERAYCAST_WRAP_PYTHON=OFF \
+    -DOCTREERAYCAST_DISABLED_SIMD_TARGETS="HWY_AVX2|HWY_SSE4|HWY_SSSE3" \
     -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_C_FLAGS="$flags" \
     -DCMAKE_EXE_LINKER_FLAGS="$flags" -DCMAKE_SHARED_LINKER_FLAGS="$flags" >/dev/null
 fi
