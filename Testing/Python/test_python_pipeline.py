@@ -97,6 +97,45 @@ class PythonPipeline(unittest.TestCase):
         mapper.GetCaster().SetMaximumError(0.02)  # the mapper renders with its caster's settings
         self.assertEqual(mapper.GetCaster().GetMaximumError(), 0.02)
 
+    def test_shading_gradient_opacity_blend_modes_and_geometry_from_python(self):
+        from vtkmodules.vtkFiltersSources import vtkSphereSource
+        rgba = lambda c: numpy_support.vtk_to_numpy(c.GetOutput().GetPointData().GetArray("RGBA"))
+        flat = rgba(self.render(LeafSize=4))
+        # Each setting changes the image, and the octree still changes no bit of it.
+        self.prop.ShadeOn()
+        shaded = rgba(self.render(LeafSize=4))
+        self.assertGreater(abs(shaded - flat).max(), 1e-3)
+        self.assertTrue((shaded == rgba(self.render(LeafSize=0))).all())
+        gradient = vtkPiecewiseFunction()
+        gradient.AddPoint(0.0, 0.0)
+        gradient.AddPoint(20.0, 1.0)
+        self.prop.SetGradientOpacity(gradient)
+        edges = rgba(self.render(LeafSize=4))
+        self.assertGreater(abs(edges - shaded).max(), 1e-3)
+        self.assertTrue((edges == rgba(self.render(LeafSize=0))).all())
+        self.prop = wavelet_property()
+        mip = self.render(LeafSize=4, BlendMode=vtkOctreeRayCaster.MAXIMUM_INTENSITY_BLEND)
+        self.assertGreater(abs(rgba(mip) - flat).max(), 1e-3)
+        self.assertTrue((rgba(mip) == rgba(self.render(
+            LeafSize=0, BlendMode=vtkOctreeRayCaster.MAXIMUM_INTENSITY_BLEND))).all())
+        # An opaque white sphere in the middle of the wavelet: the middle pixel is opaque, a corner not.
+        sphere = vtkSphereSource()
+        sphere.SetRadius(4.0)
+        sphere.SetThetaResolution(32)
+        sphere.SetPhiResolution(32)
+        caster = vtkOctreeRayCaster()
+        caster.SetInputConnection(self.source.GetOutputPort())
+        caster.SetGeometryConnection(sphere.GetOutputPort())
+        caster.SetVolumeProperty(self.prop)
+        caster.SetImageSize(90, 70)
+        caster.FloatOutputOn()
+        caster.Update()
+        with_sphere = rgba(caster).reshape(70, 90, 4)
+        self.assertLess(flat.reshape(70, 90, 4)[35, 45, 3], 0.99)
+        self.assertEqual(with_sphere[35, 45, 3], 1.0)
+        self.assertEqual(with_sphere[0, 0, 3], 0.0)
+        self.assertGreater(caster.GetOutput().GetFieldData().GetArray("GeometryTriangles").GetTuple1(0), 0)
+
     def test_error_reaches_python(self):
         caster = vtkOctreeRayCaster()
         caster.SetInputConnection(self.source.GetOutputPort())
