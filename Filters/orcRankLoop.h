@@ -69,6 +69,7 @@ public:
     }
     this->BricksX = bricks[0];
     this->BricksXY = bricks[0] * bricks[1];
+    this->Size = size;
     const int n = layout.GetNumberOfBricks();
     this->Strides.resize(2 * static_cast<std::size_t>(n));
     this->Voxels.resize(n);
@@ -86,6 +87,15 @@ public:
   {
     return this->BrickOf[2][cell[2]] * this->BricksXY + this->BrickOf[1][cell[1]] * this->BricksX +
       this->BrickOf[0][cell[0]];
+  }
+  /// The cells of the brick that holds `cell`: [lo, hi) per axis (hi may pass the volume's last cell).
+  void Cells(const int cell[3], int lo[3], int hi[3]) const
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      lo[a] = this->BrickOf[a][cell[a]] * this->Size;
+      hi[a] = lo[a] + this->Size;
+    }
   }
   /// Offset of the cell's corner voxel in its brick, and the brick's row and slice strides.
   std::ptrdiff_t Offset(int brick, const int cell[3], std::ptrdiff_t& row, std::ptrdiff_t& slice) const
@@ -107,7 +117,7 @@ public:
 private:
   std::vector<int> BrickOf[3], Local[3];
   std::vector<std::ptrdiff_t> Strides, Voxels;
-  int BricksX = 0, BricksXY = 0;
+  int BricksX = 0, BricksXY = 0, Size = 0;
 };
 
 /// The voxels as bricks: a rank's own bricks and its cache. Used as a RayMarcher source.
@@ -140,6 +150,8 @@ public:
 
   /// Which brick holds a cell.
   int BrickOf(const int cell[3]) const { return this->Lookup.Brick(cell); }
+  /// The cells of the brick that holds a cell: [lo, hi) per axis.
+  void BrickCells(const int cell[3], int lo[3], int hi[3]) const { this->Lookup.Cells(cell, lo, hi); }
 
   /**
    * The brick that holds `cell`, as one flat array: its voxels, strides, the cell at its corner and
@@ -409,6 +421,7 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
     }
   };
   const std::size_t chunk = 64; // pixels marched between two polls
+  const int threads = vtkSMPTools::GetEstimatedNumberOfThreads();
 
   std::vector<std::uint8_t> pinned(bricks);
   const bool injectFault = TestSwitch("ORC_TEST_FAIL_RANK") == ranks->GetLocalProcessId();
@@ -439,18 +452,29 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
         request(next);
       }
       const std::size_t end = job.TaskEnd(current.Task);
-      for (std::size_t first = job.TaskBegin(current.Task); first < end && !exchange.Aborted();
-           first += chunk)
-      {
-        const std::size_t last = std::min(end, first + chunk);
-        busy(RankStatistics::CpuMarchSeconds, [&] {
-          vtkSMPTools::For(static_cast<vtkIdType>(first), static_cast<vtkIdType>(last), 16,
-            [&](vtkIdType b, vtkIdType e) {
-              march(false, static_cast<std::size_t>(b), static_cast<std::size_t>(e), counters.Local());
-            });
-        });
-        exchange.Poll();
-      }
+      // The task's chunks and the polls between them are timed as one (the clocks are system calls,
+      // too dear per chunk); what the polls spent serving other ranks is taken out of the march.
+      const double servingBefore = statistics[RankStatistics::CpuServingSeconds];
+      busy(RankStatistics::CpuMarchSeconds, [&] {
+        for (std::size_t first = job.TaskBegin(current.Task); first < end && !exchange.Aborted();
+             first += chunk)
+        {
+          const std::size_t last = std::min(end, first + chunk);
+          if (threads <= 1)
+          {
+            march(false, first, last, counters.Local()); // here: a parallel loop per chunk costs
+          }
+          else
+          {
+            vtkSMPTools::For(static_cast<vtkIdType>(first), static_cast<vtkIdType>(last), 16,
+              [&](vtkIdType b, vtkIdType e) {
+                march(false, static_cast<std::size_t>(b), static_cast<std::size_t>(e), counters.Local());
+              });
+          }
+          exchange.Poll();
+        }
+      });
+      statistics[RankStatistics::CpuMarchSeconds] -= statistics[RankStatistics::CpuServingSeconds] - servingBefore;
     }
     else
     {

@@ -844,32 +844,25 @@ private:
   }
 
   /**
-   * Samples k..last over bricks: split where the samples change brick (by bisection: a sample's cell
-   * is monotone in k, so the samples in one brick are consecutive), each piece classified in SIMD
-   * lanes straight from its brick, and the pieces in transparent (or absent) bricks skipped, as
-   * Sample() skips each of their samples. k ends after the last sample composited.
+   * Samples k..last over bricks: split where the samples change brick (a sample's cell is monotone
+   * in k, so the samples in one brick are consecutive: those up to where the ray leaves the brick's
+   * box, checked), each piece classified in SIMD lanes straight from its brick, and the pieces in
+   * transparent (or absent) bricks skipped, as Sample() skips each of their samples. k ends after the
+   * last sample composited. Where a piece ends changes no sample, only which batch takes it.
    */
   bool MarchBrickedRun(const Chord& c, std::int64_t& k, std::int64_t last, Composite& s) const
   {
     SampleRun run = this->RunOf(c);
     while (k <= last)
     {
-      int cell[3], lastCell[3];
+      int cell[3];
       double p[3];
       this->Locate(c, SampleT(c, k), cell, p);
-      const int brick = this->Voxels.BrickOf(cell);
-      std::int64_t lo = k, hi = last; // sample lo is in the brick; find the last one that is
-      this->Locate(c, SampleT(c, hi), lastCell, p);
-      if (this->Voxels.BrickOf(lastCell) != brick)
-      {
-        while (hi - lo > 1)
-        {
-          const std::int64_t middle = lo + (hi - lo) / 2;
-          this->Locate(c, SampleT(c, middle), lastCell, p);
-          (this->Voxels.BrickOf(lastCell) == brick ? lo : hi) = middle;
-        }
-        hi = lo;
-      }
+      NodeBox brickBox;
+      this->Voxels.BrickCells(cell, brickBox.Lo, brickBox.Hi);
+      // LastSampleBefore errs by a sample at most: guess one further, and let the check step back.
+      const std::int64_t hi = this->LastSampleInside(
+        c, brickBox, k, std::min(last, LastSampleBefore(c, ExitT(c, brickBox)) + 1));
       const T* voxels;
       std::ptrdiff_t count;
       run.Lighting = this->Shaded && SampledInSinglePrecision<T>() ? &this->SingleLighting : nullptr;

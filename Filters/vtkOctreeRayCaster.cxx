@@ -342,23 +342,26 @@ std::string CheckGeometry(vtkImageData* input)
 
 /**
  * Put the image together on rank 0 (or on every rank): every pixel was computed by exactly one rank
- * and is 0 on the others, so each rank sends the pixels it lit (index and RGBA; the pixels that stay
- * 0 need not travel) and the gatherer writes them in place, bit for bit. A rank's share of the lit
- * pixels travels, not the whole image. Collective; returns the bytes this rank sent.
+ * and is 0 in `rgba` on the others, so each rank sends the pixels it lit (their index, and four
+ * values that `convert` makes from the RGBA: the RGBA itself, or its bytes over the background; the
+ * pixels that stay 0 need not travel) and the gatherers write them into `image`, bit for bit. A
+ * rank's share of the lit pixels travels, not the whole image. Collective; returns the bytes this
+ * rank sent.
  */
-double GatherLitPixels(vtkMPIController* ranks, vtkFloatArray* rgba, bool toAll)
+template <typename V, typename Convert>
+double GatherLitPixels(vtkMPIController* ranks, const float* rgba, vtkIdType pixels, bool toAll, V* image,
+  const Convert& convert)
 {
-  const vtkIdType pixels = rgba->GetNumberOfTuples();
-  float* image = rgba->GetPointer(0);
   std::vector<long long> index;
-  std::vector<float> values;
+  std::vector<V> values;
   for (vtkIdType p = 0; p < pixels; ++p)
   {
-    const float* px = image + 4 * p;
+    const float* px = rgba + 4 * p;
     if (px[0] != 0.0f || px[1] != 0.0f || px[2] != 0.0f || px[3] != 0.0f)
     {
       index.push_back(p);
-      values.insert(values.end(), px, px + 4);
+      values.resize(values.size() + 4);
+      convert(px, &values[values.size() - 4]);
     }
   }
   const int count = ranks->GetNumberOfProcesses();
@@ -384,7 +387,7 @@ double GatherLitPixels(vtkMPIController* ranks, vtkFloatArray* rgba, bool toAll)
   }
   const bool gathers = toAll || ranks->GetLocalProcessId() == 0;
   std::vector<long long> allIndex(gathers ? static_cast<std::size_t>(total) : 0);
-  std::vector<float> allValues(gathers ? 4 * static_cast<std::size_t>(total) : 0);
+  std::vector<V> allValues(gathers ? 4 * static_cast<std::size_t>(total) : 0);
   if (toAll)
   {
     ranks->AllGatherV(index.data(), allIndex.data(), mine, indexLengths.data(), indexOffsets.data());
@@ -399,7 +402,7 @@ double GatherLitPixels(vtkMPIController* ranks, vtkFloatArray* rgba, bool toAll)
   {
     std::copy(&allValues[4 * k], &allValues[4 * k] + 4, image + 4 * allIndex[k]);
   }
-  return static_cast<double>(mine) * (sizeof(long long) + 4 * sizeof(float));
+  return static_cast<double>(mine) * (sizeof(long long) + 4 * sizeof(V));
 }
 
 /// The serial octree: leaves in parallel over z, from the whole volume.
@@ -1301,7 +1304,10 @@ bool vtkOctreeRayCaster::GatherRanks(
   const bool holdsImage = !ranks || this->GatherToAll || ranks->GetLocalProcessId() == 0;
   if (ranks)
   {
-    mine[orc::RankStatistics::ImageBytesSent] = GatherLitPixels(ranks, rgba, this->GatherToAll);
+    mine[orc::RankStatistics::ImageBytesSent] = this->FloatOutput
+      ? GatherLitPixels(ranks, rgba->GetPointer(0), rgba->GetNumberOfTuples(), this->GatherToAll,
+          rgba->GetPointer(0), [](const float* px, float* out) { std::copy(px, px + 4, out); })
+      : GatherLitPixelBytes(frame, holdsImage);
     mine[orc::RankStatistics::Rays] = static_cast<double>(total.Rays);
     mine[orc::RankStatistics::Samples] = static_cast<double>(total.Samples);
     perRank.resize(orc::RankStatistics::Count * static_cast<size_t>(ranks->GetNumberOfProcesses()));
@@ -1336,6 +1342,30 @@ bool vtkOctreeRayCaster::GatherRanks(
   return holdsImage;
 }
 
+double vtkOctreeRayCaster::GatherLitPixelBytes(Frame& frame, bool holdsImage)
+{
+  // Without float output, the ranks send their lit pixels as bytes over the background, a third of
+  // the floats' size, and the gatherers start from the background, which the others show.
+  vtkFloatArray* rgba = frame.RGBA;
+  const vtkIdType pixels = rgba->GetNumberOfTuples();
+  unsigned char* bytes = nullptr;
+  if (holdsImage)
+  {
+    frame.Image->SetNumberOfTuples(pixels);
+    bytes = frame.Image->GetPointer(0);
+    const float transparent[4] = { 0, 0, 0, 0 };
+    unsigned char background[4];
+    orc::PixelOverBackground(transparent, this->Background, background);
+    for (vtkIdType p = 0; p < pixels; ++p)
+    {
+      std::copy(background, background + 4, bytes + 4 * p);
+    }
+  }
+  const double* colour = this->Background;
+  return GatherLitPixels(frame.Ranks, rgba->GetPointer(0), pixels, this->GatherToAll, bytes,
+    [colour](const float* px, unsigned char* out) { orc::PixelOverBackground(px, colour, out); });
+}
+
 void vtkOctreeRayCaster::FillImage(Frame& frame, bool holdsImage, vtkImageData* output)
 {
   // The image (on the ranks that hold it): colour composited over the background.
@@ -1351,7 +1381,7 @@ void vtkOctreeRayCaster::FillImage(Frame& frame, bool holdsImage, vtkImageData* 
   }
   else
   {
-    if (frame.Ranks)
+    if (frame.Ranks && this->FloatOutput)
     {
       image = this->CompositeOverBackground(rgba);
     }

@@ -558,6 +558,8 @@ private:
   void GatherAndReport(Frame& frame, vtkImageData* output);
   /// Several ranks: each one's lit pixels and statistics to the gatherer(s). True where the image is.
   bool GatherRanks(Frame& frame, orc::MarchCounters& total, std::vector<double>& perRank);
+  /// Without FloatOutput: the lit pixels as bytes over the background; the bytes this rank sent.
+  double GatherLitPixelBytes(Frame& frame, bool holdsImage);
   void FillImage(Frame& frame, bool holdsImage, vtkImageData* output);
   void ReportStatistics(const Frame& frame, const orc::MarchCounters& total,
     const std::vector<double>& perRank, vtkFieldData* fieldData);

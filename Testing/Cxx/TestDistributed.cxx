@@ -288,6 +288,51 @@ TEST(Distributed, ShadedRendersAreBitIdenticalToTheSerialOnes)
   EXPECT_NE(0, std::memcmp(flat.RGBA.data(), lit.RGBA.data(), flat.RGBA.size() * sizeof(float)));
 }
 
+TEST(Distributed, ImageBytesGatheredAreTheSerialOnesOverAnyBackground)
+{
+  // Without float output the ranks send their lit pixels as bytes over the background, and the
+  // gatherers start from the background: the bytes must be the serial render's, on every gatherer.
+  vtkSmartPointer<vtkImageData> head = orctest::ReadDataset("cthead");
+  ASSERT_TRUE(head) << "run Data/fetch_data.py first";
+  vtkSmartPointer<vtkVolumeProperty> bone = orctest::CTBoneProperty();
+  const auto bytesOf = [](vtkOctreeRayCaster* c) {
+    c->Update();
+    vtkDataArray* a = c->GetOutput()->GetPointData()->GetScalars();
+    std::vector<double> v;
+    for (vtkIdType i = 0; a && i < a->GetNumberOfValues(); ++i)
+    {
+      v.push_back(a->GetComponent(i / 4, static_cast<int>(i % 4)));
+    }
+    return v;
+  };
+  for (bool toAll : { true, false })
+  {
+    for (const double grey : { 0.0, 0.3 })
+    {
+      SCOPED_TRACE(testing::Message() << "gather to all " << toAll << ", background " << grey);
+      const auto configure = [&](vtkOctreeRayCaster* c, bool serial) {
+        c->SetInputData(head);
+        c->SetVolumeProperty(bone);
+        c->SetImageSize(72, 64);
+        c->SetSegmentLength(64);
+        c->SetBackground(grey, 0.5 * grey, 1.0);
+        c->SetGatherToAll(toAll);
+        c->SetController(serial ? nullptr : Ranks());
+      };
+      vtkNew<vtkOctreeRayCaster> serial, distributed;
+      configure(serial, true);
+      configure(distributed, false);
+      const std::vector<double> expected = bytesOf(serial), got = bytesOf(distributed);
+      if (toAll || Rank() == 0 || NumberOfRanks() == 1)
+      {
+        ASSERT_EQ(expected.size(), got.size());
+        EXPECT_TRUE(expected == got) << "the gathered bytes differ from the serial image";
+        EXPECT_EQ(0, distributed->GetOutput()->GetPointData()->GetArray("RGBA") ? 1 : 0);
+      }
+    }
+  }
+}
+
 TEST(Distributed, GradientOpacityRendersAreBitIdenticalToTheSerialOnes)
 {
   // The ranks' octree classifies by scalars alone and the serial one by gradients too: the same
