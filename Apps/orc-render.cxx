@@ -108,6 +108,8 @@ several ranks (mpirun -np N orc-render ...):
   --schedule S                contiguous, interleaved, stealing, interleaved-stealing (default)
   --brick B                   brick edge in cells for the distributed shared buffer (32)
   --cache-fraction F          each rank's cache of remote bricks, fraction of the volume (0.2)
+  --host-sharing on|off       ranks on one host share their bricks in one MPI shared-memory
+                              window, and fetch only bricks owned on other hosts (on)
 
 output:
   --float-output FILE.vti     also write the float RGBA result of compositing
@@ -198,7 +200,7 @@ public:
       { "--no-early-termination", 0 }, { "--preintegrate", 0 }, { "--max-error", 1 },
       { "--termination-opacity", 1 }, { "--threads", 1 },
       { "--segment-length", 1 }, { "--traversal", 1 }, { "--blend", 1 }, { "--blend-mode", 1 }, { "--float-output", 1 }, { "--stats", 1 },
-      { "--schedule", 1 }, { "--brick", 1 }, { "--cache-fraction", 1 }, { "--repeat", 1 }, { "--orbit", 2 }, { "--instruction-set", 1 },
+      { "--schedule", 1 }, { "--brick", 1 }, { "--cache-fraction", 1 }, { "--host-sharing", 1 }, { "--repeat", 1 }, { "--orbit", 2 }, { "--instruction-set", 1 },
       { "--shade", 0 }, { "--ambient", 1 }, { "--diffuse", 1 }, { "--specular", 1 },
       { "--specular-power", 1 }, { "--geometry", 1 }, { "--gradient-opacity", 1 }, { "--help", 0 } };
     for (int i = 1; i < argc; ++i)
@@ -547,6 +549,15 @@ bool ConfigureRanks(const Options& options, vtkOctreeRayCaster* caster, std::str
     }
     caster->SetCacheFraction(value[0]);
   }
+  if (options.Has("--host-sharing"))
+  {
+    const std::string sharing = options.Text("--host-sharing");
+    if (sharing != "on" && sharing != "off")
+    {
+      return Refuse(error, "--host-sharing must be on or off");
+    }
+    caster->SetHostSharing(sharing == "on");
+  }
   if (options.Has("--background"))
   {
     if (!options.Numbers("--background", value, error))
@@ -885,6 +896,7 @@ Json::Value Statistics(const std::string& inputPath, const std::string& outputPa
     stats["schedule"] = caster->GetSchedule();
     stats["brick_size"] = caster->GetBrickSize();
     stats["cache_fraction"] = caster->GetCacheFraction();
+    stats["host_sharing"] = caster->GetHostSharing();
     stats["bricks"] = static_cast<Json::Int64>(FieldValue(first, "Bricks"));
     stats["cache_budget_bytes"] = FieldValue(first, "CacheBudgetBytes");
   }

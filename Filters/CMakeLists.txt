@@ -10,6 +10,7 @@ set(nowrap_classes
   orcBrickStore
   orcExchangeMessage
   orcHilbertCurve
+  orcHostWindow
   orcMinMaxOctree
   orcNodeSteps
   orcRayCamera

@@ -72,10 +72,11 @@ struct OCTREERAYCASTFILTERS_EXPORT RankStatistics
     PeakCacheBytes, BusySeconds, IdleSeconds, FaultedTasks,
     CpuSeconds,         // CPU time of the rank's loop, all its threads (process CPU clock)
     CpuPlanningSeconds, // of it: finding the tasks' bricks (their footprints on the screen)
-    CpuMarchSeconds,    // of it: marching
+    CpuMarchSeconds,    // of it: marching (with the polls between a task's chunks, but not their serving)
     CpuServingSeconds,  // of it: answering other ranks (their bricks, their steals)
     CpuWaitingSeconds,  // of it: the rest (waiting for bricks, steals and the end; receiving)
-    ImageBytesSent,     // the rank's lit pixels sent to the image's gatherer (index and RGBA)
+    ImageBytesSent,     // the rank's lit pixels sent to the image's gatherer (index, RGBA bytes or floats)
+    HostSharedBytes,    // other ranks' bricks read from this host's shared window (HostSharing)
     Count
   };
   double Values[Count] = {};

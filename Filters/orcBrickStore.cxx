@@ -45,7 +45,8 @@ void BrickStore::Initialize(const BrickLayout& layout, int rank, int ranks, std:
   this->Ranks = ranks;
   this->ElementSize = elementSize;
   this->Budget = cacheBudget;
-  this->CacheBytes = this->PeakCacheBytes = this->OwnBytes = 0;
+  this->CacheBytes = this->PeakCacheBytes = this->OwnBytes = this->HostSharedBytes = 0;
+  this->OnHost.assign(layout.GetNumberOfBricks(), 0);
   this->Evictions = 0;
   this->Own.clear();
   this->Cache.clear();
@@ -59,6 +60,14 @@ void BrickStore::StoreOwn(int brick, std::vector<char>&& voxels)
   std::vector<char>& kept = this->Own[brick];
   kept = std::move(voxels);
   this->Pointers[brick] = kept.data();
+}
+
+void BrickStore::ShareOnHost(int brick, const char* voxels)
+{
+  (this->IsOwn(brick) ? this->OwnBytes : this->HostSharedBytes) += this->BrickBytes(brick);
+  this->Own.erase(brick);
+  this->OnHost[brick] = 1;
+  this->Pointers[brick] = voxels;
 }
 
 const char* BrickStore::Find(int brick)

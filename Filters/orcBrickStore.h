@@ -63,6 +63,15 @@ public:
 
   /// Keep one of this rank's own bricks (its voxels, x fastest).
   void StoreOwn(int brick, std::vector<char>&& voxels);
+  /**
+   * Hold a brick that lies in the host's shared window (orc::HostWindow): this rank's own, or one
+   * of a rank on the same host. It is held as an own brick is, for as long as the window lives.
+   */
+  void ShareOnHost(int brick, const char* voxels);
+  /// Whether a brick is held without messages: this rank's own, or shared on its host.
+  bool IsLocal(int brick) const { return this->IsOwn(brick) || this->OnHost[brick]; }
+  /// Bytes of the bricks of other ranks that this rank reads from its host's window.
+  std::size_t GetHostSharedBytes() const { return this->HostSharedBytes; }
 
   /// A brick's voxels if this rank holds it (own or cached), else null. Marks a cached brick used.
   const char* Find(int brick);
@@ -89,7 +98,8 @@ private:
   BrickLayout Layout;
   int Rank = 0, Ranks = 1;
   std::size_t ElementSize = 1;
-  std::size_t Budget = 0, CacheBytes = 0, PeakCacheBytes = 0, OwnBytes = 0;
+  std::size_t Budget = 0, CacheBytes = 0, PeakCacheBytes = 0, OwnBytes = 0, HostSharedBytes = 0;
+  std::vector<std::uint8_t> OnHost; // by brick: in the host's window
   std::int64_t Evictions = 0;
   std::unordered_map<int, std::vector<char>> Own;
   struct Entry

@@ -355,7 +355,7 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
     footprints->Needed(task, p.Needed);
     for (int b = 0; b < bricks; ++b)
     {
-      p.RemoteBytes += p.Needed[b] && !in.Store.IsOwn(b) ? in.Store.BrickBytes(b) : 0;
+      p.RemoteBytes += p.Needed[b] && !in.Store.IsLocal(b) ? in.Store.BrickBytes(b) : 0;
     }
     return p;
   };
@@ -364,7 +364,7 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
     p.Fetch.clear();
     for (int b = 0; b < bricks; ++b)
     {
-      if (p.Needed[b] && !in.Store.IsOwn(b))
+      if (p.Needed[b] && !in.Store.IsLocal(b))
       {
         if (in.Store.Find(b))
         {
@@ -474,7 +474,8 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
           exchange.Poll();
         }
       });
-      statistics[RankStatistics::CpuMarchSeconds] -= statistics[RankStatistics::CpuServingSeconds] - servingBefore;
+      statistics[RankStatistics::CpuMarchSeconds] -=
+        statistics[RankStatistics::CpuServingSeconds] - servingBefore;
     }
     else
     {
@@ -525,6 +526,7 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
     statistics[RankStatistics::CpuServingSeconds];
   statistics[orc::RankStatistics::Evictions] = static_cast<double>(in.Store.GetEvictions());
   statistics[orc::RankStatistics::OwnBrickBytes] = static_cast<double>(in.Store.GetOwnBytes());
+  statistics[orc::RankStatistics::HostSharedBytes] = static_cast<double>(in.Store.GetHostSharedBytes());
   statistics[orc::RankStatistics::PeakCacheBytes] = static_cast<double>(in.Store.GetPeakCacheBytes());
   statistics[orc::RankStatistics::PeakBrickBytes] = statistics[orc::RankStatistics::OwnBrickBytes] + statistics[orc::RankStatistics::PeakCacheBytes];
   return "";

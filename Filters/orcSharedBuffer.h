@@ -13,6 +13,7 @@
 #define orcSharedBuffer_h
 
 #include "orcBrickStore.h"
+#include "orcHostWindow.h"
 #include "orcMinMaxOctree.h"
 #include "orcTransferFunctionTable.h"
 
@@ -25,6 +26,7 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -36,6 +38,8 @@ namespace orc
 struct SharedBuffer
 {
   BrickLayout Layout;
+  std::unique_ptr<HostWindow> Host;     // with host sharing: the bricks of this host's ranks
+  std::vector<std::size_t> HostOffsets; // ibid.: each brick's place in its owner's part
   BrickStore Store;
   std::vector<double> BrickMin, BrickMax; // every brick's range, combined over the ranks
   std::vector<NodeState> BrickStates;     // under the current transfer function
@@ -107,6 +111,51 @@ void CopyBox(const T* source, const int from[6], T* target, const int to[6], con
     }
 }
 
+/**
+ * With host sharing: every brick's place in its owner's part of the host's window (an owner's bricks
+ * one after another, in id order), and this rank's part of it, allocated collectively. False, with
+ * a problem, on every rank if any rank's host could not allocate.
+ */
+inline bool ShareOnHost(SharedBuffer& in, vtkMPIController* ranks, std::string& problem)
+{
+  const int bricks = in.Layout.GetNumberOfBricks();
+  std::vector<std::size_t> next(static_cast<std::size_t>(ranks->GetNumberOfProcesses()), 0);
+  in.HostOffsets.resize(bricks);
+  for (int b = 0; b < bricks; ++b)
+  {
+    std::size_t& end = next[in.Store.Owner(b)];
+    in.HostOffsets[b] = end;
+    end += in.Store.BrickBytes(b);
+  }
+  in.Host.reset(new HostWindow);
+  int ok = in.Host->Create(ranks, next[ranks->GetLocalProcessId()], problem) ? 1 : 0, allOk = 0;
+  ranks->AllReduce(&ok, &allOk, 1, vtkCommunicator::MIN_OP);
+  if (!allOk)
+  {
+    in.Host.reset();
+    if (problem.empty())
+    {
+      problem = "Another rank could not share its host's memory (see its error).";
+    }
+    return false;
+  }
+  return true;
+}
+
+/// With host sharing, once this rank wrote its part: after every rank of the host has, hold every
+/// brick owned on the host from the window.
+inline void HoldHostBricks(SharedBuffer& in)
+{
+  in.Host->Expose();
+  for (int b = 0; b < in.Layout.GetNumberOfBricks(); ++b)
+  {
+    if (const char* part = in.Host->PartOf(in.Store.Owner(b)))
+    {
+      in.Store.ShareOnHost(b, part + in.HostOffsets[b]);
+    }
+  }
+}
+
 } // namespace detail
 
 /**
@@ -115,13 +164,19 @@ void CopyBox(const T* source, const int from[6], T* target, const int to[6], con
  * ends with its own bricks: from its piece, and for the parts its piece lacks, from the ranks whose
  * pieces hold them (one message to every other rank). False with a problem, the same on every rank,
  * if the cache cannot hold one brick or the pieces do not cover the volume.
+ *
+ * With `hostSharing`, the own bricks go into this rank's part of its host's shared window
+ * (orc::HostWindow: an owner's bricks one after another, in id order) instead of the store's own
+ * memory, and every brick owned by a rank of the same host is held from there: only bricks owned on
+ * other hosts are ever fetched.
  */
 template <typename T>
 bool BuildSharedBuffer(SharedBuffer& in, MinMaxOctree& octree, vtkMPIController* ranks,
   const T* voxels, const int piece[6], const int dims[3], int leafSize, int brickSize, int apron,
-  double cacheFraction, std::string& problem)
+  double cacheFraction, bool hostSharing, std::string& problem)
 {
   const int rank = ranks->GetLocalProcessId(), count = ranks->GetNumberOfProcesses();
+  in.Host.reset(); // collective: every rank of the host frees the previous window together
   in.Layout.Initialize(dims, brickSize, apron);
   const int bricks = in.Layout.GetNumberOfBricks();
   const double volumeBytes = static_cast<double>(dims[0]) * dims[1] * dims[2] * sizeof(T);
@@ -259,6 +314,12 @@ bool BuildSharedBuffer(SharedBuffer& in, MinMaxOctree& octree, vtkMPIController*
     octree.ResetLeaves(0, octree.GetLevel(0).Dims[2]);
     octree.InitializeOccupancy();
   }
+  int share = hostSharing ? 1 : 0, everyRankShares = 0; // one setting everywhere, or none would wait
+  ranks->AllReduce(&share, &everyRankShares, 1, vtkCommunicator::MIN_OP);
+  if (everyRankShares && !detail::ShareOnHost(in, ranks, problem))
+  {
+    return false;
+  }
   std::vector<double> lo(bricks, std::numeric_limits<double>::infinity()),
     hi(bricks, -std::numeric_limits<double>::infinity());
   for (int b = rank; b < bricks; b += count)
@@ -276,10 +337,21 @@ bool BuildSharedBuffer(SharedBuffer& in, MinMaxOctree& octree, vtkMPIController*
       octree.AccumulateLeaves(own[b].data(), box, 0, octree.GetLevel(0).Dims[2]);
       octree.AccumulateOccupancy(own[b].data(), box, 0, octree.GetOccupancy().Dims[2]);
     }
-    std::vector<char> bytes(own[b].size() * sizeof(T));
-    std::memcpy(bytes.data(), own[b].data(), bytes.size());
+    if (in.Host)
+    {
+      std::memcpy(in.Host->Mine() + in.HostOffsets[b], own[b].data(), own[b].size() * sizeof(T));
+    }
+    else
+    {
+      std::vector<char> bytes(own[b].size() * sizeof(T));
+      std::memcpy(bytes.data(), own[b].data(), bytes.size());
+      in.Store.StoreOwn(b, std::move(bytes));
+    }
     std::vector<T>().swap(own[b]);
-    in.Store.StoreOwn(b, std::move(bytes));
+  }
+  if (in.Host)
+  {
+    detail::HoldHostBricks(in);
   }
   in.BrickMin.resize(bricks);
   in.BrickMax.resize(bricks);

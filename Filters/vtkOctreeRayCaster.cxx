@@ -79,13 +79,14 @@ struct OctreeKey
   int Apron = 0;             // the bricks' extra apron (1 when shaded: gradients reach past a cell)
   bool GradientBounds = false; // nodes bound their gradient magnitude (gradient opacity, one rank)
   double CacheFraction = 0;
+  bool HostSharing = false;
   int Piece[6] = { 0, 0, 0, 0, 0, 0 };
   bool operator==(const OctreeKey& o) const
   {
     return Array == o.Array && ArrayTime == o.ArrayTime && std::equal(Dims, Dims + 3, o.Dims) &&
       LeafSize == o.LeafSize && BrickSize == o.BrickSize && Apron == o.Apron &&
       GradientBounds == o.GradientBounds && CacheFraction == o.CacheFraction &&
-      std::equal(Piece, Piece + 6, o.Piece);
+      HostSharing == o.HostSharing && std::equal(Piece, Piece + 6, o.Piece);
   }
 };
 
@@ -478,6 +479,7 @@ vtkOctreeRayCaster::vtkOctreeRayCaster()
   , VolumeMatrix(nullptr)
   , BrickSize(32)
   , CacheFraction(0.2)
+  , HostSharing(true)
   , Schedule(INTERLEAVED_STEALING)
   , GatherToAll(false)
   , Internal(new Internals)
@@ -999,6 +1001,7 @@ bool vtkOctreeRayCaster::PrepareVolume(Frame& frame)
   // The shared buffer's octree classifies by scalars alone (conservative: the factor is at most 1).
   octreeKey.GradientBounds = gradientOpacity && !ranks && this->LeafSize > 0;
   octreeKey.CacheFraction = ranks ? this->CacheFraction : 0.0;
+  octreeKey.HostSharing = ranks && this->HostSharing;
   std::copy(setup.Piece, setup.Piece + 6, octreeKey.Piece);
   if (!(octreeKey == in.BuiltOctree))
   {
@@ -1010,7 +1013,7 @@ bool vtkOctreeRayCaster::PrepareVolume(Frame& frame)
     {
       vtkTemplateMacro(built = ranks
           ? orc::BuildSharedBuffer(in.Buffer, in.Octree, ranks, static_cast<const VTK_TT*>(setup.Voxels), setup.Piece, dims,
-              this->LeafSize, this->BrickSize, octreeKey.Apron, this->CacheFraction, problem)
+              this->LeafSize, this->BrickSize, octreeKey.Apron, this->CacheFraction, this->HostSharing, problem)
           : BuildOctree(in, static_cast<const VTK_TT*>(setup.Voxels), dims, this->LeafSize,
               octreeKey.GradientBounds));
     }
@@ -1993,6 +1996,7 @@ void vtkOctreeRayCaster::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "Controller: " << this->Controller << "\n";
   os << indent << "BrickSize: " << this->BrickSize << "\n";
   os << indent << "CacheFraction: " << this->CacheFraction << "\n";
+  os << indent << "HostSharing: " << this->HostSharing << "\n";
   static const char* const schedules[] = { "Contiguous", "Interleaved", "Stealing",
     "InterleavedStealing" };
   os << indent << "Schedule: " << schedules[this->Schedule] << "\n";

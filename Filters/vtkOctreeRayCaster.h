@@ -409,6 +409,19 @@ public:
 
   ///@{
   /**
+   * Host sharing (default on): the ranks on one host (node) keep their bricks in one MPI
+   * shared-memory window, so that each brick is held once per host and none travels between ranks
+   * of one host; only bricks owned on other hosts are fetched into the cache. Off, every rank holds
+   * only its own bricks and fetches all others by message, as in the paper. The image is the same
+   * either way. It must be the same on every rank (if any rank has it off, no rank shares).
+   */
+  vtkSetMacro(HostSharing, bool);
+  vtkGetMacro(HostSharing, bool);
+  vtkBooleanMacro(HostSharing, bool);
+  ///@}
+
+  ///@{
+  /**
    * How image tasks go to ranks: CONTIGUOUS, INTERLEAVED, STEALING or INTERLEAVED_STEALING (default).
    */
   vtkSetClampMacro(Schedule, int, CONTIGUOUS, INTERLEAVED_STEALING);
@@ -515,6 +528,7 @@ protected:
   vtkFloatArray* RayEnds;
   int BrickSize;
   double CacheFraction;
+  bool HostSharing;
   int Schedule;
   bool GatherToAll;
 

@@ -190,6 +190,11 @@
         <DoubleRangeDomain name="range" min="0" max="1"/>
         <Documentation>Each rank's cache of remote bricks, as a fraction of the volume.</Documentation>
       </DoubleVectorProperty>
+      <IntVectorProperty name="HostSharing" command="SetHostSharing" number_of_elements="1" default_values="1">
+        <BooleanDomain name="bool"/>
+        <Documentation>Ranks on one host share their bricks in one MPI shared-memory window: each brick is
+          held once per host, and only bricks owned on other hosts are fetched.</Documentation>
+      </IntVectorProperty>
       <IntVectorProperty name="Schedule" command="SetSchedule" number_of_elements="1" default_values="3">
         <EnumerationDomain name="enum">
           <Entry value="0" text="Contiguous"/>
@@ -238,6 +243,7 @@
       <PropertyGroup label="Ranks">
         <Property name="BrickSize"/>
         <Property name="CacheFraction"/>
+        <Property name="HostSharing"/>
         <Property name="Schedule"/>
         <Property name="Traversal"/>
         <Property name="SegmentLength"/>

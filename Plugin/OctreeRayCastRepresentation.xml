@@ -61,6 +61,11 @@
         <DoubleRangeDomain name="range" min="0" max="1"/>
         <Documentation>Each rank's cache of remote bricks, as a fraction of the volume.</Documentation>
       </DoubleVectorProperty>
+      <IntVectorProperty name="OctreeHostSharing" label="Host Sharing" command="SetHostSharing"
+        number_of_elements="1" default_values="1">
+        <BooleanDomain name="bool"/>
+        <Documentation>Ranks on one host share their bricks in one MPI shared-memory window.</Documentation>
+      </IntVectorProperty>
       <DoubleVectorProperty name="OctreeRenderedSamples" command="GetRenderedSamples"
         information_only="1" number_of_elements="1" default_values="0">
         <Documentation>Trilinear samples the last frame took (over all ranks).</Documentation>
@@ -90,6 +95,7 @@
             <Property name="OctreeSchedule"/>
             <Property name="OctreeBrickSize"/>
             <Property name="OctreeCacheFraction"/>
+            <Property name="OctreeHostSharing"/>
             <Property name="OctreeRenderedSamples" panel_visibility="never"/>
             <Property name="OctreeRenderedRanks" panel_visibility="never"/>
             <Hints>

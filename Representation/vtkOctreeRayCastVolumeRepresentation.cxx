@@ -110,6 +110,11 @@ void vtkOctreeRayCastVolumeRepresentation::SetCacheFraction(double fraction)
   this->GetOctreeRayCastMapper()->GetCaster()->SetCacheFraction(fraction);
 }
 
+void vtkOctreeRayCastVolumeRepresentation::SetHostSharing(bool on)
+{
+  this->GetOctreeRayCastMapper()->GetCaster()->SetHostSharing(on);
+}
+
 //------------------------------------------------------------------------------
 namespace
 {

@@ -52,6 +52,7 @@ public:
   void SetSchedule(int schedule);
   void SetBrickSize(int size);
   void SetCacheFraction(double fraction);
+  void SetHostSharing(bool on);
   ///@}
 
   /// The mapper that renders.

@@ -351,11 +351,14 @@ class Bench:
         self.results["leaf_sizes"] = rows
 
     def distributed(self, volume_name, ranks, extra, repeats=None):
+        # The paper's shared buffer: bricks move by message, so host sharing is off (all ranks are on
+        # this one host, where sharing would move none).
         volume = self.volumes[volume_name]
         camera = front_camera(volume, self.size)
         tf = TRANSFER_FUNCTIONS[volume_name]["bone"]
         _, report = self.ours(volume, tf, camera, 0.5 * volume.voxel,
-                              ["--threads", "1", *extra], ranks=ranks, repeats=repeats, tag=f"mpi{ranks}")
+                              ["--threads", "1", "--host-sharing", "off", *extra], ranks=ranks, repeats=repeats,
+                              tag=f"mpi{ranks}")
         per = report["per_rank"]
         if ranks == 1:  # one rank has no shared buffer: all of its time is work
             per[0].update(samples=report["samples"], busy_seconds=report["march_seconds"])
@@ -500,7 +503,8 @@ class Bench:
     def network(self):
         # The emulated cluster (scripts/emulated-cluster.sh): 2 ranks of one thread over Open MPI's TCP
         # transport on a loopback limited to 1 Gbit/s and 100 Mbit/s, beside the same over shared memory
-        # and 1 rank of 2 threads, with caches of 20 % (the default) and 50 % of the volume.
+        # and 1 rank of 2 threads, with caches of 20 % (the default) and 50 % of the volume; host sharing
+        # off (bricks must move), but for one row over shared memory with it on (none moves).
         script = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts",
                               "emulated-cluster.sh")
         volume = self.volumes["cthead"]
@@ -510,12 +514,15 @@ class Bench:
         _, alone = self.ours(volume, tf, camera, step, ["--threads", "2"], pin="0,1")
         rows = []
         links = [("100mbit", 0.5)] if self.quick else [
-            (link, cache) for link in ("shared memory", "1gbit", "100mbit") for cache in (0.2, 0.5)]
+            (link, cache) for link in ("shared memory", "1gbit", "100mbit") for cache in (0.2, 0.5)] + [
+            ("shared memory, host sharing on", 0.2)]
         for link, cache in links:
             log(f"network: cthead, 2 ranks over {link}, cache {cache:.0%}")
-            prefix = () if link == "shared memory" else (script, link)
+            prefix = () if link.startswith("shared memory") else (script, link)
+            sharing = "on" if link.endswith("host sharing on") else "off"
             try:
-                _, report = self.ours(volume, tf, camera, step, ["--threads", "1", "--cache-fraction", str(cache)],
+                _, report = self.ours(volume, tf, camera, step, ["--threads", "1", "--cache-fraction", str(cache),
+                                                                 "--host-sharing", sharing],
                                       ranks=2, tag="net", prefix=prefix)
             except RuntimeError as error:
                 reason = next((line.split(": ", 1)[1] for line in str(error).splitlines()
@@ -546,7 +553,8 @@ class Bench:
             log(f"camera path: cthead, 4 ranks, {frames} frames of {degrees} degrees, {schedule}, cache {cache:.0%}")
             _, report = self.ours(volume, tf, camera, 0.5 * volume.voxel,
                                   ["--threads", "1", "--cache-fraction", str(cache), "--schedule", schedule,
-                                   "--orbit", str(frames - 1), str(degrees)], ranks=4, repeats=0, tag="path")
+                                   "--host-sharing", "off", "--orbit", str(frames - 1), str(degrees)], ranks=4,
+                                  repeats=0, tag="path")
             warm = report["orbit_bytes_received"]
             hits, misses = sum(report["orbit_cache_hits"]), sum(report["orbit_cache_misses"])
             rows.append({"schedule": schedule, "cache": cache, "frames": frames, "degrees": degrees,

@@ -293,7 +293,8 @@ def write(results, out):
     md.append("![leaf sizes](leaf_sizes.png)\n")
 
     md.append("## 3. The paper's Tables 2 and 3: ranks\n")
-    md.append("Ranks run with 1 thread each, cache 20 %, on this 2-core machine: 1 and 2 ranks are real "
+    md.append("Ranks run with 1 thread each, cache 20 %, host sharing off (bricks move by message, as in the "
+              "paper), on this 2-core machine: 1 and 2 ranks are real "
               "speed-ups; beyond 2 the ranks share the cores, so the wall time shows contention and the work "
               "counts are the result. **Derived** speed-up = busy(1) / max busy time of a rank, both from the "
               "first (cold) render (what N cores would give if only the work mattered; waits for bricks and "
@@ -382,8 +383,10 @@ def write(results, out):
             md.append("2 ranks of one thread (`--bind-to core`) on the CT head, bone, step 0.5 voxel, over Open "
                       "MPI's TCP transport on a loopback limited by `tc tbf` (`scripts/emulated-cluster.sh`), "
                       "beside the same over shared memory; against 1 rank of 2 threads (`taskset -c 0,1`): "
-                      f"{ms(alone)} ms warm. Warm frames reuse each rank's cache of remote bricks. Target (the "
-                      "distributed issue): over 1 Gbit/s, warm frames within 1.5× of 1 × 2.\n\n")
+                      f"{ms(alone)} ms warm. Warm frames reuse each rank's cache of remote bricks. Host sharing "
+                      "is off (bricks move by message), but in the last row, where the two ranks of this host "
+                      "read each other's bricks from their shared window. Target (the distributed issue): over "
+                      "1 Gbit/s, warm frames within 1.5× of 1 × 2.\n\n")
             rows = []
             for r in net["rows"]:
                 ratio = r["time"]["median"] / alone["median"]
@@ -401,7 +404,8 @@ def write(results, out):
         md.append("## 6d. A camera path on 4 ranks\n")
         md.append(f"The CT head, bone, step 0.5 voxel, {path[0]['frames']} frames turning {path[0]['degrees']:.0f}° "
                   "about the view up (`orc-render --orbit`), 4 ranks of one thread on this machine's 2 cores "
-                  "(so times show contention; bytes do not depend on it). The first frame starts with empty "
+                  "(so times show contention; bytes do not depend on it), host sharing off. The first frame "
+                  "starts with empty "
                   "caches; the others keep them. Target (the distributed issue): a warm frame moves at most "
                   "10 % of the first frame's bytes.\n\n")
         rows = []

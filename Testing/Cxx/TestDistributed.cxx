@@ -73,7 +73,8 @@ struct Render
   vtkSmartPointer<vtkOctreeRayCaster> Caster;
 };
 
-/// Render with a configured caster; distributed over all ranks unless `serial`.
+/// Render with a configured caster; distributed over all ranks unless `serial`. Host sharing is off:
+/// bricks move by message, as in the paper (HostSharingReadsTheHostsBricksAndMovesNone turns it on).
 Render RenderWith(vtkImageData* volume, vtkVolumeProperty* property, bool serial,
   const std::function<void(vtkOctreeRayCaster*)>& configure = nullptr)
 {
@@ -87,6 +88,7 @@ Render RenderWith(vtkImageData* volume, vtkVolumeProperty* property, bool serial
   r.Caster->SetImageSize(72, 64);
   r.Caster->SetSegmentLength(64);
   r.Caster->GatherToAllOn();
+  r.Caster->HostSharingOff();
   r.Caster->SetController(serial ? nullptr : Ranks());
   if (configure)
   {
@@ -527,6 +529,9 @@ TEST(Distributed, AHundredRendersDoNotGrowMemoryOrLeaveMessages)
   caster->SetSegmentLength(64);
   caster->SetBrickSize(24);
   caster->SetCacheFraction(0.1); // evictions too
+  // Bricks by message, through the cache. (With host sharing, the turning views would touch more of
+  // the host's shared window frame by frame, which counts in the resident size without being a leak.)
+  caster->HostSharingOff();
   caster->GatherToAllOn();
   caster->SetCamera(camera);
   caster->SetAutoCamera(true);
@@ -667,6 +672,56 @@ TEST(Distributed, CacheStaysWithinBudgetAndFetchesEachBrickOnceWhenWhole)
       const double remote = bricks - std::ceil((bricks - Rank()) / NumberOfRanks());
       EXPECT_LE(Mine(distributed.Caster, "PerRank_bricks_fetched"), remote);
       EXPECT_EQ(Mine(distributed.Caster, "PerRank_evictions"), 0);
+    }
+  }
+}
+
+TEST(Distributed, HostSharingReadsTheHostsBricksAndMovesNone)
+{
+  // Every rank of this test runs on one host: with host sharing, each reads the others' bricks from
+  // the host's shared window, so no brick moves, no task faults even with a cache of one brick, and
+  // the image is the serial one, flat and shaded (whose bricks keep a wider apron).
+  vtkSmartPointer<vtkImageData> head = orctest::ReadDataset("cthead");
+  ASSERT_TRUE(head);
+  vtkSmartPointer<vtkVolumeProperty> property = orctest::CTBoneProperty();
+  for (bool shade : { false, true })
+  {
+    property->SetShade(shade);
+    const Render serial = RenderWith(head, property, true);
+    for (double cache : { 0.001, 0.2 })
+    {
+      SCOPED_TRACE(testing::Message() << "ranks " << NumberOfRanks() << " shade " << shade << " cache " << cache);
+      const auto shared = [&](vtkOctreeRayCaster* c) {
+        c->HostSharingOn();
+        c->SetBrickSize(16);
+        c->SetCacheFraction(cache);
+      };
+      const Render distributed = RenderWith(head, property, false, shared);
+      orctest::ExpectBitIdentical(serial.RGBA, distributed.RGBA);
+      if (NumberOfRanks() == 1)
+      {
+        continue;
+      }
+      EXPECT_EQ(Mine(distributed.Caster, "PerRank_bytes_received"), 0);
+      EXPECT_EQ(Mine(distributed.Caster, "PerRank_bricks_fetched"), 0);
+      EXPECT_EQ(Mine(distributed.Caster, "PerRank_faulted_tasks"), 0);
+      EXPECT_EQ(Mine(distributed.Caster, "PerRank_host_shared_bytes"),
+        Total(distributed.Caster, "PerRank_own_brick_bytes") - Mine(distributed.Caster, "PerRank_own_brick_bytes"));
+      // A second frame, turned, reads the same window (the buffer is not rebuilt).
+      vtkNew<vtkCamera> turned;
+      turned->DeepCopy(distributed.Caster->GetLastCamera());
+      turned->Azimuth(40);
+      const Render serialTurned = RenderWith(head, property, true, [&](vtkOctreeRayCaster* c) { c->SetCamera(turned); });
+      distributed.Caster->SetCamera(turned);
+      orctest::ExpectBitIdentical(serialTurned.RGBA, orctest::RenderRGBA(distributed.Caster), "turned");
+      EXPECT_EQ(orctest::Statistic(distributed.Caster, "OctreeBuildSeconds"), 0.0);
+      // Off, the same render fetches by message.
+      const Render byMessage = RenderWith(head, property, false, [&](vtkOctreeRayCaster* c) {
+        c->SetBrickSize(16);
+        c->SetCacheFraction(cache);
+      });
+      orctest::ExpectBitIdentical(serial.RGBA, byMessage.RGBA, "host sharing off");
+      EXPECT_GT(Total(byMessage.Caster, "PerRank_bytes_received"), 0);
     }
   }
 }

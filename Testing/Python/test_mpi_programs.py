@@ -40,10 +40,13 @@ class MPIPrograms(unittest.TestCase):
         serial = subprocess.run([ORC_RENDER, CT_HEAD, self.path("r1.png"), *args,
                                  "--stats", self.path("r1.json")], capture_output=True, text=True)
         self.assertEqual(serial.returncode, 0, serial.stderr)
-        for schedule in ("interleaved-stealing", "contiguous"):
-            with self.subTest(schedule=schedule):
-                out, stats = self.path(f"r3-{schedule}.png"), self.path(f"r3-{schedule}.json")
-                result = mpirun(3, ORC_RENDER, CT_HEAD, out, *args, "--stats", stats,
+        # Bricks move by message with host sharing off; with it on (the default), the three ranks of this
+        # one host read each other's bricks from their shared window, and none moves.
+        for schedule, sharing in (("interleaved-stealing", "off"), ("contiguous", "off"),
+                                  ("interleaved-stealing", "on")):
+            with self.subTest(schedule=schedule, host_sharing=sharing):
+                out, stats = self.path(f"r3-{schedule}-{sharing}.png"), self.path(f"r3-{schedule}-{sharing}.json")
+                result = mpirun(3, ORC_RENDER, CT_HEAD, out, *args, "--stats", stats, "--host-sharing", sharing,
                                 "--schedule", schedule, "--brick", "16", "--cache-fraction", "0.1")
                 self.assertEqual(result.returncode, 0, result.stderr)
                 self.assertTrue(filecmp.cmp(self.path("r1.png"), out, shallow=False))
@@ -65,7 +68,16 @@ class MPIPrograms(unittest.TestCase):
                                            row["cpu_march_seconds"] + row["cpu_serving_seconds"] +
                                            row["cpu_waiting_seconds"], places=6)
                 self.assertEqual(sum(r["tasks_done"] for r in report["per_rank"]), report["tasks"])
-                self.assertGreater(report["bricks_fetched"], 0)
+                self.assertEqual(report["host_sharing"], sharing == "on")
+                if sharing == "off":
+                    self.assertGreater(report["bricks_fetched"], 0)
+                    self.assertEqual(report["host_shared_bytes"], 0)
+                else:
+                    self.assertEqual(report["bricks_fetched"], 0)
+                    self.assertEqual(report["bytes_received"], 0)
+                    for row in report["per_rank"]:  # every other rank's bricks, from the window
+                        others = sum(r["own_brick_bytes"] for r in report["per_rank"]) - row["own_brick_bytes"]
+                        self.assertEqual(row["host_shared_bytes"], others)
                 for row in report["per_rank"]:
                     self.assertLessEqual(row["peak_cache_bytes"], report["cache_budget_bytes"])
 
@@ -78,7 +90,7 @@ class MPIPrograms(unittest.TestCase):
                                 capture_output=True, text=True)
         self.assertEqual(serial.returncode, 0, serial.stderr)
         result = mpirun(2, ORC_RENDER, CT_HEAD, self.path("o2.png"), *args, "--stats", self.path("o2.json"),
-                        "--cache-fraction", "1", "--brick", "16")
+                        "--cache-fraction", "1", "--brick", "16", "--host-sharing", "off")
         self.assertEqual(result.returncode, 0, result.stderr)
         self.assertTrue(filecmp.cmp(self.path("o1.png"), self.path("o2.png"), shallow=False))
         with open(self.path("o1.json")) as f:
@@ -100,7 +112,7 @@ class MPIPrograms(unittest.TestCase):
         stats = self.path("n2.json")
         result = subprocess.run([EMULATED_CLUSTER, "100mbit", MPIEXEC, "-np", "2", ORC_RENDER, CT_HEAD,
                                  self.path("n2.png"), *args, "--stats", stats, "--brick", "16",
-                                 "--cache-fraction", "0.1", "--repeat", "1"],
+                                 "--cache-fraction", "0.1", "--repeat", "1", "--host-sharing", "off"],
                                 capture_output=True, text=True, timeout=240)
         if result.returncode == 77:
             self.skipTest(result.stderr.strip())
@@ -197,7 +209,7 @@ class MPIPrograms(unittest.TestCase):
                 env = dict(os.environ, ORC_TEST_CORRUPT_MESSAGE=str(variant))
                 started = time.monotonic()
                 result = subprocess.run([MPIEXEC, "-np", "3", ORC_RENDER, CT_HEAD, self.path("malformed.png"),
-                                         "--size", "128", "128", "--brick", "16"],
+                                         "--size", "128", "128", "--brick", "16", "--host-sharing", "off"],
                                         capture_output=True, text=True, env=env, timeout=120)
                 self.assertNotEqual(result.returncode, 0)
                 reason = "rank 1 received a malformed message from rank 0: "
@@ -207,7 +219,8 @@ class MPIPrograms(unittest.TestCase):
                 self.assertLess(time.monotonic() - started, 60)
 
     def test_random_message_delays_change_no_pixel(self):
-        args = ["--size", "128", "96", "--brick", "16", "--cache-fraction", "0.1", "--threads", "1"]
+        args = ["--size", "128", "96", "--brick", "16", "--cache-fraction", "0.1", "--threads", "1",
+                "--host-sharing", "off"]
         calm, delayed = self.path("calm.png"), self.path("delayed.png")
         self.assertEqual(mpirun(3, ORC_RENDER, CT_HEAD, calm, *args).returncode, 0)
         env = dict(os.environ, ORC_TEST_MESSAGE_DELAY_US="400")

@@ -173,6 +173,7 @@ class PythonPipeline(unittest.TestCase):
         text = str(self.render())
         self.assertIn("LeafSize: 8", text)
         self.assertIn("PixelOrder: Hilbert", text)
+        self.assertIn("HostSharing: 1", text)  # the default: ranks of one host share their bricks
 
 
 if __name__ == "__main__":
