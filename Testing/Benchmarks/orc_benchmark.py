@@ -360,9 +360,11 @@ class Bench:
                               ["--threads", "1", "--host-sharing", "off", *extra], ranks=ranks, repeats=repeats,
                               tag=f"mpi{ranks}")
         per = report["per_rank"]
-        if ranks == 1:  # one rank has no shared buffer: all of its time is work
-            per[0].update(samples=report["samples"], busy_seconds=report["march_seconds"])
+        if ranks == 1:  # one rank has no shared buffer: all of its time is work (one thread: CPU = wall)
+            per[0].update(samples=report["samples"], busy_seconds=report["march_seconds"],
+                          cpu_seconds=report["march_seconds"], cpu_march_seconds=report["march_seconds"])
         busy = [r["busy_seconds"] for r in per]
+        cpu = [r["cpu_seconds"] for r in per]
         return {
             "ranks": ranks, "time": summary(report["repeat_seconds"]) if report.get("repeat_seconds") else None,
             "first_render_seconds": report["render_seconds"], "march_seconds": report["march_seconds"],
@@ -373,6 +375,10 @@ class Bench:
             "bytes_received": report["bytes_received"], "bricks_fetched": report["bricks_fetched"],
             "cache_misses": report["cache_misses"], "cache_hits": report["cache_hits"],
             "faulted_tasks": report["faulted_tasks"], "idle_mean": statistics.mean(r["idle_seconds"] for r in per),
+            # The distributed issue's work and balance: each rank's loop's CPU time, and its parts.
+            "cpu_sum": sum(cpu), "cpu_imbalance": max(cpu) / statistics.mean(cpu) if statistics.mean(cpu) > 0 else 1.0,
+            **{f"{part}_sum": sum(r.get(f"cpu_{part}_seconds", 0.0) for r in per)
+               for part in ("march", "planning", "serving", "waiting")},
         }
 
     def ranks(self):

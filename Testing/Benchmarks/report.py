@@ -309,6 +309,30 @@ def write(results, out):
         md.append(f"**{v}**\n\n")
         md.append(table(["ranks", "ms", "real speed-up", "derived speed-up", "imbalance (max/mean busy)",
                          "M samples per rank", "steals", "MB received", "mean idle ms"], rows))
+    md.append("**Work and balance** (the distributed issue's targets), from the same cold renders: each rank's "
+              "CPU time in its loop over the shared buffer (the process CPU clock: march, finding bricks, serving "
+              "others, the rest waiting), summed over the ranks; one rank's is its march. Inflation = the sum / "
+              "one rank's (target ≤ 1.10 at 2, 4 and 8 ranks), imbalance = max / mean over the ranks (≤ 1.05), "
+              "efficiency = 1 / (inflation × imbalance) (≥ 0.85 at 8 ranks). Beyond 2 ranks the ranks share "
+              "this machine's 2 cores, which inflates the waiting.\n\n")
+    for v, rows_ in results["ranks"].items():
+        if "cpu_sum" not in rows_[0]:
+            continue
+        one = rows_[0]["cpu_sum"]
+        rows = []
+        for r in rows_:
+            inflation = r["cpu_sum"] / one
+            efficiency = 1.0 / (inflation * r["cpu_imbalance"])
+            target = r["ranks"] in (2, 4, 8)
+            rows.append([r["ranks"], f"{1000 * r['cpu_sum']:.0f}",
+                         " / ".join(f"{1000 * r[f'{part}_sum']:.0f}" for part in ("march", "planning", "serving",
+                                                                                 "waiting")),
+                         f"{inflation:.2f}", ok(inflation <= 1.10) if target else "",
+                         f"{r['cpu_imbalance']:.2f}", ok(r["cpu_imbalance"] <= 1.05) if target else "",
+                         f"{efficiency:.2f}", ok(efficiency >= 0.85) if r["ranks"] == 8 else ""])
+        md.append(f"**{v}**\n\n")
+        md.append(table(["ranks", "CPU ms, all ranks", "march / bricks / serving / waiting ms", "inflation",
+                         "≤ 1.10", "imbalance", "≤ 1.05", "efficiency", "≥ 0.85 (8 ranks)"], rows))
     plot_lines(os.path.join(out, "ranks.png"), "ranks", "speed-up",
                [(f"{v} real", [r["ranks"] for r in rows_], [rows_[0]["time"]["median"] / r["time"]["median"] for r in rows_])
                 for v, rows_ in results["ranks"].items()] +
