@@ -276,6 +276,26 @@ double RankTotal(vtkFieldData* fd, const char* key)
   return sum;
 }
 
+/// Each rank's statistics of a frame (orc::RankStatistics, as the field data's PerRank_ arrays hold
+/// them; zero on one rank, which has no shared buffer), one object per rank.
+Json::Value PerRankRows(vtkFieldData* fd, int ranks)
+{
+  const char* const* keys = orc::RankStatistics::Names();
+  Json::Value rows(Json::arrayValue);
+  for (int r = 0; r < ranks; ++r)
+  {
+    Json::Value row;
+    row["rank"] = r;
+    for (int k = 0; k < orc::RankStatistics::Count; ++k)
+    {
+      vtkDataArray* a = fd->GetArray((std::string("PerRank_") + keys[k]).c_str());
+      row[keys[k]] = a && a->GetNumberOfTuples() > r ? a->GetTuple1(r) : 0.0;
+    }
+    rows.append(row);
+  }
+  return rows;
+}
+
 /// What one frame after the first did: its time, and (on several ranks) the bricks' traffic.
 struct FrameRecord
 {
@@ -900,18 +920,15 @@ Json::Value Statistics(const std::string& inputPath, const std::string& outputPa
     stats["bricks"] = static_cast<Json::Int64>(FieldValue(first, "Bricks"));
     stats["cache_budget_bytes"] = FieldValue(first, "CacheBudgetBytes");
   }
-  // Per rank, and their totals (zero on one rank, which has no shared buffer).
+  // Per rank, and their totals (zero on one rank, which has no shared buffer); with frames after the
+  // first, the last one's per rank too (warm: what the first frame's fetching and building leave out).
   const char* const* rankKeys = orc::RankStatistics::Names();
-  for (int r = 0; r < mpi.Ranks(); ++r)
+  stats["per_rank"] = PerRankRows(first, mpi.Ranks());
+  vtkFieldData* last = caster->GetOutput()->GetFieldData();
+  if (!warm.empty() || !orbit.empty())
   {
-    Json::Value row;
-    row["rank"] = r;
-    for (int k = 0; k < orc::RankStatistics::Count; ++k)
-    {
-      vtkDataArray* a = first->GetArray((std::string("PerRank_") + rankKeys[k]).c_str());
-      row[rankKeys[k]] = a && a->GetNumberOfTuples() > r ? a->GetTuple1(r) : 0.0;
-    }
-    stats["per_rank"].append(row);
+    stats["last_per_rank"] = PerRankRows(last, mpi.Ranks());
+    stats["last_march_seconds"] = FieldValue(last, "MarchSeconds");
   }
   for (int k = 0; k < orc::RankStatistics::Count; ++k)
   {

@@ -364,7 +364,11 @@ class Bench:
             per[0].update(samples=report["samples"], busy_seconds=report["march_seconds"],
                           cpu_seconds=report["march_seconds"], cpu_march_seconds=report["march_seconds"])
         busy = [r["busy_seconds"] for r in per]
-        cpu = [r["cpu_seconds"] for r in per]
+        # Work and balance from the last warm frame where there is one (the first also builds and fetches).
+        warm = report.get("last_per_rank") or per
+        if ranks == 1 and "last_march_seconds" in report:
+            warm = [dict(cpu_seconds=report["last_march_seconds"], cpu_march_seconds=report["last_march_seconds"])]
+        cpu = [r["cpu_seconds"] for r in warm]
         return {
             "ranks": ranks, "time": summary(report["repeat_seconds"]) if report.get("repeat_seconds") else None,
             "first_render_seconds": report["render_seconds"], "march_seconds": report["march_seconds"],
@@ -377,7 +381,8 @@ class Bench:
             "faulted_tasks": report["faulted_tasks"], "idle_mean": statistics.mean(r["idle_seconds"] for r in per),
             # The distributed issue's work and balance: each rank's loop's CPU time, and its parts.
             "cpu_sum": sum(cpu), "cpu_imbalance": max(cpu) / statistics.mean(cpu) if statistics.mean(cpu) > 0 else 1.0,
-            **{f"{part}_sum": sum(r.get(f"cpu_{part}_seconds", 0.0) for r in per)
+            "cpu_warm": "last_per_rank" in report,
+            **{f"{part}_sum": sum(r.get(f"cpu_{part}_seconds", 0.0) for r in warm)
                for part in ("march", "planning", "serving", "waiting")},
         }
 

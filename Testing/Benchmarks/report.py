@@ -309,7 +309,9 @@ def write(results, out):
         md.append(f"**{v}**\n\n")
         md.append(table(["ranks", "ms", "real speed-up", "derived speed-up", "imbalance (max/mean busy)",
                          "M samples per rank", "steals", "MB received", "mean idle ms"], rows))
-    md.append("**Work and balance** (the distributed issue's targets), from the same cold renders: each rank's "
+    warm = all(r.get("cpu_warm") for rows_ in results["ranks"].values() for r in rows_[1:])
+    md.append("**Work and balance** (the distributed issue's targets), from "
+              f"{'the last warm frame of each run' if warm else 'the same cold renders'}: each rank's "
               "CPU time in its loop over the shared buffer (the process CPU clock: march, finding bricks, serving "
               "others, the rest waiting), summed over the ranks; one rank's is its march. Inflation = the sum / "
               "one rank's (target ≤ 1.10 at 2, 4 and 8 ranks), imbalance = max / mean over the ranks (≤ 1.05), "

@@ -143,6 +143,14 @@ class MPIPrograms(unittest.TestCase):
                 self.assertEqual(report["scalar_type"], "short")
                 self.assertEqual(report["volume_dimensions"], [256, 256, 108])
                 self.assertEqual(len(report["repeat_seconds"]), 4)
+                # The last (warm) frame's per-rank figures beside the first's: its CPU, split in parts.
+                self.assertEqual(len(report["last_per_rank"]), 2)
+                for row in report["last_per_rank"]:
+                    self.assertGreater(row["cpu_march_seconds"], 0)
+                    self.assertAlmostEqual(row["cpu_seconds"], row["cpu_planning_seconds"] +
+                                           row["cpu_march_seconds"] + row["cpu_serving_seconds"] +
+                                           row["cpu_waiting_seconds"], places=6)
+                self.assertGreater(report["last_march_seconds"], 0)
 
     def test_orc_render_error_on_every_rank(self):
         result = mpirun(2, ORC_RENDER, CT_HEAD, self.path("bad.png"), "--cache-fraction", "0.0001")
