@@ -279,7 +279,6 @@ public:
     {
       this->UsesClassifier = true; // bricks are small (BrickSize cubed)
     }
-    this->Lanes = ClassifierLanes();
     if (settings.Preintegrated && settings.Blend == BlendMode::Composite)
     {
       this->Preintegrated = true;
@@ -925,14 +924,15 @@ private:
    */
   bool ClassifyAndComposite(const SampleRun& run, std::int64_t& k, std::int64_t last, Composite& s) const
   {
-    // Batches grow from one vector to MaxSamples: samples classified past the termination are wasted.
+    // Whole batches from the first: the classifier takes two vectors in lockstep for little more than
+    // one (their gathers overlap), so the samples a ray does not outlive cost less than the second,
+    // dependent batch that a small first one needs. (Batches that grew from one vector were 5-15 %
+    // slower on the CT head and chest, bit for bit the same image.)
     Batch batch;
-    int batchSize = this->Lanes;
     const bool litHere = this->Shaded && !SampledInSinglePrecision<T>();
     while (k <= last)
     {
-      const int count = static_cast<int>(std::min<std::int64_t>(batchSize, last - k + 1));
-      batchSize = std::min(2 * batchSize, static_cast<int>(Batch::MaxSamples));
+      const int count = static_cast<int>(std::min<std::int64_t>(Batch::MaxSamples, last - k + 1));
       ClassifySamples<T>(run, k, count, batch);
       if (this->GradientOpacity)
       {
@@ -1439,7 +1439,6 @@ private:
   const MinMaxOctree* Octree;
   MarchSettings Settings;
   bool UsesClassifier = false; // runs are classified in SIMD lanes (flat volumes under 2 GiB)
-  int Lanes = 1;               // the classifier's lanes (doubles per vector)
   bool Shaded = false;         // samples are lit (Shade on)
   double VolumeMin = -std::numeric_limits<double>::infinity(); // the octree's root range, if any
   double VolumeMax = std::numeric_limits<double>::infinity();

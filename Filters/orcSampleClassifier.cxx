@@ -527,9 +527,9 @@ HWY_INLINE void ClassifyNarrowVectors(
 #endif
 
 /**
- * Single-precision classification: whole vectors of twice the lanes of double, or, for a batch that
- * fits in half a vector (a segment's first, which the ray may not outlive), half a vector, whose
- * gathers cost half as much.
+ * Single-precision classification: whole vectors of twice the lanes of double, two at a time in
+ * lockstep, or, for a run that fits in half a vector (a short one), half a vector, whose gathers cost
+ * half as much.
  */
 template <typename T>
 void ClassifyNarrow(const SampleRun& run, std::int64_t first, int count, ClassifiedSamples<float>& out)
