@@ -1347,8 +1347,9 @@ bool vtkOctreeRayCaster::GatherRanks(
 
 double vtkOctreeRayCaster::GatherLitPixelBytes(Frame& frame, bool holdsImage)
 {
-  // Without float output, the ranks send their lit pixels as bytes over the background, a third of
-  // the floats' size, and the gatherers start from the background, which the others show.
+  // Without float output, the ranks send their lit pixels as bytes over the background (with their
+  // index, half the size of floats), and the gatherers start from the background, which the others
+  // show.
   vtkFloatArray* rgba = frame.RGBA;
   const vtkIdType pixels = rgba->GetNumberOfTuples();
   unsigned char* bytes = nullptr;
