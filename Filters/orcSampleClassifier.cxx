@@ -628,11 +628,6 @@ std::int64_t ThisTarget()
   return HWY_TARGET;
 }
 
-int TheseLanes()
-{
-  return static_cast<int>(hn::Lanes(hn::ScalableTag<double>()));
-}
-
 } // namespace HWY_NAMESPACE
 } // namespace orc
 HWY_AFTER_NAMESPACE();
@@ -655,7 +650,6 @@ HWY_EXPORT(ClassifyUnsignedLongLong);
 HWY_EXPORT(ClassifyFloat);
 HWY_EXPORT(ClassifyDouble);
 HWY_EXPORT(ThisTarget);
-HWY_EXPORT(TheseLanes);
 
 #define ORC_CLASSIFIER_DISPATCH(Name, Type)                                                        \
   template <>                                                                                      \
@@ -678,11 +672,6 @@ ORC_CLASSIFIER_DISPATCH(ClassifyUnsignedLongLong, unsigned long long)
 ORC_CLASSIFIER_DISPATCH(ClassifyFloat, float)
 ORC_CLASSIFIER_DISPATCH(ClassifyDouble, double)
 #undef ORC_CLASSIFIER_DISPATCH
-
-int ClassifierLanes()
-{
-  return HWY_DYNAMIC_DISPATCH(TheseLanes)();
-}
 
 std::string ClassifierTarget()
 {

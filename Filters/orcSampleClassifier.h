@@ -164,9 +164,6 @@ template <typename T>
 void ClassifySamples(
   const SampleRun& run, std::int64_t first, int count, ClassifiedSamples<SampleValue<T>>& out);
 
-/// How many samples the classifier takes in one vector, on the instruction set it runs on now.
-OCTREERAYCASTFILTERS_EXPORT int ClassifierLanes();
-
 /// The instruction set the classifier runs on now (Highway's name for it: "AVX2", "AVX3", ...).
 OCTREERAYCASTFILTERS_EXPORT std::string ClassifierTarget();
 
