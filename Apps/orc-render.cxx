@@ -351,6 +351,7 @@ public:
   {
     this->Controller->Initialize(argc, argv);
     vtkMultiProcessController::SetGlobalController(this->Controller);
+    this->BaselineResidentBytes = orc::ResidentBytes(); // libraries loaded, no data read yet
   }
   ~MPISession()
   {
@@ -371,9 +372,22 @@ public:
       *result = *mine;
     }
   }
+  /// Collective: every rank's `mine`, in rank order, on rank 0 (elsewhere, only `mine`).
+  std::vector<double> GatherAtFirst(double mine)
+  {
+    std::vector<double> all(static_cast<std::size_t>(this->Ranks()), mine);
+    if (this->Ranks() > 1)
+    {
+      this->Controller->Gather(&mine, all.data(), 1, 0);
+    }
+    return all;
+  }
+  /// The memory this process held resident once MPI had started, before anything was read.
+  double GetBaselineResidentBytes() const { return this->BaselineResidentBytes; }
 
 private:
   vtkNew<vtkMPIController> Controller;
+  double BaselineResidentBytes = 0;
 };
 
 /// What the input is, recorded before rendering: the whole volume's, on every rank.
@@ -884,7 +898,7 @@ bool WriteImages(const Options& options, vtkImageData* image, const std::string&
 /// rank and in total, and the camera used.
 Json::Value Statistics(const std::string& inputPath, const std::string& outputPath, const InputDescription& input,
   const int size[2], vtkOctreeRayCaster* caster, vtkFieldData* first, const std::vector<FrameRecord>& warm,
-  const std::vector<FrameRecord>& orbit, const MPISession& mpi)
+  const std::vector<FrameRecord>& orbit, const MPISession& mpi, const std::vector<double>& baselines)
 {
   Json::Value stats;
   stats["input"] = inputPath;
@@ -974,6 +988,23 @@ Json::Value Statistics(const std::string& inputPath, const std::string& outputPa
   if (mpi.Ranks() == 1)
   {
     stats["cpu_seconds"] = FieldValue(first, "CpuSeconds"); // no per-rank loop: the whole render
+  }
+  // Memory: each process's baseline (MPI started, nothing read) and its peak (on several ranks, per
+  // rank as its render measured it, and the largest of them above).
+  stats["baseline_resident_bytes"] = baselines[0];
+  if (mpi.Ranks() == 1)
+  {
+    stats["peak_resident_bytes"] = orc::PeakResidentBytes();
+  }
+  for (const char* rows : { "per_rank", "last_per_rank" })
+  {
+    if (stats.isMember(rows))
+    {
+      for (Json::Value& row : stats[rows])
+      {
+        row["baseline_resident_bytes"] = baselines[row["rank"].asUInt()];
+      }
+    }
   }
   ReportFrames(warm, "repeat", mpi.Ranks() > 1, stats);
   ReportFrames(orbit, "orbit", mpi.Ranks() > 1, stats);
@@ -1090,6 +1121,7 @@ int Run(int argc, char* argv[], MPISession& mpi)
   first->DeepCopy(caster->GetOutput()->GetFieldData());
   const std::vector<FrameRecord> warm = RenderFrames(caster, nullptr, plan.Repeats, 0.0, errors);
   const std::vector<FrameRecord> orbit = RenderFrames(caster, camera, plan.OrbitFrames, plan.OrbitDegrees, errors);
+  const std::vector<double> baselines = mpi.GatherAtFirst(mpi.GetBaselineResidentBytes());
   vtkImageData* image = caster->GetOutput();
   if (errors.Failed || !image)
   {
@@ -1107,7 +1139,7 @@ int Run(int argc, char* argv[], MPISession& mpi)
   {
     return Fail(error);
   }
-  const Json::Value stats = Statistics(inputPath, outputPath, input, size, caster, first, warm, orbit, mpi);
+  const Json::Value stats = Statistics(inputPath, outputPath, input, size, caster, first, warm, orbit, mpi, baselines);
   if (options.Has("--stats"))
   {
     std::ofstream out(options.Text("--stats"));

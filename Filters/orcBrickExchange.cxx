@@ -3,6 +3,9 @@
 #include "orcBrickExchange.h"
 
 #include <ctime>
+#include <fstream>
+#include <sys/resource.h>
+#include <unistd.h>
 
 #include "orcBrickStore.h"
 #include "orcExchangeMessage.h"
@@ -27,7 +30,7 @@ const char* const* RankStatistics::Names()
     "bytes_sent", "cache_hits", "cache_misses", "evictions", "peak_brick_bytes", "own_brick_bytes",
     "peak_cache_bytes", "busy_seconds", "idle_seconds", "faulted_tasks", "cpu_seconds",
     "cpu_planning_seconds", "cpu_march_seconds", "cpu_serving_seconds", "cpu_waiting_seconds",
-    "image_bytes_sent", "host_shared_bytes" };
+    "image_bytes_sent", "host_shared_bytes", "peak_resident_bytes" };
   return names;
 }
 
@@ -42,6 +45,24 @@ double ProcessCpuSeconds()
   timespec t;
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
   return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+double ResidentBytes()
+{
+  std::ifstream statm("/proc/self/statm");
+  double size = 0, resident = 0; // in pages
+  if (!(statm >> size >> resident))
+  {
+    return 0.0;
+  }
+  return resident * static_cast<double>(sysconf(_SC_PAGESIZE));
+}
+
+double PeakResidentBytes()
+{
+  rusage usage;
+  getrusage(RUSAGE_SELF, &usage);
+  return 1024.0 * static_cast<double>(usage.ru_maxrss); // kilobytes on Linux
 }
 
 struct BrickExchange::PendingSend

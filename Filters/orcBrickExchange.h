@@ -54,6 +54,12 @@ class TaskQueue;
 /// The CPU time this process has used so far, over all its threads (CLOCK_PROCESS_CPUTIME_ID).
 OCTREERAYCASTFILTERS_EXPORT double ProcessCpuSeconds();
 
+/// The memory this process holds resident now, in bytes (Linux: /proc/self/statm; else 0).
+OCTREERAYCASTFILTERS_EXPORT double ResidentBytes();
+
+/// The most memory this process has held resident so far, in bytes (getrusage's ru_maxrss).
+OCTREERAYCASTFILTERS_EXPORT double PeakResidentBytes();
+
 /**
  * A fault-injection switch for the tests, from the environment: the integer value of variable
  * `name`, or -1 where it is unset. ORC_TEST_FAIL_RANK=r makes rank r fail after its first task, as
@@ -77,6 +83,7 @@ struct OCTREERAYCASTFILTERS_EXPORT RankStatistics
     CpuWaitingSeconds,  // of it: the rest (waiting for bricks, steals and the end; receiving)
     ImageBytesSent,     // the rank's lit pixels sent to the image's gatherer (index, RGBA bytes or floats)
     HostSharedBytes,    // other ranks' bricks read from this host's shared window (HostSharing)
+    PeakResidentBytes,  // the process's peak resident memory so far (the window's pages count in each)
     Count
   };
   double Values[Count] = {};

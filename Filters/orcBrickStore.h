@@ -57,6 +57,7 @@ public:
     std::size_t cacheBudget);
 
   int GetNumberOfBricks() const { return this->Layout.GetNumberOfBricks(); }
+  int GetNumberOfRanks() const { return this->Ranks; }
   int Owner(int brick) const { return brick % this->Ranks; }
   bool IsOwn(int brick) const { return this->Owner(brick) == this->Rank; }
   std::size_t BrickBytes(int brick) const { return this->Layout.VoxelCount(brick) * this->ElementSize; }

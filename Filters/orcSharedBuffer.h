@@ -158,17 +158,166 @@ inline void HoldHostBricks(SharedBuffer& in)
 
 } // namespace detail
 
+namespace detail
+{
+
+/**
+ * Whether the pieces (inclusive voxel bounds, `count` of them, empty ones allowed) cover every voxel
+ * of a volume of `dims`: the union of boxes, cut at every piece's faces into cells that each piece
+ * holds whole or not at all. Every rank has every piece, so every rank finds the same answer.
+ */
+inline bool PiecesCoverVolume(const std::vector<int>& pieces, int count, const int dims[3])
+{
+  std::vector<int> cuts[3]; // per axis, the first voxel of each cell, and dims[a] at the end
+  for (int a = 0; a < 3; ++a)
+  {
+    cuts[a] = { 0, dims[a] };
+    for (int r = 0; r < count; ++r)
+    {
+      const int* p = &pieces[6 * static_cast<std::size_t>(r)];
+      if (p[2 * a] <= p[2 * a + 1])
+      {
+        cuts[a].push_back(std::min(std::max(p[2 * a], 0), dims[a]));
+        cuts[a].push_back(std::min(std::max(p[2 * a + 1] + 1, 0), dims[a]));
+      }
+    }
+    std::sort(cuts[a].begin(), cuts[a].end());
+    cuts[a].erase(std::unique(cuts[a].begin(), cuts[a].end()), cuts[a].end());
+  }
+  for (std::size_t k = 0; k + 1 < cuts[2].size(); ++k)
+    for (std::size_t j = 0; j + 1 < cuts[1].size(); ++j)
+      for (std::size_t i = 0; i + 1 < cuts[0].size(); ++i)
+      {
+        const int cell[6] = { cuts[0][i], cuts[0][i + 1] - 1, cuts[1][j], cuts[1][j + 1] - 1, cuts[2][k],
+          cuts[2][k + 1] - 1 };
+        bool held = false;
+        for (int r = 0; r < count && !held; ++r)
+        {
+          held = Contains(&pieces[6 * static_cast<std::size_t>(r)], cell);
+        }
+        if (!held)
+        {
+          return false;
+        }
+      }
+  return true;
+}
+
+/**
+ * The parts of the bricks owned by rank `owner` that this rank's piece holds and the owner's piece
+ * lacks, in one message: for each, its brick, its box and its voxels.
+ */
+template <typename T>
+std::vector<char> PiecePartsFor(const SharedBuffer& in, int owner, const T* voxels, const int piece[6],
+  const int ownerPiece[6])
+{
+  std::vector<char> message;
+  for (int b = owner; b < in.Layout.GetNumberOfBricks(); b += in.Store.GetNumberOfRanks())
+  {
+    int box[6], part[6];
+    in.Layout.VoxelBox(b, box);
+    if (Contains(ownerPiece, box) || !Intersect(piece, box, part))
+    {
+      continue;
+    }
+    const std::int32_t header[7] = { b, part[0], part[1], part[2], part[3], part[4], part[5] };
+    const char* h = reinterpret_cast<const char*>(header);
+    message.insert(message.end(), h, h + sizeof(header));
+    const std::size_t at = message.size();
+    const std::size_t n =
+      static_cast<std::size_t>(part[1] - part[0] + 1) * (part[3] - part[2] + 1) * (part[5] - part[4] + 1);
+    message.resize(at + n * sizeof(T));
+    std::vector<T> block(n);
+    CopyBox(voxels, piece, block.data(), part, part);
+    std::memcpy(message.data() + at, block.data(), n * sizeof(T));
+  }
+  message.push_back(0); // never empty
+  return message;
+}
+
+/// Copy the parts a PiecePartsFor message holds into this rank's own bricks (`own`, by brick id).
+template <typename T>
+void StorePieceParts(const SharedBuffer& in, const std::vector<char>& message, const std::vector<T*>& own)
+{
+  for (std::size_t at = 0; at + 7 * sizeof(std::int32_t) <= message.size() - 1;)
+  {
+    std::int32_t header[7];
+    std::memcpy(header, message.data() + at, sizeof(header));
+    at += sizeof(header);
+    const int b = header[0];
+    const int* part = header + 1;
+    int box[6];
+    in.Layout.VoxelBox(b, box);
+    const std::size_t n =
+      static_cast<std::size_t>(part[1] - part[0] + 1) * (part[3] - part[2] + 1) * (part[5] - part[4] + 1);
+    std::vector<T> block(n);
+    std::memcpy(block.data(), message.data() + at, n * sizeof(T));
+    at += n * sizeof(T);
+    CopyBox(block.data(), part, own[b], box, part);
+  }
+}
+
+/**
+ * Collective: fill this rank's own bricks (`own`) with the voxels of the other ranks' pieces that its
+ * own piece lacks. The ranks trade in count - 1 rounds around a ring (round s: send to rank + s,
+ * receive from rank - s), so that a rank holds one message out and one in at a time, not one for
+ * every other rank at once.
+ */
+template <typename T>
+void ExchangePieceParts(const SharedBuffer& in, vtkMPIController* ranks, const T* voxels,
+  const std::vector<int>& pieces, const std::vector<T*>& own)
+{
+  const int rank = ranks->GetLocalProcessId(), count = ranks->GetNumberOfProcesses();
+  const auto pieceOf = [&](int r) { return &pieces[6 * static_cast<std::size_t>(r)]; };
+  vtkMPICommunicator* comm = vtkMPICommunicator::SafeDownCast(ranks->GetCommunicator());
+  const int tag = 101;
+  for (int s = 1; s < count; ++s)
+  {
+    const int to = (rank + s) % count, from = (rank - s + count) % count;
+    std::vector<char> out = PiecePartsFor(in, to, voxels, pieceOf(rank), pieceOf(to));
+    vtkMPICommunicator::Request send;
+    ranks->NoBlockSend(out.data(), static_cast<int>(out.size()), to, tag, send);
+    int flag = 0, source = -1, size = 0;
+    while (!flag)
+    {
+      comm->Iprobe(from, tag, &flag, &source, static_cast<const char*>(nullptr), &size);
+    }
+    std::vector<char> message(static_cast<std::size_t>(size));
+    ranks->Receive(message.data(), size, from, tag);
+    StorePieceParts(in, message, own);
+    send.Wait();
+  }
+}
+
+/// Combine `values` over the ranks by `operation`, in place, a slice at a time (no second copy).
+inline void AllReduceInSlices(vtkMPIController* ranks, std::vector<double>& values, int operation)
+{
+  constexpr std::size_t Slice = 1 << 16;
+  std::vector<double> mine;
+  for (std::size_t at = 0; at < values.size(); at += Slice)
+  {
+    const std::size_t n = std::min(Slice, values.size() - at);
+    mine.assign(values.begin() + at, values.begin() + at + n);
+    ranks->AllReduce(mine.data(), values.data() + at, static_cast<vtkIdType>(n), operation);
+  }
+}
+
+} // namespace detail
+
 /**
  * Collective: every rank of `ranks` calls it with the piece of the volume it holds (`piece`: inclusive
  * voxel bounds in the volume's index space, from 0; `voxels` stored over it, x fastest). Each rank
  * ends with its own bricks: from its piece, and for the parts its piece lacks, from the ranks whose
- * pieces hold them (one message to every other rank). False with a problem, the same on every rank,
- * if the cache cannot hold one brick or the pieces do not cover the volume.
+ * pieces hold them (ExchangePieceParts). False with a problem, the same on every rank, if the cache
+ * cannot hold one brick or the pieces do not cover the volume.
  *
- * With `hostSharing`, the own bricks go into this rank's part of its host's shared window
+ * With `hostSharing`, the own bricks are built in this rank's part of its host's shared window
  * (orc::HostWindow: an owner's bricks one after another, in id order) instead of the store's own
  * memory, and every brick owned by a rank of the same host is held from there: only bricks owned on
  * other hosts are ever fetched.
+ *
+ * Besides the piece and the bricks, a rank holds at most two messages of the exchange and a slice
+ * of the octree's reductions at a time.
  */
 template <typename T>
 bool BuildSharedBuffer(SharedBuffer& in, MinMaxOctree& octree, vtkMPIController* ranks,
@@ -191,121 +340,43 @@ bool BuildSharedBuffer(SharedBuffer& in, MinMaxOctree& octree, vtkMPIController*
     problem = message.str();
     return false;
   }
-
-  // Every rank's piece; what each rank must send to the owners of bricks its piece overlaps.
   std::vector<int> pieces(6 * static_cast<std::size_t>(count));
   ranks->AllGather(piece, pieces.data(), 6);
-  const auto pieceOf = [&](int r) { return &pieces[6 * static_cast<std::size_t>(r)]; };
-  std::vector<std::vector<char>> outbox(count);
-  std::vector<std::vector<T>> own(bricks);
-  std::vector<std::vector<std::uint8_t>> filled(bricks); // per voxel, for bricks built from messages
-  for (int b = 0; b < bricks; ++b)
-  {
-    int box[6], part[6];
-    in.Layout.VoxelBox(b, box);
-    const int owner = in.Store.Owner(b);
-    if (owner == rank)
-    {
-      own[b].resize(in.Layout.VoxelCount(b));
-      if (detail::Contains(piece, box))
-      {
-        detail::CopyBox(voxels, piece, own[b].data(), box, box);
-        continue;
-      }
-      filled[b].assign(own[b].size(), 0);
-      if (detail::Intersect(piece, box, part))
-      {
-        detail::CopyBox(voxels, piece, own[b].data(), box, part);
-        for (int z = part[4]; z <= part[5]; ++z)
-          for (int y = part[2]; y <= part[3]; ++y)
-            for (int x = part[0]; x <= part[1]; ++x)
-              filled[b][((z - box[4]) * (box[3] - box[2] + 1) + (y - box[2])) * (box[1] - box[0] + 1) +
-                (x - box[0])] = 1;
-      }
-    }
-    else if (!detail::Contains(pieceOf(owner), box) && detail::Intersect(piece, box, part))
-    {
-      std::vector<char>& message = outbox[owner];
-      const std::int32_t header[7] = { b, part[0], part[1], part[2], part[3], part[4], part[5] };
-      const char* h = reinterpret_cast<const char*>(header);
-      message.insert(message.end(), h, h + sizeof(header));
-      const std::size_t n = static_cast<std::size_t>(part[1] - part[0] + 1) * (part[3] - part[2] + 1) *
-        (part[5] - part[4] + 1);
-      const std::size_t at = message.size();
-      message.resize(at + n * sizeof(T));
-      std::vector<T> block(n);
-      detail::CopyBox(voxels, piece, block.data(), part, part);
-      std::memcpy(message.data() + at, block.data(), n * sizeof(T));
-    }
-  }
-  // One message to every other rank (maybe empty), sent without blocking; then one from each.
-  const int tag = 101;
-  std::vector<vtkMPICommunicator::Request> sends(count);
-  for (int r = 0; r < count; ++r)
-  {
-    if (r != rank)
-    {
-      outbox[r].push_back(0); // never empty
-      ranks->NoBlockSend(outbox[r].data(), static_cast<int>(outbox[r].size()), r, tag, sends[r]);
-    }
-  }
-  vtkMPICommunicator* comm = vtkMPICommunicator::SafeDownCast(ranks->GetCommunicator());
-  for (int r = 0; r < count; ++r)
-  {
-    if (r == rank)
-    {
-      continue;
-    }
-    int flag = 0, source = -1, size = 0;
-    while (!flag)
-    {
-      comm->Iprobe(r, tag, &flag, &source, static_cast<const char*>(nullptr), &size);
-    }
-    std::vector<char> message(static_cast<std::size_t>(size));
-    ranks->Receive(message.data(), size, r, tag);
-    for (std::size_t at = 0; at + 7 * sizeof(std::int32_t) <= message.size() - 1;)
-    {
-      std::int32_t header[7];
-      std::memcpy(header, message.data() + at, sizeof(header));
-      at += sizeof(header);
-      const int b = header[0];
-      const int* part = header + 1;
-      int box[6];
-      in.Layout.VoxelBox(b, box);
-      const std::size_t n = static_cast<std::size_t>(part[1] - part[0] + 1) * (part[3] - part[2] + 1) *
-        (part[5] - part[4] + 1);
-      std::vector<T> block(n);
-      std::memcpy(block.data(), message.data() + at, n * sizeof(T));
-      at += n * sizeof(T);
-      detail::CopyBox(block.data(), part, own[b].data(), box, part);
-      for (int z = part[4]; z <= part[5]; ++z)
-        for (int y = part[2]; y <= part[3]; ++y)
-          for (int x = part[0]; x <= part[1]; ++x)
-            filled[b][((z - box[4]) * (box[3] - box[2] + 1) + (y - box[2])) * (box[1] - box[0] + 1) +
-              (x - box[0])] = 1;
-    }
-  }
-  for (int r = 0; r < count; ++r)
-  {
-    if (r != rank)
-    {
-      sends[r].Wait();
-    }
-  }
-  int covered = 1, allCovered = 0;
-  for (int b = rank; b < bricks; b += count)
-  {
-    for (std::uint8_t f : filled[b])
-    {
-      covered &= f;
-    }
-  }
-  ranks->AllReduce(&covered, &allCovered, 1, vtkCommunicator::MIN_OP);
-  if (!allCovered)
+  if (!detail::PiecesCoverVolume(pieces, count, dims))
   {
     problem = "The ranks' pieces of the input do not cover the whole volume.";
     return false;
   }
+  int share = hostSharing ? 1 : 0, everyRankShares = 0; // one setting everywhere, or none would wait
+  ranks->AllReduce(&share, &everyRankShares, 1, vtkCommunicator::MIN_OP);
+  if (everyRankShares && !detail::ShareOnHost(in, ranks, problem))
+  {
+    return false;
+  }
+
+  // The own bricks, where they will stay (the host's window, or arrays the store takes): first
+  // what this rank's piece holds, then the rest from the other ranks.
+  std::vector<std::vector<char>> ownArrays(in.Host ? 0 : bricks);
+  std::vector<T*> own(bricks, nullptr);
+  for (int b = rank; b < bricks; b += count)
+  {
+    if (in.Host)
+    {
+      own[b] = reinterpret_cast<T*>(in.Host->Mine() + in.HostOffsets[b]);
+    }
+    else
+    {
+      ownArrays[b].resize(in.Store.BrickBytes(b)); // new[]'s alignment suits any voxel type
+      own[b] = reinterpret_cast<T*>(ownArrays[b].data());
+    }
+    int box[6], part[6];
+    in.Layout.VoxelBox(b, box);
+    if (detail::Intersect(piece, box, part))
+    {
+      detail::CopyBox(voxels, piece, own[b], box, part);
+    }
+  }
+  detail::ExchangePieceParts(in, ranks, voxels, pieces, own);
 
   // Ranges of this rank's bricks and of the leaves they hold; then combined over the ranks.
   if (leafSize > 0)
@@ -314,40 +385,28 @@ bool BuildSharedBuffer(SharedBuffer& in, MinMaxOctree& octree, vtkMPIController*
     octree.ResetLeaves(0, octree.GetLevel(0).Dims[2]);
     octree.InitializeOccupancy();
   }
-  int share = hostSharing ? 1 : 0, everyRankShares = 0; // one setting everywhere, or none would wait
-  ranks->AllReduce(&share, &everyRankShares, 1, vtkCommunicator::MIN_OP);
-  if (everyRankShares && !detail::ShareOnHost(in, ranks, problem))
-  {
-    return false;
-  }
   std::vector<double> lo(bricks, std::numeric_limits<double>::infinity()),
     hi(bricks, -std::numeric_limits<double>::infinity());
   for (int b = rank; b < bricks; b += count)
   {
     int box[6];
     in.Layout.VoxelBox(b, box);
-    for (const T v : own[b])
+    const std::size_t n = in.Layout.VoxelCount(b);
+    for (const T* v = own[b]; v != own[b] + n; ++v)
     {
-      const double d = static_cast<double>(v);
+      const double d = static_cast<double>(*v);
       lo[b] = d < lo[b] ? d : lo[b]; // NaN left out, as in the octree
       hi[b] = d > hi[b] ? d : hi[b];
     }
     if (leafSize > 0)
     {
-      octree.AccumulateLeaves(own[b].data(), box, 0, octree.GetLevel(0).Dims[2]);
-      octree.AccumulateOccupancy(own[b].data(), box, 0, octree.GetOccupancy().Dims[2]);
+      octree.AccumulateLeaves(own[b], box, 0, octree.GetLevel(0).Dims[2]);
+      octree.AccumulateOccupancy(own[b], box, 0, octree.GetOccupancy().Dims[2]);
     }
-    if (in.Host)
+    if (!in.Host)
     {
-      std::memcpy(in.Host->Mine() + in.HostOffsets[b], own[b].data(), own[b].size() * sizeof(T));
+      in.Store.StoreOwn(b, std::move(ownArrays[b]));
     }
-    else
-    {
-      std::vector<char> bytes(own[b].size() * sizeof(T));
-      std::memcpy(bytes.data(), own[b].data(), bytes.size());
-      in.Store.StoreOwn(b, std::move(bytes));
-    }
-    std::vector<T>().swap(own[b]);
   }
   if (in.Host)
   {
@@ -359,18 +418,10 @@ bool BuildSharedBuffer(SharedBuffer& in, MinMaxOctree& octree, vtkMPIController*
   ranks->AllReduce(hi.data(), in.BrickMax.data(), bricks, vtkCommunicator::MAX_OP);
   if (leafSize > 0)
   {
-    std::vector<double> mine = octree.GetLeafMinima();
-    ranks->AllReduce(
-      mine.data(), octree.GetLeafMinima().data(), mine.size(), vtkCommunicator::MIN_OP);
-    mine = octree.GetLeafMaxima();
-    ranks->AllReduce(
-      mine.data(), octree.GetLeafMaxima().data(), mine.size(), vtkCommunicator::MAX_OP);
-    mine = octree.GetBlockMinima();
-    ranks->AllReduce(
-      mine.data(), octree.GetBlockMinima().data(), mine.size(), vtkCommunicator::MIN_OP);
-    mine = octree.GetBlockMaxima();
-    ranks->AllReduce(
-      mine.data(), octree.GetBlockMaxima().data(), mine.size(), vtkCommunicator::MAX_OP);
+    detail::AllReduceInSlices(ranks, octree.GetLeafMinima(), vtkCommunicator::MIN_OP);
+    detail::AllReduceInSlices(ranks, octree.GetLeafMaxima(), vtkCommunicator::MAX_OP);
+    detail::AllReduceInSlices(ranks, octree.GetBlockMinima(), vtkCommunicator::MIN_OP);
+    detail::AllReduceInSlices(ranks, octree.GetBlockMaxima(), vtkCommunicator::MAX_OP);
     octree.ComputeUpperLevels();
   }
   return true;

@@ -1312,6 +1312,7 @@ bool vtkOctreeRayCaster::GatherRanks(
           rgba->GetPointer(0), [](const float* px, float* out) { std::copy(px, px + 4, out); })
       : GatherLitPixelBytes(frame, holdsImage);
     mine[orc::RankStatistics::Rays] = static_cast<double>(total.Rays);
+    mine[orc::RankStatistics::PeakResidentBytes] = orc::PeakResidentBytes();
     mine[orc::RankStatistics::Samples] = static_cast<double>(total.Samples);
     perRank.resize(orc::RankStatistics::Count * static_cast<size_t>(ranks->GetNumberOfProcesses()));
     std::vector<std::int64_t> local = { total.Rays, total.Samples, total.Segments,

@@ -37,7 +37,7 @@
  * CacheBudgetBytes, PerRank_<statistic> (one tuple per rank: tasks_done, steals, bricks_fetched,
  * bytes_received, cache_hits, cache_misses, busy_seconds, idle_seconds, peak_brick_bytes,
  * cpu_seconds split into cpu_planning_seconds, cpu_march_seconds, cpu_serving_seconds and
- * cpu_waiting_seconds, ...) and
+ * cpu_waiting_seconds, peak_resident_bytes, ...) and
  * Total_<statistic>.
  *
  * When a progress observer listens, the march goes in 20 parts, and the thread that runs RequestData

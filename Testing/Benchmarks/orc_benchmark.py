@@ -574,8 +574,53 @@ class Bench:
                          "first_seconds": report["render_seconds"], "warm": summary(report["orbit_seconds"])})
         self.results["camera_path"] = rows
 
+    def memory(self):
+        # The distributed issue's memory target: at 4 ranks on a 113 MB volume with a 10 % cache, each
+        # rank's peak resident memory at most its baseline (MPI started, nothing read) + 1.5 x its
+        # quarter of the volume + the cache + 24 MB. No package ships a volume that large: the CT head
+        # upsampled 2x (trilinear, vtkImageResample) to 511 x 511 x 215 int16 is, and is called so.
+        source = self.volumes["cthead"]
+        path = os.path.join(self.tmp, "cthead-upsampled-2x.vti")
+        resample = vtk.vtkImageResample()
+        resample.SetInputData(source.image)
+        resample.SetDimensionality(3)
+        resample.SetMagnificationFactors(2.0, 2.0, 2.0)
+        resample.SetInterpolationModeToLinear()
+        writer = vtk.vtkXMLImageDataWriter()
+        writer.SetFileName(path)
+        writer.SetInputConnection(resample.GetOutputPort())
+        writer.SetCompressorTypeToNone()  # read in pieces without a whole-file inflate
+        writer.Write()
+        upsampled = resample.GetOutput()
+        volume_bytes = upsampled.GetNumberOfPoints() * upsampled.GetScalarSize()
+        volume = Volume("cthead-upsampled-2x", path)
+        camera = front_camera(volume, self.size)
+        tf = TRANSFER_FUNCTIONS["cthead"]["bone"]
+        del volume.voxels, volume.image  # this process's copy is not measured, but need not stay
+        ranks, cache = 4, 0.1
+        rows = []
+        for label, count, extra in (("1 rank", 1, []),
+                                    ("4 ranks, host sharing off", ranks,
+                                     ["--cache-fraction", str(cache), "--host-sharing", "off"]),
+                                    ("4 ranks, host sharing on", ranks, ["--cache-fraction", str(cache)])):
+            log(f"memory: cthead upsampled 2x, {label}")
+            _, report = self.ours(volume, tf, camera, 0.5 * volume.voxel, ["--threads", "1", *extra],
+                                  ranks=count, repeats=2, tag="memory")
+            per_rank = report.get("last_per_rank", []) if count > 1 else [
+                {"rank": 0, "peak_resident_bytes": report["peak_resident_bytes"], "own_brick_bytes": 0,
+                 "peak_cache_bytes": 0}]
+            for row in per_rank:
+                row["baseline_resident_bytes"] = (row.get("baseline_resident_bytes") if count > 1
+                                                  else report["baseline_resident_bytes"])
+            rows.append({"label": label, "ranks": count, "cache_budget_bytes": report.get("cache_budget_bytes", 0),
+                         "per_rank": [{k: r[k] for k in ("rank", "baseline_resident_bytes", "peak_resident_bytes",
+                                                         "own_brick_bytes", "peak_cache_bytes")} for r in per_rank]})
+        os.remove(path)
+        self.results["memory"] = {"volume": "cthead upsampled 2x", "dimensions": list(upsampled.GetDimensions()),
+                                  "volume_bytes": volume_bytes, "ranks": ranks, "cache_fraction": cache, "rows": rows}
+
     STUDIES = ("speed_against_error", "error_bound", "leaf_sizes", "ranks", "cache_fractions", "orders_and_schedules",
-               "worst_case", "shading", "network", "camera_path")
+               "worst_case", "shading", "network", "camera_path", "memory")
 
     def run(self):
         os.makedirs(os.path.join(self.args.out, "images"), exist_ok=True)

@@ -442,6 +442,30 @@ def write(results, out):
                          ok(share <= 0.1), f"{r['warm_hit_rate']:.2f}", f"{1000 * r['first_seconds']:.0f}", ms(r["warm"])])
         md.append(table(["schedule", "cache", "first frame MB", "warm frame MB (median)", "warm frame MB (max)",
                          "median / first", "≤ 0.1", "warm hit rate", "first frame ms", "warm frame ms"], rows))
+    memory = results.get("memory")
+    if memory:
+        md.append("## 6e. Memory on 4 ranks\n")
+        mb = memory["volume_bytes"] / 1e6
+        dims = " × ".join(str(d) for d in memory["dimensions"])
+        md.append(f"The {memory['volume']} ({dims} int16, {mb:.0f} MB; no package ships a volume this "
+                  "large), bone, step 0.5 voxel, one thread per rank, `--repeat 2`; each rank's peak resident "
+                  "memory (`peak_resident_bytes`, getrusage) against its baseline (`baseline_resident_bytes`: "
+                  "MPI started, nothing read). Target (the distributed issue): at 4 ranks with a "
+                  f"{memory['cache_fraction']:.0%} cache, peak ≤ baseline + 1.5 × the rank's quarter "
+                  f"({mb / 4:.1f} MB) + the cache + 24 MB. With host sharing on, the window's pages count in "
+                  "the resident memory of every rank that reads them, so its peaks overstate what the host "
+                  "holds.\n\n")
+        rows = []
+        for r in memory["rows"]:
+            for p in r["per_rank"]:
+                grown = (p["peak_resident_bytes"] - p["baseline_resident_bytes"]) / 1e6
+                limit = 1.5 * mb / memory["ranks"] + r["cache_budget_bytes"] / 1e6 + 24 if r["ranks"] > 1 else None
+                rows.append([r["label"], str(p["rank"]), f"{p['baseline_resident_bytes'] / 1e6:.1f}",
+                             f"{p['peak_resident_bytes'] / 1e6:.1f}", f"{grown:.1f}",
+                             f"{p['own_brick_bytes'] / 1e6:.1f}", f"{p['peak_cache_bytes'] / 1e6:.1f}",
+                             f"{limit:.1f}" if limit else "", ok(grown <= limit) if limit else ""])
+        md.append(table(["run", "rank", "baseline MB", "peak MB", "peak − baseline MB", "own bricks MB",
+                         "cache peak MB", "target MB", ""], rows))
     md.append("## Images (step 0.5 voxel)\n")
     for r in sorted({(r["volume"], r["tf"]) for r in results["speed_error"]}):
         name = f"{r[0]}-{r[1]}"

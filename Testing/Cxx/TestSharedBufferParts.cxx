@@ -6,10 +6,12 @@
 #include "orcExchangeMessage.h"
 #include "orcMessageReceiver.h"
 #include "orcRayCamera.h"
+#include "orcSharedBuffer.h"
 #include "orcTaskQueue.h"
 #include "orcTestHelpers.h"
 
 #include "vtkCamera.h"
+#include "vtkOctreeRayCaster.h"
 #include "vtkMatrix4x4.h"
 #include "vtkNew.h"
 
@@ -19,6 +21,7 @@
 #include <cmath>
 #include <cstring>
 #include <numeric>
+#include <random>
 #include <set>
 #include <vector>
 
@@ -86,6 +89,51 @@ TEST(BrickLayout, AShadingApronHoldsEveryGradientStencilOfTheBricksCells)
       EXPECT_EQ(box[2 * k + 1], std::min(lastCell + 2, dims[k] - 1)) << "brick " << b << " axis " << k;
     }
   }
+}
+
+TEST(SharedBuffer, PiecesCoverTheVolumeExactlyWhenEveryVoxelIsInOne)
+{
+  // Against brute force: boxes of random extent (some empty, some past the volume's faces), in sets
+  // that leave holes or not; and the extent translator's split, whose neighbours share a face.
+  std::mt19937 random(7);
+  int covering = 0, holed = 0;
+  for (int trial = 0; trial < 400; ++trial)
+  {
+    const int dims[3] = { 1 + static_cast<int>(random() % 9), 1 + static_cast<int>(random() % 9),
+      1 + static_cast<int>(random() % 9) };
+    const int count = 1 + static_cast<int>(random() % 5);
+    std::vector<int> pieces(6 * count);
+    std::vector<std::uint8_t> held(static_cast<std::size_t>(dims[0]) * dims[1] * dims[2], 0);
+    for (int r = 0; r < count; ++r)
+    {
+      int* p = &pieces[6 * r];
+      for (int a = 0; a < 3; ++a)
+      {
+        // Mostly large boxes, so that some sets cover; -1 and dims[a] reach past the faces.
+        p[2 * a] = static_cast<int>(random() % 3) == 0 ? -1 : static_cast<int>(random() % dims[a]);
+        p[2 * a + 1] = static_cast<int>(random() % 2) == 0 ? dims[a] : static_cast<int>(random() % dims[a]) - 1;
+      }
+      for (int z = std::max(p[4], 0); z <= std::min(p[5], dims[2] - 1); ++z)
+        for (int y = std::max(p[2], 0); y <= std::min(p[3], dims[1] - 1); ++y)
+          for (int x = std::max(p[0], 0); x <= std::min(p[1], dims[0] - 1); ++x)
+            held[(static_cast<std::size_t>(z) * dims[1] + y) * dims[0] + x] = 1;
+    }
+    const bool all = std::all_of(held.begin(), held.end(), [](std::uint8_t h) { return h != 0; });
+    EXPECT_EQ(orc::detail::PiecesCoverVolume(pieces, count, dims), all) << "trial " << trial;
+    (all ? covering : holed) += 1;
+  }
+  EXPECT_GT(covering, 20); // both answers were asked for
+  EXPECT_GT(holed, 20);
+
+  const int dims[3] = { 30, 17, 11 }, whole[6] = { 0, 29, 0, 16, 0, 10 };
+  std::vector<int> pieces(6 * 5);
+  for (int r = 0; r < 5; ++r)
+  {
+    vtkOctreeRayCaster::ComputePieceExtent(r, 5, whole, &pieces[6 * r]);
+  }
+  EXPECT_TRUE(orc::detail::PiecesCoverVolume(pieces, 5, dims));
+  pieces[6 * 2 + 1] -= 2; // one piece two voxels short on x: neighbours share one face voxel only
+  EXPECT_FALSE(orc::detail::PiecesCoverVolume(pieces, 5, dims));
 }
 
 TEST(BrickStore, OwnsRoundRobinAndKeepsTheCacheWithinItsBudgetLeastRecentlyUsedFirst)

@@ -80,6 +80,13 @@ class MPIPrograms(unittest.TestCase):
                         self.assertEqual(row["host_shared_bytes"], others)
                 for row in report["per_rank"]:
                     self.assertLessEqual(row["peak_cache_bytes"], report["cache_budget_bytes"])
+                    # Memory: the process's baseline (MPI started, nothing read) below its peak, which
+                    # holds at least the rank's own bricks.
+                    self.assertGreater(row["baseline_resident_bytes"], 0)
+                    self.assertGreater(row["peak_resident_bytes"],
+                                       row["baseline_resident_bytes"] + row["own_brick_bytes"])
+                self.assertEqual(report["peak_resident_bytes"],
+                                 max(r["peak_resident_bytes"] for r in report["per_rank"]))
 
     def test_orc_render_orbit_on_1_and_2_ranks(self):
         # A camera path: the last of 4 frames turned 10 degrees each is the serial one's, bit for bit, and
