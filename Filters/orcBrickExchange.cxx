@@ -4,6 +4,7 @@
 
 #include <ctime>
 #include <fstream>
+#include <string>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -60,6 +61,16 @@ double ResidentBytes()
 
 double PeakResidentBytes()
 {
+  // VmHWM, this address space's high-water mark: getrusage's ru_maxrss would carry over that of the
+  // process that exec'd this one (a forked Python's, say).
+  std::ifstream status("/proc/self/status");
+  for (std::string line; std::getline(status, line);)
+  {
+    if (line.compare(0, 6, "VmHWM:") == 0)
+    {
+      return 1024.0 * std::atof(line.c_str() + 6); // "VmHWM:   123456 kB"
+    }
+  }
   rusage usage;
   getrusage(RUSAGE_SELF, &usage);
   return 1024.0 * static_cast<double>(usage.ru_maxrss); // kilobytes on Linux

@@ -57,7 +57,7 @@ OCTREERAYCASTFILTERS_EXPORT double ProcessCpuSeconds();
 /// The memory this process holds resident now, in bytes (Linux: /proc/self/statm; else 0).
 OCTREERAYCASTFILTERS_EXPORT double ResidentBytes();
 
-/// The most memory this process has held resident so far, in bytes (getrusage's ru_maxrss).
+/// The most memory this process has held resident so far, in bytes (Linux: VmHWM; else ru_maxrss).
 OCTREERAYCASTFILTERS_EXPORT double PeakResidentBytes();
 
 /**

@@ -449,7 +449,7 @@ def write(results, out):
         dims = " × ".join(str(d) for d in memory["dimensions"])
         md.append(f"The {memory['volume']} ({dims} int16, {mb:.0f} MB; no package ships a volume this "
                   "large), bone, step 0.5 voxel, one thread per rank, `--repeat 2`; each rank's peak resident "
-                  "memory (`peak_resident_bytes`, getrusage) against its baseline (`baseline_resident_bytes`: "
+                  "memory (`peak_resident_bytes`, VmHWM) against its baseline (`baseline_resident_bytes`: "
                   "MPI started, nothing read). Target (the distributed issue): at 4 ranks with a "
                   f"{memory['cache_fraction']:.0%} cache, peak ≤ baseline + 1.5 × the rank's quarter "
                   f"({mb / 4:.1f} MB) + the cache + 24 MB. With host sharing on, the window's pages count in "
