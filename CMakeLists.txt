@@ -11,6 +11,9 @@ option(OCTREERAYCAST_WRAP_PYTHON "Wrap the module for Python (package octreerayc
 option(BUILD_TESTING "Build the tests" ON)
 option(BUILD_SHARED_LIBS "Build shared libraries" ON)
 option(OCTREERAYCAST_FUZZ "Build the libFuzzer targets (clang; see scripts/fuzz.sh)" OFF)
+# Off: the serial caster alone (OctreeRayCast::Filters, ::Rendering), its command line and its tests,
+# without MPI; on: also OctreeRayCast::Parallel (vtkPOctreeRayCaster, the ranks).
+option(OCTREERAYCAST_USE_MPI "Build the distributed caster (OctreeRayCast::Parallel) over MPI" ON)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -24,7 +27,9 @@ set(CMAKE_LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}"
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}")
 
 # MPI first: VTK::ParallelMPI's imported targets need MPI::MPI_C to exist.
-find_package(MPI REQUIRED COMPONENTS C CXX)
+if (OCTREERAYCAST_USE_MPI OR OCTREERAYCAST_BUILD_PARAVIEW_PLUGIN)
+  find_package(MPI REQUIRED COMPONENTS C CXX)
+endif ()
 
 if (OCTREERAYCAST_BUILD_PARAVIEW_PLUGIN)
   # ParaView 5.11 ships its own VTK: this tree builds the same Filters/ sources against it.
@@ -53,17 +58,25 @@ if (OCTREERAYCAST_BUILD_PARAVIEW_PLUGIN)
   return ()
 endif ()
 
+set(_orc_mpi_components)
+set(_orc_module_files "${CMAKE_CURRENT_SOURCE_DIR}/Filters/vtk.module"
+  "${CMAKE_CURRENT_SOURCE_DIR}/Rendering/vtk.module")
+set(_orc_modules OctreeRayCast::Filters OctreeRayCast::Rendering)
+if (OCTREERAYCAST_USE_MPI)
+  set(_orc_mpi_components ParallelMPI)
+  list(APPEND _orc_module_files "${CMAKE_CURRENT_SOURCE_DIR}/Parallel/vtk.module")
+  list(APPEND _orc_modules OctreeRayCast::Parallel)
+endif ()
 find_package(VTK 9.1 REQUIRED COMPONENTS
   CommonCore CommonDataModel CommonExecutionModel CommonSystem RenderingCore
-  CommonTransforms ImagingCore ParallelCore ParallelMPI IOImage IOXML IOLegacy IOGeometry IOPLY jsoncpp
+  CommonTransforms ImagingCore ParallelCore ${_orc_mpi_components} IOImage IOXML IOLegacy IOGeometry IOPLY jsoncpp
   CommonMath RenderingVolume RenderingOpenGL2 RenderingVolumeOpenGL2 InteractionStyle RenderingUI
   FiltersCore FiltersSources
   OPTIONAL_COMPONENTS Python WrappingPythonCore)
 
 vtk_module_scan(
-  MODULE_FILES        "${CMAKE_CURRENT_SOURCE_DIR}/Filters/vtk.module"
-                      "${CMAKE_CURRENT_SOURCE_DIR}/Rendering/vtk.module"
-  REQUEST_MODULES     OctreeRayCast::Filters OctreeRayCast::Rendering
+  MODULE_FILES        ${_orc_module_files}
+  REQUEST_MODULES     ${_orc_modules}
   PROVIDES_MODULES    octreeraycast_modules
   ENABLE_TESTS        OFF)
 

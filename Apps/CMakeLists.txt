@@ -4,7 +4,12 @@ add_executable(orc-render orc-render.cxx orcTransferFunctionPresets.cxx orcVolum
 target_link_libraries(orc-render PRIVATE
   OctreeRayCast::Filters
   VTK::CommonCore VTK::CommonDataModel VTK::CommonSystem VTK::RenderingCore VTK::IOImage VTK::IOXML VTK::IOLegacy
-  VTK::IOGeometry VTK::IOPLY VTK::ImagingCore VTK::ParallelMPI VTK::jsoncpp)
+  VTK::IOGeometry VTK::IOPLY VTK::ImagingCore VTK::ParallelCore VTK::jsoncpp)
+# With MPI, several ranks (mpirun -np N orc-render ...) render with vtkPOctreeRayCaster.
+if (OCTREERAYCAST_USE_MPI)
+  target_link_libraries(orc-render PRIVATE OctreeRayCast::Parallel VTK::ParallelMPI)
+endif ()
+target_compile_definitions(orc-render PRIVATE OCTREERAYCAST_USE_MPI=$<BOOL:${OCTREERAYCAST_USE_MPI}>)
 vtk_module_autoinit(TARGETS orc-render MODULES VTK::RenderingCore)
 install(TARGETS orc-render RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}")
 

@@ -5,7 +5,6 @@
 // The reading, writing and camera work are VTK's; this file only turns options into a pipeline
 // (reader -> vtkOctreeRayCaster -> vtkPNGWriter) and reports what the render did.
 
-#include "orcBrickExchange.h" // for orc::RankStatistics::Names
 #include "orcSampleClassifier.h" // for the instruction set
 #include "orcTransferFunctionPresets.h"
 #include "orcVolumeReader.h"
@@ -20,7 +19,7 @@
 #include "vtkImageData.h"
 #include "vtkImageExtractComponents.h"
 #include "vtkInformation.h"
-#include "vtkMPIController.h"
+#include "vtkCommunicator.h"
 #include "vtkLogger.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
@@ -34,6 +33,12 @@
 #include "vtkXMLImageDataWriter.h"
 #include "vtk_jsoncpp.h"
 #include "vtksys/SystemTools.hxx"
+
+#if OCTREERAYCAST_USE_MPI
+#include "orcBrickExchange.h" // for orc::RankStatistics::Names
+#include "vtkMPIController.h"
+#include "vtkPOctreeRayCaster.h"
+#endif
 
 #include <algorithm>
 #include <array>
@@ -276,20 +281,29 @@ double RankTotal(vtkFieldData* fd, const char* key)
   return sum;
 }
 
+/// The names of the per-rank statistics (orc::RankStatistics); none without MPI.
+std::vector<std::string> RankStatisticNames()
+{
+  std::vector<std::string> names;
+#if OCTREERAYCAST_USE_MPI
+  names.assign(orc::RankStatistics::Names(), orc::RankStatistics::Names() + orc::RankStatistics::Count);
+#endif
+  return names;
+}
+
 /// Each rank's statistics of a frame (orc::RankStatistics, as the field data's PerRank_ arrays hold
 /// them; zero on one rank, which has no shared buffer), one object per rank.
 Json::Value PerRankRows(vtkFieldData* fd, int ranks)
 {
-  const char* const* keys = orc::RankStatistics::Names();
   Json::Value rows(Json::arrayValue);
   for (int r = 0; r < ranks; ++r)
   {
     Json::Value row;
     row["rank"] = r;
-    for (int k = 0; k < orc::RankStatistics::Count; ++k)
+    for (const std::string& key : RankStatisticNames())
     {
-      vtkDataArray* a = fd->GetArray((std::string("PerRank_") + keys[k]).c_str());
-      row[keys[k]] = a && a->GetNumberOfTuples() > r ? a->GetTuple1(r) : 0.0;
+      vtkDataArray* a = fd->GetArray(("PerRank_" + key).c_str());
+      row[key] = a && a->GetNumberOfTuples() > r ? a->GetTuple1(r) : 0.0;
     }
     rows.append(row);
   }
@@ -347,6 +361,7 @@ void ReportFrames(const std::vector<FrameRecord>& frames, const std::string& pre
 class MPISession
 {
 public:
+#if OCTREERAYCAST_USE_MPI
   MPISession(int* argc, char*** argv)
   {
     this->Controller->Initialize(argc, argv);
@@ -360,33 +375,43 @@ public:
   }
   int Rank() const { return this->Controller->GetLocalProcessId(); }
   int Ranks() const { return this->Controller->GetNumberOfProcesses(); }
+#else // built without MPI: one process
+  MPISession(int*, char***) { this->BaselineResidentBytes = orc::ResidentBytes(); }
+  int Rank() const { return 0; }
+  int Ranks() const { return 1; }
+#endif
   template <typename V>
   void AllReduce(const V* mine, V* result, int operation)
   {
+#if OCTREERAYCAST_USE_MPI
     if (this->Ranks() > 1)
     {
       this->Controller->AllReduce(mine, result, 1, operation);
+      return;
     }
-    else
-    {
-      *result = *mine;
-    }
+#endif
+    (void)operation;
+    *result = *mine;
   }
   /// Collective: every rank's `mine`, in rank order, on rank 0 (elsewhere, only `mine`).
   std::vector<double> GatherAtFirst(double mine)
   {
     std::vector<double> all(static_cast<std::size_t>(this->Ranks()), mine);
+#if OCTREERAYCAST_USE_MPI
     if (this->Ranks() > 1)
     {
       this->Controller->Gather(&mine, all.data(), 1, 0);
     }
+#endif
     return all;
   }
   /// The memory this process held resident once MPI had started, before anything was read.
   double GetBaselineResidentBytes() const { return this->BaselineResidentBytes; }
 
 private:
+#if OCTREERAYCAST_USE_MPI
   vtkNew<vtkMPIController> Controller;
+#endif
   double BaselineResidentBytes = 0;
 };
 
@@ -455,7 +480,10 @@ bool DescribeInput(vtkAlgorithm* reader, const Options& options, MPISession& mpi
   int whole[6];
   reader->GetOutputInformation(0)->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), whole);
   int piece[6];
-  vtkOctreeRayCaster::ComputePieceExtent(mpi.Rank(), mpi.Ranks(), whole, piece);
+  std::copy(whole, whole + 6, piece);
+#if OCTREERAYCAST_USE_MPI
+  vtkPOctreeRayCaster::ComputePieceExtent(mpi.Rank(), mpi.Ranks(), whole, piece);
+#endif
   reader->UpdateExtent(piece);
   vtkImageData* volume = vtkImageData::SafeDownCast(reader->GetOutputDataObject(0));
   // Every rank says whether it could read, so that none waits for another in the reduction.
@@ -557,23 +585,37 @@ bool ConfigureProperty(const Options& options, const double range[2], vtkVolumeP
   return true;
 }
 
-/// The options of several ranks (schedule, cache of remote bricks) and the background.
+/// The options of several ranks: schedule, bricks and their cache, host sharing.
 bool ConfigureRanks(const Options& options, vtkOctreeRayCaster* caster, std::string& error)
 {
+#if OCTREERAYCAST_USE_MPI
+  vtkPOctreeRayCaster* ranks = vtkPOctreeRayCaster::SafeDownCast(caster);
   double value[3];
   if (options.Has("--schedule"))
   {
     static const std::map<std::string, int> schedules = {
-      { "contiguous", vtkOctreeRayCaster::CONTIGUOUS },
-      { "interleaved", vtkOctreeRayCaster::INTERLEAVED },
-      { "stealing", vtkOctreeRayCaster::STEALING },
-      { "interleaved-stealing", vtkOctreeRayCaster::INTERLEAVED_STEALING } };
+      { "contiguous", vtkPOctreeRayCaster::CONTIGUOUS },
+      { "interleaved", vtkPOctreeRayCaster::INTERLEAVED },
+      { "stealing", vtkPOctreeRayCaster::STEALING },
+      { "interleaved-stealing", vtkPOctreeRayCaster::INTERLEAVED_STEALING } };
     auto it = schedules.find(options.Text("--schedule"));
     if (it == schedules.end())
     {
       return Refuse(error, "--schedule must be contiguous, interleaved, stealing or interleaved-stealing");
     }
-    caster->SetSchedule(it->second);
+    ranks->SetSchedule(it->second);
+  }
+  if (options.Has("--brick"))
+  {
+    if (!options.Numbers("--brick", value, error))
+    {
+      return false; // the error says why
+    }
+    if (value[0] < 1 || value[0] > 1e9 || value[0] != std::floor(value[0]))
+    {
+      return Refuse(error, "--brick must be a whole number of at least 1");
+    }
+    ranks->SetBrickSize(static_cast<int>(value[0]));
   }
   if (options.Has("--cache-fraction"))
   {
@@ -581,7 +623,7 @@ bool ConfigureRanks(const Options& options, vtkOctreeRayCaster* caster, std::str
     {
       return Refuse(error, error.empty() ? "--cache-fraction must be in (0, 1]" : error);
     }
-    caster->SetCacheFraction(value[0]);
+    ranks->SetCacheFraction(value[0]);
   }
   if (options.Has("--host-sharing"))
   {
@@ -590,22 +632,23 @@ bool ConfigureRanks(const Options& options, vtkOctreeRayCaster* caster, std::str
     {
       return Refuse(error, "--host-sharing must be on or off");
     }
-    caster->SetHostSharing(sharing == "on");
+    ranks->SetHostSharing(sharing == "on");
   }
-  if (options.Has("--background"))
+#else
+  (void)caster;
+  for (const char* name : { "--schedule", "--brick", "--cache-fraction", "--host-sharing" })
   {
-    if (!options.Numbers("--background", value, error))
+    if (options.Has(name))
     {
-      return false; // the error says why
+      return Refuse(error, std::string(name) + " is for several ranks: this orc-render was built without MPI");
     }
-    caster->SetBackground(value);
   }
-
+#endif
   return true;
 }
 
 /// The caster's options: the array, the image size, octree, threads and tasks, sampling, early
-/// termination, pixel order and blend mode; then those of several ranks (ConfigureRanks).
+/// termination, pixel order, blend mode and background; then those of several ranks (ConfigureRanks).
 bool ConfigureCaster(const Options& options, vtkOctreeRayCaster* caster, int size[2], std::string& error)
 {
   double value[3];
@@ -637,8 +680,7 @@ bool ConfigureCaster(const Options& options, vtkOctreeRayCaster* caster, int siz
   };
   for (const IntegerOption& o : { IntegerOption{ "--leaf", 0, &vtkOctreeRayCaster::SetLeafSize },
          IntegerOption{ "--threads", 1, &vtkOctreeRayCaster::SetNumberOfThreads },
-         IntegerOption{ "--segment-length", 1, &vtkOctreeRayCaster::SetSegmentLength },
-         IntegerOption{ "--brick", 1, &vtkOctreeRayCaster::SetBrickSize } })
+         IntegerOption{ "--segment-length", 1, &vtkOctreeRayCaster::SetSegmentLength } })
   {
     if (options.Has(o.Name))
     {
@@ -717,6 +759,15 @@ bool ConfigureCaster(const Options& options, vtkOctreeRayCaster* caster, int siz
           " must be composite, maximum (mip), minimum (minip) or average");
     }
     caster->SetBlendMode(blend->second);
+  }
+  if (options.Has("--background"))
+  {
+    double colour[3];
+    if (!options.Numbers("--background", colour, error))
+    {
+      return false; // the error says why
+    }
+    caster->SetBackground(colour);
   }
   return ConfigureRanks(options, caster, error);
 }
@@ -925,18 +976,20 @@ Json::Value Statistics(const std::string& inputPath, const std::string& outputPa
   stats["blend_mode"] = blendNames[caster->GetBlendMode()];
   stats["ranks"] = mpi.Ranks();
   stats["instruction_set"] = orc::ClassifierTarget();
+#if OCTREERAYCAST_USE_MPI
   if (mpi.Ranks() > 1)
   {
-    stats["schedule"] = caster->GetSchedule();
-    stats["brick_size"] = caster->GetBrickSize();
-    stats["cache_fraction"] = caster->GetCacheFraction();
-    stats["host_sharing"] = caster->GetHostSharing();
+    vtkPOctreeRayCaster* ranks = vtkPOctreeRayCaster::SafeDownCast(caster);
+    stats["schedule"] = ranks->GetSchedule();
+    stats["brick_size"] = ranks->GetBrickSize();
+    stats["cache_fraction"] = ranks->GetCacheFraction();
+    stats["host_sharing"] = ranks->GetHostSharing();
     stats["bricks"] = static_cast<Json::Int64>(FieldValue(first, "Bricks"));
     stats["cache_budget_bytes"] = FieldValue(first, "CacheBudgetBytes");
   }
+#endif
   // Per rank, and their totals (zero on one rank, which has no shared buffer); with frames after the
   // first, the last one's per rank too (warm: what the first frame's fetching and building leave out).
-  const char* const* rankKeys = orc::RankStatistics::Names();
   stats["per_rank"] = PerRankRows(first, mpi.Ranks());
   vtkFieldData* last = caster->GetOutput()->GetFieldData();
   if (!warm.empty() || !orbit.empty())
@@ -944,9 +997,8 @@ Json::Value Statistics(const std::string& inputPath, const std::string& outputPa
     stats["last_per_rank"] = PerRankRows(last, mpi.Ranks());
     stats["last_march_seconds"] = FieldValue(last, "MarchSeconds");
   }
-  for (int k = 0; k < orc::RankStatistics::Count; ++k)
+  for (const std::string& key : RankStatisticNames())
   {
-    const std::string key = rankKeys[k];
     if (key == "rays" || key == "samples")
     {
       continue; // totals come from the field data below
@@ -1096,7 +1148,11 @@ int Run(int argc, char* argv[], MPISession& mpi)
   }
 
   vtkNew<vtkVolumeProperty> property;
+#if OCTREERAYCAST_USE_MPI
+  vtkNew<vtkPOctreeRayCaster> caster; // with one process, vtkOctreeRayCaster
+#else
   vtkNew<vtkOctreeRayCaster> caster;
+#endif
   errors.Watch(caster);
   caster->SetInputConnection(reader->GetOutputPort());
   caster->SetVolumeProperty(property);

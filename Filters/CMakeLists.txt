@@ -1,31 +1,25 @@
 # SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
 # SPDX-License-Identifier: BSD-3-Clause
 # The caster's parts, one idea per unit. Those named orc* are free of VTK types and not wrapped;
-# vtkOctreeRayCaster is the VTK face over them.
+# vtkOctreeRayCaster is the VTK face over them. No MPI here: the ranks are OctreeRayCast::Parallel's.
 set(classes
   vtkOctreeRayCaster)
 
 set(nowrap_classes
-  orcBrickExchange
-  orcBrickStore
-  orcExchangeMessage
   orcHilbertCurve
-  orcHostWindow
   orcMinMaxOctree
   orcNodeSteps
+  orcProcessResources
   orcRayCamera
   orcSampleClassifier
   orcSceneGeometry
-  orcTaskQueue
   orcTileEntryBounds
   orcTransferFunctionTable)
 
 set(nowrap_headers
   orcNodeStepMarcher.h
-  orcRankLoop.h
   orcRayMarcher.h
-  orcShading.h
-  orcSharedBuffer.h)
+  orcShading.h)
 
 # The march of a frame's tasks, a few voxel types to a file, so that they compile in parallel.
 set(march_sources
@@ -38,7 +32,7 @@ vtk_module_add_module(OctreeRayCast::Filters
   NOWRAP_CLASSES ${nowrap_classes}
   NOWRAP_HEADERS ${nowrap_headers}
   SOURCES ${march_sources}
-  PRIVATE_HEADERS orcMarchTasks.h
+  PRIVATE_HEADERS orcMarchTasks.h vtkOctreeRayCasterInternals.h
   PRIVATE_TEMPLATES orcMarchTasks.txx)
 
 # SIMD by Highway, with the instruction set chosen at run time (no -march: any x86-64 runs it).
@@ -61,3 +55,6 @@ vtk_module_compile_options(OctreeRayCast::Filters PRIVATE -ffp-contract=off)
 vtk_module_set_properties(OctreeRayCast::Filters
   CXX_VISIBILITY_PRESET hidden
   VISIBILITY_INLINES_HIDDEN ON)
+# What is exported for OctreeRayCast::Parallel (the classifier, for its march over bricks) is still
+# called directly from inside the library.
+vtk_module_link_options(OctreeRayCast::Filters PRIVATE "LINKER:-Bsymbolic-functions")

@@ -8,7 +8,6 @@
 #include "orcMarchTasks.h"
 
 #include "orcNodeStepMarcher.h"
-#include "orcRankLoop.h"
 #include "orcRayMarcher.h"
 
 #include "vtkAlgorithm.h"
@@ -80,30 +79,24 @@ bool MarchTasksWith(
 }
 
 template <typename T>
-std::string MarchTasks(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffer& buffer, const T* voxels,
-  const int dims[3], const TransferFunctionTable& table, const MinMaxOctree* octree,
-  const MarchSettings& settings, const PixelJob& job, vtkSMPThreadLocal<MarchCounters>& counters,
-  Schedule schedule, RankStatistics& statistics, bool& aborted)
+bool MarchTasks(vtkAlgorithm* self, const T* voxels, const int dims[3], const TransferFunctionTable& table,
+  const MinMaxOctree* octree, const MarchSettings& settings, const PixelJob& job,
+  vtkSMPThreadLocal<MarchCounters>& counters)
 {
-  aborted = false;
-  if (ranks)
-  {
-    return RunRankLoop<T>(self, ranks, buffer, table, octree, dims, settings, job, counters, schedule, statistics);
-  }
   // The marcher that `settings` ask for, over the flat volume.
+  bool aborted = false;
   const FlatVolume<T> volume(voxels, dims);
   WithMarcher<T>(volume, dims, table, octree, settings,
     [&](const auto& marcher) { aborted = MarchTasksWith(self, marcher, job, counters); });
-  return std::string();
+  return aborted;
 }
 
 } // namespace orc
 
 /// Instantiates orc::MarchTasks for voxels of type T (in the orcMarchTasks*.cxx files).
 #define ORC_MARCH_TASKS_FOR(T)                                                                      \
-  template std::string orc::MarchTasks<T>(vtkAlgorithm*, vtkMPIController*, orc::SharedBuffer&,      \
-    const T*, const int[3], const orc::TransferFunctionTable&, const orc::MinMaxOctree*,             \
-    const orc::MarchSettings&, const orc::PixelJob&, vtkSMPThreadLocal<orc::MarchCounters>&,         \
-    orc::Schedule, orc::RankStatistics&, bool&)
+  template bool orc::MarchTasks<T>(vtkAlgorithm*, const T*, const int[3],                            \
+    const orc::TransferFunctionTable&, const orc::MinMaxOctree*, const orc::MarchSettings&,         \
+    const orc::PixelJob&, vtkSMPThreadLocal<orc::MarchCounters>&)
 
 #endif

@@ -8,6 +8,8 @@
  * the transfer-function table, and return opacity and colour per sample. Compositing them, which is
  * sequential along the ray, stays with the caller (orc::RayMarcher), who stops at the same sample as a
  * one-at-a-time march would: samples classified past the termination are simply not used.
+ * It is exported for the march over bricks (OctreeRayCast::Parallel); the library binds its own calls
+ * to it directly (-Bsymbolic-functions), not through the PLT.
  *
  * The arithmetic is exactly RayMarcher::Sample's, operation by operation, in double precision with no
  * fused multiply-add (the module is built with -ffp-contract=off): every lane rounds as the scalar
@@ -161,7 +163,7 @@ inline bool SampleInSinglePrecision(const T* v, std::ptrdiff_t sy, std::ptrdiff_
  * colour 0. T is the voxels' type, one of VTK's scalar types.
  */
 template <typename T>
-void ClassifySamples(
+OCTREERAYCASTFILTERS_EXPORT void ClassifySamples(
   const SampleRun& run, std::int64_t first, int count, ClassifiedSamples<SampleValue<T>>& out);
 
 /// The instruction set the classifier runs on now (Highway's name for it: "AVX2", "AVX3", ...).

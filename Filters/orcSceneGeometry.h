@@ -30,6 +30,8 @@
 #ifndef orcSceneGeometry_h
 #define orcSceneGeometry_h
 
+#include "OctreeRayCastFiltersModule.h" // for export macro
+
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -56,7 +58,7 @@ struct SurfaceHit
   float Color[3] = { 1, 1, 1 }; // lit: |n.l| C
 };
 
-class SceneGeometry
+class OCTREERAYCASTFILTERS_EXPORT SceneGeometry
 {
 public:
   /**

@@ -10,10 +10,8 @@
 #include "orcRayMarcher.h"
 #include "orcSceneGeometry.h"
 #include "orcTransferFunctionTable.h"
-#include "orcBrickExchange.h"
-#include "orcBrickStore.h"
-#include "orcSharedBuffer.h"
-#include "orcTaskQueue.h"
+#include "orcProcessResources.h"
+#include "vtkOctreeRayCasterInternals.h"
 
 #include "vtkAlgorithmOutput.h"
 #include "vtkCamera.h"
@@ -23,17 +21,14 @@
 #include "vtkCommand.h"
 #include "vtkDataArray.h"
 #include "vtkDoubleArray.h"
-#include "vtkExtentTranslator.h"
 #include "vtkFieldData.h"
 #include "vtkFloatArray.h"
 #include "vtkImageData.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
-#include "vtkMPIController.h"
 #include "vtkMath.h"
 #include "vtkMatrix3x3.h"
 #include "vtkMatrix4x4.h"
-#include "vtkMultiProcessController.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
 #include "vtkPiecewiseFunction.h"
@@ -61,54 +56,11 @@
 vtkStandardNewMacro(vtkOctreeRayCaster);
 vtkCxxSetObjectMacro(vtkOctreeRayCaster, Camera, vtkCamera);
 vtkCxxSetObjectMacro(vtkOctreeRayCaster, VolumeProperty, vtkVolumeProperty);
-vtkCxxSetObjectMacro(vtkOctreeRayCaster, Controller, vtkMultiProcessController);
 vtkCxxSetObjectMacro(vtkOctreeRayCaster, RayEnds, vtkFloatArray);
 vtkCxxSetObjectMacro(vtkOctreeRayCaster, VolumeMatrix, vtkMatrix4x4);
 
 namespace
 {
-
-/// Everything that identifies a built octree: rebuilt only when one of these changes.
-struct OctreeKey
-{
-  vtkDataArray* Array = nullptr;
-  vtkMTimeType ArrayTime = 0;
-  int Dims[3] = { 0, 0, 0 };
-  int LeafSize = -1;
-  int BrickSize = 0;         // 0: no shared buffer (one rank)
-  int Apron = 0;             // the bricks' extra apron (1 when shaded: gradients reach past a cell)
-  bool GradientBounds = false; // nodes bound their gradient magnitude (gradient opacity, one rank)
-  double CacheFraction = 0;
-  bool HostSharing = false;
-  int Piece[6] = { 0, 0, 0, 0, 0, 0 };
-  bool operator==(const OctreeKey& o) const
-  {
-    return Array == o.Array && ArrayTime == o.ArrayTime && std::equal(Dims, Dims + 3, o.Dims) &&
-      LeafSize == o.LeafSize && BrickSize == o.BrickSize && Apron == o.Apron &&
-      GradientBounds == o.GradientBounds && CacheFraction == o.CacheFraction &&
-      HostSharing == o.HostSharing && std::equal(Piece, Piece + 6, o.Piece);
-  }
-};
-
-/// Everything that identifies a tabulated transfer function.
-struct TableKey
-{
-  vtkMTimeType PropertyTime = 0;
-  double Range[2] = { 0, 0 };
-  double Step = 0;
-  int Size = 0;
-  int BlendMode = 0; // composite classifies nodes and bricks by opacity; projections see all
-  bool PreIntegration = false; // nodes by scalars only, and every brick seen on ranks
-  double GradientTop = 0; // the gradient opacity table's largest magnitude; 0: no gradient opacity
-  double GradientStretch[2] = { 0, 0 }; // what node bounds are taken to the world by (ibid.)
-  bool operator==(const TableKey& o) const
-  {
-    return PropertyTime == o.PropertyTime && Range[0] == o.Range[0] && Range[1] == o.Range[1] &&
-      Step == o.Step && Size == o.Size && BlendMode == o.BlendMode &&
-      PreIntegration == o.PreIntegration && GradientTop == o.GradientTop &&
-      GradientStretch[0] == o.GradientStretch[0] && GradientStretch[1] == o.GradientStretch[1];
-  }
-};
 
 /**
  * The leaves of the octree and the occupancy blocks below them, slabs in parallel; with
@@ -147,29 +99,11 @@ void ComputeOctreeLeaves(orc::MinMaxOctree& octree, const T* voxels, bool gradie
 
 /// The leaves' largest voxel differences (orc::NodeSteps), slabs of leaves in parallel.
 template <typename T>
-void ComputeLeafSlopes(orc::NodeSteps& steps, const orc::MinMaxOctree& octree, const T* voxels)
+void ComputeSlopesOfLeaves(orc::NodeSteps& steps, const orc::MinMaxOctree& octree, const T* voxels)
 {
   vtkSMPTools::For(0, octree.GetLevel(0).Dims[2], [&](vtkIdType first, vtkIdType last) {
     steps.ComputeSlopes(voxels, static_cast<int>(first), static_cast<int>(last));
   });
-}
-
-/// The same from this rank's own bricks of the shared buffer (T is the voxels' type; the argument
-/// only names it).
-template <typename T>
-void AccumulateBrickSlopes(
-  orc::NodeSteps& steps, const orc::MinMaxOctree& octree, orc::SharedBuffer& buffer, T*)
-{
-  for (int b = 0; b < buffer.Layout.GetNumberOfBricks(); ++b)
-  {
-    if (buffer.Store.IsOwn(b))
-    {
-      int box[6];
-      buffer.Layout.VoxelBox(b, box);
-      const T* voxels = reinterpret_cast<const T*>(buffer.Store.Find(b));
-      steps.AccumulateSlopes(voxels, box, 0, octree.GetLevel(0).Dims[2]);
-    }
-  }
 }
 
 /// Whether the property's gradient opacity applies: one was set and it is not disabled.
@@ -216,82 +150,7 @@ void GradientStretch(const double indexToWorld[9], double stretch[2])
   stretch[1] = regular ? 1.0 / smallest : 1.0;
 }
 
-void AddStatistic(vtkFieldData* fd, const char* name, double value)
-{
-  vtkNew<vtkDoubleArray> a;
-  a->SetName(name);
-  a->InsertNextValue(value);
-  fd->AddArray(a);
-}
-
-void AddCount(vtkFieldData* fd, const char* name, std::int64_t value)
-{
-  vtkNew<vtkTypeInt64Array> a;
-  a->SetName(name);
-  a->InsertNextValue(value);
-  fd->AddArray(a);
-}
-
 } // namespace
-
-struct vtkOctreeRayCaster::Internals
-{
-  orc::MinMaxOctree Octree;
-  OctreeKey BuiltOctree;
-  orc::TransferFunctionTable Table;
-  orc::GradientOpacityTable GradientTable; // with gradient opacity only
-  double GradientStretch[2] = { 1.0, 1.0 }; // least and largest, of index-space gradients into the world
-  TableKey BuiltTable;
-  bool Classified = false;
-  std::vector<float> TableColours, TableOpacities; // what Table was built from (for NodeSteps)
-
-  // Rendering to an error bound (MaximumError): the leaves' slopes, once per octree, and their
-  // steps, once per classification, error and volume matrix.
-  orc::NodeSteps Steps;
-  bool SlopesComputed = false;
-  bool StepsChosen = false;
-  double StepsKey[10] = { 0, 0, 0, 0, 0, 0, 0, 0, 0, 0 }; // the error and the index-to-world matrix
-  std::vector<std::int32_t> Order;
-  int OrderKey[3] = { -1, -1, -1 }; // width, height, pixel order
-  vtkNew<vtkCamera> LastCamera;
-  double OctreeSeconds = 0, ClassificationSeconds = 0;
-
-  // The distributed shared buffer (several ranks only).
-  vtkSmartPointer<vtkMultiProcessController> Ranks; // private, split from RanksOf
-  vtkMultiProcessController* RanksOf = nullptr;
-  orc::SharedBuffer Buffer;
-
-  // The geometry of input port 1 in its Embree scene, and what it was built from.
-  std::unique_ptr<orc::SceneGeometry> Geometry;
-  vtkPolyData* GeometryFrom = nullptr;
-  vtkMTimeType GeometryTime = 0;
-  double GeometrySeconds = 0;
-
-  // A volume one voxel thick along some axis, extruded to two voxels there (ExtrudeThinAxes).
-  vtkSmartPointer<vtkImageData> Extruded;
-  vtkDataArray* ExtrudedFrom = nullptr;
-  vtkMTimeType ExtrudedTime = 0;
-
-  // Scalars with infinities, clamped to the finite range's ends (made only for such input).
-  vtkSmartPointer<vtkDataArray> Clamped;
-  vtkDataArray* ClampedFrom = nullptr;
-  vtkMTimeType ClampedTime = 0;
-  double ClampedRange[2] = { 0, 0 };
-};
-
-/// What CheckInput() found: the checked input and settings of one render.
-struct vtkOctreeRayCaster::Setup
-{
-  vtkDataArray* Scalars = nullptr;
-  void* Voxels = nullptr;   // the piece's voxels
-  int DataType = 0;
-  int WholeExtent[6] = { 0, -1, 0, -1, 0, -1 };
-  int Piece[6] = { 0, -1, 0, -1, 0, -1 }; // the input's extent, counted from the whole extent's start
-  int Dims[3] = { 0, 0, 0 }; // of the whole volume
-  double Range[2] = { 0, 0 }; // finite: infinities are left out
-  bool HasInfinities = false; // this rank's scalars hold +inf or -inf
-  double Step = 0, UnitDistance = 0;
-};
 
 namespace
 {
@@ -341,116 +200,17 @@ std::string CheckGeometry(vtkImageData* input)
   return std::string();
 }
 
-/**
- * Put the image together on rank 0 (or on every rank): every pixel was computed by exactly one rank
- * and is 0 in `rgba` on the others, so each rank sends the pixels it lit (their index, and four
- * values that `convert` makes from the RGBA: the RGBA itself, or its bytes over the background; the
- * pixels that stay 0 need not travel) and the gatherers write them into `image`, bit for bit. A
- * rank's share of the lit pixels travels, not the whole image. Collective; returns the bytes this
- * rank sent.
- */
-template <typename V, typename Convert>
-double GatherLitPixels(vtkMPIController* ranks, const float* rgba, vtkIdType pixels, bool toAll, V* image,
-  const Convert& convert)
-{
-  std::vector<long long> index;
-  std::vector<V> values;
-  for (vtkIdType p = 0; p < pixels; ++p)
-  {
-    const float* px = rgba + 4 * p;
-    if (px[0] != 0.0f || px[1] != 0.0f || px[2] != 0.0f || px[3] != 0.0f)
-    {
-      index.push_back(p);
-      values.resize(values.size() + 4);
-      convert(px, &values[values.size() - 4]);
-    }
-  }
-  const int count = ranks->GetNumberOfProcesses();
-  const long long mine = static_cast<long long>(index.size());
-  std::vector<long long> lit(static_cast<std::size_t>(count));
-  std::vector<vtkIdType> indexLengths(count), indexOffsets(count), valueLengths(count), valueOffsets(count);
-  if (toAll)
-  {
-    ranks->AllGather(&mine, lit.data(), 1);
-  }
-  else
-  {
-    ranks->Gather(&mine, lit.data(), 1, 0);
-  }
-  vtkIdType total = 0;
-  for (int r = 0; r < count; ++r)
-  {
-    indexLengths[r] = static_cast<vtkIdType>(lit[r]);
-    indexOffsets[r] = total;
-    valueLengths[r] = 4 * indexLengths[r];
-    valueOffsets[r] = 4 * total;
-    total += indexLengths[r];
-  }
-  const bool gathers = toAll || ranks->GetLocalProcessId() == 0;
-  std::vector<long long> allIndex(gathers ? static_cast<std::size_t>(total) : 0);
-  std::vector<V> allValues(gathers ? 4 * static_cast<std::size_t>(total) : 0);
-  if (toAll)
-  {
-    ranks->AllGatherV(index.data(), allIndex.data(), mine, indexLengths.data(), indexOffsets.data());
-    ranks->AllGatherV(values.data(), allValues.data(), 4 * mine, valueLengths.data(), valueOffsets.data());
-  }
-  else
-  {
-    ranks->GatherV(index.data(), allIndex.data(), mine, indexLengths.data(), indexOffsets.data(), 0);
-    ranks->GatherV(values.data(), allValues.data(), 4 * mine, valueLengths.data(), valueOffsets.data(), 0);
-  }
-  for (std::size_t k = 0; k < allIndex.size(); ++k)
-  {
-    std::copy(&allValues[4 * k], &allValues[4 * k] + 4, image + 4 * allIndex[k]);
-  }
-  return static_cast<double>(mine) * (sizeof(long long) + 4 * sizeof(V));
-}
-
 /// The serial octree: leaves in parallel over z, from the whole volume.
 template <typename T>
 bool BuildOctree(vtkOctreeRayCaster::Internals& in, const T* voxels, const int dims[3], int leafSize,
   bool gradientBounds)
 {
-  in.Buffer.Clear();
   if (leafSize > 0)
   {
     in.Octree.Initialize(dims, leafSize);
     ComputeOctreeLeaves(in.Octree, voxels, gradientBounds);
     in.Octree.ComputeUpperLevels();
   }
-  return true;
-}
-
-/**
- * Every rank checked its own input; now all agree: same volume size and type everywhere, and no
- * rank failed. The scalar range becomes the range over all ranks.
- */
-bool AgreeAcrossRanks(vtkMPIController* ranks, vtkOctreeRayCaster::Setup& setup, std::string& problem)
-{
-  const double failed = problem.empty() ? 0.0 : 1.0;
-  double mine[7] = { failed, double(setup.Dims[0]), double(setup.Dims[1]), double(setup.Dims[2]),
-    double(setup.DataType), -setup.Range[0], setup.Range[1] };
-  double most[7], least[7];
-  ranks->AllReduce(mine, most, 7, vtkCommunicator::MAX_OP);
-  ranks->AllReduce(mine, least, 7, vtkCommunicator::MIN_OP);
-  if (most[0] > 0.0)
-  {
-    if (problem.empty())
-    {
-      problem = "Another rank could not render (see its error); no rank renders.";
-    }
-    return false;
-  }
-  for (int k = 1; k < 5; ++k)
-  {
-    if (most[k] != least[k])
-    {
-      problem = "The ranks were given different volumes (dimensions or scalar type differ).";
-      return false;
-    }
-  }
-  setup.Range[0] = -most[5];
-  setup.Range[1] = most[6];
   return true;
 }
 
@@ -474,18 +234,11 @@ vtkOctreeRayCaster::vtkOctreeRayCaster()
   , BlendMode(COMPOSITE_BLEND)
   , AutoCamera(false)
   , ClipToCameraRange(false)
-  , Controller(nullptr)
-  , RayEnds(nullptr)
   , VolumeMatrix(nullptr)
-  , BrickSize(32)
-  , CacheFraction(0.2)
-  , HostSharing(true)
-  , Schedule(INTERLEAVED_STEALING)
-  , GatherToAll(false)
+  , RayEnds(nullptr)
   , Internal(new Internals)
 {
   this->SetNumberOfInputPorts(2);
-  this->SetController(vtkMultiProcessController::GetGlobalController());
   this->ImageSize[0] = this->ImageSize[1] = 512;
   this->Background[0] = this->Background[1] = this->Background[2] = 0.0;
   this->SetInputArrayToProcess(
@@ -496,7 +249,6 @@ vtkOctreeRayCaster::~vtkOctreeRayCaster()
 {
   this->SetCamera(nullptr);
   this->SetVolumeProperty(nullptr);
-  this->SetController(nullptr);
   this->SetRayEnds(nullptr);
   this->SetVolumeMatrix(nullptr);
 }
@@ -702,14 +454,11 @@ int vtkOctreeRayCaster::RequestInformation(
 int vtkOctreeRayCaster::RequestUpdateExtent(
   vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector*)
 {
-  // One rank needs the whole volume. With several, each rank reads one piece (the extent
-  // translator's split), and the bricks are built from the pieces (see BuildSharedBuffer).
+  // One process needs the whole volume; several ranks each their piece (ChoosePiece).
   vtkInformation* inInfo = inputVector[0]->GetInformationObject(0);
   int whole[6], piece[6];
   inInfo->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), whole);
-  const int ranks = this->Controller ? this->Controller->GetNumberOfProcesses() : 1;
-  const int rank = ranks > 1 ? this->Controller->GetLocalProcessId() : 0;
-  ComputePieceExtent(rank, ranks, whole, piece);
+  this->ChoosePiece(whole, piece);
   // Asking for an extent of our own: piece 0 of 1, or a structured source would split it again.
   inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT(), piece, 6);
   inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER(), 0);
@@ -724,18 +473,6 @@ int vtkOctreeRayCaster::RequestUpdateExtent(
     geometryInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_GHOST_LEVELS(), 0);
   }
   return 1;
-}
-
-//------------------------------------------------------------------------------
-void vtkOctreeRayCaster::ComputePieceExtent(int rank, int ranks, const int whole[6], int piece[6])
-{
-  std::copy(whole, whole + 6, piece);
-  if (ranks > 1)
-  {
-    vtkNew<vtkExtentTranslator> translator;
-    translator->PieceToExtentThreadSafe(
-      rank, ranks, 0, const_cast<int*>(whole), piece, vtkExtentTranslator::BLOCK_MODE, 0);
-  }
 }
 
 //------------------------------------------------------------------------------
@@ -818,27 +555,6 @@ int vtkOctreeRayCaster::RequestData(
   return result;
 }
 
-/// What one render builds and hands from stage to stage (Render() names the stages).
-struct vtkOctreeRayCaster::Frame
-{
-  vtkImageData* Input = nullptr;
-  vtkMPIController* Ranks = nullptr; // null: one process
-  Setup In;
-  bool Composite = true;        // BlendMode composites (else an intensity projection)
-  bool GradientOpacity = false; // the property's gradient opacity applies
-  bool ErrorBounded = false;    // each leaf at its own step, for MaximumError (composite)
-  orc::RayCamera Rays;
-  orc::MarchSettings Settings;
-  orc::PixelJob Job{ nullptr, nullptr, 0, 0, 1, nullptr };
-  orc::TileEntryBounds EntryBounds; // where each tile's rays may first see something (Job's)
-  vtkNew<vtkFloatArray> RGBA;                    // raw results (several ranks, or FloatOutput)
-  vtkSmartPointer<vtkUnsignedCharArray> Image;   // over the background
-  vtkSMPThreadLocal<orc::MarchCounters> Counters;
-  orc::RankStatistics Mine; // this rank's statistics (several ranks)
-  vtkNew<vtkTimerLog> RenderTimer, MarchTimer;
-  double CpuStart = 0;
-};
-
 int vtkOctreeRayCaster::Render(vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
   Frame frame;
@@ -863,12 +579,8 @@ bool vtkOctreeRayCaster::CheckAndAgree(vtkInformationVector** inputVector, Frame
 {
   // The ranks, and what we were given. Every rank checks, then all agree, so that a problem on one
   // rank stops them all instead of leaving the others waiting.
-  frame.Ranks = this->RankController();
-  if (!frame.Ranks && this->Controller && this->Controller->GetNumberOfProcesses() > 1)
+  if (!this->PrepareRanks(frame))
   {
-    vtkErrorMacro("Rendering on " << this->Controller->GetNumberOfProcesses()
-                                  << " processes needs a vtkMPIController, not a "
-                                  << this->Controller->GetClassName() << ".");
     return false;
   }
   std::string problem = this->CheckInput(frame.Input, inputVector, frame.In);
@@ -876,12 +588,7 @@ bool vtkOctreeRayCaster::CheckAndAgree(vtkInformationVector** inputVector, Frame
   {
     this->ExtrudeThinAxes(frame); // before the ranks agree on the dimensions: the extruded ones
   }
-  if (frame.Ranks && !AgreeAcrossRanks(frame.Ranks, frame.In, problem))
-  {
-    vtkErrorMacro(<< problem);
-    return false;
-  }
-  if (!problem.empty())
+  if (!this->AgreeOnInput(frame, problem) || !problem.empty())
   {
     vtkErrorMacro(<< problem);
     return false;
@@ -982,42 +689,27 @@ void vtkOctreeRayCaster::ExtrudeThinAxes(Frame& frame)
 
 bool vtkOctreeRayCaster::PrepareVolume(Frame& frame)
 {
-  // The min-max octree (section 1.1), once per volume and leaf size; with several ranks, with the
-  // bricks of the shared buffer, each rank's leaves from its own bricks, combined.
+  // The min-max octree (section 1.1), once per volume and leaf size (BuildVolume: on several
+  // ranks, with the bricks of the shared buffer).
   Internals& in = *this->Internal;
   const Setup& setup = frame.In;
   const int* dims = setup.Dims;
-  vtkMPIController* ranks = frame.Ranks;
-  const bool composite = frame.Composite, gradientOpacity = frame.GradientOpacity;
   std::string problem;
   OctreeKey octreeKey;
   octreeKey.Array = setup.Scalars;
   octreeKey.ArrayTime = setup.Scalars->GetMTime();
   std::copy(dims, dims + 3, octreeKey.Dims);
   octreeKey.LeafSize = this->LeafSize;
-  octreeKey.BrickSize = ranks ? this->BrickSize : 0;
-  octreeKey.Apron =
-    ranks && (this->VolumeProperty->GetShade(0) || gradientOpacity) && composite ? 1 : 0;
-  // The shared buffer's octree classifies by scalars alone (conservative: the factor is at most 1).
-  octreeKey.GradientBounds = gradientOpacity && !ranks && this->LeafSize > 0;
-  octreeKey.CacheFraction = ranks ? this->CacheFraction : 0.0;
-  octreeKey.HostSharing = ranks && this->HostSharing;
+  // Several ranks' octree classifies by scalars alone (conservative: the factor is at most 1).
+  octreeKey.GradientBounds = frame.GradientOpacity && !frame.SeveralRanks && this->LeafSize > 0;
   std::copy(setup.Piece, setup.Piece + 6, octreeKey.Piece);
+  this->DescribeVolumeBuild(frame, octreeKey.Distribution);
   if (!(octreeKey == in.BuiltOctree))
   {
     vtkNew<vtkTimerLog> timer;
     timer->StartTimer();
     in.BuiltOctree = OctreeKey();
-    bool built = false;
-    switch (setup.Scalars->GetDataType())
-    {
-      vtkTemplateMacro(built = ranks
-          ? orc::BuildSharedBuffer(in.Buffer, in.Octree, ranks, static_cast<const VTK_TT*>(setup.Voxels), setup.Piece, dims,
-              this->LeafSize, this->BrickSize, octreeKey.Apron, this->CacheFraction, this->HostSharing, problem)
-          : BuildOctree(in, static_cast<const VTK_TT*>(setup.Voxels), dims, this->LeafSize,
-              octreeKey.GradientBounds));
-    }
-    if (!built)
+    if (!this->BuildVolume(frame, problem))
     {
       vtkErrorMacro(<< problem);
       return false;
@@ -1033,20 +725,7 @@ bool vtkOctreeRayCaster::PrepareVolume(Frame& frame)
     vtkNew<vtkTimerLog> timer;
     timer->StartTimer();
     in.Steps.InitializeSlopes(in.Octree);
-    switch (setup.Scalars->GetDataType())
-    {
-      vtkTemplateMacro(ranks
-          ? AccumulateBrickSlopes(in.Steps, in.Octree, in.Buffer, static_cast<VTK_TT*>(nullptr))
-          : ComputeLeafSlopes(in.Steps, in.Octree, static_cast<const VTK_TT*>(setup.Voxels)));
-    }
-    if (ranks)
-    {
-      // Every rank has its own bricks' differences: together, every cell's.
-      std::vector<float>& differences = in.Steps.GetDifferences();
-      const std::vector<float> mine = differences;
-      ranks->AllReduce(mine.data(), differences.data(), static_cast<vtkIdType>(mine.size()),
-        vtkCommunicator::MAX_OP);
-    }
+    this->ComputeLeafSlopes(frame);
     timer->StopTimer();
     in.OctreeSeconds += timer->GetElapsedTime();
     in.SlopesComputed = true;
@@ -1111,12 +790,7 @@ void vtkOctreeRayCaster::PrepareClassification(Frame& frame)
       const bool byGradient = gradientOpacity && !preintegrated;
       in.Octree.Classify(in.Table, byGradient ? &in.GradientTable : nullptr, in.GradientStretch);
     }
-    in.Buffer.ClassifyBricks(in.Table);
-    if (!composite || preintegrated)
-    {
-      // A projection's value may lie where the opacity is 0, and so may an interval's end.
-      in.Buffer.ShowEveryBrick();
-    }
+    this->ClassifyVolume(frame);
     in.Classified = true;
     in.StepsChosen = false;
   }
@@ -1167,14 +841,10 @@ bool vtkOctreeRayCaster::SetUpFrame(vtkInformationVector** inputVector, Frame& f
 
   std::string problem;
   const orc::SceneGeometry* geometry = this->SetUpGeometry(inputVector, problem);
-  if (frame.Ranks && this->GetNumberOfInputConnections(1) > 0)
+  if (this->GetNumberOfInputConnections(1) > 0 && this->AnyRankFailed(frame, !problem.empty()) &&
+    problem.empty()) // every rank has the geometry, or none
   {
-    int failed = problem.empty() ? 0 : 1, anyFailed = 0; // every rank has the geometry, or none
-    frame.Ranks->AllReduce(&failed, &anyFailed, 1, vtkCommunicator::MAX_OP);
-    if (anyFailed && problem.empty())
-    {
-      problem = "Another rank could not set up the geometry (see its error).";
-    }
+    problem = "Another rank could not set up the geometry (see its error).";
   }
   if (!problem.empty())
   {
@@ -1222,12 +892,12 @@ void vtkOctreeRayCaster::SetUpJob(Frame& frame, const orc::SceneGeometry* geomet
   frame.Image = vtkSmartPointer<vtkUnsignedCharArray>::New();
   frame.Image->SetName("Image");
   frame.Image->SetNumberOfComponents(4);
-  if (frame.Ranks || this->FloatOutput)
+  if (frame.SeveralRanks || this->FloatOutput)
   {
     frame.RGBA->SetNumberOfTuples(static_cast<vtkIdType>(pixels));
     job.Result = frame.RGBA->GetPointer(0);
   }
-  if (frame.Ranks)
+  if (frame.SeveralRanks)
   {
     std::fill(frame.RGBA->GetPointer(0), frame.RGBA->GetPointer(0) + 4 * pixels, 0.0f);
   }
@@ -1240,31 +910,15 @@ void vtkOctreeRayCaster::SetUpJob(Frame& frame, const orc::SceneGeometry* geomet
 
 bool vtkOctreeRayCaster::MarchFrame(Frame& frame)
 {
-  // March: on this rank's threads, or the paper's per-rank loop over the shared buffer.
-  Internals& in = *this->Internal;
-  const Setup& setup = frame.In;
-  const int* dims = setup.Dims;
-  vtkMPIController* ranks = frame.Ranks;
-  const orc::MinMaxOctree* octree = this->LeafSize > 0 ? &in.Octree : nullptr;
-  std::string problem;
+  // March: on this process's threads (MarchTasks: on several ranks, the paper's per-rank loop).
   bool aborted = false;
   frame.MarchTimer->StartTimer();
-  switch (setup.Scalars->GetDataType())
-  {
-    vtkTemplateMacro(problem = orc::MarchTasks(this, ranks, in.Buffer, static_cast<const VTK_TT*>(setup.Voxels),
-      dims, in.Table, octree, frame.Settings, frame.Job, frame.Counters,
-      static_cast<orc::Schedule>(this->Schedule), frame.Mine, aborted));
-  }
+  std::string problem = this->MarchTasks(frame, aborted);
   frame.MarchTimer->StopTimer();
-  if (ranks)
+  // What follows may be collective: every rank stops if one failed.
+  if (this->AnyRankFailed(frame, !problem.empty()) && problem.empty())
   {
-    // The gathers that follow are collective: every rank stops if one failed.
-    int failed = problem.empty() ? 0 : 1, anyFailed = 0;
-    ranks->AllReduce(&failed, &anyFailed, 1, vtkCommunicator::MAX_OP);
-    if (anyFailed && problem.empty())
-    {
-      problem = "Another rank failed while rendering (see its error).";
-    }
+    problem = "Another rank failed while rendering (see its error).";
   }
   if (!problem.empty())
   {
@@ -1296,81 +950,6 @@ void vtkOctreeRayCaster::GatherAndReport(Frame& frame, vtkImageData* output)
   in.GeometrySeconds = 0.0;
 }
 
-bool vtkOctreeRayCaster::GatherRanks(
-  Frame& frame, orc::MarchCounters& total, std::vector<double>& perRank)
-{
-  // Every pixel was computed by exactly one rank, so each sends only the pixels it lit to the
-  // gatherer(s); the statistics of every rank go to rank 0 (and the totals to the gatherers).
-  vtkMPIController* ranks = frame.Ranks;
-  orc::RankStatistics& mine = frame.Mine;
-  vtkFloatArray* rgba = frame.RGBA;
-  const bool holdsImage = !ranks || this->GatherToAll || ranks->GetLocalProcessId() == 0;
-  if (ranks)
-  {
-    mine[orc::RankStatistics::ImageBytesSent] = this->FloatOutput
-      ? GatherLitPixels(ranks, rgba->GetPointer(0), rgba->GetNumberOfTuples(), this->GatherToAll,
-          rgba->GetPointer(0), [](const float* px, float* out) { std::copy(px, px + 4, out); })
-      : GatherLitPixelBytes(frame, holdsImage);
-    mine[orc::RankStatistics::Rays] = static_cast<double>(total.Rays);
-    mine[orc::RankStatistics::PeakResidentBytes] = orc::PeakResidentBytes();
-    mine[orc::RankStatistics::Samples] = static_cast<double>(total.Samples);
-    perRank.resize(orc::RankStatistics::Count * static_cast<size_t>(ranks->GetNumberOfProcesses()));
-    std::vector<std::int64_t> local = { total.Rays, total.Samples, total.Segments,
-      total.TransparentNodesSkipped, total.EarlyTerminations },
-                              sum(local.size());
-    const vtkIdType n = static_cast<vtkIdType>(local.size());
-    if (this->GatherToAll)
-    {
-      ranks->AllGather(mine.Data(), perRank.data(), orc::RankStatistics::Count);
-      ranks->AllReduce(local.data(), sum.data(), n, vtkCommunicator::SUM_OP);
-    }
-    else
-    {
-      ranks->Gather(mine.Data(), perRank.data(), orc::RankStatistics::Count, 0);
-      ranks->Reduce(local.data(), sum.data(), n, vtkCommunicator::SUM_OP, 0);
-    }
-    if (holdsImage)
-    {
-      total.Rays = sum[0];
-      total.Samples = sum[1];
-      total.Segments = sum[2];
-      total.TransparentNodesSkipped = sum[3];
-      total.EarlyTerminations = sum[4];
-    }
-    else
-    {
-      perRank.assign(mine.Data(), mine.Data() + orc::RankStatistics::Count);
-    }
-  }
-
-  return holdsImage;
-}
-
-double vtkOctreeRayCaster::GatherLitPixelBytes(Frame& frame, bool holdsImage)
-{
-  // Without float output, the ranks send their lit pixels as bytes over the background (with their
-  // index, half the size of floats), and the gatherers start from the background, which the others
-  // show.
-  vtkFloatArray* rgba = frame.RGBA;
-  const vtkIdType pixels = rgba->GetNumberOfTuples();
-  unsigned char* bytes = nullptr;
-  if (holdsImage)
-  {
-    frame.Image->SetNumberOfTuples(pixels);
-    bytes = frame.Image->GetPointer(0);
-    const float transparent[4] = { 0, 0, 0, 0 };
-    unsigned char background[4];
-    orc::PixelOverBackground(transparent, this->Background, background);
-    for (vtkIdType p = 0; p < pixels; ++p)
-    {
-      std::copy(background, background + 4, bytes + 4 * p);
-    }
-  }
-  const double* colour = this->Background;
-  return GatherLitPixels(frame.Ranks, rgba->GetPointer(0), pixels, this->GatherToAll, bytes,
-    [colour](const float* px, unsigned char* out) { orc::PixelOverBackground(px, colour, out); });
-}
-
 void vtkOctreeRayCaster::FillImage(Frame& frame, bool holdsImage, vtkImageData* output)
 {
   // The image (on the ranks that hold it): colour composited over the background.
@@ -1386,7 +965,7 @@ void vtkOctreeRayCaster::FillImage(Frame& frame, bool holdsImage, vtkImageData* 
   }
   else
   {
-    if (frame.Ranks && this->FloatOutput)
+    if (frame.SeveralRanks && this->FloatOutput) // gathered as floats: composited here
     {
       image = this->CompositeOverBackground(rgba);
     }
@@ -1402,21 +981,20 @@ void vtkOctreeRayCaster::ReportStatistics(const Frame& frame, const orc::MarchCo
   const std::vector<double>& perRank, vtkFieldData* fd)
 {
   Internals& in = *this->Internal;
-  vtkMPIController* ranks = frame.Ranks;
   const orc::MinMaxOctree* octree = this->LeafSize > 0 ? &in.Octree : nullptr;
   const orc::SceneGeometry* geometry = frame.Job.Geometry;
   fd->Initialize();
-  AddCount(fd, "Rays", total.Rays);
-  AddCount(fd, "Samples", total.Samples);
-  AddCount(fd, "Segments", total.Segments);
-  AddCount(fd, "TransparentNodesSkipped", total.TransparentNodesSkipped);
-  AddCount(fd, "EarlyTerminations", total.EarlyTerminations);
-  AddCount(fd, "OctreeNodes", octree ? static_cast<std::int64_t>(in.Octree.GetNumberOfNodes()) : 0);
-  AddCount(fd, "Tasks", frame.Job.NumberOfTasks());
-  AddStatistic(fd, "SampleDistance", frame.In.Step);
+  orc::AddCount(fd, "Rays", total.Rays);
+  orc::AddCount(fd, "Samples", total.Samples);
+  orc::AddCount(fd, "Segments", total.Segments);
+  orc::AddCount(fd, "TransparentNodesSkipped", total.TransparentNodesSkipped);
+  orc::AddCount(fd, "EarlyTerminations", total.EarlyTerminations);
+  orc::AddCount(fd, "OctreeNodes", octree ? static_cast<std::int64_t>(in.Octree.GetNumberOfNodes()) : 0);
+  orc::AddCount(fd, "Tasks", frame.Job.NumberOfTasks());
+  orc::AddStatistic(fd, "SampleDistance", frame.In.Step);
   if (frame.ErrorBounded)
   {
-    AddStatistic(fd, "MaximumError", this->MaximumError);
+    orc::AddStatistic(fd, "MaximumError", this->MaximumError);
     vtkNew<vtkTypeInt64Array> levels; // leaves that are not transparent, by step: 1/16 voxel up
     levels->SetName("NodeStepLeaves");
     for (int level = 0; level < orc::NodeSteps::Levels; ++level)
@@ -1425,45 +1003,19 @@ void vtkOctreeRayCaster::ReportStatistics(const Frame& frame, const orc::MarchCo
     }
     fd->AddArray(levels);
   }
-  AddStatistic(fd, "OctreeBuildSeconds", in.OctreeSeconds);
+  orc::AddStatistic(fd, "OctreeBuildSeconds", in.OctreeSeconds);
   if (geometry)
   {
-    AddCount(fd, "GeometryTriangles", static_cast<std::int64_t>(geometry->GetNumberOfTriangles()));
-    AddStatistic(fd, "GeometryBuildSeconds", in.GeometrySeconds);
+    orc::AddCount(fd, "GeometryTriangles", static_cast<std::int64_t>(geometry->GetNumberOfTriangles()));
+    orc::AddStatistic(fd, "GeometryBuildSeconds", in.GeometrySeconds);
   }
-  AddStatistic(fd, "ClassificationSeconds", in.ClassificationSeconds);
-  AddStatistic(fd, "MarchSeconds", frame.MarchTimer->GetElapsedTime());
-  AddStatistic(fd, "RenderSeconds", frame.RenderTimer->GetElapsedTime());
-  AddStatistic(fd, "CpuSeconds", orc::ProcessCpuSeconds() - frame.CpuStart);
-  AddCount(fd, "Threads", vtkSMPTools::GetEstimatedNumberOfThreads());
-  AddCount(fd, "Ranks", ranks ? ranks->GetNumberOfProcesses() : 1);
-  if (ranks)
-  {
-    AddCount(fd, "Bricks", in.Buffer.Layout.GetNumberOfBricks());
-    AddStatistic(fd, "CacheBudgetBytes", static_cast<double>(in.Buffer.Store.GetCacheBudget()));
-    // One tuple per rank (only this rank's on the others), named as in orc-render's JSON.
-    // and, where every rank's row is here, their total (the peak for peak_* statistics).
-    const int rows = static_cast<int>(perRank.size() / orc::RankStatistics::Count);
-    for (int k = 0; k < orc::RankStatistics::Count; ++k)
-    {
-      const std::string name = orc::RankStatistics::Names()[k];
-      vtkNew<vtkDoubleArray> a;
-      a->SetName(("PerRank_" + name).c_str());
-      double sum = 0.0, peak = 0.0;
-      for (int r = 0; r < rows; ++r)
-      {
-        const double v = perRank[r * orc::RankStatistics::Count + k];
-        a->InsertNextValue(v);
-        sum += v;
-        peak = std::max(peak, v);
-      }
-      fd->AddArray(a);
-      if (rows == ranks->GetNumberOfProcesses())
-      {
-        AddStatistic(fd, ("Total_" + name).c_str(), name.compare(0, 5, "peak_") == 0 ? peak : sum);
-      }
-    }
-  }
+  orc::AddStatistic(fd, "ClassificationSeconds", in.ClassificationSeconds);
+  orc::AddStatistic(fd, "MarchSeconds", frame.MarchTimer->GetElapsedTime());
+  orc::AddStatistic(fd, "RenderSeconds", frame.RenderTimer->GetElapsedTime());
+  orc::AddStatistic(fd, "CpuSeconds", orc::ProcessCpuSeconds() - frame.CpuStart);
+  orc::AddCount(fd, "Threads", vtkSMPTools::GetEstimatedNumberOfThreads());
+  orc::AddCount(fd, "Ranks", this->GetNumberOfRanks());
+  this->ReportRankStatistics(frame, perRank, fd);
 }
 
 //------------------------------------------------------------------------------
@@ -1567,7 +1119,7 @@ std::string vtkOctreeRayCaster::FindScalars(
     return problem.str();
   }
   const bool whole = std::equal(extent, extent + 6, setup.WholeExtent);
-  if (!whole && !(this->Controller && this->Controller->GetNumberOfProcesses() > 1))
+  if (!whole && this->GetNumberOfRanks() < 2)
   {
     return "The input holds only part of its whole extent; one rank renders whole volumes only.";
   }
@@ -1951,25 +1503,6 @@ vtkSmartPointer<vtkUnsignedCharArray> vtkOctreeRayCaster::CompositeOverBackgroun
 }
 
 //------------------------------------------------------------------------------
-vtkMPIController* vtkOctreeRayCaster::RankController()
-{
-  Internals& in = *this->Internal;
-  if (!this->Controller || this->Controller->GetNumberOfProcesses() < 2)
-  {
-    return nullptr;
-  }
-  if (in.RanksOf != this->Controller)
-  {
-    // Collective over the given controller: every rank renders, so every rank comes here.
-    in.Ranks = vtkSmartPointer<vtkMultiProcessController>::Take(
-      this->Controller->PartitionController(0, this->Controller->GetLocalProcessId()));
-    in.RanksOf = this->Controller;
-    in.BuiltOctree = OctreeKey();
-  }
-  return vtkMPIController::SafeDownCast(in.Ranks);
-}
-
-//------------------------------------------------------------------------------
 void vtkOctreeRayCaster::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);
@@ -1995,12 +1528,78 @@ void vtkOctreeRayCaster::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "AutoCamera: " << this->AutoCamera << "\n";
   os << indent << "ClipToCameraRange: " << this->ClipToCameraRange << "\n";
   os << indent << "VolumeMatrix: " << this->VolumeMatrix << "\n";
-  os << indent << "Controller: " << this->Controller << "\n";
-  os << indent << "BrickSize: " << this->BrickSize << "\n";
-  os << indent << "CacheFraction: " << this->CacheFraction << "\n";
-  os << indent << "HostSharing: " << this->HostSharing << "\n";
-  static const char* const schedules[] = { "Contiguous", "Interleaved", "Stealing",
-    "InterleavedStealing" };
-  os << indent << "Schedule: " << schedules[this->Schedule] << "\n";
-  os << indent << "GatherToAll: " << this->GatherToAll << "\n";
 }
+
+//------------------------------------------------------------------------------
+// The serial/parallel seam, for one process: it holds the whole volume and renders every pixel.
+bool vtkOctreeRayCaster::PrepareRanks(Frame& frame)
+{
+  frame.SeveralRanks = false;
+  return true;
+}
+
+bool vtkOctreeRayCaster::AgreeOnInput(Frame&, std::string& problem)
+{
+  return problem.empty();
+}
+
+bool vtkOctreeRayCaster::AnyRankFailed(Frame&, bool failedHere)
+{
+  return failedHere;
+}
+
+void vtkOctreeRayCaster::ChoosePiece(const int whole[6], int piece[6])
+{
+  std::copy(whole, whole + 6, piece);
+}
+
+void vtkOctreeRayCaster::DescribeVolumeBuild(const Frame&, std::vector<double>& key)
+{
+  key.clear();
+}
+
+bool vtkOctreeRayCaster::BuildVolume(Frame& frame, std::string&)
+{
+  Internals& in = *this->Internal;
+  const Setup& setup = frame.In;
+  bool built = false;
+  switch (setup.Scalars->GetDataType())
+  {
+    vtkTemplateMacro(built = BuildOctree(in, static_cast<const VTK_TT*>(setup.Voxels), setup.Dims,
+      this->LeafSize, frame.GradientOpacity && this->LeafSize > 0));
+  }
+  return built;
+}
+
+void vtkOctreeRayCaster::ComputeLeafSlopes(Frame& frame)
+{
+  Internals& in = *this->Internal;
+  switch (frame.In.Scalars->GetDataType())
+  {
+    vtkTemplateMacro(
+      ComputeSlopesOfLeaves(in.Steps, in.Octree, static_cast<const VTK_TT*>(frame.In.Voxels)));
+  }
+}
+
+void vtkOctreeRayCaster::ClassifyVolume(Frame&) {}
+
+std::string vtkOctreeRayCaster::MarchTasks(Frame& frame, bool& aborted)
+{
+  Internals& in = *this->Internal;
+  const Setup& setup = frame.In;
+  const orc::MinMaxOctree* octree = this->LeafSize > 0 ? &in.Octree : nullptr;
+  switch (setup.Scalars->GetDataType())
+  {
+    vtkTemplateMacro(aborted = orc::MarchTasks(this, static_cast<const VTK_TT*>(setup.Voxels), setup.Dims,
+      in.Table, octree, frame.Settings, frame.Job, frame.Counters));
+  }
+  return std::string();
+}
+
+bool vtkOctreeRayCaster::GatherRanks(Frame&, orc::MarchCounters&, std::vector<double>& perRank)
+{
+  perRank.clear();
+  return true;
+}
+
+void vtkOctreeRayCaster::ReportRankStatistics(const Frame&, const std::vector<double>&, vtkFieldData*) {}

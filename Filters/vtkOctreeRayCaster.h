@@ -102,8 +102,6 @@ class vtkFieldData;
 class vtkFloatArray;
 class vtkMatrix4x4;
 class vtkImageData;
-class vtkMPIController;
-class vtkMultiProcessController;
 class vtkUnsignedCharArray;
 class vtkVolumeProperty;
 namespace orc
@@ -120,15 +118,6 @@ public:
   static vtkOctreeRayCaster* New();
   vtkTypeMacro(vtkOctreeRayCaster, vtkImageAlgorithm);
   void PrintSelf(ostream& os, vtkIndent indent) override;
-
-  /// How tasks go to ranks (the paper's section 2.3).
-  enum Schedules
-  {
-    CONTIGUOUS = 0,          ///< static: one equal run of the curve per rank
-    INTERLEAVED = 1,         ///< static: task t to rank t mod N (round-robin)
-    STEALING = 2,            ///< contiguous, then idle ranks steal from busy ones
-    INTERLEAVED_STEALING = 3 ///< round-robin, then stealing: the paper's best (default)
-  };
 
   /// How a ray's samples make its pixel: vtkVolumeMapper's blend modes, with its values.
   enum BlendModes
@@ -378,66 +367,6 @@ public:
   void SetPixelOrderToScanline() { this->SetPixelOrder(SCANLINE); }
   ///@}
 
-  ///@{
-  /**
-   * The ranks to render with. Default: vtkMultiProcessController::GetGlobalController(). With more
-   * than one process it must be a vtkMPIController; the filter splits a private controller from it
-   * (collectively, on its first render) and never uses the given one for point-to-point messages.
-   * Every rank must execute the filter, with the same input, camera and settings.
-   */
-  virtual void SetController(vtkMultiProcessController*);
-  vtkGetObjectMacro(Controller, vtkMultiProcessController);
-  ///@}
-
-  ///@{
-  /**
-   * Edge of a brick in cells, for the distributed shared buffer (one more voxel of apron is stored).
-   * Default 32.
-   */
-  vtkSetClampMacro(BrickSize, int, 1, VTK_INT_MAX);
-  vtkGetMacro(BrickSize, int);
-  ///@}
-
-  ///@{
-  /**
-   * Size of each rank's cache of remote bricks, as a fraction of the volume's bytes. Default 0.2,
-   * the paper's setting. It must hold at least the largest brick.
-   */
-  vtkSetClampMacro(CacheFraction, double, 0.0, 1.0);
-  vtkGetMacro(CacheFraction, double);
-  ///@}
-
-  ///@{
-  /**
-   * Host sharing (default on): the ranks on one host (node) keep their bricks in one MPI
-   * shared-memory window, so that each brick is held once per host and none travels between ranks
-   * of one host; only bricks owned on other hosts are fetched into the cache. Off, every rank holds
-   * only its own bricks and fetches all others by message, as in the paper. The image is the same
-   * either way. It must be the same on every rank (if any rank has it off, no rank shares).
-   */
-  vtkSetMacro(HostSharing, bool);
-  vtkGetMacro(HostSharing, bool);
-  vtkBooleanMacro(HostSharing, bool);
-  ///@}
-
-  ///@{
-  /**
-   * How image tasks go to ranks: CONTIGUOUS, INTERLEAVED, STEALING or INTERLEAVED_STEALING (default).
-   */
-  vtkSetClampMacro(Schedule, int, CONTIGUOUS, INTERLEAVED_STEALING);
-  vtkGetMacro(Schedule, int);
-  ///@}
-
-  ///@{
-  /**
-   * With several ranks the image and the statistics of all ranks are gathered to rank 0; the other
-   * ranks output an empty image and their own statistics, unless GatherToAll is on. Default off.
-   */
-  vtkSetMacro(GatherToAll, bool);
-  vtkGetMacro(GatherToAll, bool);
-  vtkBooleanMacro(GatherToAll, bool);
-  ///@}
-
   /**
    * Frame the bounds (xmin, xmax, ymin, ymax, zmin, zmax) for an image of the given aspect
    * (width / height) as vtkRenderer::ResetCamera does: focal point at the centre, the bounding
@@ -450,13 +379,6 @@ public:
    */
   static void ComputeWorldBounds(vtkImageData* image, double bounds[6]);
   static void ComputeWorldBounds(vtkImageData* image, const int extent[6], double bounds[6]);
-
-  /**
-   * The piece of `whole` (an inclusive extent) that rank `rank` of `ranks` asks its input for: the
-   * extent translator's block split. A program that reads the input itself before rendering (as
-   * orc-render does, for the scalar range) asks for this extent, so that the render reuses it.
-   */
-  static void ComputePieceExtent(int rank, int ranks, const int whole[6], int piece[6]);
 
   ///@{
   /**
@@ -494,6 +416,9 @@ public:
   /// The camera the last render used (the set one, or the framed default).
   vtkCamera* GetLastCamera();
 
+  /// How many processes render together: 1 here; vtkPOctreeRayCaster's ranks.
+  virtual int GetNumberOfRanks() { return 1; }
+
   vtkMTimeType GetMTime() override;
 
 protected:
@@ -523,26 +448,57 @@ protected:
   int BlendMode;
   bool AutoCamera;
   bool ClipToCameraRange;
-  vtkMultiProcessController* Controller;
   vtkMatrix4x4* VolumeMatrix;
   vtkFloatArray* RayEnds;
-  int BrickSize;
-  double CacheFraction;
-  bool HostSharing;
-  int Schedule;
-  bool GatherToAll;
+
+public:
+  // Opaque to users (vtkOctreeRayCasterInternals.h); named here so that helper templates and the
+  // parallel subclass can take them.
+  struct OctreeKey; // what a built octree was built from
+  struct TableKey;  // what a tabulated transfer function was tabulated from
+  struct Internals; // what persists between renders: octree, tables, pixel order
+  struct Setup;     // the checked input and settings of one render
+  struct Frame;     // what one render builds and hands from stage to stage
+
+protected:
+  ///@{
+  /**
+   * The serial/parallel seam: the steps of a render that depend on how many processes render
+   * together. Here one process renders all of the volume; vtkPOctreeRayCaster (OctreeRayCast::Parallel)
+   * overrides them for several ranks and the paper's distributed shared buffer, as vtkPProbeFilter
+   * extends vtkProbeFilter.
+   */
+  /// Set up the processes for this render (frame.SeveralRanks); false, with an error, to stop.
+  virtual bool PrepareRanks(Frame& frame);
+  /// Once this process checked its input (`problem`, or empty): agree on one volume and one range,
+  /// or stop every process; false with the problem.
+  virtual bool AgreeOnInput(Frame& frame, std::string& problem);
+  /// Whether any process failed, given whether this one did: every process gets the same answer.
+  virtual bool AnyRankFailed(Frame& frame, bool failedHere);
+  /// The extent this process asks its input for (an inclusive extent within `whole`): all of it here.
+  virtual void ChoosePiece(const int whole[6], int piece[6]);
+  /// What the volume's build depends on besides the array, its dimensions, piece and leaf size.
+  virtual void DescribeVolumeBuild(const Frame& frame, std::vector<double>& key);
+  /// Build what the march reads of the volume: here the min-max octree over all of it.
+  virtual bool BuildVolume(Frame& frame, std::string& problem);
+  /// With MaximumError: the octree leaves' slopes (orc::NodeSteps) from the voxels held here.
+  virtual void ComputeLeafSlopes(Frame& frame);
+  /// Classify what the build made besides the octree (once the octree is classified).
+  virtual void ClassifyVolume(Frame& frame);
+  /// March every task of the frame's job (this process's share); the problem, or empty.
+  virtual std::string MarchTasks(Frame& frame, bool& aborted);
+  /// Put the image and the statistics together; true where the output holds the image.
+  virtual bool GatherRanks(Frame& frame, orc::MarchCounters& total, std::vector<double>& perRank);
+  /// Add what only several processes report to the output's field data.
+  virtual void ReportRankStatistics(const Frame& frame, const std::vector<double>& perRank, vtkFieldData* fd);
+  ///@}
+
+  std::unique_ptr<Internals> Internal;
 
 private:
   vtkOctreeRayCaster(const vtkOctreeRayCaster&) = delete;
   void operator=(const vtkOctreeRayCaster&) = delete;
 
-public:
-  // Opaque to users; named here so the .cxx's helper templates can take them.
-  struct Internals; // what persists between renders: octree, tables, pixel order, shared buffer
-  struct Setup;     // the checked input and settings of one render
-  struct Frame;     // what one render builds and hands from stage to stage
-
-private:
   vtkCamera* EditableCamera();
   vtkVolumeProperty* EditableProperty();
 
@@ -570,10 +526,6 @@ private:
   bool MarchFrame(Frame& frame);
   /// Gather the image and the statistics (several ranks), and fill the output: the three below.
   void GatherAndReport(Frame& frame, vtkImageData* output);
-  /// Several ranks: each one's lit pixels and statistics to the gatherer(s). True where the image is.
-  bool GatherRanks(Frame& frame, orc::MarchCounters& total, std::vector<double>& perRank);
-  /// Without FloatOutput: the lit pixels as bytes over the background; the bytes this rank sent.
-  double GatherLitPixelBytes(Frame& frame, bool holdsImage);
   void FillImage(Frame& frame, bool holdsImage, vtkImageData* output);
   void ReportStatistics(const Frame& frame, const orc::MarchCounters& total,
     const std::vector<double>& perRank, vtkFieldData* fieldData);
@@ -599,11 +551,9 @@ private:
   const orc::SceneGeometry* SetUpGeometry(vtkInformationVector** inputVector, std::string& problem);
   /// The property's lighting, under a headlight of the view.
   void SetUpShading(const orc::RayCamera& rays, orc::ShadingModel& shading);
-  vtkSmartPointer<vtkUnsignedCharArray> CompositeOverBackground(vtkFloatArray* rgba);
-  /// The private controller of the ranks (made collectively once), or null for one process.
-  vtkMPIController* RankController();
 
-  std::unique_ptr<Internals> Internal;
+protected:
+  vtkSmartPointer<vtkUnsignedCharArray> CompositeOverBackground(vtkFloatArray* rgba);
 };
 
 #endif

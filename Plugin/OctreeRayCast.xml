@@ -2,7 +2,7 @@
 <!-- SPDX-License-Identifier: BSD-3-Clause -->
 <ServerManagerConfiguration>
   <ProxyGroup name="filters">
-    <SourceProxy name="OctreeRayCast" class="vtkOctreeRayCaster" label="Octree Ray Cast">
+    <SourceProxy name="OctreeRayCast" class="vtkPOctreeRayCaster" label="Octree Ray Cast">
       <Documentation
         short_help="Render image data to an RGBA image by octree-classified ray casting."
         long_help="Ray casts a volume through a min-max octree classified by a summed-area table (Yu, Li and Liu), on every rank of the session, and outputs the rendered RGBA image.">

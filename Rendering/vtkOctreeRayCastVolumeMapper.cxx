@@ -12,7 +12,6 @@
 #include "vtkImageData.h"
 #include "vtkInformation.h"
 #include "vtkMatrix4x4.h"
-#include "vtkMultiProcessController.h"
 #include "vtkObjectFactory.h"
 #include "vtkOpenGLRenderWindow.h"
 #include "vtkOpenGLState.h"
@@ -73,15 +72,9 @@ void OnCasterProgress(vtkObject* caller, unsigned long, void* clientData, void* 
 vtkOctreeRayCastVolumeMapper::vtkOctreeRayCastVolumeMapper()
   : SampleDistance(0.0)
 {
-  this->Caster->SetAutoCamera(false);
-  this->Caster->SetClipToCameraRange(true); // the volume is clipped as the renderer's geometry is
-  this->Caster->SetCamera(this->LocalCamera);
   this->RayEnds->SetNumberOfComponents(1);
   this->RayEnds->SetName("RayEnds");
-  vtkNew<vtkCallbackCommand> progress;
-  progress->SetCallback(OnCasterProgress);
-  progress->SetClientData(this);
-  this->Caster->AddObserver(vtkCommand::ProgressEvent, progress);
+  this->SetCaster(vtkSmartPointer<vtkOctreeRayCaster>::New());
 }
 
 vtkOctreeRayCastVolumeMapper::~vtkOctreeRayCastVolumeMapper() = default;
@@ -89,6 +82,27 @@ vtkOctreeRayCastVolumeMapper::~vtkOctreeRayCastVolumeMapper() = default;
 vtkOctreeRayCaster* vtkOctreeRayCastVolumeMapper::GetCaster()
 {
   return this->Caster;
+}
+
+void vtkOctreeRayCastVolumeMapper::SetCaster(vtkOctreeRayCaster* caster)
+{
+  if (!caster || caster == this->Caster)
+  {
+    return;
+  }
+  if (this->Caster)
+  {
+    this->Caster->RemoveObserver(this->ProgressObserver);
+  }
+  this->Caster = caster;
+  this->Caster->SetAutoCamera(false);
+  this->Caster->SetClipToCameraRange(true); // the volume is clipped as the renderer's geometry is
+  this->Caster->SetCamera(this->LocalCamera);
+  vtkNew<vtkCallbackCommand> progress;
+  progress->SetCallback(OnCasterProgress);
+  progress->SetClientData(this);
+  this->ProgressObserver = this->Caster->AddObserver(vtkCommand::ProgressEvent, progress);
+  this->Modified();
 }
 
 bool vtkOctreeRayCastVolumeMapper::WindowAsksToAbort()
@@ -125,8 +139,7 @@ void vtkOctreeRayCastVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volu
 
   // 1. The caster's input, property, view and settings; the image one ray per ImageSampleDistance
   //    pixels along each axis.
-  vtkMultiProcessController* ranks = this->Caster->GetController();
-  const bool severalProcesses = ranks && ranks->GetNumberOfProcesses() > 1;
+  const bool severalProcesses = this->Caster->GetNumberOfRanks() > 1;
   const double distance = this->ChooseImageSampleDistance(volume, severalProcesses);
   const int rays[2] = { std::max(1, static_cast<int>(std::lround(size[0] / distance))),
     std::max(1, static_cast<int>(std::lround(size[1] / distance))) };
@@ -160,8 +173,8 @@ void vtkOctreeRayCastVolumeMapper::Render(vtkRenderer* renderer, vtkVolume* volu
   this->LastRenderSeconds = timer->GetElapsedTime();
   this->LastImageSampleDistance = distance;
   this->TimeToDraw = this->LastRenderSeconds;
-  const bool holdsImage = !severalProcesses || ranks->GetLocalProcessId() == 0;
-  if (holdsImage)
+  // The ranks that do not hold the image (all but rank 0) output an empty one.
+  if (this->Caster->GetOutput()->GetNumberOfPoints() > 0)
   {
     this->DrawImage(renderer, size, origin, rays);
   }

@@ -25,7 +25,7 @@
  * caster's image. Progress events of the caster are passed on as VolumeMapperRenderProgressEvent,
  * and a render that the window asks to abort (vtkRenderWindow::CheckAbortStatus) stops the march.
  *
- * With a vtkMultiProcessController of several processes (the caster's Controller), every process
+ * Given a vtkPOctreeRayCaster (SetCaster) whose controller has several processes, every process
  * renders collectively, as the filter does, and the image is drawn on process 0.
  *
  * In ParaView it is the mapper of the representation "Octree Ray Cast Volume"
@@ -42,13 +42,14 @@
  * @warning With several processes the image sample distance stays at ImageSampleDistance (the
  * processes' timings would disagree).
  *
- * @sa vtkOctreeRayCastVolumeRepresentation vtkOctreeRayCaster vtkVolumeMapper vtkFixedPointVolumeRayCastMapper vtkGPUVolumeRayCastMapper
+ * @sa vtkOctreeRayCastVolumeRepresentation vtkOctreeRayCaster vtkPOctreeRayCaster vtkVolumeMapper vtkFixedPointVolumeRayCastMapper vtkGPUVolumeRayCastMapper
  */
 #ifndef vtkOctreeRayCastVolumeMapper_h
 #define vtkOctreeRayCastVolumeMapper_h
 
 #include "OctreeRayCastRenderingModule.h" // for export macro
 #include "vtkNew.h"                       // for vtkNew
+#include "vtkSmartPointer.h"               // for vtkSmartPointer
 #include "vtkVolumeMapper.h"
 
 class vtkCamera;
@@ -91,12 +92,16 @@ public:
   /// The image sample distance of the last frame (1 for a still render).
   vtkGetMacro(LastImageSampleDistance, double);
 
+  ///@{
   /**
    * The caster itself, for the settings this mapper does not repeat (leaf size, early termination,
-   * threads, controller, bricks, schedule, ...). Its input, property, camera, image size, blend
-   * mode, sample distance and ray ends are set by the mapper on every render.
+   * threads; on several ranks the controller, bricks, schedule, ...). Its input, property, camera,
+   * image size, blend mode, sample distance and ray ends are set by the mapper on every render.
+   * Default: a vtkOctreeRayCaster (one process); set a vtkPOctreeRayCaster to render on ranks.
    */
   vtkOctreeRayCaster* GetCaster();
+  void SetCaster(vtkOctreeRayCaster* caster);
+  ///@}
 
   /// Cast the rays of the renderer's view and draw the image into its window.
   void Render(vtkRenderer* renderer, vtkVolume* volume) override;
@@ -142,7 +147,8 @@ private:
   /// Draw the caster's premultiplied RGBA (`rays` pixels) over the renderer's tile, scaled to it.
   void DrawImage(vtkRenderer* renderer, const int size[2], const int origin[2], const int rays[2]);
 
-  vtkNew<vtkOctreeRayCaster> Caster;
+  vtkSmartPointer<vtkOctreeRayCaster> Caster;
+  unsigned long ProgressObserver = 0; // on the caster
   vtkNew<vtkCamera> LocalCamera;      // the renderer's, copied: the caster must not edit the scene's
   vtkNew<vtkMatrix4x4> VolumeMatrix;  // the volume's, copied each frame
   vtkNew<vtkFloatArray> RayEnds;

@@ -3,7 +3,7 @@
 #include "vtkOctreeRayCastVolumeRepresentation.h"
 
 #include "vtkOctreeRayCastVolumeMapper.h"
-#include "vtkOctreeRayCaster.h"
+#include "vtkPOctreeRayCaster.h"
 
 #include "vtkCallbackCommand.h"
 #include "vtkCommand.h"
@@ -33,6 +33,7 @@ void OnMapperProgress(vtkObject*, unsigned long, void* clientData, void* callDat
 vtkOctreeRayCastVolumeRepresentation::vtkOctreeRayCastVolumeRepresentation()
 {
   auto mapper = vtkSmartPointer<vtkOctreeRayCastVolumeMapper>::New();
+  mapper->SetCaster(vtkSmartPointer<vtkPOctreeRayCaster>::New()); // pvbatch and pvserver ranks
   vtkNew<vtkCallbackCommand> progress;
   progress->SetCallback(OnMapperProgress);
   progress->SetClientData(this);
@@ -48,6 +49,11 @@ vtkOctreeRayCastVolumeRepresentation::~vtkOctreeRayCastVolumeRepresentation() = 
 vtkOctreeRayCastVolumeMapper* vtkOctreeRayCastVolumeRepresentation::GetOctreeRayCastMapper()
 {
   return vtkOctreeRayCastVolumeMapper::SafeDownCast(this->VolumeMapper);
+}
+
+vtkPOctreeRayCaster* vtkOctreeRayCastVolumeRepresentation::GetRankCaster()
+{
+  return vtkPOctreeRayCaster::SafeDownCast(this->GetOctreeRayCastMapper()->GetCaster());
 }
 
 //------------------------------------------------------------------------------
@@ -97,22 +103,22 @@ void vtkOctreeRayCastVolumeRepresentation::SetMaximumError(double error)
 
 void vtkOctreeRayCastVolumeRepresentation::SetSchedule(int schedule)
 {
-  this->GetOctreeRayCastMapper()->GetCaster()->SetSchedule(schedule);
+  this->GetRankCaster()->SetSchedule(schedule);
 }
 
 void vtkOctreeRayCastVolumeRepresentation::SetBrickSize(int size)
 {
-  this->GetOctreeRayCastMapper()->GetCaster()->SetBrickSize(size);
+  this->GetRankCaster()->SetBrickSize(size);
 }
 
 void vtkOctreeRayCastVolumeRepresentation::SetCacheFraction(double fraction)
 {
-  this->GetOctreeRayCastMapper()->GetCaster()->SetCacheFraction(fraction);
+  this->GetRankCaster()->SetCacheFraction(fraction);
 }
 
 void vtkOctreeRayCastVolumeRepresentation::SetHostSharing(bool on)
 {
-  this->GetOctreeRayCastMapper()->GetCaster()->SetHostSharing(on);
+  this->GetRankCaster()->SetHostSharing(on);
 }
 
 //------------------------------------------------------------------------------

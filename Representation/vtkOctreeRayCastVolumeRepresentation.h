@@ -19,7 +19,7 @@
  *
  * @warning Opaque geometry on other ranks than rank 0 is blended by rank order, not by depth.
  *
- * @sa vtkOctreeRayCastVolumeMapper vtkOctreeRayCaster vtkImageVolumeRepresentation
+ * @sa vtkOctreeRayCastVolumeMapper vtkOctreeRayCaster vtkPOctreeRayCaster vtkImageVolumeRepresentation
  */
 #ifndef vtkOctreeRayCastVolumeRepresentation_h
 #define vtkOctreeRayCastVolumeRepresentation_h
@@ -29,6 +29,7 @@
 #include "vtkNew.h" // for vtkNew
 
 class vtkOctreeRayCastVolumeMapper;
+class vtkPOctreeRayCaster;
 class vtkTrivialProducer;
 
 class OCTREERAYCASTREPRESENTATION_EXPORT vtkOctreeRayCastVolumeRepresentation
@@ -43,7 +44,7 @@ public:
     vtkInformation* outInfo) override;
 
   ///@{
-  /// The caster's settings (vtkOctreeRayCaster documents each).
+  /// The caster's settings (vtkOctreeRayCaster and, for the ranks', vtkPOctreeRayCaster document each).
   void SetLeafSize(int size);
   void SetSampleDistance(double distance);
   void SetEarlyRayTermination(bool on);
@@ -55,8 +56,9 @@ public:
   void SetHostSharing(bool on);
   ///@}
 
-  /// The mapper that renders.
+  /// The mapper that renders, and its caster (a vtkPOctreeRayCaster: pvbatch and pvserver have ranks).
   vtkOctreeRayCastVolumeMapper* GetOctreeRayCastMapper();
+  vtkPOctreeRayCaster* GetRankCaster();
 
   ///@{
   /// What the last frame did (its field data "Samples" and "Ranks"; 0 before the first frame).

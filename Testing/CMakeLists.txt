@@ -20,8 +20,8 @@ add_executable(OctreeRayCastTests
   Cxx/TestOctreeEquivalence.cxx
   Cxx/TestPreintegration.cxx
   Cxx/TestProgressAndAbort.cxx
+  Cxx/TestRayCamera.cxx
   Cxx/TestShading.cxx
-  Cxx/TestSharedBufferParts.cxx
   Cxx/TestTileEntryBounds.cxx
   Cxx/TestTransferFunctionTable.cxx)
 target_link_libraries(OctreeRayCastTests PRIVATE
@@ -82,11 +82,33 @@ if (OCTREERAYCAST_WRAP_PYTHON)
     ENVIRONMENT "${_orc_python_env}" TIMEOUT 120 PASS_REGULAR_EXPRESSION "wrote .* samples")
 endif ()
 
+# cmake --install puts headers, library, CMake package and Python package where users look.
+add_test(NAME install.find_package
+  COMMAND "${CMAKE_COMMAND}" "-DBUILD=${CMAKE_BINARY_DIR}" "-DSOURCE=${PROJECT_SOURCE_DIR}"
+    "-DWORK=${CMAKE_CURRENT_BINARY_DIR}/installed" "-DVOLUME=${OCTREERAYCAST_DATA_DIR}/headsq.vti"
+    -P "${CMAKE_CURRENT_SOURCE_DIR}/install_and_build_app.cmake")
+set_tests_properties(install.find_package PROPERTIES TIMEOUT 300 RUN_SERIAL ON)
+
+# Everything below needs MPI (OctreeRayCast::Parallel): without it, the serial tests above are all.
+if (NOT OCTREERAYCAST_USE_MPI)
+  return ()
+endif ()
+
+# The parts of the shared buffer on their own, in one process.
+add_executable(OctreeRayCastParallelPartsTests Cxx/TestSharedBufferParts.cxx)
+target_link_libraries(OctreeRayCastParallelPartsTests PRIVATE
+  OctreeRayCast::Parallel OctreeRayCast::Filters
+  VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore VTK::ParallelMPI GTest::gtest GTest::gtest_main)
+target_compile_definitions(OctreeRayCastParallelPartsTests PRIVATE
+  ORC_DEFAULT_DATA_DIR="${OCTREERAYCAST_DATA_DIR}")
+vtk_module_autoinit(TARGETS OctreeRayCastParallelPartsTests MODULES VTK::RenderingCore)
+gtest_discover_tests(OctreeRayCastParallelPartsTests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
 # MPI: the same filter on 2, 3, 4 and 8 ranks (more ranks than cores: oversubscribed). One rank runs
 # the serial path (no shared buffer below 2 processes), which the serial tests cover.
 add_executable(OctreeRayCastDistributedTests Cxx/TestDistributed.cxx)
 target_link_libraries(OctreeRayCastDistributedTests PRIVATE
-  OctreeRayCast::Filters
+  OctreeRayCast::Parallel OctreeRayCast::Filters
   VTK::CommonCore VTK::CommonDataModel VTK::CommonMath VTK::FiltersCore VTK::FiltersSources
   VTK::RenderingCore VTK::IOXML VTK::ParallelMPI GTest::gtest)
 target_compile_definitions(OctreeRayCastDistributedTests PRIVATE
@@ -107,7 +129,7 @@ endforeach ()
 # The volume mapper in an MPI program: each rank reads its piece, rank 0's window shows the image.
 add_executable(OctreeRayCastDistributedMapperTest Cxx/TestDistributedVolumeMapper.cxx)
 target_link_libraries(OctreeRayCastDistributedMapperTest PRIVATE
-  OctreeRayCast::Rendering OctreeRayCast::Filters
+  OctreeRayCast::Rendering OctreeRayCast::Parallel OctreeRayCast::Filters
   VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore VTK::RenderingOpenGL2 VTK::RenderingVolume
   VTK::RenderingVolumeOpenGL2 VTK::IOXML VTK::ParallelMPI GTest::gtest) # orctest helpers use gtest
 target_compile_definitions(OctreeRayCastDistributedMapperTest PRIVATE
@@ -131,13 +153,6 @@ if (OCTREERAYCAST_WRAP_PYTHON)
   set_tests_properties(mpi.programs PROPERTIES
     ENVIRONMENT "${_orc_python_env};${OCTREERAYCAST_MPI_ENVIRONMENT}" TIMEOUT 600 PROCESSORS 2)
 endif ()
-
-# cmake --install puts headers, library, CMake package and Python package where users look.
-add_test(NAME install.find_package
-  COMMAND "${CMAKE_COMMAND}" "-DBUILD=${CMAKE_BINARY_DIR}" "-DSOURCE=${PROJECT_SOURCE_DIR}"
-    "-DWORK=${CMAKE_CURRENT_BINARY_DIR}/installed" "-DVOLUME=${OCTREERAYCAST_DATA_DIR}/headsq.vti"
-    -P "${CMAKE_CURRENT_SOURCE_DIR}/install_and_build_app.cmake")
-set_tests_properties(install.find_package PROPERTIES TIMEOUT 300 RUN_SERIAL ON)
 
 # The benchmark harness, tiny; the full run is scripts/benchmark.sh.
 add_test(NAME benchmark.quick

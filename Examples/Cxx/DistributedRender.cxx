@@ -1,12 +1,12 @@
 // SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
 // SPDX-License-Identifier: BSD-3-Clause
-// A C++ VTK application that renders a volume on every rank of an MPI job with vtkOctreeRayCaster:
+// A C++ VTK application that renders a volume on every rank of an MPI job with vtkPOctreeRayCaster:
 //
 //   mpirun -np 4 orc-distributed-example IN.vti OUT.png
 //
 // Each rank reads the volume, keeps its round-robin share of bricks and renders its Hilbert-curve
 // tasks, fetching remote bricks into its cache and stealing work when idle; rank 0 writes the image.
-#include "vtkOctreeRayCaster.h"
+#include "vtkPOctreeRayCaster.h"
 
 #include "vtkCamera.h"
 #include "vtkColorTransferFunction.h"
@@ -57,7 +57,7 @@ int main(int argc, char* argv[])
     property->SetScalarOpacity(opacity);
     property->SetInterpolationTypeToLinear();
 
-    vtkNew<vtkOctreeRayCaster> caster; // uses the global controller: all ranks
+    vtkNew<vtkPOctreeRayCaster> caster; // uses the global controller: all ranks
     caster->SetInputConnection(reader->GetOutputPort());
     caster->SetVolumeProperty(property);
     caster->SetImageSize(384, 384);

@@ -9,8 +9,8 @@
 reader -> vtkOctreeRayCaster -> vtkPNGWriter, with the view from a vtkCamera and the transfer
 function from a vtkVolumeProperty, as a vtkVolume would use them.
 
-With --mpi, run under mpirun: the ranks render together over the distributed shared buffer
-(mpi4py starts MPI, as VTK's Python needs) and rank 0 writes the image:
+With --mpi, run under mpirun: the ranks render together with vtkPOctreeRayCaster over the
+distributed shared buffer (mpi4py starts MPI, as VTK's Python needs) and rank 0 writes the image:
 
     mpirun -np 4 /usr/bin/python3 Examples/Python/render_volume.py --mpi IN.vti OUT.png
 """
@@ -73,8 +73,12 @@ def main(input_path, output_path, controller=None):
     camera.OrthogonalizeViewUp()
     camera.Zoom(1.4)
 
-    caster = vtkOctreeRayCaster()
-    caster.SetController(controller)  # None: this process alone
+    if controller:
+        from octreeraycast import vtkPOctreeRayCaster  # the ranks' caster (a build with MPI)
+        caster = vtkPOctreeRayCaster()
+        caster.SetController(controller)
+    else:
+        caster = vtkOctreeRayCaster()  # this process alone
     caster.SetInputConnection(reader.GetOutputPort())
     caster.SetVolumeProperty(bone_property())
     caster.SetCamera(camera)

@@ -4,12 +4,13 @@
 // 3, 4 and 8 ranks. Every rank runs every test; a test fails if it fails on any rank.
 #include "orcTestHelpers.h"
 
-#include "vtkMPIController.h"
 #include "vtkAppendPolyData.h"
 #include "vtkCallbackCommand.h"
 #include "vtkCommand.h"
 #include "vtkCubeSource.h"
+#include "vtkMPIController.h"
 #include "vtkMath.h"
+#include "vtkPOctreeRayCaster.h"
 #include "vtkSphereSource.h"
 #include "vtkXMLImageDataWriter.h"
 
@@ -70,16 +71,16 @@ vtkSmartPointer<vtkVolumeProperty> BlobProperty()
 struct Render
 {
   std::vector<float> RGBA;
-  vtkSmartPointer<vtkOctreeRayCaster> Caster;
+  vtkSmartPointer<vtkPOctreeRayCaster> Caster;
 };
 
 /// Render with a configured caster; distributed over all ranks unless `serial`. Host sharing is off:
 /// bricks move by message, as in the paper (HostSharingReadsTheHostsBricksAndMovesNone turns it on).
 Render RenderWith(vtkImageData* volume, vtkVolumeProperty* property, bool serial,
-  const std::function<void(vtkOctreeRayCaster*)>& configure = nullptr)
+  const std::function<void(vtkPOctreeRayCaster*)>& configure = nullptr)
 {
   Render r;
-  r.Caster = vtkSmartPointer<vtkOctreeRayCaster>::New();
+  r.Caster = vtkSmartPointer<vtkPOctreeRayCaster>::New();
   if (volume)
   {
     r.Caster->SetInputData(volume); // else `configure` connects an input
@@ -100,7 +101,7 @@ Render RenderWith(vtkImageData* volume, vtkVolumeProperty* property, bool serial
 
 /// Render serially and on all ranks with the same settings, expect the same bits; the serial render.
 Render ExpectDistributedIsSerial(vtkImageData* volume, vtkVolumeProperty* property,
-  const std::function<void(vtkOctreeRayCaster*)>& configure)
+  const std::function<void(vtkPOctreeRayCaster*)>& configure)
 {
   Render serial = RenderWith(volume, property, true, configure);
   const Render distributed = RenderWith(volume, property, false, configure);
@@ -113,13 +114,13 @@ Render RenderPieces(const std::string& path, vtkVolumeProperty* property, int br
 {
   vtkNew<vtkXMLImageDataReader> reader;
   reader->SetFileName(path.c_str());
-  return RenderWith(nullptr, property, false, [&](vtkOctreeRayCaster* c) {
+  return RenderWith(nullptr, property, false, [&](vtkPOctreeRayCaster* c) {
     c->SetInputConnection(reader->GetOutputPort());
     c->SetBrickSize(brick);
   });
 }
 
-double Total(vtkOctreeRayCaster* caster, const char* perRankName)
+double Total(vtkPOctreeRayCaster* caster, const char* perRankName)
 {
   vtkDataArray* a = caster->GetOutput()->GetFieldData()->GetArray(perRankName);
   double sum = 0;
@@ -131,7 +132,7 @@ double Total(vtkOctreeRayCaster* caster, const char* perRankName)
 }
 
 /// This rank's value of a per-rank statistic (rank 0 holds all rows, the others their own).
-double Mine(vtkOctreeRayCaster* caster, const char* perRankName)
+double Mine(vtkPOctreeRayCaster* caster, const char* perRankName)
 {
   vtkDataArray* a = caster->GetOutput()->GetFieldData()->GetArray(perRankName);
   if (!a)
@@ -153,15 +154,15 @@ TEST(Distributed, CTHeadIsBitIdenticalForEveryScheduleAndOrder)
   vtkSmartPointer<vtkImageData> head = orctest::ReadDataset("cthead");
   ASSERT_TRUE(head) << "run Data/fetch_data.py first";
   vtkSmartPointer<vtkVolumeProperty> property = orctest::CTBoneProperty();
-  for (int order : { vtkOctreeRayCaster::HILBERT, vtkOctreeRayCaster::SCANLINE })
+  for (int order : { vtkPOctreeRayCaster::HILBERT, vtkPOctreeRayCaster::SCANLINE })
   {
-    const Render serial = RenderWith(head, property, true, [&](vtkOctreeRayCaster* c) { c->SetPixelOrder(order); });
-    for (int schedule : { vtkOctreeRayCaster::CONTIGUOUS, vtkOctreeRayCaster::INTERLEAVED,
-           vtkOctreeRayCaster::STEALING, vtkOctreeRayCaster::INTERLEAVED_STEALING })
+    const Render serial = RenderWith(head, property, true, [&](vtkPOctreeRayCaster* c) { c->SetPixelOrder(order); });
+    for (int schedule : { vtkPOctreeRayCaster::CONTIGUOUS, vtkPOctreeRayCaster::INTERLEAVED,
+           vtkPOctreeRayCaster::STEALING, vtkPOctreeRayCaster::INTERLEAVED_STEALING })
     {
       SCOPED_TRACE(testing::Message() << "ranks " << NumberOfRanks() << " schedule " << schedule
                                       << " order " << order);
-      const Render distributed = RenderWith(head, property, false, [&](vtkOctreeRayCaster* c) {
+      const Render distributed = RenderWith(head, property, false, [&](vtkPOctreeRayCaster* c) {
         c->SetPixelOrder(order);
         c->SetSchedule(schedule);
       });
@@ -275,7 +276,7 @@ TEST(Distributed, ShadedRendersAreBitIdenticalToTheSerialOnes)
     {
       SCOPED_TRACE(testing::Message() << "ranks " << NumberOfRanks() << " brick " << brick << " type "
                                       << scene.first->GetScalarTypeAsString());
-      const Render distributed = RenderWith(scene.first, scene.second, false, [&](vtkOctreeRayCaster* c) {
+      const Render distributed = RenderWith(scene.first, scene.second, false, [&](vtkPOctreeRayCaster* c) {
         c->SetBrickSize(brick);
         c->SetCacheFraction(0.5);
       });
@@ -297,7 +298,7 @@ TEST(Distributed, ImageBytesGatheredAreTheSerialOnesOverAnyBackground)
   vtkSmartPointer<vtkImageData> head = orctest::ReadDataset("cthead");
   ASSERT_TRUE(head) << "run Data/fetch_data.py first";
   vtkSmartPointer<vtkVolumeProperty> bone = orctest::CTBoneProperty();
-  const auto bytesOf = [](vtkOctreeRayCaster* c) {
+  const auto bytesOf = [](vtkPOctreeRayCaster* c) {
     c->Update();
     vtkDataArray* a = c->GetOutput()->GetPointData()->GetScalars();
     std::vector<double> v;
@@ -312,7 +313,7 @@ TEST(Distributed, ImageBytesGatheredAreTheSerialOnesOverAnyBackground)
     for (const double grey : { 0.0, 0.3 })
     {
       SCOPED_TRACE(testing::Message() << "gather to all " << toAll << ", background " << grey);
-      const auto configure = [&](vtkOctreeRayCaster* c, bool serial) {
+      const auto configure = [&](vtkPOctreeRayCaster* c, bool serial) {
         c->SetInputData(head);
         c->SetVolumeProperty(bone);
         c->SetImageSize(72, 64);
@@ -321,7 +322,7 @@ TEST(Distributed, ImageBytesGatheredAreTheSerialOnesOverAnyBackground)
         c->SetGatherToAll(toAll);
         c->SetController(serial ? nullptr : Ranks());
       };
-      vtkNew<vtkOctreeRayCaster> serial, distributed;
+      vtkNew<vtkPOctreeRayCaster> serial, distributed;
       configure(serial, true);
       configure(distributed, false);
       const std::vector<double> expected = bytesOf(serial), got = bytesOf(distributed);
@@ -354,7 +355,7 @@ TEST(Distributed, GradientOpacityRendersAreBitIdenticalToTheSerialOnes)
     for (int brick : { 13, 32 })
     {
       SCOPED_TRACE(testing::Message() << "ranks " << NumberOfRanks() << " brick " << brick << " shade " << shade);
-      const Render distributed = RenderWith(head, bone, false, [&](vtkOctreeRayCaster* c) {
+      const Render distributed = RenderWith(head, bone, false, [&](vtkPOctreeRayCaster* c) {
         c->SetBrickSize(brick);
       });
       orctest::ExpectBitIdentical(serial.RGBA, distributed.RGBA);
@@ -375,7 +376,7 @@ TEST(Distributed, AVolumeOneVoxelThickIsTheSameSlabOnEveryRank)
   for (int brick : { 13, 7 })
   {
     SCOPED_TRACE(testing::Message() << "ranks " << NumberOfRanks() << " brick " << brick);
-    const Render distributed = RenderWith(blobs, BlobProperty(), false, [&](vtkOctreeRayCaster* c) {
+    const Render distributed = RenderWith(blobs, BlobProperty(), false, [&](vtkPOctreeRayCaster* c) {
       c->SetBrickSize(brick);
     });
     orctest::ExpectBitIdentical(serial.RGBA, distributed.RGBA);
@@ -391,7 +392,7 @@ TEST(Distributed, GeometryRendersAreBitIdenticalToTheSerialOnes)
   vtkSmartPointer<vtkImageData> head = orctest::ReadDataset("cthead");
   ASSERT_TRUE(head) << "run Data/fetch_data.py first";
   double b[6];
-  vtkOctreeRayCaster::ComputeWorldBounds(head, b);
+  vtkPOctreeRayCaster::ComputeWorldBounds(head, b);
   vtkNew<vtkCubeSource> slab;
   slab->SetBounds(b[0] + 30, b[1] - 30, 0.5 * (b[2] + b[3]) - 4, 0.5 * (b[2] + b[3]) + 4, b[4], b[5]);
   vtkNew<vtkSphereSource> sphere;
@@ -406,13 +407,13 @@ TEST(Distributed, GeometryRendersAreBitIdenticalToTheSerialOnes)
   surfaces->AddPoint(0.0, 0.0);
   surfaces->AddPoint(300.0, 1.0);
   bone->SetGradientOpacity(surfaces);
-  const auto withGeometry = [&](vtkOctreeRayCaster* c) {
+  const auto withGeometry = [&](vtkPOctreeRayCaster* c) {
     c->SetGeometryConnection(both->GetOutputPort());
     vtkNew<vtkCamera> camera;
     camera->SetFocalPoint(0, 0, 0);
     camera->SetPosition(0.3, 1, 0.2);
     camera->SetViewUp(0, 0, 1);
-    vtkOctreeRayCaster::ResetCamera(camera, b, 72.0 / 64.0);
+    vtkPOctreeRayCaster::ResetCamera(camera, b, 72.0 / 64.0);
     camera->Zoom(0.8);
     c->SetCamera(camera);
   };
@@ -423,10 +424,10 @@ TEST(Distributed, GeometryRendersAreBitIdenticalToTheSerialOnes)
     opaque += serial.RGBA[k] == 1.0f ? 1 : 0;
   }
   EXPECT_GT(opaque, 500) << "the geometry must show";
-  for (int schedule : { vtkOctreeRayCaster::INTERLEAVED_STEALING, vtkOctreeRayCaster::CONTIGUOUS })
+  for (int schedule : { vtkPOctreeRayCaster::INTERLEAVED_STEALING, vtkPOctreeRayCaster::CONTIGUOUS })
   {
     SCOPED_TRACE(testing::Message() << "ranks " << NumberOfRanks() << " schedule " << schedule);
-    const Render distributed = RenderWith(head, bone, false, [&](vtkOctreeRayCaster* c) {
+    const Render distributed = RenderWith(head, bone, false, [&](vtkPOctreeRayCaster* c) {
       withGeometry(c);
       c->SetBrickSize(13);
       c->SetSchedule(schedule);
@@ -441,11 +442,11 @@ TEST(Distributed, IntensityProjectionsAreBitIdenticalToTheSerialOnes)
   vtkSmartPointer<vtkImageData> head = orctest::ReadDataset("cthead");
   ASSERT_TRUE(head) << "run Data/fetch_data.py first";
   vtkSmartPointer<vtkVolumeProperty> property = orctest::CTBoneProperty();
-  for (int mode : { vtkOctreeRayCaster::MAXIMUM_INTENSITY_BLEND, vtkOctreeRayCaster::MINIMUM_INTENSITY_BLEND,
-         vtkOctreeRayCaster::AVERAGE_INTENSITY_BLEND })
+  for (int mode : { vtkPOctreeRayCaster::MAXIMUM_INTENSITY_BLEND, vtkPOctreeRayCaster::MINIMUM_INTENSITY_BLEND,
+         vtkPOctreeRayCaster::AVERAGE_INTENSITY_BLEND })
   {
     SCOPED_TRACE(testing::Message() << "ranks " << NumberOfRanks() << " blend mode " << mode);
-    const auto configure = [&](vtkOctreeRayCaster* c) {
+    const auto configure = [&](vtkPOctreeRayCaster* c) {
       c->SetBlendMode(mode);
       c->SetBrickSize(24);
     };
@@ -466,7 +467,7 @@ TEST(Distributed, PreintegratedRendersAreBitIdenticalToTheSerialOnes)
     for (double step : { 0.0, 3.0 })
     {
       SCOPED_TRACE(testing::Message() << "ranks " << NumberOfRanks() << " shade " << shade << " step " << step);
-      const auto configure = [&](vtkOctreeRayCaster* c) {
+      const auto configure = [&](vtkPOctreeRayCaster* c) {
         c->PreIntegrationOn();
         c->SetBrickSize(24);
         if (step > 0)
@@ -494,7 +495,7 @@ TEST(Distributed, ErrorBoundedRendersAreBitIdenticalToTheSerialOnes)
     for (double e : { 0.05, 0.01 })
     {
       SCOPED_TRACE(testing::Message() << "ranks " << NumberOfRanks() << " shade " << shade << " E " << e);
-      const auto configure = [&](vtkOctreeRayCaster* c) {
+      const auto configure = [&](vtkPOctreeRayCaster* c) {
         c->SetMaximumError(e);
         c->SetBrickSize(24);
       };
@@ -522,7 +523,7 @@ TEST(Distributed, AHundredRendersDoNotGrowMemoryOrLeaveMessages)
   ASSERT_TRUE(head) << "run Data/fetch_data.py first";
   vtkSmartPointer<vtkVolumeProperty> property = orctest::CTBoneProperty();
   vtkNew<vtkCamera> camera;
-  vtkNew<vtkOctreeRayCaster> caster;
+  vtkNew<vtkPOctreeRayCaster> caster;
   caster->SetInputData(head);
   caster->SetVolumeProperty(property);
   caster->SetImageSize(48, 48);
@@ -572,7 +573,7 @@ TEST(Distributed, BrickCountNotAMultipleOfRanksAndMoreRanksThanBricks)
     const Render serial = RenderWith(volume, BlobProperty(), true);
     for (double cache : { 0.5, 1.0 }) // a brick of the small volume is 11 % of it
     {
-      const Render distributed = RenderWith(volume, BlobProperty(), false, [&](vtkOctreeRayCaster* c) {
+      const Render distributed = RenderWith(volume, BlobProperty(), false, [&](vtkPOctreeRayCaster* c) {
         c->SetBrickSize(brick);
         c->SetCacheFraction(cache);
         c->SetLeafSize(4);
@@ -594,7 +595,7 @@ TEST(Distributed, RaysAlongBrickFacesAreBitIdenticalToTheSerialOnes)
   // from whichever brick holds them.
   const int dims[3] = { 33, 33, 33 };
   vtkSmartPointer<vtkImageData> volume = BlobVolume(dims);
-  auto alongFaces = [](vtkOctreeRayCaster* c) {
+  auto alongFaces = [](vtkPOctreeRayCaster* c) {
     vtkNew<vtkCamera> camera;
     camera->ParallelProjectionOn();
     camera->SetPosition(-50, 16, 16);
@@ -609,13 +610,13 @@ TEST(Distributed, RaysAlongBrickFacesAreBitIdenticalToTheSerialOnes)
   for (double step : { 0.5, 1.0 })
   {
     SCOPED_TRACE(testing::Message() << "ranks " << NumberOfRanks() << ", step " << step);
-    const Render distributed = RenderWith(volume, BlobProperty(), false, [&](vtkOctreeRayCaster* c) {
+    const Render distributed = RenderWith(volume, BlobProperty(), false, [&](vtkPOctreeRayCaster* c) {
       alongFaces(c);
       c->SetBrickSize(8);
       c->SetCacheFraction(0.3);
       c->SetSampleDistance(step);
     });
-    const Render again = RenderWith(volume, BlobProperty(), true, [&](vtkOctreeRayCaster* c) {
+    const Render again = RenderWith(volume, BlobProperty(), true, [&](vtkPOctreeRayCaster* c) {
       alongFaces(c);
       c->SetSampleDistance(step);
     });
@@ -628,14 +629,14 @@ TEST(Distributed, MoreRanksThanTasks)
 {
   const int dims[3] = { 20, 18, 16 };
   vtkSmartPointer<vtkImageData> volume = BlobVolume(dims);
-  auto tiny = [](vtkOctreeRayCaster* c) {
+  auto tiny = [](vtkPOctreeRayCaster* c) {
     c->SetImageSize(6, 5);
     c->SetSegmentLength(16); // 2 tasks
   };
   const Render serial = RenderWith(volume, BlobProperty(), true, tiny);
-  for (int schedule : { vtkOctreeRayCaster::CONTIGUOUS, vtkOctreeRayCaster::INTERLEAVED_STEALING })
+  for (int schedule : { vtkPOctreeRayCaster::CONTIGUOUS, vtkPOctreeRayCaster::INTERLEAVED_STEALING })
   {
-    const Render distributed = RenderWith(volume, BlobProperty(), false, [&](vtkOctreeRayCaster* c) {
+    const Render distributed = RenderWith(volume, BlobProperty(), false, [&](vtkPOctreeRayCaster* c) {
       tiny(c);
       c->SetSchedule(schedule);
       c->SetBrickSize(4);
@@ -653,7 +654,7 @@ TEST(Distributed, CacheStaysWithinBudgetAndFetchesEachBrickOnceWhenWhole)
   for (double cache : { 0.03, 0.1, 1.0 })
   {
     SCOPED_TRACE(testing::Message() << "ranks " << NumberOfRanks() << " cache " << cache);
-    const Render distributed = RenderWith(head, property, false, [&](vtkOctreeRayCaster* c) {
+    const Render distributed = RenderWith(head, property, false, [&](vtkPOctreeRayCaster* c) {
       c->SetCacheFraction(cache);
       c->SetBrickSize(16);
     });
@@ -691,7 +692,7 @@ TEST(Distributed, HostSharingReadsTheHostsBricksAndMovesNone)
     for (double cache : { 0.001, 0.2 })
     {
       SCOPED_TRACE(testing::Message() << "ranks " << NumberOfRanks() << " shade " << shade << " cache " << cache);
-      const auto shared = [&](vtkOctreeRayCaster* c) {
+      const auto shared = [&](vtkPOctreeRayCaster* c) {
         c->HostSharingOn();
         c->SetBrickSize(16);
         c->SetCacheFraction(cache);
@@ -711,12 +712,12 @@ TEST(Distributed, HostSharingReadsTheHostsBricksAndMovesNone)
       vtkNew<vtkCamera> turned;
       turned->DeepCopy(distributed.Caster->GetLastCamera());
       turned->Azimuth(40);
-      const Render serialTurned = RenderWith(head, property, true, [&](vtkOctreeRayCaster* c) { c->SetCamera(turned); });
+      const Render serialTurned = RenderWith(head, property, true, [&](vtkPOctreeRayCaster* c) { c->SetCamera(turned); });
       distributed.Caster->SetCamera(turned);
       orctest::ExpectBitIdentical(serialTurned.RGBA, orctest::RenderRGBA(distributed.Caster), "turned");
       EXPECT_EQ(orctest::Statistic(distributed.Caster, "OctreeBuildSeconds"), 0.0);
       // Off, the same render fetches by message.
-      const Render byMessage = RenderWith(head, property, false, [&](vtkOctreeRayCaster* c) {
+      const Render byMessage = RenderWith(head, property, false, [&](vtkPOctreeRayCaster* c) {
         c->SetBrickSize(16);
         c->SetCacheFraction(cache);
       });
@@ -733,7 +734,7 @@ TEST(Distributed, TransparentBricksAreNeverFetched)
   vtkSmartPointer<vtkImageData> volume = orctest::MakeVolume(
     dims, [](int i, int j, int k) { return i < 24 ? 0.0 : 50.0 + 40.0 * std::sin(0.4 * (i + j + k)); });
   const Render serial = RenderWith(volume, BlobProperty(), true);
-  const Render distributed = RenderWith(volume, BlobProperty(), false, [](vtkOctreeRayCaster* c) {
+  const Render distributed = RenderWith(volume, BlobProperty(), false, [](vtkPOctreeRayCaster* c) {
     c->SetBrickSize(8); // 6 x 2 x 2 bricks; x bricks 0-2 (cells 0-23, voxels up to 24) ...
     c->SetCacheFraction(1.0);
   });
@@ -764,8 +765,8 @@ TEST(Distributed, IdleRanksStealFromBusyOnes)
   camera->SetPosition(0, 1, 0);
   camera->SetViewUp(0, 0, 1);
   double bounds[6];
-  vtkOctreeRayCaster::ComputeWorldBounds(head, bounds);
-  vtkOctreeRayCaster::ResetCamera(camera, bounds, 72.0 / 64.0);
+  vtkPOctreeRayCaster::ComputeWorldBounds(head, bounds);
+  vtkPOctreeRayCaster::ResetCamera(camera, bounds, 72.0 / 64.0);
   camera->Dolly(0.4); // further away: the head fills a corner only
   double up[3], forward[3], right[3];
   camera->GetViewUp(up);
@@ -782,10 +783,10 @@ TEST(Distributed, IdleRanksStealFromBusyOnes)
   }
   camera->SetPosition(position);
   camera->SetFocalPoint(focal);
-  auto setup = [&](vtkOctreeRayCaster* c) {
+  auto setup = [&](vtkPOctreeRayCaster* c) {
     c->SetCamera(camera);
     c->SetSegmentLength(16);
-    c->SetSchedule(vtkOctreeRayCaster::STEALING);
+    c->SetSchedule(vtkPOctreeRayCaster::STEALING);
   };
   const Render serial = RenderWith(head, orctest::CTBoneProperty(), true, setup);
   const Render distributed = RenderWith(head, orctest::CTBoneProperty(), false, setup);
@@ -813,7 +814,7 @@ TEST(Distributed, SecondRenderWithNewViewAndTransferFunctionReusesTheOctree)
   distributed.Caster->SetCamera(camera);
   distributed.RGBA = orctest::RenderRGBA(distributed.Caster);
   EXPECT_EQ(orctest::Statistic(distributed.Caster, "OctreeBuildSeconds"), 0.0);
-  const Render serial = RenderWith(head, property, true, [&](vtkOctreeRayCaster* c) { c->SetCamera(camera); });
+  const Render serial = RenderWith(head, property, true, [&](vtkPOctreeRayCaster* c) { c->SetCamera(camera); });
   orctest::ExpectBitIdentical(serial.RGBA, distributed.RGBA);
 }
 
@@ -825,7 +826,7 @@ TEST(Distributed, AProblemOnOneRankStopsEveryRank)
   }
   const int dims[3] = { 12, 12, 12 };
   vtkSmartPointer<vtkImageData> volume = BlobVolume(dims);
-  vtkNew<vtkOctreeRayCaster> caster;
+  vtkNew<vtkPOctreeRayCaster> caster;
   caster->SetInputData(volume);
   caster->SetController(Ranks());
   caster->SetCacheFraction(1.0); // the whole volume is one brick

@@ -12,6 +12,7 @@
 #include "vtkCommand.h"
 #include "vtkInformation.h"
 #include "vtkMPIController.h"
+#include "vtkPOctreeRayCaster.h"
 #include "vtkRenderWindow.h"
 #include "vtkRenderer.h"
 #include "vtkStreamingDemandDrivenPipeline.h"
@@ -34,8 +35,7 @@ constexpr int Width = 160, Height = 128;
 std::vector<int> SerialImage(vtkVolumeProperty* property, vtkCamera* camera)
 {
   vtkSmartPointer<vtkImageData> head = orctest::ReadDataset("cthead");
-  vtkNew<vtkOctreeRayCaster> caster;
-  caster->SetController(nullptr);
+  vtkNew<vtkOctreeRayCaster> caster; // one process: no controller
   caster->SetInputData(head);
   caster->SetVolumeProperty(property);
   caster->SetCamera(camera);
@@ -52,6 +52,7 @@ std::string RenderAndCheck(vtkMPIController* controller)
   reader->SetFileName((orctest::DataDirectory() + "/cthead.vti").c_str());
   vtkSmartPointer<vtkVolumeProperty> property = orctest::CTBoneProperty();
   vtkNew<vtkOctreeRayCastVolumeMapper> mapper;
+  mapper->SetCaster(vtkSmartPointer<vtkPOctreeRayCaster>::New()); // on the global controller's ranks
   mapper->SetInputConnection(reader->GetOutputPort());
   vtkNew<vtkVolume> volume;
   volume->SetMapper(mapper);

@@ -9,7 +9,7 @@ endif ()
 set(_orc_fuzz_flags -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
 
 add_executable(fuzz_exchange_message FuzzExchangeMessage.cxx)
-target_link_libraries(fuzz_exchange_message PRIVATE OctreeRayCast::Filters)
+target_link_libraries(fuzz_exchange_message PRIVATE OctreeRayCast::Parallel OctreeRayCast::Filters)
 target_include_directories(fuzz_exchange_message PRIVATE "${PROJECT_SOURCE_DIR}/Testing/Cxx")
 
 set(_orc_presets "${PROJECT_SOURCE_DIR}/Apps/orcTransferFunctionPresets.cxx")

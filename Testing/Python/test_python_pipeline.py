@@ -10,6 +10,7 @@ from vtkmodules.vtkImagingCore import vtkRTAnalyticSource
 from vtkmodules.vtkRenderingCore import vtkCamera, vtkColorTransferFunction, vtkVolumeProperty
 from vtkmodules.util import numpy_support
 
+import octreeraycast
 from octreeraycast import vtkOctreeRayCaster
 
 
@@ -34,8 +35,8 @@ class PythonPipeline(unittest.TestCase):
         self.source.SetWholeExtent(-15, 15, -12, 12, -10, 10)
         self.prop = wavelet_property()
 
-    def render(self, **settings):
-        caster = vtkOctreeRayCaster()
+    def render(self, caster_class=vtkOctreeRayCaster, **settings):
+        caster = caster_class()
         caster.SetInputConnection(self.source.GetOutputPort())
         caster.SetVolumeProperty(self.prop)
         caster.SetImageSize(90, 70)
@@ -173,7 +174,24 @@ class PythonPipeline(unittest.TestCase):
         text = str(self.render())
         self.assertIn("LeafSize: 8", text)
         self.assertIn("PixelOrder: Hilbert", text)
+        self.assertNotIn("HostSharing", text)  # the serial caster knows no ranks
+        ranks = octreeraycast.vtkPOctreeRayCaster()  # the ranks' caster, with the same settings and its own
+        self.assertIsInstance(ranks, vtkOctreeRayCaster)
+        text = str(ranks)
+        self.assertIn("LeafSize: 8", text)
         self.assertIn("HostSharing: 1", text)  # the default: ranks of one host share their bricks
+        self.assertIn("BrickSize: 32", text)
+        self.assertIn("Schedule: InterleavedStealing", text)
+
+    def test_the_ranks_caster_on_one_process_is_the_serial_one(self):
+        # Without MPI started (one process, no controller), vtkPOctreeRayCaster renders as
+        # vtkOctreeRayCaster: the same image bit for bit, and one rank in its statistics.
+        serial = self.render()
+        ranks = self.render(octreeraycast.vtkPOctreeRayCaster)
+        self.assertEqual(ranks.GetNumberOfRanks(), 1)
+        rgba = numpy_support.vtk_to_numpy(ranks.GetOutput().GetPointData().GetArray("RGBA"))
+        self.assertTrue((rgba == numpy_support.vtk_to_numpy(serial.GetOutput().GetPointData().GetArray("RGBA"))).all())
+        self.assertEqual(ranks.GetOutput().GetFieldData().GetArray("Ranks").GetValue(0), 1)
 
 
 if __name__ == "__main__":

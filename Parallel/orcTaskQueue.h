@@ -14,7 +14,7 @@
 #ifndef orcTaskQueue_h
 #define orcTaskQueue_h
 
-#include "OctreeRayCastFiltersModule.h" // for export macro
+#include "OctreeRayCastParallelModule.h" // for export macro
 
 #include <cstdint>
 #include <deque>
@@ -31,7 +31,7 @@ enum class Schedule : int
   InterleavedStealing = 3
 };
 
-class OCTREERAYCASTFILTERS_EXPORT TaskQueue
+class OCTREERAYCASTPARALLEL_EXPORT TaskQueue
 {
 public:
   /// Fill the queue with this rank's share of `tasks` tasks under the schedule.

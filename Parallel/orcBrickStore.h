@@ -19,7 +19,7 @@
 #ifndef orcBrickStore_h
 #define orcBrickStore_h
 
-#include "OctreeRayCastFiltersModule.h" // for export macro
+#include "OctreeRayCastParallelModule.h" // for export macro
 
 #include <cstddef>
 #include <cstdint>
@@ -31,7 +31,7 @@ namespace orc
 {
 
 /// Geometry of the bricks of a volume.
-class OCTREERAYCASTFILTERS_EXPORT BrickLayout
+class OCTREERAYCASTPARALLEL_EXPORT BrickLayout
 {
 public:
   /// `apron`: voxels a brick holds beyond its cells' corners on each side (1 for shading's gradients).
@@ -50,7 +50,7 @@ private:
   int BrickDims[3] = { 0, 0, 0 };
 };
 
-class OCTREERAYCASTFILTERS_EXPORT BrickStore
+class OCTREERAYCASTPARALLEL_EXPORT BrickStore
 {
 public:
   void Initialize(const BrickLayout& layout, int rank, int ranks, std::size_t elementSize,

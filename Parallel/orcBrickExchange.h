@@ -34,8 +34,9 @@
 #ifndef orcBrickExchange_h
 #define orcBrickExchange_h
 
-#include "OctreeRayCastFiltersModule.h" // for export macro
+#include "OctreeRayCastParallelModule.h" // for export macro
 #include "orcExchangeMessage.h"
+#include "orcProcessResources.h" // the ranks' CPU and memory statistics
 
 #include <cstdint>
 #include <list>
@@ -51,25 +52,16 @@ namespace orc
 class BrickStore;
 class TaskQueue;
 
-/// The CPU time this process has used so far, over all its threads (CLOCK_PROCESS_CPUTIME_ID).
-OCTREERAYCASTFILTERS_EXPORT double ProcessCpuSeconds();
-
-/// The memory this process holds resident now, in bytes (Linux: /proc/self/statm; else 0).
-OCTREERAYCASTFILTERS_EXPORT double ResidentBytes();
-
-/// The most memory this process has held resident so far, in bytes (Linux: VmHWM; else ru_maxrss).
-OCTREERAYCASTFILTERS_EXPORT double PeakResidentBytes();
-
 /**
  * A fault-injection switch for the tests, from the environment: the integer value of variable
  * `name`, or -1 where it is unset. ORC_TEST_FAIL_RANK=r makes rank r fail after its first task, as
  * an error in the middle of a render would; ORC_TEST_MESSAGE_DELAY_US=n delays the handling of each
  * message by a random 0..n microseconds. Neither is meant for use outside the tests.
  */
-OCTREERAYCASTFILTERS_EXPORT int TestSwitch(const char* name);
+OCTREERAYCASTPARALLEL_EXPORT int TestSwitch(const char* name);
 
 /// What one rank did: an array of named statistics, in the order they are gathered.
-struct OCTREERAYCASTFILTERS_EXPORT RankStatistics
+struct OCTREERAYCASTPARALLEL_EXPORT RankStatistics
 {
   enum Statistic
   {
@@ -94,7 +86,7 @@ struct OCTREERAYCASTFILTERS_EXPORT RankStatistics
   static const char* const* Names();
 };
 
-class OCTREERAYCASTFILTERS_EXPORT BrickExchange
+class OCTREERAYCASTPARALLEL_EXPORT BrickExchange
 {
 public:
   BrickExchange(vtkMPIController* controller, BrickStore& store, TaskQueue& queue,

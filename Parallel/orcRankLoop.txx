@@ -1,27 +1,11 @@
 // SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
 // SPDX-License-Identifier: BSD-3-Clause
-/**
- * @brief   one rank's render loop over the distributed shared buffer (the paper's section 2.5)
- *
- * Take a task from the queue (or steal one); find which bricks its rays will read; fetch those that
- * are neither this rank's own nor in its cache, all together; march the task's pixels on the worker
- * threads; repeat. When no rank has work left, finish. Meanwhile the other ranks' brick and steal
- * requests are served whenever this rank waits, and between chunks of a march. The next task's
- * bricks are asked for before the current task is marched, so that their transfer overlaps the work.
- *
- * The bricks a task needs are found from the screen, once per frame (BrickFootprints): a brick is
- * needed by the tasks whose pixels its projection covers, which holds every brick their rays can
- * reach, without marching them twice. A brick whose whole range is transparent under the transfer
- * function is never needed nor read: its samples are empty.
- *
- * If a task's remote bricks cannot all fit in the cache at once, the task is marched on this thread
- * alone, and each missing brick is fetched when a sample first needs it (the paper's page-fault-like
- * miss), evicting the least recently used one: this is the regime in which a small cache thrashes.
- *
- * All MPI calls are made by the calling thread; the worker threads (vtkSMPTools) only march.
- */
-#ifndef orcRankLoop_h
-#define orcRankLoop_h
+// The definition of orc::RunRankLoop (see orcRankLoop.h), included by the files that instantiate it
+// for their voxel types with ORC_RANK_LOOP_FOR.
+#ifndef orcRankLoop_txx
+#define orcRankLoop_txx
+
+#include "orcRankLoop.h"
 
 #include "orcBrickExchange.h"
 #include "orcBrickStore.h"
@@ -309,13 +293,6 @@ struct TaskPlan
   std::size_t RemoteBytes = 0;      // bytes of all needed remote bricks
 };
 
-/**
- * The loop above, for one rank: collective over `ranks`. Writes the pixels of the tasks this rank
- * did into job.Result (the others stay as they were); returns a problem, or an empty string.
- *
- * The bricks of the next task are asked for before the current task is marched, so their transfer
- * overlaps the work; the march goes in chunks, between which the rank serves the others' requests.
- */
 template <typename T>
 std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffer& in,
   const TransferFunctionTable& table, const MinMaxOctree* octree, const int dims[3],
@@ -533,5 +510,12 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
 }
 
 } // namespace orc
+
+/// Instantiates orc::RunRankLoop for voxels of type T (in the orcRankLoop*.cxx files).
+#define ORC_RANK_LOOP_FOR(T)                                                                        \
+  template std::string orc::RunRankLoop<T>(vtkAlgorithm*, vtkMPIController*, orc::SharedBuffer&,     \
+    const orc::TransferFunctionTable&, const orc::MinMaxOctree*, const int[3],                      \
+    const orc::MarchSettings&, const orc::PixelJob&, vtkSMPThreadLocal<orc::MarchCounters>&,        \
+    orc::Schedule, orc::RankStatistics&)
 
 #endif

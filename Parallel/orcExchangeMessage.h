@@ -23,7 +23,7 @@
 #ifndef orcExchangeMessage_h
 #define orcExchangeMessage_h
 
-#include "OctreeRayCastFiltersModule.h" // for export macro
+#include "OctreeRayCastParallelModule.h" // for export macro
 
 #include <cstddef>
 #include <cstdint>
@@ -47,7 +47,7 @@ enum class MessageKind : std::int32_t
 };
 
 /// A received message, checked. Its voxels and reason point into the buffer it was decoded from.
-struct OCTREERAYCASTFILTERS_EXPORT ExchangeMessage
+struct OCTREERAYCASTPARALLEL_EXPORT ExchangeMessage
 {
   MessageKind Kind = MessageKind::Done;
   std::vector<int> Bricks;          // BrickRequest: the bricks asked for; BrickData: the one brick
@@ -71,18 +71,18 @@ constexpr std::size_t MaxAbortReason = 1024;
  * Decode `size` bytes received from another rank into `message`. False, with what is wrong in
  * `problem`, if they are not a well-formed message within `limits`; nothing beyond `size` is read.
  */
-OCTREERAYCASTFILTERS_EXPORT bool DecodeExchangeMessage(const char* data, std::size_t size,
+OCTREERAYCASTPARALLEL_EXPORT bool DecodeExchangeMessage(const char* data, std::size_t size,
   const MessageLimits& limits, ExchangeMessage& message, std::string& problem);
 
 ///@{
 /// The messages, written.
-OCTREERAYCASTFILTERS_EXPORT std::vector<char> EncodeBrickRequest(const std::vector<int>& bricks);
-OCTREERAYCASTFILTERS_EXPORT std::vector<char> EncodeBrickData(
+OCTREERAYCASTPARALLEL_EXPORT std::vector<char> EncodeBrickRequest(const std::vector<int>& bricks);
+OCTREERAYCASTPARALLEL_EXPORT std::vector<char> EncodeBrickData(
   int brick, const char* voxels, std::size_t bytes);
-OCTREERAYCASTFILTERS_EXPORT std::vector<char> EncodeStealReply(const std::vector<std::int64_t>& tasks);
-OCTREERAYCASTFILTERS_EXPORT std::vector<char> EncodeAbort(const std::string& reason);
+OCTREERAYCASTPARALLEL_EXPORT std::vector<char> EncodeStealReply(const std::vector<std::int64_t>& tasks);
+OCTREERAYCASTPARALLEL_EXPORT std::vector<char> EncodeAbort(const std::string& reason);
 /// StealRequest, Done and Closed: the kind alone.
-OCTREERAYCASTFILTERS_EXPORT std::vector<char> EncodeSignal(MessageKind kind);
+OCTREERAYCASTPARALLEL_EXPORT std::vector<char> EncodeSignal(MessageKind kind);
 ///@}
 
 } // namespace orc

@@ -1,0 +1,60 @@
+// SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * @brief   one rank's render loop over the distributed shared buffer (the paper's section 2.5)
+ *
+ * Take a task from the queue (or steal one); find which bricks its rays will read; fetch those that
+ * are neither this rank's own nor in its cache, all together; march the task's pixels on the worker
+ * threads; repeat. When no rank has work left, finish. Meanwhile the other ranks' brick and steal
+ * requests are served whenever this rank waits, and between chunks of a march. The next task's
+ * bricks are asked for before the current task is marched, so that their transfer overlaps the work.
+ *
+ * The bricks a task needs are found from the screen, once per frame (BrickFootprints): a brick is
+ * needed by the tasks whose pixels its projection covers, which holds every brick their rays can
+ * reach, without marching them twice. A brick whose whole range is transparent under the transfer
+ * function is never needed nor read: its samples are empty.
+ *
+ * If a task's remote bricks cannot all fit in the cache at once, the task is marched on this thread
+ * alone, and each missing brick is fetched when a sample first needs it (the paper's page-fault-like
+ * miss), evicting the least recently used one: this is the regime in which a small cache thrashes.
+ *
+ * All MPI calls are made by the calling thread; the worker threads (vtkSMPTools) only march.
+ *
+ * The loop is a template on the voxel type whose marchers over bricks make most of this module's
+ * code, so it is compiled a few types to a file (orcRankLoop*.cxx, from orcRankLoop.txx), in
+ * parallel. This header only declares.
+ */
+#ifndef orcRankLoop_h
+#define orcRankLoop_h
+
+#include "orcBrickExchange.h"
+#include "orcRayMarcher.h"
+#include "orcSharedBuffer.h"
+#include "orcTaskQueue.h"
+
+#include "vtkSMPThreadLocal.h"
+
+#include <string>
+
+class vtkAlgorithm;
+class vtkMPIController;
+
+namespace orc
+{
+
+/**
+ * The loop above, for one rank: collective over `ranks`. Writes the pixels of the tasks this rank
+ * did into job.Result (the others stay as they were); returns a problem, or an empty string.
+ *
+ * The bricks of the next task are asked for before the current task is marched, so their transfer
+ * overlaps the work; the march goes in chunks, between which the rank serves the others' requests.
+ */
+template <typename T>
+std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffer& in,
+  const TransferFunctionTable& table, const MinMaxOctree* octree, const int dims[3],
+  const MarchSettings& settings, const PixelJob& job,
+  vtkSMPThreadLocal<MarchCounters>& counters, Schedule schedule, RankStatistics& statistics);
+
+} // namespace orc
+
+#endif

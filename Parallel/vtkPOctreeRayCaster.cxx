@@ -1,0 +1,475 @@
+// SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+// SPDX-License-Identifier: BSD-3-Clause
+#include "vtkPOctreeRayCaster.h"
+
+#include "orcBrickExchange.h"
+#include "orcRankLoop.h"
+#include "orcSharedBuffer.h"
+#include "orcTaskQueue.h"
+#include "vtkOctreeRayCasterInternals.h"
+
+#include "vtkCommunicator.h"
+#include "vtkDataArray.h"
+#include "vtkDoubleArray.h"
+#include "vtkExtentTranslator.h"
+#include "vtkFieldData.h"
+#include "vtkMPIController.h"
+#include "vtkMultiProcessController.h"
+#include "vtkObjectFactory.h"
+#include "vtkVolumeProperty.h"
+
+#include <algorithm>
+#include <string>
+#include <vector>
+
+vtkStandardNewMacro(vtkPOctreeRayCaster);
+vtkCxxSetObjectMacro(vtkPOctreeRayCaster, Controller, vtkMultiProcessController);
+
+namespace
+{
+
+/**
+ * Put the image together on rank 0 (or on every rank): every pixel was computed by exactly one rank
+ * and is 0 in `rgba` on the others, so each rank sends the pixels it lit (their index, and four
+ * values that `convert` makes from the RGBA: the RGBA itself, or its bytes over the background; the
+ * pixels that stay 0 need not travel) and the gatherers write them into `image`, bit for bit. A
+ * rank's share of the lit pixels travels, not the whole image. Collective; returns the bytes this
+ * rank sent.
+ */
+template <typename V, typename Convert>
+double GatherLitPixels(vtkMPIController* ranks, const float* rgba, vtkIdType pixels, bool toAll, V* image,
+  const Convert& convert)
+{
+  std::vector<long long> index;
+  std::vector<V> values;
+  for (vtkIdType p = 0; p < pixels; ++p)
+  {
+    const float* px = rgba + 4 * p;
+    if (px[0] != 0.0f || px[1] != 0.0f || px[2] != 0.0f || px[3] != 0.0f)
+    {
+      index.push_back(p);
+      values.resize(values.size() + 4);
+      convert(px, &values[values.size() - 4]);
+    }
+  }
+  const int count = ranks->GetNumberOfProcesses();
+  const long long mine = static_cast<long long>(index.size());
+  std::vector<long long> lit(static_cast<std::size_t>(count));
+  std::vector<vtkIdType> indexLengths(count), indexOffsets(count), valueLengths(count), valueOffsets(count);
+  if (toAll)
+  {
+    ranks->AllGather(&mine, lit.data(), 1);
+  }
+  else
+  {
+    ranks->Gather(&mine, lit.data(), 1, 0);
+  }
+  vtkIdType total = 0;
+  for (int r = 0; r < count; ++r)
+  {
+    indexLengths[r] = static_cast<vtkIdType>(lit[r]);
+    indexOffsets[r] = total;
+    valueLengths[r] = 4 * indexLengths[r];
+    valueOffsets[r] = 4 * total;
+    total += indexLengths[r];
+  }
+  const bool gathers = toAll || ranks->GetLocalProcessId() == 0;
+  std::vector<long long> allIndex(gathers ? static_cast<std::size_t>(total) : 0);
+  std::vector<V> allValues(gathers ? 4 * static_cast<std::size_t>(total) : 0);
+  if (toAll)
+  {
+    ranks->AllGatherV(index.data(), allIndex.data(), mine, indexLengths.data(), indexOffsets.data());
+    ranks->AllGatherV(values.data(), allValues.data(), 4 * mine, valueLengths.data(), valueOffsets.data());
+  }
+  else
+  {
+    ranks->GatherV(index.data(), allIndex.data(), mine, indexLengths.data(), indexOffsets.data(), 0);
+    ranks->GatherV(values.data(), allValues.data(), 4 * mine, valueLengths.data(), valueOffsets.data(), 0);
+  }
+  for (std::size_t k = 0; k < allIndex.size(); ++k)
+  {
+    std::copy(&allValues[4 * k], &allValues[4 * k] + 4, image + 4 * allIndex[k]);
+  }
+  return static_cast<double>(mine) * (sizeof(long long) + 4 * sizeof(V));
+}
+
+/**
+ * Every rank checked its own input; now all agree: same volume size and type everywhere, and no
+ * rank failed. The scalar range becomes the range over all ranks.
+ */
+bool AgreeAcrossRanks(vtkMPIController* ranks, vtkOctreeRayCaster::Setup& setup, std::string& problem)
+{
+  const double failed = problem.empty() ? 0.0 : 1.0;
+  double mine[7] = { failed, double(setup.Dims[0]), double(setup.Dims[1]), double(setup.Dims[2]),
+    double(setup.DataType), -setup.Range[0], setup.Range[1] };
+  double most[7], least[7];
+  ranks->AllReduce(mine, most, 7, vtkCommunicator::MAX_OP);
+  ranks->AllReduce(mine, least, 7, vtkCommunicator::MIN_OP);
+  if (most[0] > 0.0)
+  {
+    if (problem.empty())
+    {
+      problem = "Another rank could not render (see its error); no rank renders.";
+    }
+    return false;
+  }
+  for (int k = 1; k < 5; ++k)
+  {
+    if (most[k] != least[k])
+    {
+      problem = "The ranks were given different volumes (dimensions or scalar type differ).";
+      return false;
+    }
+  }
+  setup.Range[0] = -most[5];
+  setup.Range[1] = most[6];
+  return true;
+}
+
+/// The leaves' largest voxel differences (orc::NodeSteps) from this rank's own bricks of the shared buffer (T is the voxels' type; the argument
+/// only names it).
+template <typename T>
+void AccumulateBrickSlopes(
+  orc::NodeSteps& steps, const orc::MinMaxOctree& octree, orc::SharedBuffer& buffer, T*)
+{
+  for (int b = 0; b < buffer.Layout.GetNumberOfBricks(); ++b)
+  {
+    if (buffer.Store.IsOwn(b))
+    {
+      int box[6];
+      buffer.Layout.VoxelBox(b, box);
+      const T* voxels = reinterpret_cast<const T*>(buffer.Store.Find(b));
+      steps.AccumulateSlopes(voxels, box, 0, octree.GetLevel(0).Dims[2]);
+    }
+  }
+}
+
+} // namespace
+
+/// What the ranks keep between renders, and this render's statistics.
+struct vtkPOctreeRayCaster::RankInternals
+{
+  vtkSmartPointer<vtkMultiProcessController> Ranks; // private, split from RanksOf
+  vtkMultiProcessController* RanksOf = nullptr;
+  vtkMPIController* Current = nullptr; // this render's ranks; null: one process
+  orc::SharedBuffer Buffer;
+  orc::RankStatistics Mine; // this rank's statistics of this render
+};
+
+//------------------------------------------------------------------------------
+vtkPOctreeRayCaster::vtkPOctreeRayCaster()
+  : Controller(nullptr)
+  , BrickSize(32)
+  , CacheFraction(0.2)
+  , HostSharing(true)
+  , Schedule(INTERLEAVED_STEALING)
+  , GatherToAll(false)
+  , Ranks(new RankInternals)
+{
+  this->SetController(vtkMultiProcessController::GetGlobalController());
+}
+
+vtkPOctreeRayCaster::~vtkPOctreeRayCaster()
+{
+  this->SetController(nullptr);
+}
+
+//------------------------------------------------------------------------------
+void vtkPOctreeRayCaster::ComputePieceExtent(int rank, int ranks, const int whole[6], int piece[6])
+{
+  std::copy(whole, whole + 6, piece);
+  if (ranks > 1)
+  {
+    vtkNew<vtkExtentTranslator> translator;
+    translator->PieceToExtentThreadSafe(
+      rank, ranks, 0, const_cast<int*>(whole), piece, vtkExtentTranslator::BLOCK_MODE, 0);
+  }
+}
+
+int vtkPOctreeRayCaster::GetNumberOfRanks()
+{
+  return this->Controller ? this->Controller->GetNumberOfProcesses() : 1;
+}
+
+vtkMPIController* vtkPOctreeRayCaster::RankController()
+{
+  RankInternals& r = *this->Ranks;
+  if (this->GetNumberOfRanks() < 2)
+  {
+    return nullptr;
+  }
+  if (r.RanksOf != this->Controller)
+  {
+    // Collective over the given controller: every rank renders, so every rank comes here.
+    r.Ranks = vtkSmartPointer<vtkMultiProcessController>::Take(
+      this->Controller->PartitionController(0, this->Controller->GetLocalProcessId()));
+    r.RanksOf = this->Controller;
+    this->Internal->BuiltOctree = OctreeKey();
+  }
+  return vtkMPIController::SafeDownCast(r.Ranks);
+}
+
+//------------------------------------------------------------------------------
+// The seam: with one process each step is vtkOctreeRayCaster's; with several, the shared buffer's.
+bool vtkPOctreeRayCaster::PrepareRanks(Frame& frame)
+{
+  RankInternals& r = *this->Ranks;
+  r.Current = this->RankController();
+  if (!r.Current && this->GetNumberOfRanks() > 1)
+  {
+    vtkErrorMacro("Rendering on " << this->GetNumberOfRanks() << " processes needs a vtkMPIController, not a "
+                                  << this->Controller->GetClassName() << ".");
+    return false;
+  }
+  if (!r.Current)
+  {
+    r.Buffer.Clear();
+    return this->Superclass::PrepareRanks(frame);
+  }
+  frame.SeveralRanks = true;
+  r.Mine = orc::RankStatistics();
+  return true;
+}
+
+bool vtkPOctreeRayCaster::AgreeOnInput(Frame& frame, std::string& problem)
+{
+  return frame.SeveralRanks ? AgreeAcrossRanks(this->Ranks->Current, frame.In, problem)
+                            : this->Superclass::AgreeOnInput(frame, problem);
+}
+
+bool vtkPOctreeRayCaster::AnyRankFailed(Frame& frame, bool failedHere)
+{
+  if (!frame.SeveralRanks)
+  {
+    return this->Superclass::AnyRankFailed(frame, failedHere);
+  }
+  int failed = failedHere ? 1 : 0, anyFailed = 0;
+  this->Ranks->Current->AllReduce(&failed, &anyFailed, 1, vtkCommunicator::MAX_OP);
+  return anyFailed != 0;
+}
+
+void vtkPOctreeRayCaster::ChoosePiece(const int whole[6], int piece[6])
+{
+  // Each rank reads one piece (the extent translator's split); the bricks are built from the pieces.
+  const int ranks = this->GetNumberOfRanks();
+  ComputePieceExtent(ranks > 1 ? this->Controller->GetLocalProcessId() : 0, ranks, whole, piece);
+}
+
+namespace
+{
+/// The bricks' extra apron: 1 when shaded or with gradient opacity (gradients reach past a cell).
+int ApronFor(const vtkOctreeRayCaster::Frame& frame, vtkVolumeProperty* property)
+{
+  return (property->GetShade(0) || frame.GradientOpacity) && frame.Composite ? 1 : 0;
+}
+} // namespace
+
+void vtkPOctreeRayCaster::DescribeVolumeBuild(const Frame& frame, std::vector<double>& key)
+{
+  if (!frame.SeveralRanks)
+  {
+    this->Superclass::DescribeVolumeBuild(frame, key);
+    return;
+  }
+  key = { static_cast<double>(this->BrickSize), static_cast<double>(ApronFor(frame, this->VolumeProperty)),
+    this->CacheFraction, this->HostSharing ? 1.0 : 0.0 };
+}
+
+bool vtkPOctreeRayCaster::BuildVolume(Frame& frame, std::string& problem)
+{
+  if (!frame.SeveralRanks)
+  {
+    return this->Superclass::BuildVolume(frame, problem);
+  }
+  // The bricks of the shared buffer, each rank's leaves from its own bricks, combined.
+  const Setup& setup = frame.In;
+  const int apron = ApronFor(frame, this->VolumeProperty);
+  bool built = false;
+  switch (setup.Scalars->GetDataType())
+  {
+    vtkTemplateMacro(built = orc::BuildSharedBuffer(this->Ranks->Buffer, this->Internal->Octree,
+      this->Ranks->Current, static_cast<const VTK_TT*>(setup.Voxels), setup.Piece, setup.Dims, this->LeafSize,
+      this->BrickSize, apron, this->CacheFraction, this->HostSharing, problem));
+  }
+  return built;
+}
+
+void vtkPOctreeRayCaster::ComputeLeafSlopes(Frame& frame)
+{
+  if (!frame.SeveralRanks)
+  {
+    this->Superclass::ComputeLeafSlopes(frame);
+    return;
+  }
+  Internals& in = *this->Internal;
+  switch (frame.In.Scalars->GetDataType())
+  {
+    vtkTemplateMacro(AccumulateBrickSlopes(in.Steps, in.Octree, this->Ranks->Buffer, static_cast<VTK_TT*>(nullptr)));
+  }
+  // Every rank has its own bricks' differences: together, every cell's.
+  std::vector<float>& differences = in.Steps.GetDifferences();
+  const std::vector<float> mine = differences;
+  this->Ranks->Current->AllReduce(
+    mine.data(), differences.data(), static_cast<vtkIdType>(mine.size()), vtkCommunicator::MAX_OP);
+}
+
+void vtkPOctreeRayCaster::ClassifyVolume(Frame& frame)
+{
+  if (!frame.SeveralRanks)
+  {
+    this->Superclass::ClassifyVolume(frame);
+    return;
+  }
+  orc::SharedBuffer& buffer = this->Ranks->Buffer;
+  buffer.ClassifyBricks(this->Internal->Table);
+  if (!frame.Composite || this->PreIntegration)
+  {
+    // A projection's value may lie where the opacity is 0, and so may an interval's end.
+    buffer.ShowEveryBrick();
+  }
+}
+
+std::string vtkPOctreeRayCaster::MarchTasks(Frame& frame, bool& aborted)
+{
+  if (!frame.SeveralRanks)
+  {
+    return this->Superclass::MarchTasks(frame, aborted);
+  }
+  // The paper's per-rank loop over the shared buffer (an abort cannot stop one rank alone).
+  aborted = false;
+  Internals& in = *this->Internal;
+  const orc::MinMaxOctree* octree = this->LeafSize > 0 ? &in.Octree : nullptr;
+  std::string problem;
+  switch (frame.In.Scalars->GetDataType())
+  {
+    vtkTemplateMacro(problem = orc::RunRankLoop<VTK_TT>(this, this->Ranks->Current, this->Ranks->Buffer,
+      in.Table, octree, frame.In.Dims, frame.Settings, frame.Job, frame.Counters,
+      static_cast<orc::Schedule>(this->Schedule), this->Ranks->Mine));
+  }
+  return problem;
+}
+
+//------------------------------------------------------------------------------
+bool vtkPOctreeRayCaster::GatherRanks(
+  Frame& frame, orc::MarchCounters& total, std::vector<double>& perRank)
+{
+  // Every pixel was computed by exactly one rank, so each sends only the pixels it lit to the
+  // gatherer(s); the statistics of every rank go to rank 0 (and the totals to the gatherers).
+  if (!frame.SeveralRanks)
+  {
+    return this->Superclass::GatherRanks(frame, total, perRank);
+  }
+  vtkMPIController* ranks = this->Ranks->Current;
+  orc::RankStatistics& mine = this->Ranks->Mine;
+  vtkFloatArray* rgba = frame.RGBA;
+  const bool holdsImage = this->GatherToAll || ranks->GetLocalProcessId() == 0;
+  mine[orc::RankStatistics::ImageBytesSent] = this->FloatOutput
+    ? GatherLitPixels(ranks, rgba->GetPointer(0), rgba->GetNumberOfTuples(), this->GatherToAll,
+        rgba->GetPointer(0), [](const float* px, float* out) { std::copy(px, px + 4, out); })
+    : GatherLitPixelBytes(frame, holdsImage);
+  mine[orc::RankStatistics::Rays] = static_cast<double>(total.Rays);
+  mine[orc::RankStatistics::PeakResidentBytes] = orc::PeakResidentBytes();
+  mine[orc::RankStatistics::Samples] = static_cast<double>(total.Samples);
+  perRank.resize(orc::RankStatistics::Count * static_cast<size_t>(ranks->GetNumberOfProcesses()));
+  std::vector<std::int64_t> local = { total.Rays, total.Samples, total.Segments,
+    total.TransparentNodesSkipped, total.EarlyTerminations };
+  std::vector<std::int64_t> sum(local.size());
+  const vtkIdType n = static_cast<vtkIdType>(local.size());
+  if (this->GatherToAll)
+  {
+    ranks->AllGather(mine.Data(), perRank.data(), orc::RankStatistics::Count);
+    ranks->AllReduce(local.data(), sum.data(), n, vtkCommunicator::SUM_OP);
+  }
+  else
+  {
+    ranks->Gather(mine.Data(), perRank.data(), orc::RankStatistics::Count, 0);
+    ranks->Reduce(local.data(), sum.data(), n, vtkCommunicator::SUM_OP, 0);
+  }
+  if (holdsImage)
+  {
+    total.Rays = sum[0];
+    total.Samples = sum[1];
+    total.Segments = sum[2];
+    total.TransparentNodesSkipped = sum[3];
+    total.EarlyTerminations = sum[4];
+  }
+  else
+  {
+    perRank.assign(mine.Data(), mine.Data() + orc::RankStatistics::Count);
+  }
+  return holdsImage;
+}
+
+double vtkPOctreeRayCaster::GatherLitPixelBytes(Frame& frame, bool holdsImage)
+{
+  // Without float output, the ranks send their lit pixels as bytes over the background (with their
+  // index, half the size of floats), and the gatherers start from the background, which the others
+  // show.
+  vtkFloatArray* rgba = frame.RGBA;
+  const vtkIdType pixels = rgba->GetNumberOfTuples();
+  unsigned char* bytes = nullptr;
+  if (holdsImage)
+  {
+    frame.Image->SetNumberOfTuples(pixels);
+    bytes = frame.Image->GetPointer(0);
+    const float transparent[4] = { 0, 0, 0, 0 };
+    unsigned char background[4];
+    orc::PixelOverBackground(transparent, this->Background, background);
+    for (vtkIdType p = 0; p < pixels; ++p)
+    {
+      std::copy(background, background + 4, bytes + 4 * p);
+    }
+  }
+  const double* colour = this->Background;
+  return GatherLitPixels(this->Ranks->Current, rgba->GetPointer(0), pixels, this->GatherToAll, bytes,
+    [colour](const float* px, unsigned char* out) { orc::PixelOverBackground(px, colour, out); });
+}
+
+void vtkPOctreeRayCaster::ReportRankStatistics(
+  const Frame& frame, const std::vector<double>& perRank, vtkFieldData* fd)
+{
+  if (!frame.SeveralRanks)
+  {
+    this->Superclass::ReportRankStatistics(frame, perRank, fd);
+    return;
+  }
+  const orc::SharedBuffer& buffer = this->Ranks->Buffer;
+  orc::AddCount(fd, "Bricks", buffer.Layout.GetNumberOfBricks());
+  orc::AddStatistic(fd, "CacheBudgetBytes", static_cast<double>(buffer.Store.GetCacheBudget()));
+  // One tuple per rank (only this rank's on the others), named as in orc-render's JSON, and, where
+  // every rank's row is here, their total (the peak for peak_* statistics).
+  const int rows = static_cast<int>(perRank.size() / orc::RankStatistics::Count);
+  for (int k = 0; k < orc::RankStatistics::Count; ++k)
+  {
+    const std::string name = orc::RankStatistics::Names()[k];
+    vtkNew<vtkDoubleArray> a;
+    a->SetName(("PerRank_" + name).c_str());
+    double sum = 0.0, peak = 0.0;
+    for (int r = 0; r < rows; ++r)
+    {
+      const double v = perRank[r * orc::RankStatistics::Count + k];
+      a->InsertNextValue(v);
+      sum += v;
+      peak = std::max(peak, v);
+    }
+    fd->AddArray(a);
+    if (rows == this->GetNumberOfRanks())
+    {
+      orc::AddStatistic(fd, ("Total_" + name).c_str(), name.compare(0, 5, "peak_") == 0 ? peak : sum);
+    }
+  }
+}
+
+//------------------------------------------------------------------------------
+void vtkPOctreeRayCaster::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "Controller: " << this->Controller << "\n";
+  os << indent << "BrickSize: " << this->BrickSize << "\n";
+  os << indent << "CacheFraction: " << this->CacheFraction << "\n";
+  os << indent << "HostSharing: " << this->HostSharing << "\n";
+  static const char* const schedules[] = { "Contiguous", "Interleaved", "Stealing",
+    "InterleavedStealing" };
+  os << indent << "Schedule: " << schedules[this->Schedule] << "\n";
+  os << indent << "GatherToAll: " << this->GatherToAll << "\n";
+}
