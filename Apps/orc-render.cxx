@@ -5,6 +5,7 @@
 // The reading, writing and camera work are VTK's; this file only turns options into a pipeline
 // (reader -> vtkOctreeRayCaster -> vtkPNGWriter) and reports what the render did.
 
+#include "orcProcessResources.h" // for the resident memory
 #include "orcSampleClassifier.h" // for the instruction set
 #include "orcTransferFunctionPresets.h"
 #include "orcVolumeReader.h"

@@ -18,6 +18,9 @@
  *     them with "over" and stop early once opaque;
  *  4. the image visited along a Hilbert curve, cut into tasks of SegmentLength pixels that worker
  *     threads (vtkSMPTools) take in turn.
+ * It renders in one process, which holds the whole volume; vtkPOctreeRayCaster (module
+ * OctreeRayCast::Parallel) renders the same image on several MPI ranks with the paper's distributed
+ * shared buffer (sections 2.3-2.5), through the protected steps of the serial/parallel seam below.
  *
  * The conventions are those of a vtkVolume with the same vtkVolumeProperty: the vtkCamera's position,
  * focal point, view up, view angle, parallel projection and parallel scale; the property's
@@ -33,12 +36,7 @@
  * What the last render did is in the output's field data (one-tuple arrays): Rays, Samples,
  * Segments, TransparentNodesSkipped, EarlyTerminations, OctreeNodes, OctreeBuildSeconds,
  * ClassificationSeconds, MarchSeconds, RenderSeconds, CpuSeconds (this process's CPU time over the
- * render, all threads), Threads, Ranks; with several ranks also Bricks,
- * CacheBudgetBytes, PerRank_<statistic> (one tuple per rank: tasks_done, steals, bricks_fetched,
- * bytes_received, cache_hits, cache_misses, busy_seconds, idle_seconds, peak_brick_bytes,
- * cpu_seconds split into cpu_planning_seconds, cpu_march_seconds, cpu_serving_seconds and
- * cpu_waiting_seconds, peak_resident_bytes, ...) and
- * Total_<statistic>.
+ * render, all threads), Threads, Ranks (1; vtkPOctreeRayCaster adds the statistics of its ranks).
  *
  * When a progress observer listens, the march goes in 20 parts, and the thread that runs RequestData
  * sends a progress event after each (without one, the march is a single parallel loop). Setting
@@ -82,7 +80,8 @@
  * infinities is copied once so clamped (float and double scalars only can hold them); the octree's
  * ranges and the image stay finite.
  *
- * @sa vtkFixedPointVolumeRayCastMapper vtkGPUVolumeRayCastMapper vtkVolumeProperty vtkCamera
+ * @sa vtkPOctreeRayCaster vtkOctreeRayCastVolumeMapper vtkFixedPointVolumeRayCastMapper
+ * vtkGPUVolumeRayCastMapper vtkVolumeProperty vtkCamera
  */
 #ifndef vtkOctreeRayCaster_h
 #define vtkOctreeRayCaster_h
@@ -269,7 +268,7 @@ public:
    * converges to the same continuous integral as point sampling, and faster. Default off.
    * @warning Intervals are integrated one at a time, not in SIMD lanes. With shading or gradient
    * opacity, an interval is lit and weighted at its middle; the octree then classifies nodes by their
-   * scalars only. With several ranks every brick with a value is visible (more bricks move).
+   * scalars only. On several ranks (vtkPOctreeRayCaster) every brick with a value is visible.
    */
   vtkSetMacro(PreIntegration, bool);
   vtkGetMacro(PreIntegration, bool);

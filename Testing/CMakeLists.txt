@@ -89,8 +89,16 @@ add_test(NAME install.find_package
     -P "${CMAKE_CURRENT_SOURCE_DIR}/install_and_build_app.cmake")
 set_tests_properties(install.find_package PROPERTIES TIMEOUT 300 RUN_SERIAL ON)
 
-# Everything below needs MPI (OctreeRayCast::Parallel): without it, the serial tests above are all.
+# Everything below needs MPI (OctreeRayCast::Parallel): without it, the serial tests above are all,
+# and these two, that the build is one without MPI: orc-render links no MPI library, and refuses
+# the options of several ranks with a clear error.
 if (NOT OCTREERAYCAST_USE_MPI)
+  add_test(NAME serial.links_no_mpi
+    COMMAND sh -c "! ldd \"$1\" | grep -E 'libmpi|vtkParallelMPI|OctreeRayCastParallel'" sh
+      "$<TARGET_FILE:orc-render>")
+  add_test(NAME serial.refuses_rank_options
+    COMMAND sh -c "out=$(\"$1\" \"$2\" \"$3\" --cache-fraction 0.5 2>&1) && exit 1; echo \"$out\" | grep 'built without MPI'"
+      sh "$<TARGET_FILE:orc-render>" "${OCTREERAYCAST_DATA_DIR}/cthead.vti" "${CMAKE_CURRENT_BINARY_DIR}/serial.png")
   return ()
 endif ()
 

@@ -7,17 +7,21 @@
 #   scripts/setup.sh              install packages, configure + build ./build, fetch data
 #   scripts/setup.sh --paraview   the same, and the ParaView plugin tree ./build-paraview
 #   scripts/setup.sh --fuzz       the same, and clang with libFuzzer (for scripts/fuzz.sh)
+#   scripts/setup.sh --serial     the same, and ./build-serial: the project built without MPI
+#                                 (-DOCTREERAYCAST_USE_MPI=OFF: the serial caster, its tools and tests)
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build_dir=${BUILD_DIR:-$here/build}
 paraview_dir=${PARAVIEW_BUILD_DIR:-$here/build-paraview}
+serial_dir=${SERIAL_BUILD_DIR:-$here/build-serial}
 data=${OCTREERAYCAST_DATA_DIR:-$HOME/.cache/octreeraycast}
-with_paraview=0 with_fuzz=0
+with_paraview=0 with_fuzz=0 with_serial=0
 for a in "$@"; do
   case $a in
     --paraview) with_paraview=1 ;;
     --fuzz) with_fuzz=1 ;;
-    *) echo "setup.sh: unknown option $a (--paraview, --fuzz)" >&2; exit 2 ;;
+    --serial) with_serial=1 ;;
+    *) echo "setup.sh: unknown option $a (--paraview, --fuzz, --serial)" >&2; exit 2 ;;
   esac
 done
 sudo=; [ "$(id -u)" -eq 0 ] || sudo=sudo
@@ -59,6 +63,20 @@ log=$(mktemp); status=0
 cmake --build "$build_dir" -- -j"$(nproc)" >"$log" 2>&1 || status=$?
 show_build_log "$log" $status || { echo "[setup] the build of $build_dir failed" >&2; exit 1; }
 test -x "$build_dir/bin/orc-render"
+
+if ((with_serial)); then
+  # Without MPI: what a VTK without ParallelMPI, or a user who wants no MPI, builds. One SIMD set
+  # besides the emulated one (./build holds every set to one image).
+  if [ ! -f "$serial_dir/build.ninja" ]; then
+    echo "[setup] configuring $serial_dir" >&2
+    cmake -S "$here" -B "$serial_dir" -G Ninja -DOCTREERAYCAST_USE_MPI=OFF -DPython3_EXECUTABLE=/usr/bin/python3 \
+      -DOCTREERAYCAST_DISABLED_SIMD_TARGETS="HWY_AVX2|HWY_SSE4|HWY_SSSE3" >/dev/null
+  fi
+  echo "[setup] building $serial_dir" >&2
+  log=$(mktemp); status=0
+  cmake --build "$serial_dir" -- -j"$(nproc)" >"$log" 2>&1 || status=$?
+  show_build_log "$log" $status || { echo "[setup] the build of $serial_dir failed" >&2; exit 1; }
+fi
 
 /usr/bin/python3 "$here/Data/fetch_data.py" >/dev/null
 

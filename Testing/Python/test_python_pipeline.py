@@ -175,6 +175,9 @@ class PythonPipeline(unittest.TestCase):
         self.assertIn("LeafSize: 8", text)
         self.assertIn("PixelOrder: Hilbert", text)
         self.assertNotIn("HostSharing", text)  # the serial caster knows no ranks
+
+    @unittest.skipUnless(hasattr(octreeraycast, "vtkPOctreeRayCaster"), "built without MPI")
+    def test_print_self_of_the_ranks_caster(self):
         ranks = octreeraycast.vtkPOctreeRayCaster()  # the ranks' caster, with the same settings and its own
         self.assertIsInstance(ranks, vtkOctreeRayCaster)
         text = str(ranks)
@@ -183,6 +186,7 @@ class PythonPipeline(unittest.TestCase):
         self.assertIn("BrickSize: 32", text)
         self.assertIn("Schedule: InterleavedStealing", text)
 
+    @unittest.skipUnless(hasattr(octreeraycast, "vtkPOctreeRayCaster"), "built without MPI")
     def test_the_ranks_caster_on_one_process_is_the_serial_one(self):
         # Without MPI started (one process, no controller), vtkPOctreeRayCaster renders as
         # vtkOctreeRayCaster: the same image bit for bit, and one rank in its statistics.
