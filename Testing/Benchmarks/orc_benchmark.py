@@ -13,6 +13,7 @@ import hashlib
 import json
 import os
 import platform
+import shutil
 import statistics
 import subprocess
 import sys
@@ -619,8 +620,64 @@ class Bench:
         self.results["memory"] = {"volume": "cthead upsampled 2x", "dimensions": list(upsampled.GetDimensions()),
                                   "volume_bytes": volume_bytes, "ranks": ranks, "cache_fraction": cache, "rows": rows}
 
+    def paraview(self):
+        # ParaView's own parallel Volume representation as a peer (the distributed issue): pvbatch on 1
+        # and 2 ranks (sort-last: each rank renders its piece, IceT composites), beside this plugin's
+        # representation there and orc-render, on the same volume, transfer function, camera path and
+        # image size. Every frame turns the camera, so that every frame is rendered anew; 2 cores in
+        # all (1 rank of 2 threads, or 2 ranks of 1).
+        here = os.path.dirname(os.path.abspath(__file__))
+        plugin = self.args.plugin or os.path.join(here, "..", "..", "build-paraview", "lib", "paraview-plugins",
+                                                  "OctreeRayCast", "OctreeRayCast.so")
+        pythonpath = os.path.join(self.args.data, "python3-paraview", "usr", "lib", "python3", "dist-packages")
+        pvbatch = shutil.which("pvbatch")
+        if not (pvbatch and os.path.exists(plugin) and os.path.isdir(pythonpath) and shutil.which("xvfb-run")):
+            self.results["paraview"] = {"skipped": "pvbatch, the plugin tree or xvfb-run is missing "
+                                                   "(scripts/setup.sh --paraview)"}
+            return
+        frames, degrees = (2, 2.0) if self.quick else (9, 2.0)
+        tf_path = os.path.join(self.tmp, "tf-paraview.json")
+        rows = []
+        for vname in ("cthead",) if self.quick else ("cthead", "ctchest"):
+            volume = self.volumes[vname]
+            camera = front_camera(volume, self.size)
+            tf = TRANSFER_FUNCTIONS[vname]["bone"]
+            colors, opacities = tf
+            with open(tf_path, "w") as f:
+                json.dump([{"RGBPoints": [v for node in colors for v in node],
+                            "Points": [v for x, a in opacities for v in (x, a, 0.5, 0.0)]}], f)
+            view = [*camera.GetPosition(), *camera.GetFocalPoint(), *camera.GetViewUp(), camera.GetViewAngle()]
+            for ranks in (1, 2):
+                threads = 2 // ranks
+                for representation in ("Volume", "Octree Ray Cast Volume"):
+                    log(f"paraview: {vname}, pvbatch on {ranks} rank(s), {representation}")
+                    out = os.path.join(self.tmp, "pvbatch-frames.json")
+                    command = [pvbatch, os.path.join(here, "pvbatch_frames.py"), plugin, volume.path, tf_path, out,
+                               "--representation", representation, "--size", str(self.size), "--frames",
+                               str(frames), "--degrees", str(degrees), "--unit-distance", repr(volume.voxel),
+                               "--camera", *[repr(v) for v in view]]
+                    if ranks > 1:
+                        command = [self.args.mpiexec, "-np", str(ranks), "--bind-to", "core", *command]
+                    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+                    env.update(PYTHONPATH=pythonpath, LP_NUM_THREADS=str(threads), VTK_SMP_MAX_THREADS=str(threads))
+                    result = subprocess.run(["xvfb-run", "-a", "-s", "-noreset -screen 0 1280x800x24", *command],
+                                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+                    if result.returncode != 0:
+                        raise RuntimeError(f"{' '.join(command)}\n{result.stdout}\n{result.stderr}")
+                    with open(out) as f:
+                        seconds = json.load(f)["seconds"]
+                    rows.append({"volume": vname, "renderer": f"pvbatch, {representation}", "ranks": ranks,
+                                 "threads": threads, "first_seconds": seconds[0], "warm": summary(seconds[1:])})
+                log(f"paraview: {vname}, orc-render on {ranks} rank(s)")
+                _, report = self.ours(volume, tf, camera, None,
+                                      ["--threads", str(threads), "--orbit", str(frames - 1), str(degrees)],
+                                      ranks=ranks, repeats=0, tag="pv-orc", pin="0,1" if ranks == 1 else None)
+                rows.append({"volume": vname, "renderer": "orc-render", "ranks": ranks, "threads": threads,
+                             "first_seconds": report["render_seconds"], "warm": summary(report["orbit_seconds"])})
+        self.results["paraview"] = {"frames": frames, "degrees": degrees, "tf": "bone", "rows": rows}
+
     STUDIES = ("speed_against_error", "error_bound", "leaf_sizes", "ranks", "cache_fractions", "orders_and_schedules",
-               "worst_case", "shading", "network", "camera_path", "memory")
+               "worst_case", "shading", "network", "camera_path", "memory", "paraview")
 
     def run(self):
         os.makedirs(os.path.join(self.args.out, "images"), exist_ok=True)
@@ -693,6 +750,7 @@ def main():
     parser.add_argument("--studies", help="comma-separated studies to re-run, keeping the others' "
                         f"results from OUT/results.json: {', '.join(Bench.STUDIES)}")
     parser.add_argument("--mpi-always", action="store_true", help=argparse.SUPPRESS)
+    parser.add_argument("--plugin", help="the ParaView plugin (default: build-paraview's) for the paraview study")
     Bench(parser.parse_args()).run()
 
 

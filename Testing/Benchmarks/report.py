@@ -466,6 +466,32 @@ def write(results, out):
                              f"{limit:.1f}" if limit else "", ok(grown <= limit) if limit else ""])
         md.append(table(["run", "rank", "baseline MB", "peak MB", "peak − baseline MB", "own bricks MB",
                          "cache peak MB", "target MB", ""], rows))
+    paraview = results.get("paraview")
+    if paraview:
+        md.append("## 6f. ParaView's own Volume representation as a peer\n")
+        if "skipped" in paraview:
+            md.append(f"Skipped: {paraview['skipped']}.\n")
+        else:
+            md.append(f"pvbatch (ParaView 5.11) on 1 and 2 ranks, 2 cores in all (1 rank of 2 threads, 2 ranks of 1, "
+                      f"`--bind-to core`), under Xvfb; the {paraview['tf']} transfer function, the same camera, "
+                      f"{paraview['frames']} frames, each turned {paraview['degrees']:.0f}° about the view up so that "
+                      "each is rendered anew. ParaView's \"Volume\" is its smart volume mapper (here the GPU ray "
+                      "caster on llvmpipe) and, on 2 ranks, each rank's piece composited sort-last by IceT; "
+                      "\"Octree Ray Cast Volume\" is this plugin's representation; orc-render the command line "
+                      "(`--orbit`). Each at its default sample distance. Warm: the frames after the first, "
+                      "median (min–max).\n\n")
+            rows = []
+            base = {}
+            for r in paraview["rows"]:
+                if r["renderer"] == "pvbatch, Volume":
+                    base[(r["volume"], r["ranks"])] = r["warm"]["median"]
+            for r in paraview["rows"]:
+                stock = base.get((r["volume"], r["ranks"]))
+                rows.append([r["volume"], r["renderer"], f"{r['ranks']} × {r['threads']}",
+                             f"{1000 * r['first_seconds']:.0f}", ms(r["warm"]),
+                             f"{stock / r['warm']['median']:.2f}" if stock else ""])
+            md.append(table(["volume", "renderer", "ranks × threads", "first frame ms", "warm frame ms",
+                             "ParaView Volume / this"], rows))
     md.append("## Images (step 0.5 voxel)\n")
     for r in sorted({(r["volume"], r["tf"]) for r in results["speed_error"]}):
         name = f"{r[0]}-{r[1]}"
