@@ -106,7 +106,8 @@ endif ()
 add_executable(OctreeRayCastParallelPartsTests Cxx/TestSharedBufferParts.cxx)
 target_link_libraries(OctreeRayCastParallelPartsTests PRIVATE
   OctreeRayCast::Parallel OctreeRayCast::Filters
-  VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore VTK::ParallelMPI GTest::gtest GTest::gtest_main)
+  VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore VTK::ParallelCore VTK::ParallelMPI VTK::IOXML
+  GTest::gtest GTest::gtest_main)
 target_compile_definitions(OctreeRayCastParallelPartsTests PRIVATE
   ORC_DEFAULT_DATA_DIR="${OCTREERAYCAST_DATA_DIR}")
 vtk_module_autoinit(TARGETS OctreeRayCastParallelPartsTests MODULES VTK::RenderingCore)

@@ -17,25 +17,7 @@
 namespace
 {
 
-/// Renders with an error observer; returns the first error message ("" if none).
-std::string RenderError(vtkOctreeRayCaster* caster)
-{
-  std::string message;
-  vtkNew<vtkCallbackCommand> observer;
-  observer->SetClientData(&message);
-  observer->SetCallback([](vtkObject*, unsigned long, void* client, void* call) {
-    auto* m = static_cast<std::string*>(client);
-    if (m->empty())
-      *m = static_cast<const char*>(call);
-  });
-  const unsigned long onCaster = caster->AddObserver(vtkCommand::ErrorEvent, observer);
-  const unsigned long onExecutive = caster->GetExecutive()->AddObserver(vtkCommand::ErrorEvent, observer);
-  caster->Update();
-  // The message lives here only: a later render must not write to it (AddressSanitizer caught one).
-  caster->RemoveObserver(onCaster);
-  caster->GetExecutive()->RemoveObserver(onExecutive);
-  return message;
-}
+using orctest::RenderError;
 
 vtkSmartPointer<vtkVolumeProperty> SimpleProperty()
 {

@@ -11,6 +11,9 @@
 
 #include "vtkNew.h"
 #include "vtkPOctreeRayCaster.h"
+#include "vtkDummyCommunicator.h"
+#include "vtkDummyController.h"
+#include "vtkObjectFactory.h"
 
 #include <gtest/gtest.h>
 
@@ -24,6 +27,22 @@
 
 namespace
 {
+
+/// A communicator that says there are two processes, and is not MPI's (what a user could hand over).
+class TwoProcessCommunicator : public vtkDummyCommunicator
+{
+public:
+  static TwoProcessCommunicator* New();
+  vtkTypeMacro(TwoProcessCommunicator, vtkDummyCommunicator);
+
+protected:
+  TwoProcessCommunicator()
+  {
+    this->MaximumNumberOfProcesses = 2;
+    this->NumberOfProcesses = 2;
+  }
+};
+vtkStandardNewMacro(TwoProcessCommunicator);
 
 std::vector<char> Bytes(std::size_t n, char value)
 {
@@ -131,6 +150,29 @@ TEST(SharedBuffer, PiecesCoverTheVolumeExactlyWhenEveryVoxelIsInOne)
   EXPECT_TRUE(orc::detail::PiecesCoverVolume(pieces, 5, dims));
   pieces[6 * 2 + 1] -= 2; // one piece two voxels short on x: neighbours share one face voxel only
   EXPECT_FALSE(orc::detail::PiecesCoverVolume(pieces, 5, dims));
+}
+
+TEST(vtkPOctreeRayCaster, SeveralProcessesWithoutMPIAreAClearError)
+{
+  // A controller of two processes that is not a vtkMPIController: refused with the reason, before
+  // anything is read or built. With no controller it renders as the serial caster.
+  vtkNew<TwoProcessCommunicator> two;
+  vtkNew<vtkDummyController> controller;
+  controller->SetCommunicator(two);
+  ASSERT_EQ(controller->GetNumberOfProcesses(), 2);
+  vtkNew<vtkPOctreeRayCaster> caster;
+  const int dims[3] = { 9, 8, 7 };
+  const double white[3] = { 1, 1, 1 };
+  caster->SetInputData(orctest::MakeVolume(dims, [](int i, int j, int k) { return 0.5 * (i + j + k); }));
+  caster->SetVolumeProperty(orctest::ConstantProperty(white, 0.2, 1.0));
+  caster->SetImageSize(16, 12);
+  caster->SetController(controller);
+  EXPECT_EQ(caster->GetNumberOfRanks(), 2);
+  const std::string error = orctest::RenderError(caster);
+  EXPECT_NE(error.find("needs a vtkMPIController, not a vtkDummyController"), std::string::npos) << error;
+  caster->SetController(nullptr);
+  EXPECT_EQ(orctest::RenderError(caster), "");
+  EXPECT_EQ(orctest::Statistic(caster, "Ranks"), 1);
 }
 
 TEST(BrickStore, OwnsRoundRobinAndKeepsTheCacheWithinItsBudgetLeastRecentlyUsedFirst)

@@ -7,9 +7,12 @@
 #include "orcRayCamera.h"
 #include "vtkOctreeRayCaster.h"
 
+#include "vtkCallbackCommand.h"
 #include "vtkCamera.h"
 #include "vtkColorTransferFunction.h"
+#include "vtkCommand.h"
 #include "vtkDataArray.h"
+#include "vtkExecutive.h"
 #include "vtkFieldData.h"
 #include "vtkFloatArray.h"
 #include "vtkImageData.h"
@@ -210,6 +213,26 @@ inline int PixelsWithOpacityAbove(const std::vector<float>& rgba, float opacity)
     count += rgba[k] > opacity ? 1 : 0;
   }
   return count;
+}
+
+/// Renders with an error observer; returns the first error message ("" if none).
+inline std::string RenderError(vtkOctreeRayCaster* caster)
+{
+  std::string message;
+  vtkNew<vtkCallbackCommand> observer;
+  observer->SetClientData(&message);
+  observer->SetCallback([](vtkObject*, unsigned long, void* client, void* call) {
+    auto* m = static_cast<std::string*>(client);
+    if (m->empty())
+      *m = static_cast<const char*>(call);
+  });
+  const unsigned long onCaster = caster->AddObserver(vtkCommand::ErrorEvent, observer);
+  const unsigned long onExecutive = caster->GetExecutive()->AddObserver(vtkCommand::ErrorEvent, observer);
+  caster->Update();
+  // The message lives here only: a later render must not write to it (AddressSanitizer caught one).
+  caster->RemoveObserver(onCaster);
+  caster->GetExecutive()->RemoveObserver(onExecutive);
+  return message;
 }
 
 /// A statistic of the last render; a missing one fails the test (and is NaN, so no comparison holds).
