@@ -126,8 +126,8 @@ bool AgreeAcrossRanks(vtkMPIController* ranks, vtkOctreeRayCaster::Setup& setup,
   return true;
 }
 
-/// The leaves' largest voxel differences (orc::NodeSteps) from this rank's own bricks of the shared buffer (T is the voxels' type; the argument
-/// only names it).
+/// The leaves' largest voxel differences (orc::NodeSteps) from this rank's own bricks of the shared
+/// buffer (T is the voxels' type; the argument only names it).
 template <typename T>
 void AccumulateBrickSlopes(
   orc::NodeSteps& steps, const orc::MinMaxOctree& octree, orc::SharedBuffer& buffer, T*)
@@ -217,7 +217,8 @@ bool vtkPOctreeRayCaster::PrepareRanks(Frame& frame)
   r.Current = this->RankController();
   if (!r.Current && this->GetNumberOfRanks() > 1)
   {
-    vtkErrorMacro("Rendering on " << this->GetNumberOfRanks() << " processes needs a vtkMPIController, not a "
+    vtkErrorMacro("Rendering on " << this->GetNumberOfRanks()
+                                  << " processes needs a vtkMPIController, not a "
                                   << this->Controller->GetClassName() << ".");
     return false;
   }
@@ -304,7 +305,8 @@ void vtkPOctreeRayCaster::ComputeLeafSlopes(Frame& frame)
   Internals& in = *this->Internal;
   switch (frame.In.Scalars->GetDataType())
   {
-    vtkTemplateMacro(AccumulateBrickSlopes(in.Steps, in.Octree, this->Ranks->Buffer, static_cast<VTK_TT*>(nullptr)));
+    vtkTemplateMacro(
+      AccumulateBrickSlopes(in.Steps, in.Octree, this->Ranks->Buffer, static_cast<VTK_TT*>(nullptr)));
   }
   // Every rank has its own bricks' differences: together, every cell's.
   std::vector<float>& differences = in.Steps.GetDifferences();

@@ -141,7 +141,8 @@ protected:
   void ClassifyVolume(Frame& frame) override;
   std::string MarchTasks(Frame& frame, bool& aborted) override;
   bool GatherRanks(Frame& frame, orc::MarchCounters& total, std::vector<double>& perRank) override;
-  void ReportRankStatistics(const Frame& frame, const std::vector<double>& perRank, vtkFieldData* fd) override;
+  void ReportRankStatistics(
+    const Frame& frame, const std::vector<double>& perRank, vtkFieldData* fd) override;
 
   vtkMultiProcessController* Controller;
   int BrickSize;
