@@ -86,6 +86,7 @@ endif ()
 add_test(NAME install.find_package
   COMMAND "${CMAKE_COMMAND}" "-DBUILD=${CMAKE_BINARY_DIR}" "-DSOURCE=${PROJECT_SOURCE_DIR}"
     "-DWORK=${CMAKE_CURRENT_BINARY_DIR}/installed" "-DVOLUME=${OCTREERAYCAST_DATA_DIR}/headsq.vti"
+    "-DUSE_MPI=${OCTREERAYCAST_USE_MPI}"
     -P "${CMAKE_CURRENT_SOURCE_DIR}/install_and_build_app.cmake")
 set_tests_properties(install.find_package PROPERTIES TIMEOUT 300 RUN_SERIAL ON)
 
