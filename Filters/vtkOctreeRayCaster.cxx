@@ -700,8 +700,7 @@ bool vtkOctreeRayCaster::PrepareVolume(Frame& frame)
   octreeKey.ArrayTime = setup.Scalars->GetMTime();
   std::copy(dims, dims + 3, octreeKey.Dims);
   octreeKey.LeafSize = this->LeafSize;
-  // Several ranks' octree classifies by scalars alone (conservative: the factor is at most 1).
-  octreeKey.GradientBounds = frame.GradientOpacity && !frame.SeveralRanks && this->LeafSize > 0;
+  octreeKey.GradientBounds = this->NodesBoundGradients(frame);
   std::copy(setup.Piece, setup.Piece + 6, octreeKey.Piece);
   this->DescribeVolumeBuild(frame, octreeKey.Distribution);
   if (!(octreeKey == in.BuiltOctree))
@@ -954,8 +953,6 @@ void vtkOctreeRayCaster::FillImage(Frame& frame, bool holdsImage, vtkImageData* 
 {
   // The image (on the ranks that hold it): colour composited over the background.
   const int width = this->ImageSize[0], height = this->ImageSize[1];
-  vtkFloatArray* rgba = frame.RGBA;
-  vtkSmartPointer<vtkUnsignedCharArray> image = frame.Image;
   output->SetExtent(0, width - 1, 0, height - 1, 0, 0);
   output->SetOrigin(0, 0, 0);
   output->SetSpacing(1, 1, 1);
@@ -965,14 +962,10 @@ void vtkOctreeRayCaster::FillImage(Frame& frame, bool holdsImage, vtkImageData* 
   }
   else
   {
-    if (frame.SeveralRanks && this->FloatOutput) // gathered as floats: composited here
-    {
-      image = this->CompositeOverBackground(rgba);
-    }
-    output->GetPointData()->SetScalars(image);
+    output->GetPointData()->SetScalars(frame.Image);
     if (this->FloatOutput)
     {
-      output->GetPointData()->AddArray(rgba);
+      output->GetPointData()->AddArray(frame.RGBA);
     }
   }
 }
@@ -1530,6 +1523,12 @@ void vtkOctreeRayCaster::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "VolumeMatrix: " << this->VolumeMatrix << "\n";
 }
 
+bool vtkOctreeRayCaster::NodesBoundGradients(const Frame& frame) const
+{
+  // Several ranks' octree classifies by scalars alone (conservative: the factor is at most 1).
+  return frame.GradientOpacity && !frame.SeveralRanks && this->LeafSize > 0;
+}
+
 //------------------------------------------------------------------------------
 // The serial/parallel seam, for one process: it holds the whole volume and renders every pixel.
 bool vtkOctreeRayCaster::PrepareRanks(Frame& frame)
@@ -1566,7 +1565,7 @@ bool vtkOctreeRayCaster::BuildVolume(Frame& frame, std::string&)
   switch (setup.Scalars->GetDataType())
   {
     vtkTemplateMacro(built = BuildOctree(in, static_cast<const VTK_TT*>(setup.Voxels), setup.Dims,
-      this->LeafSize, frame.GradientOpacity && this->LeafSize > 0));
+      this->LeafSize, this->NodesBoundGradients(frame)));
   }
   return built;
 }

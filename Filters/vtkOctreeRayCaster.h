@@ -513,6 +513,8 @@ private:
   void ExtrudeThinAxes(Frame& frame);
   /// The octree, or on several ranks the shared buffer of bricks, when the volume changed.
   bool PrepareVolume(Frame& frame);
+  /// Whether the octree's nodes bound their gradient magnitude (gradient opacity, one process).
+  bool NodesBoundGradients(const Frame& frame) const;
   /// The transfer function's tables, and the nodes' and bricks' states, when it changed.
   void PrepareClassification(Frame& frame);
   /// The view, the pixel order and its tasks, the march's settings, the geometry, the outputs.

@@ -156,11 +156,6 @@ inline void HoldHostBricks(SharedBuffer& in)
   }
 }
 
-} // namespace detail
-
-namespace detail
-{
-
 /**
  * Whether the pieces (inclusive voxel bounds, `count` of them, empty ones allowed) cover every voxel
  * of a volume of `dims`: the union of boxes, cut at every piece's faces into cells that each piece

@@ -369,6 +369,10 @@ bool vtkPOctreeRayCaster::GatherRanks(
     ? GatherLitPixels(ranks, rgba->GetPointer(0), rgba->GetNumberOfTuples(), this->GatherToAll,
         rgba->GetPointer(0), [](const float* px, float* out) { std::copy(px, px + 4, out); })
     : GatherLitPixelBytes(frame, holdsImage);
+  if (this->FloatOutput && holdsImage)
+  {
+    frame.Image = this->CompositeOverBackground(rgba); // gathered as floats: composited here
+  }
   mine[orc::RankStatistics::Rays] = static_cast<double>(total.Rays);
   mine[orc::RankStatistics::PeakResidentBytes] = orc::PeakResidentBytes();
   mine[orc::RankStatistics::Samples] = static_cast<double>(total.Samples);
