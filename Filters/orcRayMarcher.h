@@ -354,6 +354,7 @@ public:
     w.RunStart = -1;
     w.RunLength = 16;
     w.Finished = false;
+    w.Brick = BrickSpan();
     if (!(to > from))
     {
       return false;
@@ -371,6 +372,7 @@ private:
     w.RunStart = -1;
     w.RunLength = 16;
     w.Finished = false;
+    w.Brick = BrickSpan();
     if (!this->SetUpChord(ray, w.C))
     {
       return false;
@@ -428,7 +430,7 @@ public:
     if (w.K > w.Last)
     {
       w.Finished = w.RunStart >= 0 && w.RunStart < w.K &&
-        this->MarchRun(c, w.RunStart, w.K - 1, w.Comp, counters);
+        this->MarchRun(w, w.RunStart, w.K - 1, counters);
       return false;
     }
     int cell[3];
@@ -439,7 +441,7 @@ public:
       this->FindNode(c, cell, box) == NodeState::Transparent ? this->FirstAfter(c, box, w.K) : w.K;
     if (after > w.K)
     {
-      if (w.RunStart >= 0 && this->MarchRun(c, w.RunStart, w.K - 1, w.Comp, counters))
+      if (w.RunStart >= 0 && this->MarchRun(w, w.RunStart, w.K - 1, counters))
       {
         w.Finished = true;
         return false;
@@ -459,7 +461,7 @@ public:
             std::max(w.K + MinimumStretch - 1, LastSampleBefore(c, ExitT(c, box)) + 1)) + 1;
     if (w.K - w.RunStart >= w.RunLength)
     {
-      if (this->MarchRun(c, w.RunStart, w.K - 1, w.Comp, counters))
+      if (this->MarchRun(w, w.RunStart, w.K - 1, counters))
       {
         w.Finished = true;
         return false;
@@ -514,11 +516,25 @@ private:
     std::int64_t Next = 0; // first sample not yet taken (after termination: the one after the last)
   };
 
+  /**
+   * Over bricks: the brick the ray's samples are in, and the last of its samples that lies in it
+   * (found once per brick, not once per run: a sample's cell is monotone along the ray, so the
+   * samples in one brick are consecutive). The brick's voxels are looked up again for each run, as
+   * a faulting march may have evicted them in between.
+   */
+  struct BrickSpan
+  {
+    std::int64_t Last = -1; // samples up to Last lie in Brick (-1: not found yet)
+    int Brick = -1;
+    int Corner[3] = { 0, 0, 0 }; // the cell at the brick's corner voxel
+  };
+
 public:
   struct RayWalk
   {
     Chord C;
     Composite Comp;
+    BrickSpan Brick; // over bricks only
     std::int64_t K = 0, Last = -1; // the next sample to look at, and the last that may be seen
     std::int64_t RunStart = -1;    // the segment's samples not yet marched: RunStart .. K - 1
     std::int64_t RunLength = 16;
@@ -778,9 +794,10 @@ private:
    * Take samples first..last (the ray's last sample, of its own length, included if it is among
    * them). True if the ray is finished after them.
    */
-  bool MarchRun(const Chord& c, std::int64_t first, std::int64_t last, Composite& composite,
-    MarchCounters& counters) const
+  bool MarchRun(RayWalk& w, std::int64_t first, std::int64_t last, MarchCounters& counters) const
   {
+    const Chord& c = w.C;
+    Composite& composite = w.Comp;
     const std::int64_t lastOfRay = c.Count - 1;
     const std::int64_t full = last < lastOfRay ? last : lastOfRay - 1; // samples of a whole step
     // The state in locals: nothing the loop reads can alias it.
@@ -803,7 +820,7 @@ private:
       }
       else if constexpr (IsBrickedSource<Source>::value)
       {
-        finished = this->MarchBrickedRun(c, k, full, s);
+        finished = this->MarchBrickedRun(c, k, full, s, w.Brick);
       }
     }
     else
@@ -846,30 +863,30 @@ private:
    * Samples k..last over bricks: split where the samples change brick (a sample's cell is monotone
    * in k, so the samples in one brick are consecutive: those up to where the ray leaves the brick's
    * box, checked), each piece classified in SIMD lanes straight from its brick, and the pieces in
-   * transparent (or absent) bricks skipped, as Sample() skips each of their samples. k ends after the
-   * last sample composited. Where a piece ends changes no sample, only which batch takes it.
+   * transparent (or absent) bricks skipped, as Sample() skips each of their samples. `brick` carries
+   * the ray's brick from one run to the next. k ends after the last sample composited. Where a piece
+   * ends changes no sample, only which batch takes it.
    */
-  bool MarchBrickedRun(const Chord& c, std::int64_t& k, std::int64_t last, Composite& s) const
+  bool MarchBrickedRun(
+    const Chord& c, std::int64_t& k, std::int64_t last, Composite& s, BrickSpan& brick) const
   {
     SampleRun run = this->RunOf(c);
+    run.Lighting = this->Shaded && SampledInSinglePrecision<T>() ? &this->SingleLighting : nullptr;
     while (k <= last)
     {
-      int cell[3];
-      double p[3];
-      this->Locate(c, SampleT(c, k), cell, p);
-      NodeBox brickBox;
-      this->Voxels.BrickCells(cell, brickBox.Lo, brickBox.Hi);
-      // LastSampleBefore errs by a sample at most: guess one further, and let the check step back.
-      const std::int64_t hi = this->LastSampleInside(
-        c, brickBox, k, std::min(last, LastSampleBefore(c, ExitT(c, brickBox)) + 1));
+      if (k > brick.Last)
+      {
+        this->FindBrickSpan(c, k, brick);
+      }
+      const std::int64_t hi = std::min(last, brick.Last);
       const T* voxels;
       std::ptrdiff_t count;
-      run.Lighting = this->Shaded && SampledInSinglePrecision<T>() ? &this->SingleLighting : nullptr;
-      if (!this->Voxels.BrickArray(cell, voxels, run.RowStride, run.SliceStride, run.CellOrigin, count))
+      if (!this->Voxels.BrickArray(brick.Brick, voxels, run.RowStride, run.SliceStride, count))
       {
         k = hi + 1; // empty: every sample in the brick reads opacity 0
         continue;
       }
+      std::copy(brick.Corner, brick.Corner + 3, run.CellOrigin);
       const std::ptrdiff_t bytes = count * static_cast<std::ptrdiff_t>(sizeof(T));
       if (bytes >= (std::ptrdiff_t(1) << 31)) // a huge brick: lanes index bytes in 32 bits
       {
@@ -892,6 +909,25 @@ private:
       }
     }
     return false;
+  }
+
+  /**
+   * The brick that holds sample k (of a whole step: not the ray's last), and the last sample of a
+   * whole step that lies in it.
+   */
+  void FindBrickSpan(const Chord& c, std::int64_t k, BrickSpan& brick) const
+  {
+    int cell[3];
+    double p[3];
+    this->Locate(c, SampleT(c, k), cell, p);
+    NodeBox box;
+    this->Voxels.BrickCells(cell, box.Lo, box.Hi);
+    // LastSampleBefore errs by a sample at most: guess one further, and let the check step back.
+    const std::int64_t lastWhole = c.Count - 2;
+    brick.Last = this->LastSampleInside(
+      c, box, k, std::min(lastWhole, LastSampleBefore(c, ExitT(c, box)) + 1));
+    brick.Brick = this->Voxels.BrickOf(cell);
+    this->Voxels.BrickCorner(cell, brick.Corner);
   }
 
   /// The run's ray and table; the caller gives the voxels.

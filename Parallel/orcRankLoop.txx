@@ -55,15 +55,15 @@ public:
     this->BricksXY = bricks[0] * bricks[1];
     this->Size = size;
     const int n = layout.GetNumberOfBricks();
-    this->Strides.resize(2 * static_cast<std::size_t>(n));
+    this->RowSliceStrides.resize(2 * static_cast<std::size_t>(n));
     this->Voxels.resize(n);
     for (int b = 0; b < n; ++b)
     {
       int box[6];
       layout.VoxelBox(b, box);
-      this->Strides[2 * b] = box[1] - box[0] + 1;
-      this->Strides[2 * b + 1] = this->Strides[2 * b] * (box[3] - box[2] + 1);
-      this->Voxels[b] = this->Strides[2 * b + 1] * (box[5] - box[4] + 1);
+      this->RowSliceStrides[2 * b] = box[1] - box[0] + 1;
+      this->RowSliceStrides[2 * b + 1] = this->RowSliceStrides[2 * b] * (box[3] - box[2] + 1);
+      this->Voxels[b] = this->RowSliceStrides[2 * b + 1] * (box[5] - box[4] + 1);
     }
   }
 
@@ -81,11 +81,16 @@ public:
       hi[a] = lo[a] + this->Size;
     }
   }
+  /// A brick's row and slice strides.
+  void Strides(int brick, std::ptrdiff_t& row, std::ptrdiff_t& slice) const
+  {
+    row = this->RowSliceStrides[2 * brick];
+    slice = this->RowSliceStrides[2 * brick + 1];
+  }
   /// Offset of the cell's corner voxel in its brick, and the brick's row and slice strides.
   std::ptrdiff_t Offset(int brick, const int cell[3], std::ptrdiff_t& row, std::ptrdiff_t& slice) const
   {
-    row = this->Strides[2 * brick];
-    slice = this->Strides[2 * brick + 1];
+    this->Strides(brick, row, slice);
     return this->Local[0][cell[0]] + this->Local[1][cell[1]] * row + this->Local[2][cell[2]] * slice;
   }
   /// The cell at a brick's corner voxel (from any cell in it), and the brick's voxel count.
@@ -100,7 +105,7 @@ public:
 
 private:
   std::vector<int> BrickOf[3], Local[3];
-  std::vector<std::ptrdiff_t> Strides, Voxels;
+  std::vector<std::ptrdiff_t> RowSliceStrides, Voxels;
   int BricksX = 0, BricksXY = 0, Size = 0;
 };
 
@@ -137,23 +142,24 @@ public:
   /// The cells of the brick that holds a cell: [lo, hi) per axis.
   void BrickCells(const int cell[3], int lo[3], int hi[3]) const { this->Lookup.Cells(cell, lo, hi); }
 
+  /// The cell at the corner voxel of the brick that holds `cell`.
+  void BrickCorner(const int cell[3], int corner[3]) const { this->Lookup.Corner(cell, corner); }
+
   /**
-   * The brick that holds `cell`, as one flat array: its voxels, strides, the cell at its corner and
-   * its voxel count. False if its samples are known empty (a transparent brick) or it is absent (then
-   * faulted in if this source fetches, else recorded as missing).
+   * A brick as one flat array: its voxels, strides and voxel count. False if its samples are known
+   * empty (a transparent brick) or it is absent (then faulted in if this source fetches, else
+   * recorded as missing).
    */
-  bool BrickArray(const int cell[3], const T*& voxels, std::ptrdiff_t& row, std::ptrdiff_t& slice,
-    int corner[3], std::ptrdiff_t& count) const
+  bool BrickArray(
+    int brick, const T*& voxels, std::ptrdiff_t& row, std::ptrdiff_t& slice, std::ptrdiff_t& count) const
   {
-    const int brick = this->Lookup.Brick(cell);
     const char* bytes = this->Resolve(brick);
     if (!bytes)
     {
       return false;
     }
     voxels = reinterpret_cast<const T*>(bytes);
-    this->Lookup.Offset(brick, cell, row, slice);
-    this->Lookup.Corner(cell, corner);
+    this->Lookup.Strides(brick, row, slice);
     count = this->Lookup.NumberOfVoxels(brick);
     return true;
   }
