@@ -75,6 +75,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <type_traits>
 
@@ -106,6 +107,40 @@ struct MarchSettings
   // (orc::NodeSteps; marched by orc::NodeStepMarcher); null: Step everywhere.
   const NodeSteps* ErrorBound = nullptr;
 };
+
+/**
+ * The largest transmittance T >= 0 at which a ray is finished under a termination opacity: a ray is
+ * finished once 1 - T (rounded) reaches `terminationOpacity`, or once T is 0. As 1 - T rounds to a
+ * value that never grows with T, that is the same as T <= this bound, one comparison per sample
+ * instead of a subtraction and two: "!(T > bound)" finishes exactly the rays that
+ * "1 - T >= terminationOpacity || !(T > 0)" finishes. Found once per render, by bisection over the
+ * doubles' bit patterns (ordered as the non-negative doubles are).
+ */
+inline double FinishingTransmittance(double terminationOpacity)
+{
+  const auto finished = [terminationOpacity](double t) { return 1.0 - t >= terminationOpacity; };
+  if (!finished(0.0))
+  {
+    return 0.0; // only T == 0 finishes a ray
+  }
+  const auto bits = [](double v) {
+    std::uint64_t b;
+    std::memcpy(&b, &v, sizeof b);
+    return b;
+  };
+  const auto value = [](std::uint64_t b) {
+    double v;
+    std::memcpy(&v, &b, sizeof v);
+    return v;
+  };
+  std::uint64_t lo = bits(0.0), hi = bits(std::numeric_limits<double>::infinity()); // finished(lo)
+  while (hi - lo > 1)
+  {
+    const std::uint64_t middle = lo + (hi - lo) / 2;
+    (finished(value(middle)) ? lo : hi) = middle;
+  }
+  return finished(value(hi)) ? value(hi) : value(lo);
+}
 
 /// What marching did; summed over rays by the caller.
 struct MarchCounters
@@ -238,6 +273,7 @@ public:
     , Table(table)
     , Octree(octree)
     , Settings(settings)
+    , FinishedAtOrBelow(FinishingTransmittance(settings.TerminationOpacity))
   {
     table.GetOpaqueSpan(this->OpaqueLow, this->OpaqueHigh);
     for (int k = 0; k < 3; ++k)
@@ -1027,17 +1063,52 @@ private:
    */
   int CompositeBatch(int count, const Batch& batch, Composite& s) const
   {
-    std::uint32_t lit = batch.Lit & (count < 32 ? (std::uint32_t(1) << count) - 1 : ~std::uint32_t(0));
-    for (; lit != 0; lit &= lit - 1)
+    const std::uint32_t all = count < 32 ? (std::uint32_t(1) << count) - 1 : ~std::uint32_t(0);
+    const std::uint32_t lit = batch.Lit & all;
+    // Every sample lit (a run through translucent matter): walked in order, without finding the
+    // next lit one. Else only the lit ones, which are all that change the composite.
+    return lit == all ? this->CompositeSamples<true>(count, batch, s, lit)
+                      : this->CompositeSamples<false>(count, batch, s, lit);
+  }
+
+  /**
+   * CompositeBatch's loop: CompositeSample on each of the batch's samples in order (Dense) or on
+   * those whose bit is set in `lit`, with the composite in registers.
+   */
+  template <bool Dense>
+  ORC_ALWAYS_INLINE int CompositeSamples(int count, const Batch& batch, Composite& s, std::uint32_t lit) const
+  {
+    const double finishedAtOrBelow = this->FinishedAtOrBelow;
+    double red = s.Color[0], green = s.Color[1], blue = s.Color[2], transmittance = s.Transmittance;
+    int used = count;
+    for (int j = Dense || lit == 0 ? 0 : __builtin_ctz(lit); Dense ? j < count : lit != 0;)
     {
-      const int j = __builtin_ctz(lit);
-      if (CompositeSample(s, batch.Alpha[j], batch.Red[j], batch.Green[j], batch.Blue[j],
-            this->Settings.TerminationOpacity))
+      const double alpha = batch.Alpha[j];
+      const double weight = transmittance * alpha; // CompositeSample's arithmetic, in its order
+      red += weight * static_cast<double>(batch.Red[j]);
+      green += weight * static_cast<double>(batch.Green[j]);
+      blue += weight * static_cast<double>(batch.Blue[j]);
+      transmittance *= 1.0 - alpha;
+      if (!(transmittance > finishedAtOrBelow)) // Finished()
       {
-        return -(j + 1);
+        used = -(j + 1);
+        break;
+      }
+      if constexpr (Dense)
+      {
+        ++j;
+      }
+      else
+      {
+        lit &= lit - 1;
+        j = lit == 0 ? 0 : __builtin_ctz(lit);
       }
     }
-    return count;
+    s.Color[0] = red;
+    s.Color[1] = green;
+    s.Color[2] = blue;
+    s.Transmittance = transmittance;
+    return used;
   }
 
   /**
@@ -1055,7 +1126,7 @@ private:
     {
       weight[j] = s.Transmittance * batch.Alpha[j];
       s.Transmittance *= 1.0 - batch.Alpha[j];
-      finished = Finished(s, this->Settings.TerminationOpacity);
+      finished = Finished(s, this->FinishedAtOrBelow);
       used = finished ? j + 1 : used;
     }
     for (int j = 0; j < used; ++j)
@@ -1274,20 +1345,20 @@ private:
 
   /// "Over", front to back; true if the ray is finished after it. Opacity 0 changes nothing.
   static bool CompositeSample(
-    Composite& s, double alpha, double red, double green, double blue, double terminationOpacity)
+    Composite& s, double alpha, double red, double green, double blue, double finishedAtOrBelow)
   {
     const double weight = s.Transmittance * alpha;
     s.Color[0] += weight * red;
     s.Color[1] += weight * green;
     s.Color[2] += weight * blue;
     s.Transmittance *= 1.0 - alpha;
-    return Finished(s, terminationOpacity);
+    return Finished(s, finishedAtOrBelow);
   }
 
   /// Whether a ray is finished: its opacity reached the termination opacity, or nothing shows through.
-  static bool Finished(const Composite& s, double terminationOpacity)
+  static bool Finished(const Composite& s, double finishedAtOrBelow)
   {
-    return 1.0 - s.Transmittance >= terminationOpacity || !(s.Transmittance > 0.0);
+    return !(s.Transmittance > finishedAtOrBelow);
   }
 
   /**
@@ -1319,7 +1390,7 @@ private:
             this->LightWide(cell, p, rgb);
           }
         }
-        if (CompositeSample(s, alpha, rgb[0], rgb[1], rgb[2], this->Settings.TerminationOpacity))
+        if (CompositeSample(s, alpha, rgb[0], rgb[1], rgb[2], this->FinishedAtOrBelow))
         {
           ++k;
           return true;
@@ -1412,7 +1483,7 @@ private:
     }
     // No test for alpha = 0: compositing it changes neither colour nor transmittance (the colours
     // are finite), and a branch that the data decides costs more than the arithmetic it saves.
-    return CompositeSample(s, alpha, red, green, blue, this->Settings.TerminationOpacity);
+    return CompositeSample(s, alpha, red, green, blue, this->FinishedAtOrBelow);
   }
 
   /**
@@ -1474,6 +1545,7 @@ private:
   NodeBox VisibleBox;
   const MinMaxOctree* Octree;
   MarchSettings Settings;
+  double FinishedAtOrBelow; // a ray is finished once its transmittance is at most this
   bool UsesClassifier = false; // runs are classified in SIMD lanes (flat volumes under 2 GiB)
   bool Shaded = false;         // samples are lit (Shade on)
   double VolumeMin = -std::numeric_limits<double>::infinity(); // the octree's root range, if any

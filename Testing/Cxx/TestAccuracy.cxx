@@ -1,6 +1,7 @@
 // SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
 // SPDX-License-Identifier: BSD-3-Clause
 // Accuracy against references that share no code with the caster.
+#include "orcRayMarcher.h"
 #include "orcReferenceRenderer.h"
 #include "orcTestHelpers.h"
 
@@ -11,6 +12,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <random>
+#include <vector>
 
 namespace
 {
@@ -194,6 +198,38 @@ TEST(Accuracy, SmoothFieldConvergesToFloat64QuadratureAtSecondOrder)
     EXPECT_LT(order, 2.3) << "faster than second order: the reference is not fine enough";
   }
   EXPECT_LT(errors.back(), 0.25);
+}
+
+TEST(Accuracy, OneComparisonFinishesExactlyTheRaysThatTheTerminationRuleFinishes)
+{
+  // The march tests "T <= bound" (orc::FinishingTransmittance) where the rule is "1 - T reaches the
+  // termination opacity, or T is 0": both must stop every ray at the same sample. Tried at the
+  // bound and its neighbouring doubles, where rounding decides, and at random transmittances, for
+  // the default threshold, thresholds near 0 and 1, and those that only T == 0 or every T meets.
+  const double thresholds[] = { 0.998046875, 0.95, 0.5, 1e-300, 0.0, -0.5, 1.0, 1.0 - 1e-16, 2.0,
+    std::nextafter(1.0, 0.0) };
+  std::mt19937_64 random(7);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (const double threshold : thresholds)
+  {
+    const double bound = orc::FinishingTransmittance(threshold);
+    const auto rule = [threshold](double t) { return 1.0 - t >= threshold || !(t > 0.0); };
+    std::vector<double> tried = { 0.0, std::numeric_limits<double>::denorm_min(), 1e-300, 1.0,
+      bound, std::nextafter(bound, 0.0), std::nextafter(bound, 2.0), 1.0 - threshold };
+    for (int i = 0; i < 20000; ++i)
+    {
+      tried.push_back(unit(random));
+      tried.push_back(std::ldexp(unit(random), -static_cast<int>(random() % 60)));
+    }
+    for (const double t : tried)
+    {
+      if (t >= 0.0 && t <= 1.0)
+      {
+        ASSERT_EQ(!(t > bound), rule(t)) << "T = " << t << ", threshold " << threshold;
+      }
+    }
+  }
+  EXPECT_EQ(orc::FinishingTransmittance(2.0), 0.0); // no early termination: only T == 0
 }
 
 TEST(Accuracy, EarlyTerminationStaysWithinItsBound)
