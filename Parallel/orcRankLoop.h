@@ -53,7 +53,8 @@ template <typename T>
 std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffer& in,
   const TransferFunctionTable& table, const MinMaxOctree* octree, const int dims[3],
   const MarchSettings& settings, const PixelJob& job,
-  vtkSMPThreadLocal<MarchCounters>& counters, Schedule schedule, RankStatistics& statistics);
+  vtkSMPThreadLocal<MarchCounters>& counters, Schedule schedule, TaskDirection direction,
+  RankStatistics& statistics);
 
 } // namespace orc
 

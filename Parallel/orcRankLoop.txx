@@ -303,13 +303,15 @@ template <typename T>
 std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffer& in,
   const TransferFunctionTable& table, const MinMaxOctree* octree, const int dims[3],
   const MarchSettings& settings, const PixelJob& job,
-  vtkSMPThreadLocal<MarchCounters>& counters, Schedule schedule, RankStatistics& statistics)
+  vtkSMPThreadLocal<MarchCounters>& counters, Schedule schedule, TaskDirection direction,
+  RankStatistics& statistics)
 {
   // Progress: this rank's share of the tasks (an abort cannot be honoured alone: ranks depend on
   // each other's bricks until all are done).
   const double share = std::max(1.0, double(job.NumberOfTasks()) / ranks->GetNumberOfProcesses());
   TaskQueue queue;
-  queue.Assign(schedule, job.NumberOfTasks(), ranks->GetLocalProcessId(), ranks->GetNumberOfProcesses());
+  queue.Assign(
+    schedule, job.NumberOfTasks(), ranks->GetLocalProcessId(), ranks->GetNumberOfProcesses(), direction);
   in.Store.ResetPeak();
   BrickExchange exchange(ranks, in.Store, queue, statistics);
   const int bricks = in.Layout.GetNumberOfBricks();
@@ -522,6 +524,6 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
   template std::string orc::RunRankLoop<T>(vtkAlgorithm*, vtkMPIController*, orc::SharedBuffer&,     \
     const orc::TransferFunctionTable&, const orc::MinMaxOctree*, const int[3],                      \
     const orc::MarchSettings&, const orc::PixelJob&, vtkSMPThreadLocal<orc::MarchCounters>&,        \
-    orc::Schedule, orc::RankStatistics&)
+    orc::Schedule, orc::TaskDirection, orc::RankStatistics&)
 
 #endif

@@ -2,10 +2,12 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "orcTaskQueue.h"
 
+#include <algorithm>
+
 namespace orc
 {
 
-void TaskQueue::Assign(Schedule schedule, std::int64_t tasks, int rank, int ranks)
+void TaskQueue::Assign(Schedule schedule, std::int64_t tasks, int rank, int ranks, TaskDirection direction)
 {
   this->Tasks.clear();
   this->TaskCount = tasks;
@@ -15,11 +17,17 @@ void TaskQueue::Assign(Schedule schedule, std::int64_t tasks, int rank, int rank
     {
       this->Tasks.push_back(t);
     }
-    return;
   }
-  for (std::int64_t t = tasks * rank / ranks; t < tasks * (rank + 1) / ranks; ++t)
+  else
   {
-    this->Tasks.push_back(t);
+    for (std::int64_t t = tasks * rank / ranks; t < tasks * (rank + 1) / ranks; ++t)
+    {
+      this->Tasks.push_back(t);
+    }
+  }
+  if (direction == TaskDirection::Backward)
+  {
+    std::reverse(this->Tasks.begin(), this->Tasks.end());
   }
 }
 

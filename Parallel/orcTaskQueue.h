@@ -9,7 +9,10 @@
  *  - Interleaved: task t to rank t mod N (static interleaved, round-robin);
  *  - Stealing: contiguous at first, then idle ranks steal (dynamic: distributed queues, stealing);
  *  - InterleavedStealing: round-robin at first, then stealing: the paper's best, the default.
- * The owner takes tasks from the front; a thief is given the back half.
+ * The owner takes tasks from the front; a thief is given the back half. A rank's share can be taken
+ * backwards along the pixel order (TaskDirection): every other frame, so that the bricks a frame read
+ * last, which the rank's least-recently-used cache holds, are those the next frame reads first, and a
+ * camera path whose frames need more remote bricks than the cache holds does not miss on every one.
  */
 #ifndef orcTaskQueue_h
 #define orcTaskQueue_h
@@ -31,11 +34,20 @@ enum class Schedule : int
   InterleavedStealing = 3
 };
 
+/// The order a rank takes its share of the tasks in: along the pixel order, or against it.
+enum class TaskDirection : int
+{
+  Forward = 0,
+  Backward = 1
+};
+
 class OCTREERAYCASTPARALLEL_EXPORT TaskQueue
 {
 public:
-  /// Fill the queue with this rank's share of `tasks` tasks under the schedule.
-  void Assign(Schedule schedule, std::int64_t tasks, int rank, int ranks);
+  /// Fill the queue with this rank's share of `tasks` tasks under the schedule, to be taken in
+  /// `direction` along the pixel order.
+  void Assign(Schedule schedule, std::int64_t tasks, int rank, int ranks,
+    TaskDirection direction = TaskDirection::Forward);
 
   static bool Steals(Schedule s) { return s == Schedule::Stealing || s == Schedule::InterleavedStealing; }
 

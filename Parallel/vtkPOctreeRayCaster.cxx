@@ -341,12 +341,17 @@ std::string vtkPOctreeRayCaster::MarchTasks(Frame& frame, bool& aborted)
   aborted = false;
   Internals& in = *this->Internal;
   const orc::MinMaxOctree* octree = this->LeafSize > 0 ? &in.Octree : nullptr;
+  // Every other frame each rank takes its tasks backwards, so that its cache's most recent bricks
+  // are those the frame needs first (orc::TaskDirection). Every rank renders every frame: the
+  // count is the same on all.
+  const orc::TaskDirection direction =
+    this->RankFrames++ % 2 == 0 ? orc::TaskDirection::Forward : orc::TaskDirection::Backward;
   std::string problem;
   switch (frame.In.Scalars->GetDataType())
   {
     vtkTemplateMacro(problem = orc::RunRankLoop<VTK_TT>(this, this->Ranks->Current, this->Ranks->Buffer,
       in.Table, octree, frame.In.Dims, frame.Settings, frame.Job, frame.Counters,
-      static_cast<orc::Schedule>(this->Schedule), this->Ranks->Mine));
+      static_cast<orc::Schedule>(this->Schedule), direction, this->Ranks->Mine));
   }
   return problem;
 }

@@ -152,6 +152,8 @@ protected:
   bool GatherToAll;
 
 private:
+  long long RankFrames = 0; // frames marched on several ranks: their parity is the tasks' direction
+
   vtkPOctreeRayCaster(const vtkPOctreeRayCaster&) = delete;
   void operator=(const vtkPOctreeRayCaster&) = delete;
 

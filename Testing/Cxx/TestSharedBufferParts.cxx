@@ -275,6 +275,35 @@ TEST(TaskQueue, SchedulesShareEveryTaskOnceAndThievesTakeTheBackHalf)
   EXPECT_EQ(single.Size(), 1u);
 }
 
+TEST(TaskQueue, BackwardsARankTakesTheSameShareAgainstTheCurveAndThievesTheEndItReachesLast)
+{
+  for (orc::Schedule schedule : { orc::Schedule::Stealing, orc::Schedule::InterleavedStealing })
+  {
+    SCOPED_TRACE(static_cast<int>(schedule));
+    for (int rank = 0; rank < 3; ++rank)
+    {
+      orc::TaskQueue forward, backward;
+      forward.Assign(schedule, 20, rank, 3, orc::TaskDirection::Forward);
+      backward.Assign(schedule, 20, rank, 3, orc::TaskDirection::Backward);
+      std::vector<std::int64_t> ahead, behind;
+      while (!forward.Empty())
+      {
+        ahead.push_back(forward.Take());
+      }
+      while (!backward.Empty())
+      {
+        behind.push_back(backward.Take());
+      }
+      ASSERT_FALSE(ahead.empty());
+      EXPECT_EQ(behind, std::vector<std::int64_t>(ahead.rbegin(), ahead.rend()));
+    }
+  }
+  orc::TaskQueue victim;
+  victim.Assign(orc::Schedule::Stealing, 10, 0, 1, orc::TaskDirection::Backward); // 9..0
+  EXPECT_EQ(victim.GiveHalf(), (std::vector<std::int64_t>{ 4, 3, 2, 1, 0 }));
+  EXPECT_EQ(victim.Take(), 9);
+}
+
 TEST(ExchangeMessage, EveryKindDecodesAsItWasEncoded)
 {
   const orctest::MessageReceiver rank1;
