@@ -111,7 +111,7 @@ ray casting:
   --traversal hilbert|scanline  pixel order (hilbert)
 
 several ranks (mpirun -np N orc-render ...):
-  --schedule S                contiguous, interleaved, stealing, interleaved-stealing (default)
+  --schedule S                contiguous, interleaved, stealing (default), interleaved-stealing
   --brick B                   brick edge in cells for the distributed shared buffer (32)
   --cache-fraction F          each rank's cache of remote bricks, fraction of the volume (0.2)
   --host-sharing on|off       ranks on one host share their bricks in one MPI shared-memory

@@ -7,8 +7,9 @@
  * A task is a run of SegmentLength pixels of the pixel order (the Hilbert curve). The schedules:
  *  - Contiguous: the curve cut into one equal run of tasks per rank (static contiguous);
  *  - Interleaved: task t to rank t mod N (static interleaved, round-robin);
- *  - Stealing: contiguous at first, then idle ranks steal (dynamic: distributed queues, stealing);
- *  - InterleavedStealing: round-robin at first, then stealing: the paper's best, the default.
+ *  - Stealing: contiguous at first, then idle ranks steal (dynamic: distributed queues, stealing):
+ *    the default, as a rank's run of the curve keeps its bricks together frame after frame;
+ *  - InterleavedStealing: round-robin at first, then stealing: the paper's best.
  * The owner takes tasks from the front; a thief is given the back half. A rank's share can be taken
  * backwards along the pixel order (TaskDirection): every other frame, so that the bricks a frame read
  * last, which the rank's least-recently-used cache holds, are those the next frame reads first, and a

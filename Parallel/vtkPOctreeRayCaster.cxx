@@ -162,7 +162,7 @@ vtkPOctreeRayCaster::vtkPOctreeRayCaster()
   , BrickSize(32)
   , CacheFraction(0.2)
   , HostSharing(true)
-  , Schedule(INTERLEAVED_STEALING)
+  , Schedule(STEALING)
   , GatherToAll(false)
   , Ranks(new RankInternals)
 {

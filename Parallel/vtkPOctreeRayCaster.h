@@ -10,9 +10,11 @@
  *  1. each rank reads one piece of the volume (the extent translator's block split, ComputePieceExtent);
  *  2. the volume is cut into bricks of BrickSize^3 cells owned round-robin by the ranks, built from
  *     the pieces, and the min-max octree is combined from every rank's bricks;
- *  3. the image's Hilbert-curve tasks go to the ranks by Schedule (round-robin, then stolen by idle
- *     ranks, by default); a rank fetches the remote bricks a task needs by message into an LRU cache
- *     of CacheFraction of the volume, and answers the others' requests while it works;
+ *  3. the image's Hilbert-curve tasks go to the ranks by Schedule (by default one run of the curve
+ *     per rank, then stolen by idle ranks; the paper's round-robin, then stolen, with
+ *     INTERLEAVED_STEALING), taken backwards every other frame; a rank fetches the remote bricks a
+ *     task needs by message into an LRU cache of CacheFraction of the volume, and answers the
+ *     others' requests while it works;
  *  4. every pixel is computed by one rank, and the lit pixels are gathered to rank 0 (or to all).
  * With HostSharing, the ranks of one host keep their bricks in one MPI shared-memory window and fetch
  * only bricks owned on other hosts.
@@ -53,8 +55,8 @@ public:
   {
     CONTIGUOUS = 0,          ///< static: one equal run of the curve per rank
     INTERLEAVED = 1,         ///< static: task t to rank t mod N (round-robin)
-    STEALING = 2,            ///< contiguous, then idle ranks steal from busy ones
-    INTERLEAVED_STEALING = 3 ///< round-robin, then stealing: the paper's best (default)
+    STEALING = 2,            ///< contiguous, then idle ranks steal from busy ones (default)
+    INTERLEAVED_STEALING = 3 ///< round-robin, then stealing: the paper's best
   };
 
   ///@{
@@ -100,7 +102,11 @@ public:
 
   ///@{
   /**
-   * How image tasks go to ranks: CONTIGUOUS, INTERLEAVED, STEALING or INTERLEAVED_STEALING (default).
+   * How image tasks go to ranks: CONTIGUOUS, INTERLEAVED, STEALING (default) or INTERLEAVED_STEALING.
+   * STEALING gives each rank one run of the Hilbert curve, so that its rays stay behind one part of
+   * the image and read the same bricks frame after frame (its cache holds them), and idle ranks
+   * steal; the paper's INTERLEAVED_STEALING spreads each rank's tasks over the whole image, which
+   * balances before any stealing but makes every rank read most of the volume (docs/benchmarks).
    */
   vtkSetClampMacro(Schedule, int, CONTIGUOUS, INTERLEAVED_STEALING);
   vtkGetMacro(Schedule, int);

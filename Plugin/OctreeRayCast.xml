@@ -195,7 +195,7 @@
         <Documentation>Ranks on one host share their bricks in one MPI shared-memory window: each brick is
           held once per host, and only bricks owned on other hosts are fetched.</Documentation>
       </IntVectorProperty>
-      <IntVectorProperty name="Schedule" command="SetSchedule" number_of_elements="1" default_values="3">
+      <IntVectorProperty name="Schedule" command="SetSchedule" number_of_elements="1" default_values="2">
         <EnumerationDomain name="enum">
           <Entry value="0" text="Contiguous"/>
           <Entry value="1" text="Interleaved"/>

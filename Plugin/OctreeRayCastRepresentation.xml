@@ -42,7 +42,7 @@
           channel (0-1 scale), each octree leaf at its own step; 0: off.</Documentation>
       </DoubleVectorProperty>
       <IntVectorProperty name="OctreeSchedule" label="Task Schedule" command="SetSchedule"
-        number_of_elements="1" default_values="3">
+        number_of_elements="1" default_values="2">
         <EnumerationDomain name="enum">
           <Entry value="0" text="Contiguous"/>
           <Entry value="1" text="Interleaved"/>

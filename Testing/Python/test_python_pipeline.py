@@ -184,7 +184,7 @@ class PythonPipeline(unittest.TestCase):
         self.assertIn("LeafSize: 8", text)
         self.assertIn("HostSharing: 1", text)  # the default: ranks of one host share their bricks
         self.assertIn("BrickSize: 32", text)
-        self.assertIn("Schedule: InterleavedStealing", text)
+        self.assertIn("Schedule: Stealing", text)
 
     @unittest.skipUnless(hasattr(octreeraycast, "vtkPOctreeRayCaster"), "built without MPI")
     def test_the_ranks_caster_on_one_process_is_the_serial_one(self):
