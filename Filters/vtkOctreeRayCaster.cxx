@@ -884,8 +884,8 @@ void vtkOctreeRayCaster::SetUpJob(Frame& frame, const orc::SceneGeometry* geomet
     frame.EntryBounds.Compute(frame.Rays, in.Octree, width, this->ImageSize[1]);
     job.EntryBounds = &frame.EntryBounds;
   }
-  // One rank writes every pixel, straight to bytes (and floats, if asked for). Several ranks sum
-  // their floats, so the pixels a rank does not compute must be 0.
+  // One rank writes every pixel, straight to bytes (and floats, if asked for). Several ranks write
+  // floats, each only the pixels of its tasks, and send those (vtkPOctreeRayCaster::GatherRanks).
   frame.RGBA->SetName("RGBA");
   frame.RGBA->SetNumberOfComponents(4);
   frame.Image = vtkSmartPointer<vtkUnsignedCharArray>::New();
@@ -896,11 +896,7 @@ void vtkOctreeRayCaster::SetUpJob(Frame& frame, const orc::SceneGeometry* geomet
     frame.RGBA->SetNumberOfTuples(static_cast<vtkIdType>(pixels));
     job.Result = frame.RGBA->GetPointer(0);
   }
-  if (frame.SeveralRanks)
-  {
-    std::fill(frame.RGBA->GetPointer(0), frame.RGBA->GetPointer(0) + 4 * pixels, 0.0f);
-  }
-  else
+  if (!frame.SeveralRanks)
   {
     frame.Image->SetNumberOfTuples(static_cast<vtkIdType>(pixels));
     job.Image = frame.Image->GetPointer(0);

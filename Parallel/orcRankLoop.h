@@ -54,7 +54,7 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
   const TransferFunctionTable& table, const MinMaxOctree* octree, const int dims[3],
   const MarchSettings& settings, const PixelJob& job,
   vtkSMPThreadLocal<MarchCounters>& counters, Schedule schedule, TaskDirection direction,
-  RankStatistics& statistics);
+  RankStatistics& statistics, std::vector<std::int64_t>& marchedTasks);
 
 } // namespace orc
 

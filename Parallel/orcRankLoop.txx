@@ -304,8 +304,9 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
   const TransferFunctionTable& table, const MinMaxOctree* octree, const int dims[3],
   const MarchSettings& settings, const PixelJob& job,
   vtkSMPThreadLocal<MarchCounters>& counters, Schedule schedule, TaskDirection direction,
-  RankStatistics& statistics)
+  RankStatistics& statistics, std::vector<std::int64_t>& marchedTasks)
 {
+  marchedTasks.clear();
   // Progress: this rank's share of the tasks (an abort cannot be honoured alone: ranks depend on
   // each other's bricks until all are done).
   const double share = std::max(1.0, double(job.NumberOfTasks()) / ranks->GetNumberOfProcesses());
@@ -475,6 +476,7 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
       requested = false;
     }
     ++statistics[orc::RankStatistics::TasksDone];
+    marchedTasks.push_back(current.Task); // its pixels are this rank's to send
     self->UpdateProgress(std::min(0.99, statistics[orc::RankStatistics::TasksDone] / share));
     current = std::move(next);
     if (malformedMessage > 0 && statistics[orc::RankStatistics::TasksDone] == 1)
@@ -524,6 +526,6 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
   template std::string orc::RunRankLoop<T>(vtkAlgorithm*, vtkMPIController*, orc::SharedBuffer&,     \
     const orc::TransferFunctionTable&, const orc::MinMaxOctree*, const int[3],                      \
     const orc::MarchSettings&, const orc::PixelJob&, vtkSMPThreadLocal<orc::MarchCounters>&,        \
-    orc::Schedule, orc::TaskDirection, orc::RankStatistics&)
+    orc::Schedule, orc::TaskDirection, orc::RankStatistics&, std::vector<std::int64_t>&)
 
 #endif

@@ -29,27 +29,33 @@ namespace
 {
 
 /**
- * Put the image together on rank 0 (or on every rank): every pixel was computed by exactly one rank
- * and is 0 in `rgba` on the others, so each rank sends the pixels it lit (their index, and four
- * values that `convert` makes from the RGBA: the RGBA itself, or its bytes over the background; the
- * pixels that stay 0 need not travel) and the gatherers write them into `image`, bit for bit. A
- * rank's share of the lit pixels travels, not the whole image. Collective; returns the bytes this
- * rank sent.
+ * Put the image together on rank 0 (or on every rank): every pixel was computed by exactly one rank,
+ * so each sends the pixels it lit among those it computed (the pixels of the tasks it marched: their
+ * index, and four values that `convert` makes from the RGBA: the RGBA itself, or its bytes over the
+ * background; the pixels that stay 0 need not travel), and the gatherers `clear` their `image` (to
+ * what an unlit pixel shows) and write them in, bit for bit. A rank reads only the pixels it
+ * computed, so the RGBA need not be cleared first, and a rank's share of the lit pixels travels, not
+ * the whole image. Collective; returns the bytes this rank sent.
  */
-template <typename V, typename Convert>
-double GatherLitPixels(vtkMPIController* ranks, const float* rgba, vtkIdType pixels, bool toAll, V* image,
-  const Convert& convert)
+template <typename V, typename Convert, typename Clear>
+double GatherLitPixels(vtkMPIController* ranks, const float* rgba, const orc::PixelJob& job,
+  const std::vector<std::int64_t>& marchedTasks, bool toAll, V* image, const Convert& convert,
+  const Clear& clear)
 {
   std::vector<long long> index;
   std::vector<V> values;
-  for (vtkIdType p = 0; p < pixels; ++p)
+  for (const std::int64_t task : marchedTasks)
   {
-    const float* px = rgba + 4 * p;
-    if (px[0] != 0.0f || px[1] != 0.0f || px[2] != 0.0f || px[3] != 0.0f)
+    for (std::size_t k = job.TaskBegin(task); k < job.TaskEnd(task); ++k)
     {
-      index.push_back(p);
-      values.resize(values.size() + 4);
-      convert(px, &values[values.size() - 4]);
+      const std::int32_t p = job.Order[k];
+      const float* px = rgba + 4 * static_cast<std::size_t>(p);
+      if (px[0] != 0.0f || px[1] != 0.0f || px[2] != 0.0f || px[3] != 0.0f)
+      {
+        index.push_back(p);
+        values.resize(values.size() + 4);
+        convert(px, &values[values.size() - 4]);
+      }
     }
   }
   const int count = ranks->GetNumberOfProcesses();
@@ -85,6 +91,10 @@ double GatherLitPixels(vtkMPIController* ranks, const float* rgba, vtkIdType pix
   {
     ranks->GatherV(index.data(), allIndex.data(), mine, indexLengths.data(), indexOffsets.data(), 0);
     ranks->GatherV(values.data(), allValues.data(), 4 * mine, valueLengths.data(), valueOffsets.data(), 0);
+  }
+  if (gathers)
+  {
+    clear(image);
   }
   for (std::size_t k = 0; k < allIndex.size(); ++k)
   {
@@ -154,6 +164,7 @@ struct vtkPOctreeRayCaster::RankInternals
   vtkMPIController* Current = nullptr; // this render's ranks; null: one process
   orc::SharedBuffer Buffer;
   orc::RankStatistics Mine; // this rank's statistics of this render
+  std::vector<std::int64_t> MarchedTasks; // the tasks this rank marched in this render
 };
 
 //------------------------------------------------------------------------------
@@ -351,7 +362,8 @@ std::string vtkPOctreeRayCaster::MarchTasks(Frame& frame, bool& aborted)
   {
     vtkTemplateMacro(problem = orc::RunRankLoop<VTK_TT>(this, this->Ranks->Current, this->Ranks->Buffer,
       in.Table, octree, frame.In.Dims, frame.Settings, frame.Job, frame.Counters,
-      static_cast<orc::Schedule>(this->Schedule), direction, this->Ranks->Mine));
+      static_cast<orc::Schedule>(this->Schedule), direction, this->Ranks->Mine,
+      this->Ranks->MarchedTasks));
   }
   return problem;
 }
@@ -370,9 +382,12 @@ bool vtkPOctreeRayCaster::GatherRanks(
   orc::RankStatistics& mine = this->Ranks->Mine;
   vtkFloatArray* rgba = frame.RGBA;
   const bool holdsImage = this->GatherToAll || ranks->GetLocalProcessId() == 0;
+  const vtkIdType pixels = rgba->GetNumberOfTuples();
   mine[orc::RankStatistics::ImageBytesSent] = this->FloatOutput
-    ? GatherLitPixels(ranks, rgba->GetPointer(0), rgba->GetNumberOfTuples(), this->GatherToAll,
-        rgba->GetPointer(0), [](const float* px, float* out) { std::copy(px, px + 4, out); })
+    ? GatherLitPixels(
+        ranks, rgba->GetPointer(0), frame.Job, this->Ranks->MarchedTasks, this->GatherToAll,
+        rgba->GetPointer(0), [](const float* px, float* out) { std::copy(px, px + 4, out); },
+        [pixels](float* image) { std::fill(image, image + 4 * pixels, 0.0f); })
     : GatherLitPixelBytes(frame, holdsImage);
   if (this->FloatOutput && holdsImage)
   {
@@ -423,17 +438,21 @@ double vtkPOctreeRayCaster::GatherLitPixelBytes(Frame& frame, bool holdsImage)
   {
     frame.Image->SetNumberOfTuples(pixels);
     bytes = frame.Image->GetPointer(0);
-    const float transparent[4] = { 0, 0, 0, 0 };
-    unsigned char background[4];
-    orc::PixelOverBackground(transparent, this->Background, background);
-    for (vtkIdType p = 0; p < pixels; ++p)
-    {
-      std::copy(background, background + 4, bytes + 4 * p);
-    }
   }
+  const float transparent[4] = { 0, 0, 0, 0 };
+  unsigned char background[4];
+  orc::PixelOverBackground(transparent, this->Background, background);
   const double* colour = this->Background;
-  return GatherLitPixels(this->Ranks->Current, rgba->GetPointer(0), pixels, this->GatherToAll, bytes,
-    [colour](const float* px, unsigned char* out) { orc::PixelOverBackground(px, colour, out); });
+  return GatherLitPixels(
+    this->Ranks->Current, rgba->GetPointer(0), frame.Job, this->Ranks->MarchedTasks,
+    this->GatherToAll, bytes,
+    [colour](const float* px, unsigned char* out) { orc::PixelOverBackground(px, colour, out); },
+    [&background, pixels](unsigned char* image) {
+      for (vtkIdType p = 0; p < pixels; ++p)
+      {
+        std::copy(background, background + 4, image + 4 * p);
+      }
+    });
 }
 
 void vtkPOctreeRayCaster::ReportRankStatistics(
