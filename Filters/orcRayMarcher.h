@@ -1071,28 +1071,17 @@ private:
                       : this->CompositeSamples<false>(count, batch, s, lit);
   }
 
-  /**
-   * CompositeBatch's loop: CompositeSample on each of the batch's samples in order (Dense) or on
-   * those whose bit is set in `lit`, with the composite in registers.
-   */
+  /// CompositeBatch's loop: CompositeSample on each of the batch's samples in order (Dense) or on
+  /// those whose bit is set in `lit`.
   template <bool Dense>
   ORC_ALWAYS_INLINE int CompositeSamples(int count, const Batch& batch, Composite& s, std::uint32_t lit) const
   {
-    const double finishedAtOrBelow = this->FinishedAtOrBelow;
-    double red = s.Color[0], green = s.Color[1], blue = s.Color[2], transmittance = s.Transmittance;
-    int used = count;
     for (int j = Dense || lit == 0 ? 0 : __builtin_ctz(lit); Dense ? j < count : lit != 0;)
     {
-      const double alpha = batch.Alpha[j];
-      const double weight = transmittance * alpha; // CompositeSample's arithmetic, in its order
-      red += weight * static_cast<double>(batch.Red[j]);
-      green += weight * static_cast<double>(batch.Green[j]);
-      blue += weight * static_cast<double>(batch.Blue[j]);
-      transmittance *= 1.0 - alpha;
-      if (!(transmittance > finishedAtOrBelow)) // Finished()
+      if (CompositeSample(s, batch.Alpha[j], batch.Red[j], batch.Green[j], batch.Blue[j],
+            this->FinishedAtOrBelow))
       {
-        used = -(j + 1);
-        break;
+        return -(j + 1);
       }
       if constexpr (Dense)
       {
@@ -1104,11 +1093,7 @@ private:
         j = lit == 0 ? 0 : __builtin_ctz(lit);
       }
     }
-    s.Color[0] = red;
-    s.Color[1] = green;
-    s.Color[2] = blue;
-    s.Transmittance = transmittance;
-    return used;
+    return count;
   }
 
   /**
