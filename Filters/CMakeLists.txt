@@ -13,7 +13,7 @@ set(nowrap_classes
   orcRayCamera
   orcSampleClassifier
   orcSceneGeometry
-  orcTileEntryBounds
+  orcPixelEntryBounds
   orcTransferFunctionTable)
 
 set(nowrap_headers

@@ -50,8 +50,8 @@
  * opaque surface drawn there from a z-buffer).
  *
  * The walk is a state (RayWalk) advanced by Step(), so that MarchPixels can keep a few independent
- * rays in flight and interleave their steps. MarchPixels starts each walk where the ray's tile of the
- * image may first see anything (orc::TileEntryBounds), and casts no ray where it cannot.
+ * rays in flight and interleave their steps. MarchPixels starts each walk where the ray may first
+ * see anything (orc::PixelEntryBounds), and casts no ray where it cannot.
  *
  * Samples are trilinear in the volume's index space (voxel i at coordinate i). A sample whose stencil
  * touches a NaN voxel is empty.
@@ -69,7 +69,7 @@
 #include "orcSampleClassifier.h"
 #include "orcSceneGeometry.h"
 #include "orcShading.h"
-#include "orcTileEntryBounds.h"
+#include "orcPixelEntryBounds.h"
 #include "orcTransferFunctionTable.h"
 
 #include <algorithm>
@@ -350,7 +350,7 @@ public:
   /**
    * Start a ray; false if it is finished already (it misses the volume, or all it meets is empty).
    * With the octree, `seenFrom` may bound where the ray can first meet a node that is not
-   * transparent (orc::TileEntryBounds): the walk then starts a sample before it.
+   * transparent (orc::PixelEntryBounds): the walk then starts a sample before it.
    */
   bool Begin(const Ray& ray, RayWalk& w, MarchCounters& counters, double seenFrom = -HUGE_VAL) const
   {
@@ -1578,8 +1578,8 @@ struct PixelJob
   // The pixels whose rays may meet the volume (RayCamera::BoxFootprint, inclusive x0, x1, y0, y1):
   // the others are empty, and no ray is made for them. Everything by default.
   int Footprint[4] = { 0, std::numeric_limits<int>::max(), 0, std::numeric_limits<int>::max() };
-  // Where each tile's rays may first see something (composite blend, no geometry); null: anywhere.
-  const TileEntryBounds* EntryBounds = nullptr;
+  // Where each pixel's ray may first see something (composite blend, no geometry); null: anywhere.
+  const PixelEntryBounds* EntryBounds = nullptr;
 
   bool MaySeeVolume(int i, int j) const
   {

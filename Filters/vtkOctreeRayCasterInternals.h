@@ -16,7 +16,7 @@
 #include "orcRayCamera.h"
 #include "orcRayMarcher.h"
 #include "orcSceneGeometry.h"
-#include "orcTileEntryBounds.h"
+#include "orcPixelEntryBounds.h"
 #include "orcTransferFunctionTable.h"
 
 #include "vtkCamera.h"
@@ -166,7 +166,7 @@ struct vtkOctreeRayCaster::Frame
   orc::RayCamera Rays;
   orc::MarchSettings Settings;
   orc::PixelJob Job{ nullptr, nullptr, 0, 0, 1, nullptr };
-  orc::TileEntryBounds EntryBounds; // where each tile's rays may first see something (Job's)
+  orc::PixelEntryBounds EntryBounds; // where each pixel's ray may first see something (Job's)
   vtkNew<vtkFloatArray> RGBA;                  // raw results (several ranks, or FloatOutput)
   vtkSmartPointer<vtkUnsignedCharArray> Image;   // over the background
   vtkSMPThreadLocal<orc::MarchCounters> Counters;

@@ -22,7 +22,7 @@ add_executable(OctreeRayCastTests
   Cxx/TestProgressAndAbort.cxx
   Cxx/TestRayCamera.cxx
   Cxx/TestShading.cxx
-  Cxx/TestTileEntryBounds.cxx
+  Cxx/TestPixelEntryBounds.cxx
   Cxx/TestTransferFunctionTable.cxx)
 target_link_libraries(OctreeRayCastTests PRIVATE
   OctreeRayCast::Filters

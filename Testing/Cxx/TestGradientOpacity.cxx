@@ -127,13 +127,17 @@ TEST(GradientOpacity, FlatPartsVanishAndTheOctreeSkipsThem)
   {
     EXPECT_EQ(rgba[4 * (9 * 32 + i) + 3], 0.0f) << "pixel column " << i;
   }
-  EXPECT_GT(orctest::Statistic(caster, "TransparentNodesSkipped"), 0.0);
+  // The octree leaves the flat part out: its nodes are skipped by the walk, or the rays that meet
+  // nothing else are not cast (orc::PixelEntryBounds).
+  const double skipped = orctest::Statistic(caster, "TransparentNodesSkipped");
   const double samples = orctest::Statistic(caster, "Samples");
+  const double rays = orctest::Statistic(caster, "Rays");
   caster->SetLeafSize(0);
   const std::vector<float> everything = orctest::RenderRGBA(caster);
   ASSERT_EQ(everything.size(), rgba.size());
   EXPECT_EQ(0, std::memcmp(everything.data(), rgba.data(), rgba.size() * sizeof(float)));
   EXPECT_LT(samples, 0.7 * orctest::Statistic(caster, "Samples"));
+  EXPECT_GT(skipped + (orctest::Statistic(caster, "Rays") - rays), 0.0);
 }
 
 TEST(GradientOpacity, SteepPartsVanishAndTheOctreeSkipsThemByTheGradientsLowerBound)

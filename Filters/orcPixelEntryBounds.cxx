@@ -1,0 +1,280 @@
+// SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+// SPDX-License-Identifier: BSD-3-Clause
+// The slab tests run in SIMD lanes along a row of pixels, compiled once per instruction set by
+// Highway (foreach_target re-includes this file) and dispatched at run time. Every lane does what
+// the scalar code does (subtractions, products, minima, maxima and comparisons, each exactly
+// rounded), so the bounds are the same on any instruction set.
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "orcPixelEntryBounds.cxx"
+#include <hwy/foreach_target.h> // must come before highway.h
+
+#include <hwy/highway.h>
+
+#include "orcPixelEntryBounds.h"
+
+#include <algorithm>
+#include <cmath>
+
+HWY_BEFORE_NAMESPACE();
+namespace orc
+{
+namespace HWY_NAMESPACE
+{
+namespace hn = hwy::HWY_NAMESPACE;
+
+/**
+ * Pixels first..last of a row: each keeps the lesser of its bound and where its ray enters the box
+ * [lo, hi] (origin and inverse direction per axis, by column). Whole vectors only: the arrays run at
+ * least a vector past `last`, and the lanes past it keep their bound.
+ */
+void EnterBoxLanes(const double lo[3], const double hi[3], const double* const origin[3],
+  const double* const inverse[3], int first, int last, double* row)
+{
+  const hn::ScalableTag<double> d;
+  const int lanes = static_cast<int>(hn::Lanes(d));
+  const auto lane = hn::Iota(d, 0.0);
+  for (int i = first; i <= last; i += lanes)
+  {
+    auto enter = hn::Set(d, -HUGE_VAL), leave = hn::Set(d, HUGE_VAL);
+    for (int k = 0; k < 3; ++k)
+    {
+      // The slab test: where the ray is inside the box on every axis.
+      const auto o = hn::LoadU(d, origin[k] + i), inv = hn::LoadU(d, inverse[k] + i);
+      const auto ta = hn::Mul(hn::Sub(hn::Set(d, lo[k]), o), inv);
+      const auto tb = hn::Mul(hn::Sub(hn::Set(d, hi[k]), o), inv);
+      enter = hn::Max(enter, hn::Min(ta, tb));
+      leave = hn::Min(leave, hn::Max(ta, tb));
+    }
+    // Not missed, nor behind the eye, nearer than what the pixel had, and in the footprint.
+    const auto bound = hn::LoadU(d, row + i);
+    const auto inside = hn::Le(lane, hn::Set(d, static_cast<double>(last - i)));
+    const auto meets = hn::And(hn::And(hn::Le(enter, leave), hn::Ge(leave, hn::Zero(d))),
+      hn::And(hn::Lt(enter, bound), inside));
+    hn::StoreU(hn::IfThenElse(meets, enter, bound), d, row + i);
+  }
+}
+
+/// The lanes of a vector of doubles (how far the rows are padded).
+int DoubleLanes()
+{
+  return static_cast<int>(hn::Lanes(hn::ScalableTag<double>()));
+}
+
+} // namespace HWY_NAMESPACE
+} // namespace orc
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+#include "orcMinMaxOctree.h"
+#include "orcRayCamera.h"
+
+#include "vtkSMPTools.h"
+
+namespace orc
+{
+
+HWY_EXPORT(EnterBoxLanes);
+HWY_EXPORT(DoubleLanes);
+
+namespace
+{
+/// Rows of pixels tested together: few enough that the bands share the work on any thread count.
+constexpr int BandRows = 8;
+
+/// How many nodes of a level are not transparent.
+std::int64_t CountSeen(const MinMaxOctree::Level& level)
+{
+  return std::count_if(level.State.begin(), level.State.end(),
+    [](NodeState s) { return s != NodeState::Transparent; });
+}
+} // namespace
+
+void PixelEntryBounds::Compute(const RayCamera& camera, const MinMaxOctree& octree, int width, int height)
+{
+  this->Width = width;
+  this->Height = height;
+  this->ChooseLevel(octree);
+  std::vector<Box> boxes;
+  if (!this->ProjectBoxes(camera, octree, boxes))
+  {
+    this->Bounds.assign(static_cast<std::size_t>(width) * height, -HUGE_VAL);
+    return;
+  }
+  // Each band's boxes, in the order of the level's nodes.
+  const int bands = (height + BandRows - 1) / BandRows;
+  std::vector<std::vector<const Box*>> over(bands);
+  for (const Box& box : boxes)
+  {
+    for (int band = box.Footprint[2] / BandRows; band <= box.Footprint[3] / BandRows; ++band)
+    {
+      over[band].push_back(&box);
+    }
+  }
+  this->Bounds.assign(static_cast<std::size_t>(width) * height, HUGE_VAL);
+  vtkSMPTools::For(0, bands, [&](vtkIdType first, vtkIdType last) {
+    for (vtkIdType band = first; band < last; ++band)
+    {
+      this->TestBand(camera, over[band], static_cast<int>(band) * BandRows,
+        std::min(height, static_cast<int>(band + 1) * BandRows));
+    }
+  });
+}
+
+void PixelEntryBounds::ChooseLevel(const MinMaxOctree& octree)
+{
+  // The occupancy blocks if there are few enough of them, else the finest level that has.
+  this->Level = -1;
+  if (octree.HasOccupancy() && CountSeen(octree.GetOccupancy()) <= MaximumBoxes)
+  {
+    return;
+  }
+  const int levels = octree.GetNumberOfLevels();
+  for (this->Level = 0; this->Level + 1 < levels; ++this->Level)
+  {
+    if (CountSeen(octree.GetLevel(this->Level)) <= MaximumBoxes)
+    {
+      return;
+    }
+  }
+}
+
+bool PixelEntryBounds::ProjectBoxes(
+  const RayCamera& camera, const MinMaxOctree& octree, std::vector<Box>& boxes) const
+{
+  const MinMaxOctree::Level& level = this->Level < 0 ? octree.GetOccupancy() : octree.GetLevel(this->Level);
+  const auto seen = [&](int a, int b, int c) {
+    return level.State[level.Index(a, b, c)] != NodeState::Transparent;
+  };
+  for (int c = 0; c < level.Dims[2]; ++c)
+  {
+    for (int b = 0; b < level.Dims[1]; ++b)
+    {
+      for (int a = 0; a < level.Dims[0]; ++a)
+      {
+        if (!seen(a, b, c))
+        {
+          continue;
+        }
+        // A run of up to RunNodes such nodes along x, a to last: one box, the union of theirs.
+        int last = a;
+        while (last + 1 < level.Dims[0] && last + 1 - a < RunNodes && seen(last + 1, b, c))
+        {
+          ++last;
+        }
+        Box box;
+        this->NodeCells(octree, 0, a, last, box);
+        this->NodeCells(octree, 1, b, b, box);
+        this->NodeCells(octree, 2, c, c, box);
+        a = last;
+        if (!this->CoveredPixels(camera, box))
+        {
+          return false;
+        }
+        if (box.Footprint[0] <= box.Footprint[1] && box.Footprint[2] <= box.Footprint[3])
+        {
+          boxes.push_back(box);
+        }
+      }
+    }
+  }
+  return true;
+}
+
+void PixelEntryBounds::NodeCells(const MinMaxOctree& octree, int axis, int first, int last, Box& box) const
+{
+  // In continuous index coordinates (a cell i spans [i, i + 1]), widened by BoxMargin.
+  int lo, hi, unused;
+  if (this->Level < 0)
+  {
+    lo = first * MinMaxOctree::BlockSize;
+    hi = std::min((last + 1) * MinMaxOctree::BlockSize, octree.GetPointDimensions()[axis] - 1);
+  }
+  else
+  {
+    octree.NodeBounds(this->Level, first, axis, lo, unused);
+    octree.NodeBounds(this->Level, last, axis, unused, hi);
+  }
+  box.Lo[axis] = lo - BoxMargin;
+  box.Hi[axis] = hi + BoxMargin;
+}
+
+bool PixelEntryBounds::CoveredPixels(const RayCamera& camera, Box& box) const
+{
+  double x0 = HUGE_VAL, x1 = -HUGE_VAL, y0 = HUGE_VAL, y1 = -HUGE_VAL;
+  for (int corner = 0; corner < 8; ++corner)
+  {
+    const double ijk[3] = { corner & 1 ? box.Hi[0] : box.Lo[0], corner & 2 ? box.Hi[1] : box.Lo[1],
+      corner & 4 ? box.Hi[2] : box.Lo[2] };
+    double pixel[2];
+    if (!camera.ProjectIndexPoint(ijk, pixel) || !std::isfinite(pixel[0]) || !std::isfinite(pixel[1]))
+    {
+      return false;
+    }
+    x0 = std::min(x0, pixel[0]);
+    x1 = std::max(x1, pixel[0]);
+    y0 = std::min(y0, pixel[1]);
+    y1 = std::max(y1, pixel[1]);
+  }
+  // The pixel centres (at integers) in the hull's rectangle, with FootprintSlack for rounding.
+  const auto inside = [](double v, int n) { return static_cast<int>(std::max(-1.0, std::min<double>(n, v))); };
+  box.Footprint[0] = std::max(0, inside(std::ceil(x0 - FootprintSlack), this->Width));
+  box.Footprint[1] = std::min(this->Width - 1, inside(std::floor(x1 + FootprintSlack), this->Width));
+  box.Footprint[2] = std::max(0, inside(std::ceil(y0 - FootprintSlack), this->Height));
+  box.Footprint[3] = std::min(this->Height - 1, inside(std::floor(y1 + FootprintSlack), this->Height));
+  return true;
+}
+
+void PixelEntryBounds::TestBand(
+  const RayCamera& camera, const std::vector<const Box*>& over, int first, int last)
+{
+  int x0 = this->Width, x1 = -1; // the columns the band's boxes cover
+  for (const Box* box : over)
+  {
+    x0 = std::min(x0, box->Footprint[0]);
+    x1 = std::max(x1, box->Footprint[1]);
+  }
+  // The band's bounds, and each pixel's ray of a row as the march makes it (its origin and the
+  // inverse of its direction, an array per axis), padded by a vector: EnterBoxLanes takes whole
+  // ones. A ray with a direction component of 0 gets no bound (-infinity), and inverse 0, which
+  // keeps it so (its slab tests all give 0).
+  const std::size_t stride = static_cast<std::size_t>(this->Width) + HWY_DYNAMIC_DISPATCH(DoubleLanes)();
+  std::vector<double> bounds(stride * (last - first), HUGE_VAL), rays(6 * stride, 0.0);
+  double* origin[3];
+  double* inverse[3];
+  for (int k = 0; k < 3; ++k)
+  {
+    origin[k] = rays.data() + k * stride;
+    inverse[k] = rays.data() + (3 + k) * stride;
+  }
+  const auto enterBox = HWY_DYNAMIC_DISPATCH(EnterBoxLanes);
+  for (int j = first; j < last && x0 <= x1; ++j)
+  {
+    double* row = bounds.data() + (j - first) * stride;
+    for (int i = x0; i <= x1; ++i)
+    {
+      const Ray ray = camera.PixelRay(i, j);
+      const bool unbounded = ray.Direction[0] == 0.0 || ray.Direction[1] == 0.0 || ray.Direction[2] == 0.0;
+      for (int k = 0; k < 3; ++k)
+      {
+        origin[k][i] = ray.Origin[k];
+        inverse[k][i] = unbounded ? 0.0 : 1.0 / ray.Direction[k];
+      }
+      row[i] = unbounded ? -HUGE_VAL : row[i];
+    }
+    for (const Box* box : over)
+    {
+      if (j >= box->Footprint[2] && j <= box->Footprint[3])
+      {
+        enterBox(box->Lo, box->Hi, origin, inverse, box->Footprint[0], box->Footprint[1], row);
+      }
+    }
+  }
+  for (int j = first; j < last; ++j)
+  {
+    const double* row = bounds.data() + (j - first) * stride;
+    std::copy(row, row + this->Width, this->Bounds.data() + static_cast<std::size_t>(j) * this->Width);
+  }
+}
+
+} // namespace orc
+#endif

@@ -1,0 +1,103 @@
+// SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * @class   orc::PixelEntryBounds
+ * @brief   per pixel of the image, how far its ray travels before anything can be seen
+ *
+ * The octree's classification, carried to the image once per frame: each node that is not
+ * transparent is projected onto the image, and for each pixel of its image the pixel's own ray is
+ * tested against the node's box (a slab test). The nodes are the octree's occupancy blocks, the
+ * finest parts the walk tells apart, if there are at most MaximumBoxes of them that are not
+ * transparent, else the nodes of the finest level that has so few; runs of them along x are tested
+ * as one box (their union). A pixel keeps the least distance at which its ray enters any such box, and
+ * +infinity where its ray meets none: then it meets only transparent cells, and its result is
+ * exactly empty.
+ *
+ * The ray caster starts each ray's walk at the sample just before its pixel's bound instead of at
+ * the volume's face, so the transparent space in front of the volume's content costs no walk at
+ * all, and casts no ray where the bound is +infinity. The samples left out lie outside every node
+ * that is not transparent, so each is in a transparent leaf and would have been skipped, and the
+ * image does not change by one bit. Rounding cannot make a left-out sample's cell fall into a box:
+ * the boxes are tested widened by BoxMargin cells, far more than a sample's position rounds by, and
+ * the walk starts a whole step before the bound. A pixel whose ray has a direction component of
+ * exactly 0 (where a slab test divides by it) gets no bound, as does every pixel when a box has a
+ * corner behind the eye (its image is not the hull of its corners').
+ *
+ * The tests are made in parallel over bands of rows (vtkSMPTools), and in SIMD lanes along each row
+ * (Highway, dispatched at run time). Each pixel's bound is a minimum over the same boxes whatever the
+ * bands and lanes, so it is the same on any thread count and instruction set.
+ *
+ * @warning Only for the composite blend mode without geometry: an intensity projection takes every
+ * sample, and a ray that meets nothing may still end on a surface behind the volume.
+ *
+ * @sa orc::MinMaxOctree orc::RayCamera::BoxFootprint
+ */
+#ifndef orcPixelEntryBounds_h
+#define orcPixelEntryBounds_h
+
+#include "OctreeRayCastFiltersModule.h" // for export macro
+
+#include <cstdint>
+#include <vector>
+
+namespace orc
+{
+class MinMaxOctree;
+class RayCamera;
+
+class OCTREERAYCASTFILTERS_EXPORT PixelEntryBounds
+{
+public:
+  /// Testing more nodes than this a frame costs more than it saves: coarser levels are used.
+  static constexpr std::int64_t MaximumBoxes = 65536;
+  /// Nodes joined into one box along x: fewer boxes to test, but a long box's image covers pixels
+  /// that its parts' images do not.
+  static constexpr int RunNodes = 4;
+  /// How far (in cells, on each side) a box is widened for its slab tests, against rounding.
+  static constexpr double BoxMargin = 1.0 / 1024.0;
+  /// How far (in pixels) past a box's projected corners its pixels are looked for, against rounding.
+  static constexpr double FootprintSlack = 1.0 / 1024.0;
+
+  /// The bounds for a width x height image of `camera`'s view under `octree`'s classification.
+  void Compute(const RayCamera& camera, const MinMaxOctree& octree, int width, int height);
+
+  /// The bound of pixel (i, j): a distance along its ray, -infinity (none), or +infinity (nothing
+  /// to see).
+  double At(int i, int j) const { return this->Bounds[static_cast<std::size_t>(j) * this->Width + i]; }
+
+  /// The nodes tested in the last Compute(): the octree level, or -1 for the occupancy blocks.
+  int GetLevel() const { return this->Level; }
+
+private:
+  /// A node that is not transparent: its box (index space, widened) and the pixels it may cover.
+  struct Box
+  {
+    double Lo[3], Hi[3];
+    int Footprint[4]; // inclusive x0, x1, y0, y1, inside the image (empty if x0 > x1 or y0 > y1)
+  };
+
+  /// The finest nodes that are few enough (MaximumBoxes): the occupancy blocks, else a level.
+  void ChooseLevel(const MinMaxOctree& octree);
+
+  /// The boxes of the chosen nodes that are not transparent and cover a pixel, runs of up to
+  /// RunNodes along x joined; false if one has a corner behind the eye (then no pixel gets a bound).
+  bool ProjectBoxes(const RayCamera& camera, const MinMaxOctree& octree, std::vector<Box>& boxes) const;
+
+  /// Along one axis, the cells of the chosen nodes first..last, into the box.
+  void NodeCells(const MinMaxOctree& octree, int axis, int first, int last, Box& box) const;
+
+  /// The box's footprint: the pixels whose centres lie in its image's rectangle; false if a corner
+  /// is not in front of the eye.
+  bool CoveredPixels(const RayCamera& camera, Box& box) const;
+
+  /// Rows [first, last) of the bounds: each pixel's ray against the boxes over it.
+  void TestBand(const RayCamera& camera, const std::vector<const Box*>& over, int first, int last);
+
+  std::vector<double> Bounds; // per pixel, rows of Width
+  int Width = 0, Height = 0;
+  int Level = 0;
+};
+
+} // namespace orc
+
+#endif
