@@ -68,7 +68,7 @@ HWY_AFTER_NAMESPACE();
 #include "orcMinMaxOctree.h"
 #include "orcRayCamera.h"
 
-#include "vtkSMPTools.h"
+#include <thread>
 
 namespace orc
 {
@@ -78,8 +78,6 @@ HWY_EXPORT(DoubleLanes);
 
 namespace
 {
-/// Rows of pixels tested together: few enough that the bands share the work on any thread count.
-constexpr int BandRows = 8;
 
 /// How many nodes of a level are not transparent.
 std::int64_t CountSeen(const MinMaxOctree::Level& level)
@@ -89,35 +87,59 @@ std::int64_t CountSeen(const MinMaxOctree::Level& level)
 }
 } // namespace
 
-void PixelEntryBounds::Compute(const RayCamera& camera, const MinMaxOctree& octree, int width, int height)
+void PixelEntryBounds::Prepare(const RayCamera& camera, const MinMaxOctree& octree, int width, int height)
 {
+  this->Camera = &camera;
   this->Width = width;
   this->Height = height;
+  this->TilesX = (width + TileSize - 1) >> TileShift;
+  this->TilesY = (height + TileSize - 1) >> TileShift;
+  const std::size_t tiles = static_cast<std::size_t>(this->TilesX) * this->TilesY;
+  this->TileDone.reset(new std::atomic<std::uint8_t>[tiles]);
+  this->TileBoxes.assign(tiles, {});
   this->ChooseLevel(octree);
-  std::vector<Box> boxes;
-  if (!this->ProjectBoxes(camera, octree, boxes))
+  this->Boxes.clear();
+  if (!this->ProjectBoxes(camera, octree))
   {
     this->Bounds.assign(static_cast<std::size_t>(width) * height, -HUGE_VAL);
+    for (std::size_t t = 0; t < tiles; ++t)
+    {
+      this->TileDone[t].store(Done, std::memory_order_relaxed);
+    }
     return;
   }
-  // Each band's boxes, in the order of the level's nodes.
-  const int bands = (height + BandRows - 1) / BandRows;
-  std::vector<std::vector<const Box*>> over(bands);
-  for (const Box& box : boxes)
+  this->Bounds.assign(static_cast<std::size_t>(width) * height, HUGE_VAL);
+  // Each tile's boxes, in the order of the level's nodes.
+  for (std::uint32_t n = 0; n < this->Boxes.size(); ++n)
   {
-    for (int band = box.Footprint[2] / BandRows; band <= box.Footprint[3] / BandRows; ++band)
+    const int* footprint = this->Boxes[n].Footprint;
+    for (int ty = footprint[2] >> TileShift; ty <= footprint[3] >> TileShift; ++ty)
     {
-      over[band].push_back(&box);
+      for (int tx = footprint[0] >> TileShift; tx <= footprint[1] >> TileShift; ++tx)
+      {
+        this->TileBoxes[static_cast<std::size_t>(ty) * this->TilesX + tx].push_back(n);
+      }
     }
   }
-  this->Bounds.assign(static_cast<std::size_t>(width) * height, HUGE_VAL);
-  vtkSMPTools::For(0, bands, [&](vtkIdType first, vtkIdType last) {
-    for (vtkIdType band = first; band < last; ++band)
-    {
-      this->TestBand(camera, over[band], static_cast<int>(band) * BandRows,
-        std::min(height, static_cast<int>(band + 1) * BandRows));
-    }
-  });
+  for (std::size_t t = 0; t < tiles; ++t)
+  {
+    this->TileDone[t].store(this->TileBoxes[t].empty() ? Done : Untested, std::memory_order_relaxed);
+  }
+}
+
+void PixelEntryBounds::ComputeTile(std::size_t tile) const
+{
+  std::uint8_t expected = Untested;
+  if (this->TileDone[tile].compare_exchange_strong(expected, Testing, std::memory_order_acq_rel))
+  {
+    this->TestTile(tile);
+    this->TileDone[tile].store(Done, std::memory_order_release);
+    return;
+  }
+  while (this->TileDone[tile].load(std::memory_order_acquire) != Done)
+  {
+    std::this_thread::yield(); // another thread is testing it: a few microseconds
+  }
 }
 
 void PixelEntryBounds::ChooseLevel(const MinMaxOctree& octree)
@@ -138,8 +160,7 @@ void PixelEntryBounds::ChooseLevel(const MinMaxOctree& octree)
   }
 }
 
-bool PixelEntryBounds::ProjectBoxes(
-  const RayCamera& camera, const MinMaxOctree& octree, std::vector<Box>& boxes) const
+bool PixelEntryBounds::ProjectBoxes(const RayCamera& camera, const MinMaxOctree& octree)
 {
   const MinMaxOctree::Level& level = this->Level < 0 ? octree.GetOccupancy() : octree.GetLevel(this->Level);
   const auto seen = [&](int a, int b, int c) {
@@ -172,7 +193,7 @@ bool PixelEntryBounds::ProjectBoxes(
         }
         if (box.Footprint[0] <= box.Footprint[1] && box.Footprint[2] <= box.Footprint[3])
         {
-          boxes.push_back(box);
+          this->Boxes.push_back(box);
         }
       }
     }
@@ -224,55 +245,61 @@ bool PixelEntryBounds::CoveredPixels(const RayCamera& camera, Box& box) const
   return true;
 }
 
-void PixelEntryBounds::TestBand(
-  const RayCamera& camera, const std::vector<const Box*>& over, int first, int last)
+void PixelEntryBounds::TestTile(std::size_t tile) const
 {
-  int x0 = this->Width, x1 = -1; // the columns the band's boxes cover
-  for (const Box* box : over)
-  {
-    x0 = std::min(x0, box->Footprint[0]);
-    x1 = std::max(x1, box->Footprint[1]);
-  }
-  // The band's bounds, and each pixel's ray of a row as the march makes it (its origin and the
+  const int tx = static_cast<int>(tile % this->TilesX), ty = static_cast<int>(tile / this->TilesX);
+  const int x0 = tx << TileShift, x1 = std::min(this->Width, x0 + TileSize) - 1;
+  const int y0 = ty << TileShift, y1 = std::min(this->Height, y0 + TileSize) - 1;
+  // The tile's bounds, and each pixel's ray of a row as the march makes it (its origin and the
   // inverse of its direction, an array per axis), padded by a vector: EnterBoxLanes takes whole
   // ones. A ray with a direction component of 0 gets no bound (-infinity), and inverse 0, which
   // keeps it so (its slab tests all give 0).
-  const std::size_t stride = static_cast<std::size_t>(this->Width) + HWY_DYNAMIC_DISPATCH(DoubleLanes)();
-  std::vector<double> bounds(stride * (last - first), HUGE_VAL), rays(6 * stride, 0.0);
+  const int stride = TileSize + HWY_DYNAMIC_DISPATCH(DoubleLanes)();
+  std::vector<double> bounds(static_cast<std::size_t>(stride) * TileSize, HUGE_VAL), rays(6 * stride, 0.0);
   double* origin[3];
   double* inverse[3];
   for (int k = 0; k < 3; ++k)
   {
-    origin[k] = rays.data() + k * stride;
+    origin[k] = rays.data() + k * stride; // indexed by column - x0, as the tile's rows are
     inverse[k] = rays.data() + (3 + k) * stride;
   }
   const auto enterBox = HWY_DYNAMIC_DISPATCH(EnterBoxLanes);
-  for (int j = first; j < last && x0 <= x1; ++j)
+  const std::vector<std::uint32_t>& over = this->TileBoxes[tile];
+  for (int j = y0; j <= y1; ++j)
   {
-    double* row = bounds.data() + (j - first) * stride;
-    for (int i = x0; i <= x1; ++i)
+    // The columns of this row that a box covers: only their rays are made.
+    int first = x1 + 1, last = x0 - 1;
+    for (const std::uint32_t n : over)
     {
-      const Ray ray = camera.PixelRay(i, j);
+      const int* footprint = this->Boxes[n].Footprint;
+      if (j >= footprint[2] && j <= footprint[3])
+      {
+        first = std::min(first, std::max(x0, footprint[0]));
+        last = std::max(last, std::min(x1, footprint[1]));
+      }
+    }
+    double* row = bounds.data() + static_cast<std::size_t>(j - y0) * stride;
+    for (int i = first; i <= last; ++i)
+    {
+      const Ray ray = this->Camera->PixelRay(i, j);
       const bool unbounded = ray.Direction[0] == 0.0 || ray.Direction[1] == 0.0 || ray.Direction[2] == 0.0;
       for (int k = 0; k < 3; ++k)
       {
-        origin[k][i] = ray.Origin[k];
-        inverse[k][i] = unbounded ? 0.0 : 1.0 / ray.Direction[k];
+        origin[k][i - x0] = ray.Origin[k];
+        inverse[k][i - x0] = unbounded ? 0.0 : 1.0 / ray.Direction[k];
       }
-      row[i] = unbounded ? -HUGE_VAL : row[i];
+      row[i - x0] = unbounded ? -HUGE_VAL : row[i - x0];
     }
-    for (const Box* box : over)
+    for (const std::uint32_t n : over)
     {
-      if (j >= box->Footprint[2] && j <= box->Footprint[3])
+      const Box& box = this->Boxes[n];
+      if (j >= box.Footprint[2] && j <= box.Footprint[3])
       {
-        enterBox(box->Lo, box->Hi, origin, inverse, box->Footprint[0], box->Footprint[1], row);
+        enterBox(box.Lo, box.Hi, origin, inverse, std::max(x0, box.Footprint[0]) - x0,
+          std::min(x1, box.Footprint[1]) - x0, row);
       }
     }
-  }
-  for (int j = first; j < last; ++j)
-  {
-    const double* row = bounds.data() + (j - first) * stride;
-    std::copy(row, row + this->Width, this->Bounds.data() + static_cast<std::size_t>(j) * this->Width);
+    std::copy(row, row + (x1 - x0 + 1), this->Bounds.data() + static_cast<std::size_t>(j) * this->Width + x0);
   }
 }
 

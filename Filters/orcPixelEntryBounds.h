@@ -9,8 +9,8 @@
  * tested against the node's box (a slab test). The nodes are the octree's occupancy blocks, the
  * finest parts the walk tells apart, if there are at most MaximumBoxes of them that are not
  * transparent, else the nodes of the finest level that has so few; runs of them along x are tested
- * as one box (their union). A pixel keeps the least distance at which its ray enters any such box, and
- * +infinity where its ray meets none: then it meets only transparent cells, and its result is
+ * as one box (their union). A pixel keeps the least distance at which its ray enters any such box,
+ * and +infinity where its ray meets none: then it meets only transparent cells, and its result is
  * exactly empty.
  *
  * The ray caster starts each ray's walk at the sample just before its pixel's bound instead of at
@@ -23,21 +23,25 @@
  * exactly 0 (where a slab test divides by it) gets no bound, as does every pixel when a box has a
  * corner behind the eye (its image is not the hull of its corners').
  *
- * The tests are made in parallel over bands of rows (vtkSMPTools), and in SIMD lanes along each row
- * (Highway, dispatched at run time). Each pixel's bound is a minimum over the same boxes whatever the
- * bands and lanes, so it is the same on any thread count and instruction set.
+ * The tests are made a tile of the image at a time, when a ray of the tile first asks for its bound,
+ * by whichever thread asks (so that a rank of several tests only the tiles of its own tasks), and
+ * in SIMD lanes along each row (Highway, dispatched at run time). Each pixel's bound is a minimum
+ * over the same boxes whatever the thread and lanes, so it is the same on any thread count, rank
+ * count and instruction set.
  *
  * @warning Only for the composite blend mode without geometry: an intensity projection takes every
  * sample, and a ray that meets nothing may still end on a surface behind the volume.
  *
- * @sa orc::MinMaxOctree orc::RayCamera::BoxFootprint
+ * @sa orc::MinMaxOctree orc::RayCamera::ProjectIndexPoint
  */
 #ifndef orcPixelEntryBounds_h
 #define orcPixelEntryBounds_h
 
 #include "OctreeRayCastFiltersModule.h" // for export macro
 
+#include <atomic>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace orc
@@ -57,15 +61,36 @@ public:
   static constexpr double BoxMargin = 1.0 / 1024.0;
   /// How far (in pixels) past a box's projected corners its pixels are looked for, against rounding.
   static constexpr double FootprintSlack = 1.0 / 1024.0;
+  /// Pixels are bounded by tiles of TileSize x TileSize, each when one of its pixels is first asked
+  /// for: a task of 256 pixels along the Hilbert curve is one tile.
+  static constexpr int TileShift = 4;
+  static constexpr int TileSize = 1 << TileShift;
 
-  /// The bounds for a width x height image of `camera`'s view under `octree`'s classification.
-  void Compute(const RayCamera& camera, const MinMaxOctree& octree, int width, int height);
+  PixelEntryBounds() = default;
+  PixelEntryBounds(const PixelEntryBounds&) = delete;
+  PixelEntryBounds& operator=(const PixelEntryBounds&) = delete;
+
+  /**
+   * Prepare the bounds for a width x height image of `camera`'s view under `octree`'s
+   * classification: the boxes are projected and sorted into tiles here, and each tile's pixels are
+   * tested when At() first asks for one of them. The camera must outlive the bounds' use.
+   */
+  void Prepare(const RayCamera& camera, const MinMaxOctree& octree, int width, int height);
 
   /// The bound of pixel (i, j): a distance along its ray, -infinity (none), or +infinity (nothing
-  /// to see).
-  double At(int i, int j) const { return this->Bounds[static_cast<std::size_t>(j) * this->Width + i]; }
+  /// to see). Safe to call from several threads at once; a tile's first call tests its pixels.
+  double At(int i, int j) const
+  {
+    const std::size_t tile =
+      static_cast<std::size_t>(j >> TileShift) * this->TilesX + static_cast<std::size_t>(i >> TileShift);
+    if (this->TileDone[tile].load(std::memory_order_acquire) != Done)
+    {
+      this->ComputeTile(tile);
+    }
+    return this->Bounds[static_cast<std::size_t>(j) * this->Width + i];
+  }
 
-  /// The nodes tested in the last Compute(): the octree level, or -1 for the occupancy blocks.
+  /// The nodes tested in the last Prepare(): the octree level, or -1 for the occupancy blocks.
   int GetLevel() const { return this->Level; }
 
 private:
@@ -81,7 +106,7 @@ private:
 
   /// The boxes of the chosen nodes that are not transparent and cover a pixel, runs of up to
   /// RunNodes along x joined; false if one has a corner behind the eye (then no pixel gets a bound).
-  bool ProjectBoxes(const RayCamera& camera, const MinMaxOctree& octree, std::vector<Box>& boxes) const;
+  bool ProjectBoxes(const RayCamera& camera, const MinMaxOctree& octree);
 
   /// Along one axis, the cells of the chosen nodes first..last, into the box.
   void NodeCells(const MinMaxOctree& octree, int axis, int first, int last, Box& box) const;
@@ -90,11 +115,20 @@ private:
   /// is not in front of the eye.
   bool CoveredPixels(const RayCamera& camera, Box& box) const;
 
-  /// Rows [first, last) of the bounds: each pixel's ray against the boxes over it.
-  void TestBand(const RayCamera& camera, const std::vector<const Box*>& over, int first, int last);
+  /// Test a tile's pixels (once: a thread that finds another testing it waits for it).
+  void ComputeTile(std::size_t tile) const;
 
-  std::vector<double> Bounds; // per pixel, rows of Width
-  int Width = 0, Height = 0;
+  /// The tile's pixels: each pixel's ray against the boxes over the tile.
+  void TestTile(std::size_t tile) const;
+
+  static constexpr std::uint8_t Untested = 0, Testing = 1, Done = 2;
+
+  const RayCamera* Camera = nullptr;
+  std::vector<Box> Boxes;
+  std::vector<std::vector<std::uint32_t>> TileBoxes; // per tile, the boxes over it (in node order)
+  mutable std::vector<double> Bounds;                // per pixel, rows of Width
+  mutable std::unique_ptr<std::atomic<std::uint8_t>[]> TileDone;
+  int Width = 0, Height = 0, TilesX = 0, TilesY = 0;
   int Level = 0;
 };
 

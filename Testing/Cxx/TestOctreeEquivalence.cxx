@@ -122,10 +122,10 @@ TEST(OctreeEquivalence, OctreeSkipsSpaceOnTheRealCTHead)
   }
 }
 
-// The walk starts where each tile's rays may first see something (orc::TileEntryBounds), and the
+// The walk starts where each pixel's ray may first see something (orc::PixelEntryBounds), and the
 // pixels whose rays see nothing get no ray at all: the image stays the one without the octree, from
 // outside the head, from inside it and in a parallel projection.
-TEST(OctreeEquivalence, RaysStartingAtTheirTilesBoundKeepTheImageFromAnyView)
+TEST(OctreeEquivalence, RaysStartingAtTheirEntryBoundsKeepTheImageFromAnyView)
 {
   vtkSmartPointer<vtkImageData> head = orctest::ReadDataset("cthead");
   ASSERT_TRUE(head) << "run Data/fetch_data.py first (data folder " << orctest::DataDirectory() << ")";

@@ -110,7 +110,7 @@ Tally CheckBounds(
   const orc::RayCamera& camera, const orc::MinMaxOctree& tree, bool blocks, bool tight, int w, int h)
 {
   orc::PixelEntryBounds bounds;
-  bounds.Compute(camera, tree, w, h);
+  bounds.Prepare(camera, tree, w, h);
   EXPECT_EQ(bounds.GetLevel(), blocks ? -1 : 0) << "the head's bone nodes are few enough to test each";
   const orc::MinMaxOctree::Level& leaves = blocks ? tree.GetOccupancy() : tree.GetLevel(0);
   Tally tally;
