@@ -68,6 +68,8 @@ HWY_AFTER_NAMESPACE();
 #include "orcMinMaxOctree.h"
 #include "orcRayCamera.h"
 
+#include "vtkSMPTools.h"
+
 #include <thread>
 
 namespace orc
@@ -87,13 +89,17 @@ std::int64_t CountSeen(const MinMaxOctree::Level& level)
 }
 } // namespace
 
-void PixelEntryBounds::Prepare(const RayCamera& camera, const MinMaxOctree& octree, int width, int height)
+void PixelEntryBounds::Prepare(
+  const RayCamera& camera, const MinMaxOctree& octree, int width, int height, bool onDemand)
 {
   this->Camera = &camera;
   this->Width = width;
   this->Height = height;
-  this->TilesX = (width + TileSize - 1) >> TileShift;
-  this->TilesY = (height + TileSize - 1) >> TileShift;
+  // On demand, square tiles; else bands of whole rows (a tile as wide as the image: one column).
+  this->ShiftX = onDemand ? TileShift : 30;
+  this->ShiftY = onDemand ? TileShift : BandShift;
+  this->TilesX = ((width - 1) >> this->ShiftX) + 1;
+  this->TilesY = ((height - 1) >> this->ShiftY) + 1;
   const std::size_t tiles = static_cast<std::size_t>(this->TilesX) * this->TilesY;
   this->TileDone.reset(new std::atomic<std::uint8_t>[tiles]);
   this->TileBoxes.assign(tiles, {});
@@ -113,9 +119,9 @@ void PixelEntryBounds::Prepare(const RayCamera& camera, const MinMaxOctree& octr
   for (std::uint32_t n = 0; n < this->Boxes.size(); ++n)
   {
     const int* footprint = this->Boxes[n].Footprint;
-    for (int ty = footprint[2] >> TileShift; ty <= footprint[3] >> TileShift; ++ty)
+    for (int ty = footprint[2] >> this->ShiftY; ty <= footprint[3] >> this->ShiftY; ++ty)
     {
-      for (int tx = footprint[0] >> TileShift; tx <= footprint[1] >> TileShift; ++tx)
+      for (int tx = footprint[0] >> this->ShiftX; tx <= footprint[1] >> this->ShiftX; ++tx)
       {
         this->TileBoxes[static_cast<std::size_t>(ty) * this->TilesX + tx].push_back(n);
       }
@@ -124,6 +130,15 @@ void PixelEntryBounds::Prepare(const RayCamera& camera, const MinMaxOctree& octr
   for (std::size_t t = 0; t < tiles; ++t)
   {
     this->TileDone[t].store(this->TileBoxes[t].empty() ? Done : Untested, std::memory_order_relaxed);
+  }
+  if (!onDemand)
+  {
+    vtkSMPTools::For(0, static_cast<vtkIdType>(tiles), [&](vtkIdType first, vtkIdType last) {
+      for (vtkIdType t = first; t < last; ++t)
+      {
+        this->ComputeTile(static_cast<std::size_t>(t));
+      }
+    });
   }
 }
 
@@ -248,14 +263,14 @@ bool PixelEntryBounds::CoveredPixels(const RayCamera& camera, Box& box) const
 void PixelEntryBounds::TestTile(std::size_t tile) const
 {
   const int tx = static_cast<int>(tile % this->TilesX), ty = static_cast<int>(tile / this->TilesX);
-  const int x0 = tx << TileShift, x1 = std::min(this->Width, x0 + TileSize) - 1;
-  const int y0 = ty << TileShift, y1 = std::min(this->Height, y0 + TileSize) - 1;
+  const int x0 = tx << this->ShiftX, x1 = std::min(this->Width - 1, x0 + (1 << this->ShiftX) - 1);
+  const int y0 = ty << this->ShiftY, y1 = std::min(this->Height - 1, y0 + (1 << this->ShiftY) - 1);
   // The tile's bounds, and each pixel's ray of a row as the march makes it (its origin and the
   // inverse of its direction, an array per axis), padded by a vector: EnterBoxLanes takes whole
   // ones. A ray with a direction component of 0 gets no bound (-infinity), and inverse 0, which
   // keeps it so (its slab tests all give 0).
-  const int stride = TileSize + HWY_DYNAMIC_DISPATCH(DoubleLanes)();
-  std::vector<double> bounds(static_cast<std::size_t>(stride) * TileSize, HUGE_VAL), rays(6 * stride, 0.0);
+  const int stride = (x1 - x0 + 1) + HWY_DYNAMIC_DISPATCH(DoubleLanes)();
+  std::vector<double> bounds(static_cast<std::size_t>(stride) * (y1 - y0 + 1), HUGE_VAL), rays(6 * stride, 0.0);
   double* origin[3];
   double* inverse[3];
   for (int k = 0; k < 3; ++k)

@@ -61,10 +61,11 @@ public:
   static constexpr double BoxMargin = 1.0 / 1024.0;
   /// How far (in pixels) past a box's projected corners its pixels are looked for, against rounding.
   static constexpr double FootprintSlack = 1.0 / 1024.0;
-  /// Pixels are bounded by tiles of TileSize x TileSize, each when one of its pixels is first asked
-  /// for: a task of 256 pixels along the Hilbert curve is one tile.
+  /// On demand, pixels are bounded by tiles of 2^TileShift x 2^TileShift, each when one of its
+  /// pixels is first asked for: a task of 256 pixels along the Hilbert curve is one tile. Else all at
+  /// once, in parallel bands of 2^BandShift rows.
   static constexpr int TileShift = 4;
-  static constexpr int TileSize = 1 << TileShift;
+  static constexpr int BandShift = 3;
 
   PixelEntryBounds() = default;
   PixelEntryBounds(const PixelEntryBounds&) = delete;
@@ -72,17 +73,19 @@ public:
 
   /**
    * Prepare the bounds for a width x height image of `camera`'s view under `octree`'s
-   * classification: the boxes are projected and sorted into tiles here, and each tile's pixels are
-   * tested when At() first asks for one of them. The camera must outlive the bounds' use.
+   * classification: the boxes are projected and sorted into tiles here. `onDemand`: each tile's
+   * pixels are tested when At() first asks for one of them (for a rank of several, which marches
+   * only some tasks); else every pixel now, in parallel bands (vtkSMPTools), which costs less for an
+   * image that is marched whole. The camera must outlive the bounds' use.
    */
-  void Prepare(const RayCamera& camera, const MinMaxOctree& octree, int width, int height);
+  void Prepare(const RayCamera& camera, const MinMaxOctree& octree, int width, int height, bool onDemand);
 
   /// The bound of pixel (i, j): a distance along its ray, -infinity (none), or +infinity (nothing
   /// to see). Safe to call from several threads at once; a tile's first call tests its pixels.
   double At(int i, int j) const
   {
     const std::size_t tile =
-      static_cast<std::size_t>(j >> TileShift) * this->TilesX + static_cast<std::size_t>(i >> TileShift);
+      static_cast<std::size_t>(j >> this->ShiftY) * this->TilesX + static_cast<std::size_t>(i >> this->ShiftX);
     if (this->TileDone[tile].load(std::memory_order_acquire) != Done)
     {
       this->ComputeTile(tile);
@@ -129,6 +132,7 @@ private:
   mutable std::vector<double> Bounds;                // per pixel, rows of Width
   mutable std::unique_ptr<std::atomic<std::uint8_t>[]> TileDone;
   int Width = 0, Height = 0, TilesX = 0, TilesY = 0;
+  int ShiftX = TileShift, ShiftY = TileShift; // a tile is 2^ShiftX x 2^ShiftY pixels
   int Level = 0;
 };
 

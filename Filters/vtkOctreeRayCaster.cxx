@@ -881,7 +881,7 @@ void vtkOctreeRayCaster::SetUpJob(Frame& frame, const orc::SceneGeometry* geomet
   }
   if (!geometry && frame.Composite && this->LeafSize > 0)
   {
-    frame.EntryBounds.Prepare(frame.Rays, in.Octree, width, this->ImageSize[1]);
+    frame.EntryBounds.Prepare(frame.Rays, in.Octree, width, this->ImageSize[1], frame.SeveralRanks);
     job.EntryBounds = &frame.EntryBounds;
   }
   // One rank writes every pixel, straight to bytes (and floats, if asked for). Several ranks write

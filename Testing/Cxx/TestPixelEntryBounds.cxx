@@ -1,6 +1,7 @@
 // SPDX-FileCopyrightText: Copyright (c) 2026 the OctreeRayCast developers
 // SPDX-License-Identifier: BSD-3-Clause
-// Per pixel of the image, where its ray may first see anything (orc::PixelEntryBounds): a lower
+// Per pixel of the image, where its ray may first see anything (orc::PixelEntryBounds), the same
+// whether tested by tiles on demand or by bands all at once: a lower
 // bound of where the pixel's ray enters every node that is not transparent (occupancy block or
 // leaf), checked by this test's own slab test of the ray against each node's box, and tight: within
 // a thousandth of a cell of it; +infinity exactly where the ray meets none. On the real CT head,
@@ -109,8 +110,9 @@ void NodeBox(const orc::MinMaxOctree& tree, int level, const int node[3], double
 Tally CheckBounds(
   const orc::RayCamera& camera, const orc::MinMaxOctree& tree, bool blocks, bool tight, int w, int h)
 {
-  orc::PixelEntryBounds bounds;
-  bounds.Prepare(camera, tree, w, h);
+  orc::PixelEntryBounds bounds, allAtOnce; // tiles tested on demand; bands tested in parallel
+  bounds.Prepare(camera, tree, w, h, true);
+  allAtOnce.Prepare(camera, tree, w, h, false);
   EXPECT_EQ(bounds.GetLevel(), blocks ? -1 : 0) << "the head's bone nodes are few enough to test each";
   const orc::MinMaxOctree::Level& leaves = blocks ? tree.GetOccupancy() : tree.GetLevel(0);
   Tally tally;
@@ -146,6 +148,7 @@ Tally CheckBounds(
         widened = std::min(widened, EntryIntoBox(ray, widenedBoxes[n].data(), widenedBoxes[n].data() + 3));
       }
       const double bound = bounds.At(i, j);
+      EXPECT_EQ(allAtOnce.At(i, j), bound) << "pixel " << i << "," << j;
       EXPECT_LE(bound, first) << "pixel " << i << "," << j;
       if (!tight)
       {
