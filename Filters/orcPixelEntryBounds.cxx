@@ -236,27 +236,17 @@ void PixelEntryBounds::NodeCells(const MinMaxOctree& octree, int axis, int first
 
 bool PixelEntryBounds::CoveredPixels(const RayCamera& camera, Box& box) const
 {
-  double x0 = HUGE_VAL, x1 = -HUGE_VAL, y0 = HUGE_VAL, y1 = -HUGE_VAL;
-  for (int corner = 0; corner < 8; ++corner)
+  double image[4];
+  if (!camera.BoxImage(box.Lo, box.Hi, image))
   {
-    const double ijk[3] = { corner & 1 ? box.Hi[0] : box.Lo[0], corner & 2 ? box.Hi[1] : box.Lo[1],
-      corner & 4 ? box.Hi[2] : box.Lo[2] };
-    double pixel[2];
-    if (!camera.ProjectIndexPoint(ijk, pixel) || !std::isfinite(pixel[0]) || !std::isfinite(pixel[1]))
-    {
-      return false;
-    }
-    x0 = std::min(x0, pixel[0]);
-    x1 = std::max(x1, pixel[0]);
-    y0 = std::min(y0, pixel[1]);
-    y1 = std::max(y1, pixel[1]);
+    return false;
   }
-  // The pixel centres (at integers) in the hull's rectangle, with FootprintSlack for rounding.
+  // The pixel centres (at integers) in the image's rectangle, with FootprintSlack for rounding.
   const auto inside = [](double v, int n) { return static_cast<int>(std::max(-1.0, std::min<double>(n, v))); };
-  box.Footprint[0] = std::max(0, inside(std::ceil(x0 - FootprintSlack), this->Width));
-  box.Footprint[1] = std::min(this->Width - 1, inside(std::floor(x1 + FootprintSlack), this->Width));
-  box.Footprint[2] = std::max(0, inside(std::ceil(y0 - FootprintSlack), this->Height));
-  box.Footprint[3] = std::min(this->Height - 1, inside(std::floor(y1 + FootprintSlack), this->Height));
+  box.Footprint[0] = std::max(0, inside(std::ceil(image[0] - FootprintSlack), this->Width));
+  box.Footprint[1] = std::min(this->Width - 1, inside(std::floor(image[1] + FootprintSlack), this->Width));
+  box.Footprint[2] = std::max(0, inside(std::ceil(image[2] - FootprintSlack), this->Height));
+  box.Footprint[3] = std::min(this->Height - 1, inside(std::floor(image[3] + FootprintSlack), this->Height));
   return true;
 }
 

@@ -32,7 +32,7 @@
  * @warning Only for the composite blend mode without geometry: an intensity projection takes every
  * sample, and a ray that meets nothing may still end on a surface behind the volume.
  *
- * @sa orc::MinMaxOctree orc::RayCamera::ProjectIndexPoint
+ * @sa orc::MinMaxOctree orc::RayCamera::BoxImage
  */
 #ifndef orcPixelEntryBounds_h
 #define orcPixelEntryBounds_h

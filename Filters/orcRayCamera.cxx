@@ -186,7 +186,7 @@ void RayCamera::GetWorldToIndex(double m[9]) const
   std::copy(this->WorldToIndex, this->WorldToIndex + 9, m);
 }
 
-bool RayCamera::BoxFootprint(const double lo[3], const double hi[3], int footprint[4]) const
+bool RayCamera::BoxImage(const double lo[3], const double hi[3], double rectangle[4]) const
 {
   double x0 = HUGE_VAL, x1 = -HUGE_VAL, y0 = HUGE_VAL, y1 = -HUGE_VAL;
   for (int corner = 0; corner < 8; ++corner)
@@ -196,19 +196,33 @@ bool RayCamera::BoxFootprint(const double lo[3], const double hi[3], int footpri
     double pixel[2];
     if (!this->ProjectIndexPoint(ijk, pixel) || !std::isfinite(pixel[0]) || !std::isfinite(pixel[1]))
     {
-      return false; // a corner behind the eye: the box's image is not the hull of its corners'
+      return false;
     }
     x0 = std::min(x0, pixel[0]);
     x1 = std::max(x1, pixel[0]);
     y0 = std::min(y0, pixel[1]);
     y1 = std::max(y1, pixel[1]);
   }
+  rectangle[0] = x0;
+  rectangle[1] = x1;
+  rectangle[2] = y0;
+  rectangle[3] = y1;
+  return true;
+}
+
+bool RayCamera::BoxFootprint(const double lo[3], const double hi[3], int footprint[4]) const
+{
+  double image[4];
+  if (!this->BoxImage(lo, hi, image))
+  {
+    return false; // a corner behind the eye: the box's image is not the hull of its corners'
+  }
   // A pixel at least one pixel outside is missed however the ray's arithmetic rounds.
   const auto clamp = [](double v, int n) { return static_cast<int>(std::max(-1.0, std::min<double>(n, v))); };
-  footprint[0] = clamp(std::floor(x0) - 1.0, this->Width);
-  footprint[1] = clamp(std::ceil(x1) + 1.0, this->Width);
-  footprint[2] = clamp(std::floor(y0) - 1.0, this->Height);
-  footprint[3] = clamp(std::ceil(y1) + 1.0, this->Height);
+  footprint[0] = clamp(std::floor(image[0]) - 1.0, this->Width);
+  footprint[1] = clamp(std::ceil(image[1]) + 1.0, this->Width);
+  footprint[2] = clamp(std::floor(image[2]) - 1.0, this->Height);
+  footprint[3] = clamp(std::ceil(image[3]) + 1.0, this->Height);
   return true;
 }
 

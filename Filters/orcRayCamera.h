@@ -72,6 +72,13 @@ public:
   bool ProjectIndexPoint(const double ijk[3], double pixel[2]) const;
 
   /**
+   * The rectangle around the images of the box [lo, hi]'s corners (index space), in pixel
+   * coordinates as ProjectIndexPoint gives them: x0, x1, y0, y1. False if a corner is not in front
+   * of the eye (or projects to no finite place): then the box's image is not the hull of its corners'.
+   */
+  bool BoxImage(const double lo[3], const double hi[3], double rectangle[4]) const;
+
+  /**
    * The pixels whose rays may meet the box [lo, hi] (index space): an inclusive rectangle x0, x1, y0,
    * y1, one pixel wider on each side than the box's image (so that a pixel outside it is missed,
    * however its ray rounds). False if the box has a corner that is not in front of the eye: then any

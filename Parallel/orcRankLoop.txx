@@ -221,18 +221,13 @@ public:
       }
       int box[6];
       layout.VoxelBox(b, box);
-      r = Rectangle::Empty();
-      for (int corner = 0; corner < 8; ++corner)
+      const double lo[3] = { double(box[0]), double(box[2]), double(box[4]) };
+      const double hi[3] = { double(box[1]), double(box[3]), double(box[5]) };
+      double image[4];
+      r = Rectangle::Everything();
+      if (job.Camera->BoxImage(lo, hi, image))
       {
-        const double ijk[3] = { double(box[corner & 1]), double(box[2 + ((corner >> 1) & 1)]),
-          double(box[4 + ((corner >> 2) & 1)]) };
-        double pixel[2];
-        if (!job.Camera->ProjectIndexPoint(ijk, pixel))
-        {
-          r = Rectangle::Everything();
-          break;
-        }
-        r.Add(pixel[0], pixel[1], 1.0);
+        r = Rectangle{ image[0] - 1.0, image[1] + 1.0, image[2] - 1.0, image[3] + 1.0 };
       }
     }
     const std::int64_t tasks = job.NumberOfTasks();
