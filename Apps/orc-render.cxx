@@ -15,6 +15,7 @@
 #include "vtkCamera.h"
 #include "vtkCommand.h"
 #include "vtkDataArray.h"
+#include "vtkDemandDrivenPipeline.h"
 #include "vtkExecutive.h"
 #include "vtkFieldData.h"
 #include "vtkImageData.h"
@@ -1156,6 +1157,12 @@ int Run(int argc, char* argv[], MPISession& mpi)
 #endif
   errors.Watch(caster);
   caster->SetInputConnection(reader->GetOutputPort());
+  if (mpi.Ranks() > 1)
+  {
+    // Nothing else reads the piece: the caster lets it go once its bricks are built, and asks the
+    // reader for no voxels while they stay current (vtkPOctreeRayCaster).
+    vtkDemandDrivenPipeline::SafeDownCast(reader->GetExecutive())->SetReleaseDataFlag(0, 1);
+  }
   caster->SetVolumeProperty(property);
   int size[2] = { 512, 512 };
   vtkNew<vtkCamera> camera;

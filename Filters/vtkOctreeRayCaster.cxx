@@ -107,11 +107,6 @@ void ComputeSlopesOfLeaves(orc::NodeSteps& steps, const orc::MinMaxOctree& octre
 }
 
 /// Whether the property's gradient opacity applies: one was set and it is not disabled.
-bool UsesGradientOpacity(vtkVolumeProperty* property)
-{
-  return property->HasGradientOpacity(0) && !property->GetDisableGradientOpacity(0);
-}
-
 /// Latest change to the transfer function: the property or any of its functions.
 /// (Only the colour function in use is asked for: asking for the other makes it, and switches to it.)
 vtkMTimeType TransferFunctionTime(vtkVolumeProperty* property)
@@ -541,6 +536,11 @@ void vtkOctreeRayCaster::ResetCamera(vtkCamera* camera, const double bounds[6], 
   camera->SetParallelScale(aspect >= 1.0 ? radius : radius / aspect);
 }
 
+bool vtkOctreeRayCaster::UsesGradientOpacity(vtkVolumeProperty* property)
+{
+  return property->HasGradientOpacity(0) && !property->GetDisableGradientOpacity(0);
+}
+
 //------------------------------------------------------------------------------
 int vtkOctreeRayCaster::RequestData(
   vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
@@ -583,7 +583,7 @@ bool vtkOctreeRayCaster::CheckAndAgree(vtkInformationVector** inputVector, Frame
   {
     return false;
   }
-  std::string problem = this->CheckInput(frame.Input, inputVector, frame.In);
+  std::string problem = this->CheckFrameInput(frame, inputVector);
   if (problem.empty())
   {
     this->ExtrudeThinAxes(frame); // before the ranks agree on the dimensions: the extruded ones
@@ -696,14 +696,15 @@ bool vtkOctreeRayCaster::PrepareVolume(Frame& frame)
   const int* dims = setup.Dims;
   std::string problem;
   OctreeKey octreeKey;
-  octreeKey.Array = setup.Scalars;
-  octreeKey.ArrayTime = setup.Scalars->GetMTime();
+  octreeKey.Array = setup.Scalars; // null where a released piece's bricks stand for it
+  octreeKey.ArrayTime = setup.Scalars ? setup.Scalars->GetMTime() : 0;
   std::copy(dims, dims + 3, octreeKey.Dims);
   octreeKey.LeafSize = this->LeafSize;
   octreeKey.GradientBounds = this->NodesBoundGradients(frame);
   std::copy(setup.Piece, setup.Piece + 6, octreeKey.Piece);
   this->DescribeVolumeBuild(frame, octreeKey.Distribution);
-  if (!(octreeKey == in.BuiltOctree))
+  // A build is collective on several ranks: all build if any must.
+  if (this->AnyRankFailed(frame, !(octreeKey == in.BuiltOctree)))
   {
     vtkNew<vtkTimerLog> timer;
     timer->StartTimer();
@@ -730,6 +731,7 @@ bool vtkOctreeRayCaster::PrepareVolume(Frame& frame)
     in.SlopesComputed = true;
     in.StepsChosen = false;
   }
+  this->ReleaseBuiltInput(frame);
   return true;
 }
 
@@ -1167,8 +1169,11 @@ std::string vtkOctreeRayCaster::CheckPlacementAndStep(vtkImageData* input, Setup
   {
     return "The sample distance is 0: the input spacing is degenerate.";
   }
-  setup.Voxels = setup.Scalars->GetVoidPointer(0);
-  setup.DataType = setup.Scalars->GetDataType();
+  if (setup.Scalars) // else a released piece: its type is kept, its voxels are in the bricks
+  {
+    setup.Voxels = setup.Scalars->GetVoidPointer(0);
+    setup.DataType = setup.Scalars->GetDataType();
+  }
   return std::string();
 }
 
@@ -1543,6 +1548,13 @@ bool vtkOctreeRayCaster::AnyRankFailed(Frame&, bool failedHere)
   return failedHere;
 }
 
+std::string vtkOctreeRayCaster::CheckFrameInput(Frame& frame, vtkInformationVector** inputVector)
+{
+  return this->CheckInput(frame.Input, inputVector, frame.In);
+}
+
+void vtkOctreeRayCaster::ReleaseBuiltInput(Frame&) {}
+
 void vtkOctreeRayCaster::ChoosePiece(const int whole[6], int piece[6])
 {
   std::copy(whole, whole + 6, piece);
@@ -1558,7 +1570,7 @@ bool vtkOctreeRayCaster::BuildVolume(Frame& frame, std::string&)
   Internals& in = *this->Internal;
   const Setup& setup = frame.In;
   bool built = false;
-  switch (setup.Scalars->GetDataType())
+  switch (setup.DataType)
   {
     vtkTemplateMacro(built = BuildOctree(in, static_cast<const VTK_TT*>(setup.Voxels), setup.Dims,
       this->LeafSize, this->NodesBoundGradients(frame)));
@@ -1569,7 +1581,7 @@ bool vtkOctreeRayCaster::BuildVolume(Frame& frame, std::string&)
 void vtkOctreeRayCaster::ComputeLeafSlopes(Frame& frame)
 {
   Internals& in = *this->Internal;
-  switch (frame.In.Scalars->GetDataType())
+  switch (frame.In.DataType)
   {
     vtkTemplateMacro(
       ComputeSlopesOfLeaves(in.Steps, in.Octree, static_cast<const VTK_TT*>(frame.In.Voxels)));
@@ -1583,7 +1595,7 @@ std::string vtkOctreeRayCaster::MarchTasks(Frame& frame, bool& aborted)
   Internals& in = *this->Internal;
   const Setup& setup = frame.In;
   const orc::MinMaxOctree* octree = this->LeafSize > 0 ? &in.Octree : nullptr;
-  switch (setup.Scalars->GetDataType())
+  switch (setup.DataType)
   {
     vtkTemplateMacro(aborted = orc::MarchTasks(this, static_cast<const VTK_TT*>(setup.Voxels), setup.Dims,
       in.Table, octree, frame.Settings, frame.Job, frame.Counters));

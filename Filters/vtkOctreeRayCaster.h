@@ -474,6 +474,8 @@ protected:
   virtual bool AgreeOnInput(Frame& frame, std::string& problem);
   /// Whether any process failed, given whether this one did: every process gets the same answer.
   virtual bool AnyRankFailed(Frame& frame, bool failedHere);
+  /// Check the frame's input and settings (CheckInput); the problem found, or an empty string.
+  virtual std::string CheckFrameInput(Frame& frame, vtkInformationVector** inputVector);
   /// The extent this process asks its input for (an inclusive extent within `whole`): all of it here.
   virtual void ChoosePiece(const int whole[6], int piece[6]);
   /// What the volume's build depends on besides the array, its dimensions, piece and leaf size.
@@ -482,6 +484,9 @@ protected:
   virtual bool BuildVolume(Frame& frame, std::string& problem);
   /// With MaximumError: the octree leaves' slopes (orc::NodeSteps) from the voxels held here.
   virtual void ComputeLeafSlopes(Frame& frame);
+  /// Once the volume is built: let go of the input's voxels if the march no longer reads them.
+  /// Here it reads them: nothing is released.
+  virtual void ReleaseBuiltInput(Frame& frame);
   /// Classify what the build made besides the octree (once the octree is classified).
   virtual void ClassifyVolume(Frame& frame);
   /// March every task of the frame's job (this process's share); the problem, or empty.
@@ -532,14 +537,10 @@ private:
     const std::vector<double>& perRank, vtkFieldData* fieldData);
   /// Check the input and settings; the problem found, or an empty string. The four steps below.
   std::string CheckInput(vtkImageData* input, vtkInformationVector** inputVector, Setup& setup);
-  /// The image size, the ray ends, the property and its unit distance.
-  std::string CheckSettings(Setup& setup);
   /// The array to render (point scalars, one component), and the extents of volume and piece.
   std::string FindScalars(vtkImageData* input, vtkInformationVector** inputVector, Setup& setup);
   /// The finite scalar range (infinities noted), which the table must be able to span.
   static std::string CheckRange(Setup& setup);
-  /// Origin, spacing and direction (CheckGeometry), and the sample distance.
-  std::string CheckPlacementAndStep(vtkImageData* input, Setup& setup);
   /// Point the setup at a copy of its scalars with +inf and -inf set to the range's ends.
   void ClampInfinities(Setup& setup);
   void TabulateTransferFunction(const double range[2], double step, double unitDistance);
@@ -555,6 +556,13 @@ private:
 
 protected:
   vtkSmartPointer<vtkUnsignedCharArray> CompositeOverBackground(vtkFloatArray* rgba);
+  /// The image size, the ray ends, the property and its unit distance.
+  std::string CheckSettings(Setup& setup);
+  /// Origin, spacing and direction (CheckGeometry), and the sample distance (with no scalars, as
+  /// for a released piece, the type and voxels are left as they are).
+  std::string CheckPlacementAndStep(vtkImageData* input, Setup& setup);
+  /// Whether the property's gradient opacity applies (it has one, and it is not disabled).
+  static bool UsesGradientOpacity(vtkVolumeProperty* property);
 };
 
 #endif

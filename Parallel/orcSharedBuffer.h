@@ -198,24 +198,31 @@ inline bool PiecesCoverVolume(const std::vector<int>& pieces, int count, const i
   return true;
 }
 
+/// At most about this many bytes of brick parts go in one message of the exchange (a part that is
+/// larger goes alone): a rank then holds little more than its piece and its bricks while they are built.
+constexpr std::size_t PiecePartsMessageBytes = std::size_t(1) << 20;
+
 /**
- * The parts of the bricks owned by rank `owner` that this rank's piece holds and the owner's piece
- * lacks, in one message: for each, its brick, its box and its voxels.
+ * The next parts of the bricks owned by rank `owner` that this rank's piece holds and the owner's
+ * piece lacks, in one message, starting at brick `next` (which it then moves past them): for each
+ * part, its brick, its box and its voxels. The message's last byte says whether more follow (1) or
+ * not (0).
  */
 template <typename T>
 std::vector<char> PiecePartsFor(const SharedBuffer& in, int owner, const T* voxels, const int piece[6],
-  const int ownerPiece[6])
+  const int ownerPiece[6], int& next)
 {
   std::vector<char> message;
-  for (int b = owner; b < in.Layout.GetNumberOfBricks(); b += in.Store.GetNumberOfRanks())
+  const int bricks = in.Layout.GetNumberOfBricks();
+  for (; next < bricks && message.size() < PiecePartsMessageBytes; next += in.Store.GetNumberOfRanks())
   {
     int box[6], part[6];
-    in.Layout.VoxelBox(b, box);
+    in.Layout.VoxelBox(next, box);
     if (Contains(ownerPiece, box) || !Intersect(piece, box, part))
     {
       continue;
     }
-    const std::int32_t header[7] = { b, part[0], part[1], part[2], part[3], part[4], part[5] };
+    const std::int32_t header[7] = { next, part[0], part[1], part[2], part[3], part[4], part[5] };
     const char* h = reinterpret_cast<const char*>(header);
     message.insert(message.end(), h, h + sizeof(header));
     const std::size_t at = message.size();
@@ -226,13 +233,14 @@ std::vector<char> PiecePartsFor(const SharedBuffer& in, int owner, const T* voxe
     CopyBox(voxels, piece, block.data(), part, part);
     std::memcpy(message.data() + at, block.data(), n * sizeof(T));
   }
-  message.push_back(0); // never empty
+  message.push_back(next < bricks ? 1 : 0);
   return message;
 }
 
-/// Copy the parts a PiecePartsFor message holds into this rank's own bricks (`own`, by brick id).
+/// Copy the parts a PiecePartsFor message holds into this rank's own bricks (`own`, by brick id);
+/// whether more messages follow.
 template <typename T>
-void StorePieceParts(const SharedBuffer& in, const std::vector<char>& message, const std::vector<T*>& own)
+bool StorePieceParts(const SharedBuffer& in, const std::vector<char>& message, const std::vector<T*>& own)
 {
   for (std::size_t at = 0; at + 7 * sizeof(std::int32_t) <= message.size() - 1;)
   {
@@ -250,13 +258,14 @@ void StorePieceParts(const SharedBuffer& in, const std::vector<char>& message, c
     at += n * sizeof(T);
     CopyBox(block.data(), part, own[b], box, part);
   }
+  return message.back() != 0;
 }
 
 /**
  * Collective: fill this rank's own bricks (`own`) with the voxels of the other ranks' pieces that its
  * own piece lacks. The ranks trade in count - 1 rounds around a ring (round s: send to rank + s,
- * receive from rank - s), so that a rank holds one message out and one in at a time, not one for
- * every other rank at once.
+ * receive from rank - s), each round in messages of about PiecePartsMessageBytes, so that a rank
+ * holds one such message out and one in at a time, not all it sends or receives at once.
  */
 template <typename T>
 void ExchangePieceParts(const SharedBuffer& in, vtkMPIController* ranks, const T* voxels,
@@ -269,18 +278,35 @@ void ExchangePieceParts(const SharedBuffer& in, vtkMPIController* ranks, const T
   for (int s = 1; s < count; ++s)
   {
     const int to = (rank + s) % count, from = (rank - s + count) % count;
-    std::vector<char> out = PiecePartsFor(in, to, voxels, pieceOf(rank), pieceOf(to));
-    vtkMPICommunicator::Request send;
-    ranks->NoBlockSend(out.data(), static_cast<int>(out.size()), to, tag, send);
-    int flag = 0, source = -1, size = 0;
-    while (!flag)
+    int next = to; // the first brick `to` owns
+    bool sending = true, receiving = true;
+    while (sending || receiving)
     {
-      comm->Iprobe(from, tag, &flag, &source, static_cast<const char*>(nullptr), &size);
+      // Every message sent is received by the peer's own loop, which runs until the last one.
+      std::vector<char> out;
+      vtkMPICommunicator::Request send;
+      if (sending)
+      {
+        out = PiecePartsFor(in, to, voxels, pieceOf(rank), pieceOf(to), next);
+        sending = out.back() != 0;
+        ranks->NoBlockSend(out.data(), static_cast<int>(out.size()), to, tag, send);
+      }
+      if (receiving)
+      {
+        int flag = 0, source = -1, size = 0;
+        while (!flag)
+        {
+          comm->Iprobe(from, tag, &flag, &source, static_cast<const char*>(nullptr), &size);
+        }
+        std::vector<char> message(static_cast<std::size_t>(size));
+        ranks->Receive(message.data(), size, from, tag);
+        receiving = StorePieceParts(in, message, own);
+      }
+      if (!out.empty())
+      {
+        send.Wait();
+      }
     }
-    std::vector<char> message(static_cast<std::size_t>(size));
-    ranks->Receive(message.data(), size, from, tag);
-    StorePieceParts(in, message, own);
-    send.Wait();
   }
 }
 

@@ -10,12 +10,17 @@
 
 #include "vtkCommunicator.h"
 #include "vtkDataArray.h"
+#include "vtkDemandDrivenPipeline.h"
 #include "vtkDoubleArray.h"
 #include "vtkExtentTranslator.h"
 #include "vtkFieldData.h"
+#include "vtkImageData.h"
+#include "vtkInformation.h"
+#include "vtkInformationVector.h"
 #include "vtkMPIController.h"
 #include "vtkMultiProcessController.h"
 #include "vtkObjectFactory.h"
+#include "vtkStreamingDemandDrivenPipeline.h"
 #include "vtkVolumeProperty.h"
 
 #include <algorithm>
@@ -156,9 +161,26 @@ void AccumulateBrickSlopes(
 
 } // namespace
 
+/**
+ * A piece of the input let go of once the bricks were built from it (ReleaseBuiltInput): what the
+ * frames after need of it, and what it was read from, so that they ask for it again only when the
+ * bricks would change.
+ */
+struct vtkPOctreeRayCaster::ReleasedPiece
+{
+  bool Valid = false;
+  Setup In; // as checked, extruded and agreed on; no scalars
+  vtkSmartPointer<vtkImageData> Placement; // the input's extent, origin, spacing and direction; no data
+  int WholeExtent[6] = { 0, -1, 0, -1, 0, -1 }; // the input's, as its producer gave it
+  vtkMTimeType UpstreamTime = 0;                 // the producer's pipeline MTime then
+  int LeafSize = 0;
+  std::vector<double> Bricks; // DescribeBricks() then
+};
+
 /// What the ranks keep between renders, and this render's statistics.
 struct vtkPOctreeRayCaster::RankInternals
 {
+  ReleasedPiece Released;
   vtkSmartPointer<vtkMultiProcessController> Ranks; // private, split from RanksOf
   vtkMultiProcessController* RanksOf = nullptr;
   vtkMPIController* Current = nullptr; // this render's ranks; null: one process
@@ -216,6 +238,7 @@ vtkMPIController* vtkPOctreeRayCaster::RankController()
       this->Controller->PartitionController(0, this->Controller->GetLocalProcessId()));
     r.RanksOf = this->Controller;
     this->Internal->BuiltOctree = OctreeKey();
+    r.Released.Valid = false;
   }
   return vtkMPIController::SafeDownCast(r.Ranks);
 }
@@ -260,6 +283,97 @@ bool vtkPOctreeRayCaster::AnyRankFailed(Frame& frame, bool failedHere)
   return anyFailed != 0;
 }
 
+//------------------------------------------------------------------------------
+// Releasing the piece: once the bricks are built, they hold all of the volume that the ranks read.
+namespace
+{
+/// The pipeline MTime of the producer of `caster`'s volume (0 without one).
+vtkMTimeType UpstreamTime(vtkAlgorithm* caster)
+{
+  auto* producer = vtkDemandDrivenPipeline::SafeDownCast(caster->GetInputExecutive(0, 0));
+  return producer ? producer->GetPipelineMTime() : 0;
+}
+} // namespace
+
+int vtkPOctreeRayCaster::RequestUpdateExtent(
+  vtkInformation* request, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  this->Superclass::RequestUpdateExtent(request, inputVector, outputVector);
+  vtkInformation* inInfo = inputVector[0]->GetInformationObject(0);
+  if (this->BricksStandForThePiece(inInfo))
+  {
+    // The reader then makes no voxels (and, its data released, holds none): the bricks are current.
+    const int nothing[6] = { 0, -1, 0, -1, 0, -1 };
+    inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT(), nothing, 6);
+  }
+  return 1;
+}
+
+bool vtkPOctreeRayCaster::BricksStandForThePiece(vtkInformation* inInfo)
+{
+  // What a new build would be built from and with is what the kept one was.
+  const ReleasedPiece& released = this->Ranks->Released;
+  if (!released.Valid || this->GetNumberOfRanks() < 2 || !this->VolumeProperty ||
+    !inInfo->Get(vtkDemandDrivenPipeline::RELEASE_DATA()))
+  {
+    return false;
+  }
+  int whole[6];
+  inInfo->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), whole);
+  return std::equal(whole, whole + 6, released.WholeExtent) &&
+    UpstreamTime(this) == released.UpstreamTime && this->LeafSize == released.LeafSize &&
+    this->DescribeBricks() == released.Bricks;
+}
+
+std::string vtkPOctreeRayCaster::CheckFrameInput(Frame& frame, vtkInformationVector** inputVector)
+{
+  const ReleasedPiece& released = this->Ranks->Released;
+  if (!frame.SeveralRanks || !released.Valid || !frame.Input || frame.Input->GetNumberOfPoints() > 0)
+  {
+    return this->Superclass::CheckFrameInput(frame, inputVector);
+  }
+  // The empty extent asked for (RequestUpdateExtent): the bricks stand for the piece. The settings
+  // are checked as always; the volume is what it was.
+  frame.In = released.In;
+  frame.Input = released.Placement;
+  std::string problem = this->CheckSettings(frame.In);
+  return problem.empty() ? this->CheckPlacementAndStep(frame.Input, frame.In) : problem;
+}
+
+void vtkPOctreeRayCaster::ReleaseBuiltInput(Frame& frame)
+{
+  // Only when the producer lets its data go (its ReleaseDataFlag): the user says nothing else reads it.
+  vtkInformation* inInfo = this->GetInputInformation(0, 0);
+  if (!frame.SeveralRanks || !frame.In.Voxels || !inInfo->Get(vtkDemandDrivenPipeline::RELEASE_DATA()))
+  {
+    return;
+  }
+  ReleasedPiece& released = this->Ranks->Released;
+  released.In = frame.In;
+  released.In.Scalars = nullptr;
+  released.In.Voxels = nullptr;
+  released.In.HasInfinities = false; // the bricks hold them clamped
+  released.Placement = vtkSmartPointer<vtkImageData>::New();
+  released.Placement->CopyStructure(frame.Input);
+  inInfo->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), released.WholeExtent);
+  released.UpstreamTime = UpstreamTime(this);
+  released.LeafSize = this->LeafSize;
+  released.Bricks = this->DescribeBricks();
+  released.Valid = true;
+  // The piece, and the copies made of it (extruded thin axes, clamped infinities).
+  this->GetInputDataObject(0, 0)->ReleaseData();
+  Internals& in = *this->Internal;
+  in.Extruded = nullptr;
+  in.ExtrudedFrom = nullptr;
+  in.Clamped = nullptr;
+  in.ClampedFrom = nullptr;
+  // The built volume is now keyed as built from no array: so are the frames that follow.
+  in.BuiltOctree.Array = nullptr;
+  in.BuiltOctree.ArrayTime = 0;
+  frame.In = released.In;
+  frame.Input = released.Placement;
+}
+
 void vtkPOctreeRayCaster::ChoosePiece(const int whole[6], int piece[6])
 {
   // Each rank reads one piece (the extent translator's split); the bricks are built from the pieces.
@@ -267,14 +381,19 @@ void vtkPOctreeRayCaster::ChoosePiece(const int whole[6], int piece[6])
   ComputePieceExtent(ranks > 1 ? this->Controller->GetLocalProcessId() : 0, ranks, whole, piece);
 }
 
-namespace
+int vtkPOctreeRayCaster::BrickApron()
 {
-/// The bricks' extra apron: 1 when shaded or with gradient opacity (gradients reach past a cell).
-int ApronFor(const vtkOctreeRayCaster::Frame& frame, vtkVolumeProperty* property)
-{
-  return (property->GetShade(0) || frame.GradientOpacity) && frame.Composite ? 1 : 0;
+  // 1 when shaded or with gradient opacity (gradients reach past a cell), as the frame decides.
+  vtkVolumeProperty* property = this->VolumeProperty;
+  const bool composite = this->BlendMode == COMPOSITE_BLEND;
+  return composite && (property->GetShade(0) || UsesGradientOpacity(property)) ? 1 : 0;
 }
-} // namespace
+
+std::vector<double> vtkPOctreeRayCaster::DescribeBricks()
+{
+  return { static_cast<double>(this->BrickSize), static_cast<double>(this->BrickApron()),
+    this->CacheFraction, this->HostSharing ? 1.0 : 0.0 };
+}
 
 void vtkPOctreeRayCaster::DescribeVolumeBuild(const Frame& frame, std::vector<double>& key)
 {
@@ -283,8 +402,7 @@ void vtkPOctreeRayCaster::DescribeVolumeBuild(const Frame& frame, std::vector<do
     this->Superclass::DescribeVolumeBuild(frame, key);
     return;
   }
-  key = { static_cast<double>(this->BrickSize), static_cast<double>(ApronFor(frame, this->VolumeProperty)),
-    this->CacheFraction, this->HostSharing ? 1.0 : 0.0 };
+  key = this->DescribeBricks();
 }
 
 bool vtkPOctreeRayCaster::BuildVolume(Frame& frame, std::string& problem)
@@ -293,11 +411,20 @@ bool vtkPOctreeRayCaster::BuildVolume(Frame& frame, std::string& problem)
   {
     return this->Superclass::BuildVolume(frame, problem);
   }
-  // The bricks of the shared buffer, each rank's leaves from its own bricks, combined.
+  // The bricks of the shared buffer, each rank's leaves from its own bricks, combined. Every rank
+  // needs its piece for that: one that released it (ReleaseBuiltInput) asks for it again next time.
+  ReleasedPiece& released = this->Ranks->Released;
+  released.Valid = false;
+  if (this->AnyRankFailed(frame, !frame.In.Voxels))
+  {
+    problem = "The bricks must be built again, but a rank had released its piece of the input (a "
+              "setting or the input differs between ranks); render again.";
+    return false;
+  }
   const Setup& setup = frame.In;
-  const int apron = ApronFor(frame, this->VolumeProperty);
+  const int apron = this->BrickApron();
   bool built = false;
-  switch (setup.Scalars->GetDataType())
+  switch (setup.DataType)
   {
     vtkTemplateMacro(built = orc::BuildSharedBuffer(this->Ranks->Buffer, this->Internal->Octree,
       this->Ranks->Current, static_cast<const VTK_TT*>(setup.Voxels), setup.Piece, setup.Dims, this->LeafSize,
@@ -314,7 +441,7 @@ void vtkPOctreeRayCaster::ComputeLeafSlopes(Frame& frame)
     return;
   }
   Internals& in = *this->Internal;
-  switch (frame.In.Scalars->GetDataType())
+  switch (frame.In.DataType)
   {
     vtkTemplateMacro(
       AccumulateBrickSlopes(in.Steps, in.Octree, this->Ranks->Buffer, static_cast<VTK_TT*>(nullptr)));
@@ -358,7 +485,7 @@ std::string vtkPOctreeRayCaster::MarchTasks(Frame& frame, bool& aborted)
   const orc::TaskDirection direction =
     this->RankFrames++ % 2 == 0 ? orc::TaskDirection::Forward : orc::TaskDirection::Backward;
   std::string problem;
-  switch (frame.In.Scalars->GetDataType())
+  switch (frame.In.DataType)
   {
     vtkTemplateMacro(problem = orc::RunRankLoop<VTK_TT>(this, this->Ranks->Current, this->Ranks->Buffer,
       in.Table, octree, frame.In.Dims, frame.Settings, frame.Job, frame.Counters,

@@ -137,12 +137,16 @@ protected:
   vtkPOctreeRayCaster();
   ~vtkPOctreeRayCaster() override;
 
+  int RequestUpdateExtent(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+
   bool PrepareRanks(Frame& frame) override;
   bool AgreeOnInput(Frame& frame, std::string& problem) override;
   bool AnyRankFailed(Frame& frame, bool failedHere) override;
+  std::string CheckFrameInput(Frame& frame, vtkInformationVector** inputVector) override;
   void ChoosePiece(const int whole[6], int piece[6]) override;
   void DescribeVolumeBuild(const Frame& frame, std::vector<double>& key) override;
   bool BuildVolume(Frame& frame, std::string& problem) override;
+  void ReleaseBuiltInput(Frame& frame) override;
   void ComputeLeafSlopes(Frame& frame) override;
   void ClassifyVolume(Frame& frame) override;
   std::string MarchTasks(Frame& frame, bool& aborted) override;
@@ -165,9 +169,16 @@ private:
 
   /// The private controller of the ranks (split collectively once), or null for one process.
   vtkMPIController* RankController();
+  /// The bricks' apron (1 with shading or gradient opacity) and what else their build depends on.
+  int BrickApron();
+  std::vector<double> DescribeBricks();
+  /// Whether the bricks were built from a piece since released, and would be built the same now:
+  /// then the input is asked for no voxels.
+  bool BricksStandForThePiece(vtkInformation* inputInformation);
   /// Without FloatOutput: the lit pixels as bytes over the background; the bytes this rank sent.
   double GatherLitPixelBytes(Frame& frame, bool holdsImage);
 
+  struct ReleasedPiece; // what is kept of a piece released after the bricks were built from it
   struct RankInternals; // the private controller, the shared buffer, this render's rank statistics
   std::unique_ptr<RankInternals> Ranks;
 };

@@ -120,7 +120,7 @@ add_executable(OctreeRayCastDistributedTests Cxx/TestDistributed.cxx)
 target_link_libraries(OctreeRayCastDistributedTests PRIVATE
   OctreeRayCast::Parallel OctreeRayCast::Filters
   VTK::CommonCore VTK::CommonDataModel VTK::CommonMath VTK::FiltersCore VTK::FiltersSources
-  VTK::RenderingCore VTK::IOXML VTK::ParallelMPI GTest::gtest)
+  VTK::ImagingCore VTK::RenderingCore VTK::IOXML VTK::ParallelMPI GTest::gtest)
 target_compile_definitions(OctreeRayCastDistributedTests PRIVATE
   ORC_DEFAULT_DATA_DIR="${OCTREERAYCAST_DATA_DIR}")
 vtk_module_autoinit(TARGETS OctreeRayCastDistributedTests MODULES VTK::RenderingCore)

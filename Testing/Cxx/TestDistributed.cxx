@@ -8,10 +8,13 @@
 #include "vtkCallbackCommand.h"
 #include "vtkCommand.h"
 #include "vtkCubeSource.h"
+#include "vtkImageShiftScale.h"
+#include "vtkInformation.h"
 #include "vtkMPIController.h"
 #include "vtkMath.h"
 #include "vtkPOctreeRayCaster.h"
 #include "vtkSphereSource.h"
+#include "vtkStreamingDemandDrivenPipeline.h"
 #include "vtkXMLImageDataWriter.h"
 
 #include <gtest/gtest.h>
@@ -215,6 +218,93 @@ TEST(Distributed, EachRankReadsOnlyItsPieceOfTheVolume)
       EXPECT_EQ(piece->GetNumberOfPoints(), whole->GetNumberOfPoints());
     }
   }
+}
+
+TEST(Distributed, AReleasedPieceIsReadAgainOnlyWhenTheBricksMustChange)
+{
+  // With the reader's ReleaseDataFlag on (as orc-render sets it), each rank lets its piece go once
+  // its bricks are built, and asks for no voxels while they stay current; a change upstream, or to
+  // what the bricks hold, reads the piece again. Every frame is the serial one, bit for bit.
+  const std::string path = orctest::DataDirectory() + "/cthead.vti";
+  vtkSmartPointer<vtkImageData> head = orctest::ReadDataset("cthead");
+  ASSERT_TRUE(head);
+  vtkSmartPointer<vtkVolumeProperty> property = orctest::CTBoneProperty();
+  vtkNew<vtkXMLImageDataReader> reader;
+  reader->SetFileName(path.c_str());
+  vtkNew<vtkImageShiftScale> scale; // a filter upstream, to change the volume with
+  scale->SetInputConnection(reader->GetOutputPort());
+  scale->SetScale(1.0);
+  scale->ReleaseDataFlagOn();
+  vtkNew<vtkImageShiftScale> serialScale;
+  serialScale->SetInputData(head);
+  serialScale->SetScale(1.0);
+  const bool several = NumberOfRanks() > 1;
+  auto piecePoints = [&]() { return scale->GetOutput()->GetNumberOfPoints(); };
+  Render pieces = RenderWith(nullptr, property, false, [&](vtkPOctreeRayCaster* c) {
+    c->SetInputConnection(scale->GetOutputPort());
+    c->SetBrickSize(16);
+  });
+  vtkPOctreeRayCaster* caster = pieces.Caster;
+  // While it marches, the caster holds no piece: released right after the bricks were built.
+  vtkIdType heldWhileMarching = -1;
+  vtkNew<vtkCallbackCommand> duringMarch;
+  duringMarch->SetClientData(&heldWhileMarching);
+  duringMarch->SetCallback([](vtkObject* c, unsigned long, void* held, void*) {
+    vtkAlgorithm* algorithm = vtkAlgorithm::SafeDownCast(c);
+    if (algorithm->GetProgress() == 0.0)
+    {
+      return; // the executive's, before RequestData
+    }
+    auto* input = vtkImageData::SafeDownCast(algorithm->GetInputDataObject(0, 0));
+    *static_cast<vtkIdType*>(held) = std::max(*static_cast<vtkIdType*>(held), input->GetNumberOfPoints());
+  });
+  caster->AddObserver(vtkCommand::ProgressEvent, duringMarch);
+  auto expectSerial = [&](const char* what, bool built) {
+    SCOPED_TRACE(testing::Message() << "ranks " << NumberOfRanks() << ": " << what);
+    serialScale->Update();
+    const Render serial = RenderWith(serialScale->GetOutput(), property, true,
+      [&](vtkPOctreeRayCaster* c) { c->SetCamera(caster->GetCamera()); });
+    orctest::ExpectBitIdentical(serial.RGBA, pieces.RGBA);
+    EXPECT_EQ(orctest::Statistic(caster, "OctreeBuildSeconds") > 0.0, built);
+    EXPECT_EQ(piecePoints(), 0) << "the piece is held after the render";
+    if (several)
+    {
+      EXPECT_EQ(heldWhileMarching, 0) << "the piece was held while marching";
+    }
+    heldWhileMarching = -1;
+  };
+  vtkNew<vtkCamera> camera;
+  camera->DeepCopy(caster->GetLastCamera());
+  caster->SetCamera(camera);
+  scale->Modified(); // the first frame again, now observed
+  pieces.RGBA = orctest::RenderRGBA(caster);
+  expectSerial("first frame", true);
+
+  // A new view and transfer function: the bricks stand for the piece, which is not read.
+  camera->Azimuth(40);
+  camera->OrthogonalizeViewUp();
+  property->GetScalarOpacity()->AddPoint(300, 0.05);
+  pieces.RGBA = orctest::RenderRGBA(caster);
+  expectSerial("a new view and transfer function", !several);
+  if (several)
+  {
+    int extent[6];
+    scale->GetOutputInformation(0)->Get(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT(), extent);
+    EXPECT_TRUE(extent[0] > extent[1] && extent[2] > extent[3] && extent[4] > extent[5])
+      << "the caster asked for voxels although its bricks were current";
+  }
+
+  // Shading needs bricks with an apron: the piece is read again, and released again.
+  property->ShadeOn();
+  pieces.RGBA = orctest::RenderRGBA(caster);
+  expectSerial("shaded", true);
+
+  // A change upstream (the volume scaled): read again, and the bricks hold the new voxels.
+  scale->SetScale(0.5);
+  serialScale->SetScale(0.5);
+  pieces.RGBA = orctest::RenderRGBA(caster);
+  expectSerial("the volume changed upstream", true);
+  property->ShadeOff();
 }
 
 TEST(Distributed, InfinitiesInOneRanksPieceClampToTheRangeAllRanksAgreeOn)
