@@ -9,7 +9,7 @@ void MinMaxOctree::Initialize(const int pointDims[3], int leafSize)
 {
   this->LeafSize = leafSize;
   this->Levels.clear();
-  this->Blocks = Level();
+  this->Blocks = BlockGrid();
   int dims[3];
   for (int axis = 0; axis < 3; ++axis)
   {
@@ -47,7 +47,7 @@ void MinMaxOctree::Initialize(const int pointDims[3], int leafSize)
 
 void MinMaxOctree::InitializeOccupancy()
 {
-  Level& blocks = this->Blocks;
+  BlockGrid& blocks = this->Blocks;
   for (int axis = 0; axis < 3; ++axis)
   {
     blocks.Dims[axis] = (this->PointDims[axis] - 1 + BlockSize - 1) / BlockSize;
@@ -60,7 +60,8 @@ void MinMaxOctree::InitializeOccupancy()
   ResetRanges(blocks, 0, blocks.Dims[2]);
 }
 
-void MinMaxOctree::Coarsen(const Level& fine, Level& coarse, int factor, int zBegin, int zEnd)
+template <typename V>
+void MinMaxOctree::Coarsen(const RangedGrid<V>& fine, Level& coarse, int factor, int zBegin, int zEnd)
 {
   // Gradient bounds go up with the ranges where both levels have them (leaves made from blocks
   // take theirs from the blocks' too).
@@ -79,8 +80,8 @@ void MinMaxOctree::Coarsen(const Level& fine, Level& coarse, int factor, int zBe
             for (int x = a * factor; x < std::min((a + 1) * factor, fine.Dims[0]); ++x)
             {
               const size_t i = fine.Index(x, y, z);
-              lo = std::min(lo, fine.Min[i]);
-              hi = std::max(hi, fine.Max[i]);
+              lo = std::min(lo, static_cast<double>(fine.Min[i]));
+              hi = std::max(hi, static_cast<double>(fine.Max[i]));
               steepest = gradients ? std::max(steepest, fine.GradientMax[i]) : steepest;
               gentlest = gradients ? std::min(gentlest, fine.GradientMin[i]) : gentlest;
             }
@@ -109,15 +110,6 @@ void MinMaxOctree::ResetLeaves(int leafZBegin, int leafZEnd)
   ResetRanges(this->Levels[0], leafZBegin, leafZEnd);
 }
 
-void MinMaxOctree::ResetRanges(Level& level, int zBegin, int zEnd)
-{
-  const size_t layer = static_cast<size_t>(level.Dims[0]) * level.Dims[1];
-  std::fill(level.Min.begin() + zBegin * layer, level.Min.begin() + zEnd * layer,
-    std::numeric_limits<double>::infinity());
-  std::fill(level.Max.begin() + zBegin * layer, level.Max.begin() + zEnd * layer,
-    -std::numeric_limits<double>::infinity());
-}
-
 void MinMaxOctree::ComputeUpperLevels()
 {
   for (size_t l = 1; l < this->Levels.size(); ++l)
@@ -128,7 +120,7 @@ void MinMaxOctree::ComputeUpperLevels()
 
 void MinMaxOctree::PrepareGradientBounds()
 {
-  const auto prepare = [](Level& level) {
+  const auto prepare = [](NodeGrid& level) {
     level.GradientMin.assign(level.State.size(), 0.0);
     level.GradientMax.assign(level.State.size(), 0.0);
   };
@@ -139,7 +131,8 @@ void MinMaxOctree::PrepareGradientBounds()
   }
 }
 
-void MinMaxOctree::ClassifyLevel(Level& level, const TransferFunctionTable& table,
+template <typename V>
+void MinMaxOctree::ClassifyLevel(RangedGrid<V>& level, const TransferFunctionTable& table,
   const GradientOpacityTable* gradient, const double gradientStretch[2])
 {
   const bool bounded = gradient && !level.GradientMax.empty();

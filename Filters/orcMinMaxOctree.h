@@ -43,6 +43,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <type_traits>
 #include <vector>
 
 namespace orc
@@ -51,11 +52,11 @@ namespace orc
 class OCTREERAYCASTFILTERS_EXPORT MinMaxOctree
 {
 public:
-  struct Level
+  /// Nodes on a grid: their states, and their gradient bounds if ComputeGradientBounds ran.
+  struct NodeGrid
   {
     int Dims[3];  // nodes along each axis
     int Span;     // cells along each edge of a node: K 2^l
-    std::vector<double> Min, Max;
     std::vector<double> GradientMin, GradientMax; // index space, if ComputeGradientBounds ran
     std::vector<NodeState> State;
     size_t Index(int a, int b, int c) const
@@ -63,6 +64,21 @@ public:
       return (static_cast<size_t>(c) * this->Dims[1] + b) * this->Dims[0] + a;
     }
   };
+  /// Nodes on a grid with their value ranges (min > max: no value but NaN), held as V.
+  template <typename V>
+  struct RangedGrid : NodeGrid
+  {
+    std::vector<V> Min, Max;
+  };
+  /// A level of the tree: ranges as doubles, exact for every scalar type but 64-bit integers.
+  using Level = RangedGrid<double>;
+  /**
+   * The occupancy blocks: ranges as floats, rounded outwards (exact for every type of at most 16
+   * bits), which halves the largest part of the tree's memory. The leaves made from the blocks
+   * (ComputeLeavesFromOccupancy) take the rounded ranges; a wider range only classifies a node less
+   * often as transparent or opaque.
+   */
+  using BlockGrid = RangedGrid<float>;
 
   /// Cells along each edge of an occupancy block (a power of two: a cell's block is a shift).
   static constexpr int BlockShift = 2;
@@ -89,12 +105,12 @@ public:
   /// Widen the blocks' ranges by the voxels of a box, as AccumulateLeaves does for the leaves.
   template <typename T>
   void AccumulateOccupancy(const T* voxels, const int box[6], int blockZBegin, int blockZEnd);
-  std::vector<double>& GetBlockMinima() { return this->Blocks.Min; }
-  std::vector<double>& GetBlockMaxima() { return this->Blocks.Max; }
+  std::vector<float>& GetBlockMinima() { return this->Blocks.Min; }
+  std::vector<float>& GetBlockMaxima() { return this->Blocks.Max; }
   /// True once InitializeOccupancy() was called: the blocks exist (and are classified with the tree).
   bool HasOccupancy() const { return !this->Blocks.State.empty(); }
   /// The occupancy blocks, as a level: block (a, b, c) covers cells [4a, 4a + 4) along x, and so on.
-  const Level& GetOccupancy() const { return this->Blocks; }
+  const BlockGrid& GetOccupancy() const { return this->Blocks; }
 
   /// The leaf that holds cell i along an axis: a table, so a ray needs no division.
   const int* GetLeafOfCell(int axis) const { return this->LeafOfCell[axis].data(); }
@@ -208,19 +224,22 @@ public:
 private:
   /// Fill TransparentLeaps from the leaves' states (Classify's last step).
   void ComputeTransparentLeaps();
-  static void ClassifyLevel(Level& level, const TransferFunctionTable& table,
+  template <typename V>
+  static void ClassifyLevel(RangedGrid<V>& level, const TransferFunctionTable& table,
     const GradientOpacityTable* gradient, const double gradientStretch[2]);
-  static void ResetRanges(Level& level, int zBegin, int zEnd);
+  template <typename V>
+  static void ResetRanges(RangedGrid<V>& level, int zBegin, int zEnd);
   /// Range the nodes of `coarse` with z index in [zBegin, zEnd), each over its factor^3 nodes of `fine`.
-  static void Coarsen(const Level& fine, Level& coarse, int factor, int zBegin, int zEnd);
-  template <typename T>
-  static void AccumulateRanges(Level& nodes, const int pointDims[3], const T* voxels,
+  template <typename V>
+  static void Coarsen(const RangedGrid<V>& fine, Level& coarse, int factor, int zBegin, int zEnd);
+  template <typename T, typename V>
+  static void AccumulateRanges(RangedGrid<V>& nodes, const int pointDims[3], const T* voxels,
     const int box[6], int zBegin, int zEnd);
 
   int PointDims[3] = { 0, 0, 0 };
   int LeafSize = 0;
   std::vector<Level> Levels;
-  Level Blocks; // the finer occupancy below the leaves (empty until InitializeOccupancy)
+  BlockGrid Blocks; // the finer occupancy below the leaves (empty until InitializeOccupancy)
   std::vector<std::uint8_t> LeafReach;
   std::vector<std::uint8_t> TransparentLeaps; // 8 octants, each a grid of leaves
   int VisibleLo[3] = { 0, 0, 0 }, VisibleHi[3] = { 0, 0, 0 };
@@ -230,7 +249,7 @@ private:
 template <typename T>
 void MinMaxOctree::ComputeGradientBounds(const T* voxels, bool blocks, int zBegin, int zEnd)
 {
-  Level& nodes = blocks ? this->Blocks : this->Levels[0];
+  NodeGrid& nodes = blocks ? static_cast<NodeGrid&>(this->Blocks) : this->Levels[0];
   const int* n = this->PointDims;
   const std::ptrdiff_t stride[3] = { 1, n[0], static_cast<std::ptrdiff_t>(n[0]) * n[1] };
   // A voxel's difference along an axis: central inside, one-sided at the faces, as the gradient's.
@@ -309,8 +328,44 @@ void MinMaxOctree::ComputeOccupancy(const T* voxels, int blockZBegin, int blockZ
   this->AccumulateOccupancy(voxels, whole, blockZBegin, blockZEnd);
 }
 
-template <typename T>
-void MinMaxOctree::AccumulateRanges(Level& nodes, const int pointDims[3], const T* voxels,
+/// The largest V at most `d`, and the smallest at least `d`: a range held as V still holds its values.
+template <typename V>
+V RoundDown(double d)
+{
+  if constexpr (std::is_same<V, double>::value)
+  {
+    return d;
+  }
+  else
+  {
+    const V lowest = std::numeric_limits<V>::lowest(), highest = std::numeric_limits<V>::max();
+    if (std::isinf(d) || (d >= lowest && d <= highest))
+    {
+      const V v = static_cast<V>(d);
+      return v > d ? std::nextafter(v, -std::numeric_limits<V>::infinity()) : v;
+    }
+    return d > highest ? highest : -std::numeric_limits<V>::infinity();
+  }
+}
+
+template <typename V>
+V RoundUp(double d)
+{
+  return -RoundDown<V>(-d);
+}
+
+template <typename V>
+void MinMaxOctree::ResetRanges(RangedGrid<V>& level, int zBegin, int zEnd)
+{
+  const size_t layer = static_cast<size_t>(level.Dims[0]) * level.Dims[1];
+  std::fill(level.Min.begin() + zBegin * layer, level.Min.begin() + zEnd * layer,
+    std::numeric_limits<V>::infinity());
+  std::fill(level.Max.begin() + zBegin * layer, level.Max.begin() + zEnd * layer,
+    -std::numeric_limits<V>::infinity());
+}
+
+template <typename T, typename V>
+void MinMaxOctree::AccumulateRanges(RangedGrid<V>& nodes, const int pointDims[3], const T* voxels,
   const int box[6], int zBegin, int zEnd)
 {
   const int K = nodes.Span;
@@ -349,8 +404,8 @@ void MinMaxOctree::AccumulateRanges(Level& nodes, const int pointDims[3], const 
             }
           }
         }
-        nodes.Min[i] = lo;
-        nodes.Max[i] = hi;
+        nodes.Min[i] = RoundDown<V>(lo);
+        nodes.Max[i] = RoundUp<V>(hi);
       }
     }
   }

@@ -82,7 +82,7 @@ namespace
 {
 
 /// How many nodes of a level are not transparent.
-std::int64_t CountSeen(const MinMaxOctree::Level& level)
+std::int64_t CountSeen(const MinMaxOctree::NodeGrid& level)
 {
   return std::count_if(level.State.begin(), level.State.end(),
     [](NodeState s) { return s != NodeState::Transparent; });
@@ -177,7 +177,9 @@ void PixelEntryBounds::ChooseLevel(const MinMaxOctree& octree)
 
 bool PixelEntryBounds::ProjectBoxes(const RayCamera& camera, const MinMaxOctree& octree)
 {
-  const MinMaxOctree::Level& level = this->Level < 0 ? octree.GetOccupancy() : octree.GetLevel(this->Level);
+  const MinMaxOctree::NodeGrid& level = this->Level < 0
+    ? static_cast<const MinMaxOctree::NodeGrid&>(octree.GetOccupancy())
+    : octree.GetLevel(this->Level);
   const auto seen = [&](int a, int b, int c) {
     return level.State[level.Index(a, b, c)] != NodeState::Transparent;
   };

@@ -300,7 +300,7 @@ public:
       this->VolumeMax = root.Max[0];
       if (octree->HasOccupancy())
       {
-        const MinMaxOctree::Level& blocks = octree->GetOccupancy();
+        const MinMaxOctree::NodeGrid& blocks = octree->GetOccupancy();
         this->BlockState = blocks.State.data();
         std::copy(blocks.Dims, blocks.Dims + 3, this->BlockDims);
       }
@@ -1196,7 +1196,7 @@ private:
    */
   bool FindUnchangingNode(const int cell[3], double extreme, bool maximum, NodeBox& box) const
   {
-    const auto unchanging = [&](const MinMaxOctree::Level& level, const int node[3]) {
+    const auto unchanging = [&](const auto& level, const int node[3]) {
       const std::size_t i = level.Index(node[0], node[1], node[2]);
       return level.Min[i] > level.Max[i] || (maximum ? level.Max[i] <= extreme : level.Min[i] >= extreme);
     };

@@ -311,10 +311,11 @@ void ExchangePieceParts(const SharedBuffer& in, vtkMPIController* ranks, const T
 }
 
 /// Combine `values` over the ranks by `operation`, in place, a slice at a time (no second copy).
-inline void AllReduceInSlices(vtkMPIController* ranks, std::vector<double>& values, int operation)
+template <typename V>
+void AllReduceInSlices(vtkMPIController* ranks, std::vector<V>& values, int operation)
 {
   constexpr std::size_t Slice = 1 << 16;
-  std::vector<double> mine;
+  std::vector<V> mine;
   for (std::size_t at = 0; at < values.size(); at += Slice)
   {
     const std::size_t n = std::min(Slice, values.size() - at);
@@ -406,6 +407,9 @@ bool BuildSharedBuffer(SharedBuffer& in, MinMaxOctree& octree, vtkMPIController*
     octree.ResetLeaves(0, octree.GetLevel(0).Dims[2]);
     octree.InitializeOccupancy();
   }
+  // Leaves of whole blocks are ranged from the combined blocks, as vtkOctreeRayCaster's are on one
+  // process: the same (rounded) ranges, so the same states and steps.
+  const bool leavesFromBlocks = leafSize > 0 && leafSize % MinMaxOctree::BlockSize == 0;
   std::vector<double> lo(bricks, std::numeric_limits<double>::infinity()),
     hi(bricks, -std::numeric_limits<double>::infinity());
   for (int b = rank; b < bricks; b += count)
@@ -421,7 +425,10 @@ bool BuildSharedBuffer(SharedBuffer& in, MinMaxOctree& octree, vtkMPIController*
     }
     if (leafSize > 0)
     {
-      octree.AccumulateLeaves(own[b], box, 0, octree.GetLevel(0).Dims[2]);
+      if (!leavesFromBlocks)
+      {
+        octree.AccumulateLeaves(own[b], box, 0, octree.GetLevel(0).Dims[2]);
+      }
       octree.AccumulateOccupancy(own[b], box, 0, octree.GetOccupancy().Dims[2]);
     }
     if (!in.Host)
@@ -439,10 +446,17 @@ bool BuildSharedBuffer(SharedBuffer& in, MinMaxOctree& octree, vtkMPIController*
   ranks->AllReduce(hi.data(), in.BrickMax.data(), bricks, vtkCommunicator::MAX_OP);
   if (leafSize > 0)
   {
-    detail::AllReduceInSlices(ranks, octree.GetLeafMinima(), vtkCommunicator::MIN_OP);
-    detail::AllReduceInSlices(ranks, octree.GetLeafMaxima(), vtkCommunicator::MAX_OP);
     detail::AllReduceInSlices(ranks, octree.GetBlockMinima(), vtkCommunicator::MIN_OP);
     detail::AllReduceInSlices(ranks, octree.GetBlockMaxima(), vtkCommunicator::MAX_OP);
+    if (leavesFromBlocks)
+    {
+      octree.ComputeLeavesFromOccupancy(0, octree.GetLevel(0).Dims[2]);
+    }
+    else
+    {
+      detail::AllReduceInSlices(ranks, octree.GetLeafMinima(), vtkCommunicator::MIN_OP);
+      detail::AllReduceInSlices(ranks, octree.GetLeafMaxima(), vtkCommunicator::MAX_OP);
+    }
     octree.ComputeUpperLevels();
   }
   return true;

@@ -19,6 +19,14 @@
  * With HostSharing, the ranks of one host keep their bricks in one MPI shared-memory window and fetch
  * only bricks owned on other hosts.
  *
+ * Releasing the piece: when the input's producer has its ReleaseDataFlag on (orc-render sets it on
+ * its reader under several ranks), each rank lets its piece go as soon as its bricks are built,
+ * before the march, so that it never holds the piece beside the cache. In the frames that follow it
+ * asks the input for an empty extent (the reader then reads nothing) for as long as the bricks would
+ * be built the same: the same pipeline MTime upstream, whole extent, LeafSize, BrickSize, apron
+ * (shading or gradient opacity), CacheFraction and HostSharing. A change to any of them reads the
+ * piece again and rebuilds the bricks.
+ *
  * With one process (no controller, or one of a single process) it is vtkOctreeRayCaster.
  *
  * The output's field data adds, with several ranks, Bricks, CacheBudgetBytes, PerRank_<statistic>
@@ -29,6 +37,9 @@
  *
  * @warning Every rank must execute the filter, with the same input, camera and settings: a render is
  * collective. A problem on one rank (bad input, a failed render) stops every rank with an error.
+ *
+ * @warning With the producer's ReleaseDataFlag on, its output holds no voxels after a render on
+ * several ranks (as VTK's release of data means): another consumer of it makes it read them again.
  *
  * @sa vtkOctreeRayCaster vtkMPIController vtkExtentTranslator
  */

@@ -88,6 +88,28 @@ TEST(MinMaxOctree, MatchesBruteForceOnRandomVolumesOfOddSizes)
   }
 }
 
+namespace
+{
+/// The range of the voxels of occupancy block (a, b, c), its corners included, NaN left out: by brute force.
+template <typename T>
+void BlockRange(const std::vector<T>& voxels, const int dims[3], int a, int b, int c, double& mn, double& mx)
+{
+  mn = std::numeric_limits<double>::infinity();
+  mx = -mn;
+  for (int z = 4 * c; z <= std::min(4 * c + 4, dims[2] - 1); ++z)
+    for (int y = 4 * b; y <= std::min(4 * b + 4, dims[1] - 1); ++y)
+      for (int x = 4 * a; x <= std::min(4 * a + 4, dims[0] - 1); ++x)
+      {
+        const double v = voxels[(static_cast<size_t>(z) * dims[1] + y) * dims[0] + x];
+        if (!std::isnan(v))
+        {
+          mn = std::min(mn, v);
+          mx = std::max(mx, v);
+        }
+      }
+}
+} // namespace
+
 // Leaves ranged from the occupancy blocks (one pass over the voxels) equal leaves ranged from the
 // voxels; and every block's range is its voxels' (the blocks are a level of span 4 below the leaves).
 TEST(MinMaxOctree, LeavesFromOccupancyBlocksEqualLeavesFromVoxels)
@@ -116,28 +138,61 @@ TEST(MinMaxOctree, LeavesFromOccupancyBlocksEqualLeavesFromVoxels)
       fromBlocks.ComputeLeavesFromOccupancy(0, layers);
       EXPECT_EQ(direct.GetLeafMinima(), fromBlocks.GetLeafMinima());
       EXPECT_EQ(direct.GetLeafMaxima(), fromBlocks.GetLeafMaxima());
-      const orc::MinMaxOctree::Level& blocks = fromBlocks.GetOccupancy();
+      const orc::MinMaxOctree::BlockGrid& blocks = fromBlocks.GetOccupancy();
       for (int c = 0; c < blocks.Dims[2]; ++c)
         for (int b = 0; b < blocks.Dims[1]; ++b)
           for (int a = 0; a < blocks.Dims[0]; ++a)
           {
-            double mn = std::numeric_limits<double>::infinity(), mx = -mn;
-            for (int z = 4 * c; z <= std::min(4 * c + 4, dims[2] - 1); ++z)
-              for (int y = 4 * b; y <= std::min(4 * b + 4, dims[1] - 1); ++y)
-                for (int x = 4 * a; x <= std::min(4 * a + 4, dims[0] - 1); ++x)
-                {
-                  const double v = voxels[(static_cast<size_t>(z) * dims[1] + y) * dims[0] + x];
-                  if (!std::isnan(v))
-                  {
-                    mn = std::min(mn, v);
-                    mx = std::max(mx, v);
-                  }
-                }
+            double mn, mx;
+            BlockRange(voxels, dims, a, b, c, mn, mx);
             ASSERT_EQ(blocks.Min[blocks.Index(a, b, c)], mn);
             ASSERT_EQ(blocks.Max[blocks.Index(a, b, c)], mx);
           }
     }
   }
+}
+
+// The blocks hold their ranges as floats, rounded outwards: for doubles that no float holds (and
+// beyond the float range), each block's range still holds every voxel of it, as tightly as floats
+// can, and so do the leaves ranged from the blocks.
+TEST(MinMaxOctree, BlockRangesRoundedToFloatsHoldEveryVoxel)
+{
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> value(-1.0, 1.0);
+  const int dims[3] = { 13, 10, 9 };
+  std::vector<double> voxels(static_cast<size_t>(dims[0]) * dims[1] * dims[2]);
+  const double specials[] = { 1e300, -1e300, 3.4028235677973366e38, -3.4028235677973366e38, 1.0 + 1e-12,
+    0.1, -0.1, 1e-300, -1e-300, std::numeric_limits<double>::infinity() };
+  for (size_t i = 0; i < voxels.size(); ++i)
+  {
+    voxels[i] = i % 7 == 0 ? specials[(i / 7) % 10] : value(rng) * std::pow(10.0, static_cast<int>(i % 9) - 4);
+  }
+  orc::MinMaxOctree tree;
+  tree.Initialize(dims, 4);
+  tree.InitializeOccupancy();
+  tree.ComputeOccupancy(voxels.data(), 0, tree.GetOccupancy().Dims[2]);
+  tree.ComputeLeavesFromOccupancy(0, tree.GetLevel(0).Dims[2]);
+  const orc::MinMaxOctree::BlockGrid& blocks = tree.GetOccupancy();
+  const orc::MinMaxOctree::Level& leaves = tree.GetLevel(0);
+  for (int c = 0; c < blocks.Dims[2]; ++c)
+    for (int b = 0; b < blocks.Dims[1]; ++b)
+      for (int a = 0; a < blocks.Dims[0]; ++a)
+      {
+        double mn, mx;
+        BlockRange(voxels, dims, a, b, c, mn, mx);
+        const size_t i = blocks.Index(a, b, c);
+        SCOPED_TRACE(testing::Message() << "block " << a << " " << b << " " << c << ": " << mn << " " << mx);
+        ASSERT_LE(static_cast<double>(blocks.Min[i]), mn);
+        ASSERT_GE(static_cast<double>(blocks.Max[i]), mx);
+        // As tight as floats allow: the next float inwards would leave a voxel out.
+        const float inwardMin = std::nextafter(blocks.Min[i], std::numeric_limits<float>::infinity());
+        const float inwardMax = std::nextafter(blocks.Max[i], -std::numeric_limits<float>::infinity());
+        ASSERT_GT(static_cast<double>(inwardMin), mn);
+        ASSERT_LT(static_cast<double>(inwardMax), mx);
+        const size_t leaf = leaves.Index(a, b, c); // a leaf of 4 cells is one block
+        ASSERT_EQ(leaves.Min[leaf], static_cast<double>(blocks.Min[i]));
+        ASSERT_EQ(leaves.Max[leaf], static_cast<double>(blocks.Max[i]));
+      }
 }
 
 TEST(MinMaxOctree, LeavesNaNOut)

@@ -114,7 +114,9 @@ Tally CheckBounds(
   bounds.Prepare(camera, tree, w, h, true);
   allAtOnce.Prepare(camera, tree, w, h, false);
   EXPECT_EQ(bounds.GetLevel(), blocks ? -1 : 0) << "the head's bone nodes are few enough to test each";
-  const orc::MinMaxOctree::Level& leaves = blocks ? tree.GetOccupancy() : tree.GetLevel(0);
+  const orc::MinMaxOctree::NodeGrid& leaves = blocks
+    ? static_cast<const orc::MinMaxOctree::NodeGrid&>(tree.GetOccupancy())
+    : tree.GetLevel(0);
   Tally tally;
   // The boxes of the nodes that are not transparent, as they are and widened by BoxMargin.
   std::vector<std::array<double, 6>> boxes, widenedBoxes;
