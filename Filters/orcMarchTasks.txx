@@ -72,7 +72,7 @@ bool MarchTasksWith(
     const float empty[4] = { 0, 0, 0, 0 };
     for (std::size_t p = job.TaskBegin(end); p < job.Pixels; ++p)
     {
-      job.Write(job.Order[p], empty);
+      job.Write(p, empty);
     }
   }
   return aborted;

@@ -1571,6 +1571,9 @@ struct PixelJob
   int SegmentLength;
   float* Result;
   unsigned char* Image = nullptr;
+  // Result indexed by the pixel's position in Order, not by the pixel: each task's results then lie
+  // together (several ranks, which send the pixels of their tasks).
+  bool ResultByPosition = false;
   double Background[3] = { 0, 0, 0 };
   const float* RayEnds = nullptr; // per pixel, where its ray stops (world distance); null: nowhere
   const SceneGeometry* Geometry = nullptr; // opaque surfaces behind which rays stop; null: none
@@ -1580,6 +1583,17 @@ struct PixelJob
   int Footprint[4] = { 0, std::numeric_limits<int>::max(), 0, std::numeric_limits<int>::max() };
   // Where each pixel's ray may first see something (composite blend, no geometry); null: anywhere.
   const PixelEntryBounds* EntryBounds = nullptr;
+
+  /**
+   * The column and row of a pixel, by a multiplication with `perRow` (1.0 / Width) instead of a
+   * division, which costs more per pixel: (pixel + 1/2) / Width lies at least 1/(2 Width) from a
+   * whole number, far beyond the product's rounding for images of fewer than 2^31 pixels.
+   */
+  void ColumnAndRow(std::int32_t pixel, double perRow, int& column, int& row) const
+  {
+    row = static_cast<int>((pixel + 0.5) * perRow);
+    column = pixel - row * this->Width;
+  }
 
   bool MaySeeVolume(int i, int j) const
   {
@@ -1626,13 +1640,15 @@ struct PixelJob
     rgba[3] = 1.0f;
   }
 
-  /// Put a pixel's premultiplied (r, g, b) and opacity wherever this job's results go.
-  void Write(std::int32_t pixel, const float rgba[4]) const
+  /// Put the premultiplied (r, g, b) and opacity of the pixel at `position` in Order wherever this
+  /// job's results go.
+  void Write(std::size_t position, const float rgba[4]) const
   {
+    const std::int32_t pixel = this->Order[position];
     const std::size_t at = 4 * static_cast<std::size_t>(pixel);
     if (this->Result)
     {
-      std::copy(rgba, rgba + 4, this->Result + at);
+      std::copy(rgba, rgba + 4, this->Result + (this->ResultByPosition ? 4 * position : at));
     }
     if (this->Image)
     {
@@ -1656,9 +1672,11 @@ void MarchPixels(const Marcher& marcher, const PixelJob& job, std::size_t first,
   constexpr int InFlight = 2;
   Walk walks[InFlight];
   std::int32_t pixels[InFlight];
+  std::size_t positions[InFlight]; // in the job's order
   bool going[InFlight] = {}, onSurface[InFlight] = {};
   SurfaceHit surfaces[InFlight];
   std::size_t next = first;
+  const double perRow = 1.0 / job.Width;
   const auto write = [&](int s) {
     float rgba[4];
     marcher.Finish(walks[s], rgba, counters);
@@ -1666,7 +1684,7 @@ void MarchPixels(const Marcher& marcher, const PixelJob& job, std::size_t first,
     {
       PixelJob::OverSurface(surfaces[s], rgba);
     }
-    job.Write(pixels[s], rgba);
+    job.Write(positions[s], rgba);
   };
   // Put the next pixel's ray in slot s (finishing at once the rays that are done at their start, and
   // the pixels outside the volume's footprint without a ray: they are what a ray that misses gives).
@@ -1674,17 +1692,19 @@ void MarchPixels(const Marcher& marcher, const PixelJob& job, std::size_t first,
   const auto start = [&](int s) {
     while (next < last)
     {
+      positions[s] = next;
       pixels[s] = job.Order[next++];
-      const int row = pixels[s] / job.Width, column = pixels[s] - row * job.Width;
+      int column, row;
+      job.ColumnAndRow(pixels[s], perRow, column, row);
       if (!job.MaySeeVolume(column, row))
       {
-        job.Write(pixels[s], empty);
+        job.Write(positions[s], empty);
         continue;
       }
       const double seenFrom = job.EntryBounds ? job.EntryBounds->At(column, row) : -HUGE_VAL;
       if (seenFrom == HUGE_VAL)
       {
-        job.Write(pixels[s], empty); // nothing but transparent cells lies on this ray
+        job.Write(positions[s], empty); // nothing but transparent cells lies on this ray
         continue;
       }
       Ray ray = job.Camera->PixelRay(column, row);

@@ -897,6 +897,7 @@ void vtkOctreeRayCaster::SetUpJob(Frame& frame, const orc::SceneGeometry* geomet
   {
     frame.RGBA->SetNumberOfTuples(static_cast<vtkIdType>(pixels));
     job.Result = frame.RGBA->GetPointer(0);
+    job.ResultByPosition = frame.SeveralRanks; // each task's pixels together, to be sent
   }
   if (!frame.SeveralRanks)
   {

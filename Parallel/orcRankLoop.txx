@@ -232,14 +232,21 @@ public:
     }
     const std::int64_t tasks = job.NumberOfTasks();
     this->Tasks.resize(tasks);
+    const double perRow = 1.0 / job.Width; // PixelJob::ColumnAndRow
+
     for (std::int64_t t = 0; t < tasks; ++t)
     {
-      Rectangle& r = this->Tasks[t];
-      r = Rectangle::Empty();
+      int x0 = std::numeric_limits<int>::max(), x1 = -1, y0 = x0, y1 = -1;
       for (std::size_t p = job.TaskBegin(t); p < job.TaskEnd(t); ++p)
       {
-        r.Add(job.Order[p] % job.Width, job.Order[p] / job.Width, 0.0);
+        int column, row;
+        job.ColumnAndRow(job.Order[p], perRow, column, row);
+        x0 = std::min(x0, column);
+        x1 = std::max(x1, column);
+        y0 = std::min(y0, row);
+        y1 = std::max(y1, row);
       }
+      this->Tasks[t] = x1 < 0 ? Rectangle::Empty() : Rectangle{ double(x0), double(x1), double(y0), double(y1) };
     }
   }
 
@@ -267,14 +274,6 @@ private:
     {
       const double inf = std::numeric_limits<double>::infinity();
       return Rectangle{ -inf, inf, -inf, inf };
-    }
-    /// Widen to hold the square of half-side `margin` around (x, y).
-    void Add(double x, double y, double margin)
-    {
-      this->X0 = std::min(this->X0, x - margin);
-      this->X1 = std::max(this->X1, x + margin);
-      this->Y0 = std::min(this->Y0, y - margin);
-      this->Y1 = std::max(this->Y1, y + margin);
     }
     bool Meets(const Rectangle& o) const
     {

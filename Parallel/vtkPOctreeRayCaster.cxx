@@ -35,8 +35,8 @@ namespace
 
 /**
  * Put the image together on rank 0 (or on every rank): every pixel was computed by exactly one rank,
- * so each sends the pixels it lit among those it computed (the pixels of the tasks it marched: their
- * index, and four values that `convert` makes from the RGBA: the RGBA itself, or its bytes over the
+ * so each sends the pixels it lit among those it computed (the pixels of the tasks it marched, whose
+ * results `rgba` holds by position in the job's order: their index, and four values that `convert` makes from the RGBA: the RGBA itself, or its bytes over the
  * background; the pixels that stay 0 need not travel), and the gatherers `clear` their `image` (to
  * what an unlit pixel shows) and write them in, bit for bit. A rank reads only the pixels it
  * computed, so the RGBA need not be cleared first, and a rank's share of the lit pixels travels, not
@@ -53,11 +53,10 @@ double GatherLitPixels(vtkMPIController* ranks, const float* rgba, const orc::Pi
   {
     for (std::size_t k = job.TaskBegin(task); k < job.TaskEnd(task); ++k)
     {
-      const std::int32_t p = job.Order[k];
-      const float* px = rgba + 4 * static_cast<std::size_t>(p);
+      const float* px = rgba + 4 * k; // by position in the order (PixelJob::ResultByPosition)
       if (px[0] != 0.0f || px[1] != 0.0f || px[2] != 0.0f || px[3] != 0.0f)
       {
-        index.push_back(p);
+        index.push_back(job.Order[k]);
         values.resize(values.size() + 4);
         convert(px, &values[values.size() - 4]);
       }

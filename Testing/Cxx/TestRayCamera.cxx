@@ -2,6 +2,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The ray set-up on its own: the camera's rays against vtkCamera's projection, and degenerate views.
 #include "orcRayCamera.h"
+#include "orcRayMarcher.h"
 #include "orcTestHelpers.h"
 
 #include "vtkCamera.h"
@@ -12,6 +13,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 
 // The camera's rays against vtkCamera's own projection: a ray's points project to its pixel centre.
 TEST(RayCamera, RaysProjectToTheirPixelCentresAsVTKsCamera)
@@ -85,4 +88,40 @@ TEST(RayCamera, RefusesDegenerateViews)
   const double singular[9] = { 1, 0, 0, 0, 0, 0, 0, 0, 1 };
   EXPECT_FALSE(rays.Configure(view, 4, 4, origin, singular));
   EXPECT_FALSE(rays.Configure(view, 0, 4, origin, identity));
+}
+
+// A pixel's column and row by a multiplication (PixelJob::ColumnAndRow) are the division's, for
+// every pixel of images from 1 to 4096 wide, and at the ends of images of nearly 2^31 pixels.
+TEST(PixelJob, ColumnAndRowAreTheDivisionsForEveryPixel)
+{
+  orc::PixelJob job{ nullptr, nullptr, 0, 1, 1, nullptr };
+  const auto check = [&](std::int64_t pixel) {
+    int column, row;
+    job.ColumnAndRow(static_cast<std::int32_t>(pixel), 1.0 / job.Width, column, row);
+    ASSERT_EQ(row, pixel / job.Width) << "width " << job.Width << " pixel " << pixel;
+    ASSERT_EQ(column, pixel % job.Width) << "width " << job.Width << " pixel " << pixel;
+  };
+  for (int width = 1; width <= 4096; width += width < 64 ? 1 : 61)
+  {
+    job.Width = width;
+    for (std::int64_t pixel = 0; pixel < std::int64_t(width) * 600; ++pixel)
+    {
+      check(pixel);
+    }
+  }
+  const std::int64_t most = std::numeric_limits<std::int32_t>::max();
+  for (int width : { 3, 4097, 46340, 65535, 1 << 20, 1 << 30 })
+  {
+    job.Width = width;
+    for (std::int64_t row = most / width - 3; row <= most / width; ++row)
+    {
+      for (std::int64_t pixel : { row * width - 1, row * width, row * width + width - 1 })
+      {
+        if (pixel >= 0 && pixel <= most)
+        {
+          check(pixel);
+        }
+      }
+    }
+  }
 }
