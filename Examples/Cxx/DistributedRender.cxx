@@ -40,8 +40,9 @@ int main(int argc, char* argv[])
   }
   else
   {
-    vtkNew<vtkXMLImageDataReader> reader;
+    vtkNew<vtkXMLImageDataReader> reader; // each rank reads the piece the caster asks for
     reader->SetFileName(argv[1]);
+    reader->ReleaseDataFlagOn(); // and lets it go once its bricks are built: only they are read
 
     vtkNew<vtkColorTransferFunction> color;
     color->AddRGBPoint(-1024, 0.0, 0.0, 0.0);

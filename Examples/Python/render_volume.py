@@ -10,13 +10,15 @@ reader -> vtkOctreeRayCaster -> vtkPNGWriter, with the view from a vtkCamera and
 function from a vtkVolumeProperty, as a vtkVolume would use them.
 
 With --mpi, run under mpirun: the ranks render together with vtkPOctreeRayCaster over the
-distributed shared buffer (mpi4py starts MPI, as VTK's Python needs) and rank 0 writes the image:
+distributed shared buffer (mpi4py starts MPI, as VTK's Python needs), each reading only its piece
+of the volume, and rank 0 writes the image:
 
     mpirun -np 4 /usr/bin/python3 Examples/Python/render_volume.py --mpi IN.vti OUT.png
 """
 import sys
 
 from vtkmodules.vtkCommonDataModel import vtkPiecewiseFunction
+from vtkmodules.vtkCommonExecutionModel import vtkStreamingDemandDrivenPipeline
 from vtkmodules.vtkIOImage import vtkPNGWriter
 from vtkmodules.vtkIOXML import vtkXMLImageDataReader
 from vtkmodules.vtkImagingCore import vtkImageExtractComponents
@@ -55,10 +57,27 @@ def start_mpi():
     return controller
 
 
-def main(input_path, output_path, controller=None):
+def read_piece(input_path, controller):
+    """The reader, having read this rank's piece (the whole volume on one process): the extent
+    vtkPOctreeRayCaster asks for, so that the render reuses it. On several ranks its data is
+    released once the caster's bricks are built (ReleaseDataFlag), and no voxel is read again while
+    they stay current. Returns the reader and the whole extent."""
     reader = vtkXMLImageDataReader()
     reader.SetFileName(input_path)
-    reader.Update()
+    reader.UpdateInformation()
+    whole = list(reader.GetOutputInformation(0).Get(vtkStreamingDemandDrivenPipeline.WHOLE_EXTENT()))
+    piece = list(whole)
+    if controller:
+        from octreeraycast import vtkPOctreeRayCaster
+        vtkPOctreeRayCaster.ComputePieceExtent(
+            controller.GetLocalProcessId(), controller.GetNumberOfProcesses(), whole, piece)
+        reader.ReleaseDataFlagOn()
+    reader.UpdateExtent(piece)
+    return reader, whole
+
+
+def main(input_path, output_path, controller=None):
+    reader, whole = read_piece(input_path, controller)
 
     # Frame the volume as vtkRenderer::ResetCamera would, seen from +y with +z up, then turn.
     camera = vtkCamera()
@@ -66,7 +85,7 @@ def main(input_path, output_path, controller=None):
     camera.SetFocalPoint(0, 0, 0)
     camera.SetViewUp(0, 0, 1)
     bounds = [0.0] * 6
-    vtkOctreeRayCaster.ComputeWorldBounds(reader.GetOutput(), bounds)
+    vtkOctreeRayCaster.ComputeWorldBounds(reader.GetOutput(), whole, bounds)  # the whole volume's
     vtkOctreeRayCaster.ResetCamera(camera, bounds, 1.0)
     camera.Azimuth(35)
     camera.Elevation(15)
