@@ -73,8 +73,8 @@ public:
   /// A level of the tree: ranges as doubles, exact for every scalar type but 64-bit integers.
   using Level = RangedGrid<double>;
   /**
-   * The occupancy blocks: ranges as floats, rounded outwards (exact for every type of at most 16
-   * bits), which halves the largest part of the tree's memory. The leaves made from the blocks
+   * The occupancy blocks: ranges as floats, rounded outwards (exact for float voxels and for
+   * integers of magnitude up to 2^24), which halves the largest part of the tree's memory. The leaves made from the blocks
    * (ComputeLeavesFromOccupancy) take the rounded ranges; a wider range only classifies a node less
    * often as transparent or opaque.
    */

@@ -106,7 +106,6 @@ void ComputeSlopesOfLeaves(orc::NodeSteps& steps, const orc::MinMaxOctree& octre
   });
 }
 
-/// Whether the property's gradient opacity applies: one was set and it is not disabled.
 /// Latest change to the transfer function: the property or any of its functions.
 /// (Only the colour function in use is asked for: asking for the other makes it, and switches to it.)
 vtkMTimeType TransferFunctionTime(vtkVolumeProperty* property)

@@ -246,7 +246,8 @@ public:
         y0 = std::min(y0, row);
         y1 = std::max(y1, row);
       }
-      this->Tasks[t] = x1 < 0 ? Rectangle::Empty() : Rectangle{ double(x0), double(x1), double(y0), double(y1) };
+      this->Tasks[t] =
+        x1 < 0 ? Rectangle::Empty() : Rectangle{ double(x0), double(x1), double(y0), double(y1) };
     }
   }
 

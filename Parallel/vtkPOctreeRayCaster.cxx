@@ -36,8 +36,9 @@ namespace
 /**
  * Put the image together on rank 0 (or on every rank): every pixel was computed by exactly one rank,
  * so each sends the pixels it lit among those it computed (the pixels of the tasks it marched, whose
- * results `rgba` holds by position in the job's order: their index, and four values that `convert` makes from the RGBA: the RGBA itself, or its bytes over the
- * background; the pixels that stay 0 need not travel), and the gatherers `clear` their `image` (to
+ * results `rgba` holds by position in the job's order: their index, and four values that `convert`
+ * makes from the RGBA: the RGBA itself, or its bytes over the background; the pixels that stay 0
+ * need not travel), and the gatherers `clear` their `image` (to
  * what an unlit pixel shows) and write them in, bit for bit. A rank reads only the pixels it
  * computed, so the RGBA need not be cleared first, and a rank's share of the lit pixels travels, not
  * the whole image. Collective; returns the bytes this rank sent.

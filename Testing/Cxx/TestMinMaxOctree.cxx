@@ -165,7 +165,8 @@ TEST(MinMaxOctree, BlockRangesRoundedToFloatsHoldEveryVoxel)
     0.1, -0.1, 1e-300, -1e-300, std::numeric_limits<double>::infinity() };
   for (size_t i = 0; i < voxels.size(); ++i)
   {
-    voxels[i] = i % 7 == 0 ? specials[(i / 7) % 10] : value(rng) * std::pow(10.0, static_cast<int>(i % 9) - 4);
+    voxels[i] = i % 7 == 0 ? specials[(i / 7) % 10]
+                           : value(rng) * std::pow(10.0, static_cast<int>(i % 9) - 4);
   }
   orc::MinMaxOctree tree;
   tree.Initialize(dims, 4);
