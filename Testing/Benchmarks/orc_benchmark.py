@@ -146,11 +146,12 @@ class Bench:
         self.quick = args.quick
         self.size = 64 if self.quick else args.size
         self.repeats = 2 if self.quick else args.repeats
+        self.rounds = 2 if self.quick else args.rounds
         self.threads = args.threads
         self.tmp = tempfile.mkdtemp(prefix="orc-bench-")
         self.cache = os.path.join(args.data, "bench-references")
         os.makedirs(self.cache, exist_ok=True)
-        self.results = {"settings": {"image": [self.size, self.size], "repeats": self.repeats,
+        self.results = {"settings": {"image": [self.size, self.size], "repeats": self.repeats, "rounds": self.rounds,
                                      "threads": self.threads, "quick": self.quick}}
         self.volumes = {name: Volume(name, os.path.join(args.data, f"{name}.vti"))
                         for name in ("cthead", "ctchest")}
@@ -260,32 +261,50 @@ class Bench:
                 for fraction in fractions:
                     step = volume.voxel * fraction
                     log(f"speed/error: {vname} {tname} step {fraction} voxel")
-                    image, report = self.ours(volume, tf, camera, step, ["--threads", str(self.threads)])
-                    rows.append({"volume": vname, "tf": tname, "step_voxels": fraction, "renderer": "octreeraycast",
-                                 "time": summary(report["repeat_seconds"]), "samples": report["samples"],
-                                 "cold_seconds": report["render_seconds"],
-                                 "octree_build_seconds": report["octree_build_seconds"],
-                                 "classification_seconds": report["classification_seconds"],
-                                 "instruction_set": report.get("instruction_set", ""),
-                                 **reference_renderer.errors(image, reference)})
-                    if fraction == 0.5:
-                        self.save_image(image, f"{vname}-{tname}-ours.png")
-                    image, report = self.ours(volume, tf, camera, step,
-                                              ["--threads", str(self.threads), "--preintegrate"])
-                    rows.append({"volume": vname, "tf": tname, "step_voxels": fraction,
-                                 "renderer": "octreeraycast-preintegrated",
-                                 "time": summary(report["repeat_seconds"]), "samples": report["samples"],
-                                 **reference_renderer.errors(image, reference)})
-                    for kind in ("fixedpoint", "gpu"):
-                        image, times = self.peer(kind, volume, tf, camera, step)
-                        rows.append({"volume": vname, "tf": tname, "step_voxels": fraction, "renderer": kind,
-                                     "time": summary(times), **reference_renderer.errors(image, reference)})
-                        if fraction == 0.5:
-                            self.save_image(image, f"{vname}-{tname}-{kind}.png")
+                    rows += self.same_case_alternated(vname, tname, fraction, volume, tf, camera, step, reference)
                 if not self.quick:
                     self.save_image((np.clip(reference[..., :3], 0, 1) * 255 + 0.5).astype(np.uint8),
                                     f"{vname}-{tname}-reference.png")
         self.results["speed_error"] = rows
+
+    def same_case_alternated(self, vname, tname, fraction, volume, tf, camera, step, reference):
+        """One case of the speed-against-error study: ours, ours preintegrated, FixedPoint and the GPU
+        mapper in turn, for self.rounds rounds of a share of the repeats each, so that every renderer's
+        times sample the same minutes of this machine (whose speed drifts by a third between minutes);
+        each row's times are all its rounds'."""
+        per_round = max(2, -(-self.repeats // self.rounds))
+        renderers = ("octreeraycast", "octreeraycast-preintegrated", "fixedpoint", "gpu")
+        times = {r: [] for r in renderers}
+        images, reports = {}, {}
+        for _ in range(self.rounds):
+            for renderer in renderers:
+                if renderer.startswith("octreeraycast"):
+                    extra = ["--threads", str(self.threads)]
+                    if renderer.endswith("preintegrated"):
+                        extra.append("--preintegrate")
+                    images[renderer], reports[renderer] = self.ours(volume, tf, camera, step, extra, repeats=per_round)
+                    times[renderer] += reports[renderer]["repeat_seconds"]
+                else:
+                    images[renderer], seconds = self.peer(renderer, volume, tf, camera, step, repeats=per_round)
+                    times[renderer] += seconds
+        rows = []
+        for renderer in renderers:
+            row = {"volume": vname, "tf": tname, "step_voxels": fraction, "renderer": renderer,
+                   "time": summary(times[renderer]), "rounds": self.rounds}
+            report = reports.get(renderer)
+            if report:
+                row["samples"] = report["samples"]
+            if renderer == "octreeraycast":
+                row.update({"cold_seconds": report["render_seconds"],
+                            "octree_build_seconds": report["octree_build_seconds"],
+                            "classification_seconds": report["classification_seconds"],
+                            "instruction_set": report.get("instruction_set", "")})
+            row.update(reference_renderer.errors(images[renderer], reference))
+            rows.append(row)
+            if fraction == 0.5 and renderer != "octreeraycast-preintegrated":
+                name = {"octreeraycast": "ours"}.get(renderer, renderer)
+                self.save_image(images[renderer], f"{vname}-{tname}-{name}.png")
+        return rows
 
     def ours_float(self, volume, tf, camera, step, extra=()):
         """ours() with the float RGBA result (premultiplied, as the reference), and its report."""
@@ -743,6 +762,9 @@ def main():
     parser.add_argument("--out", required=True)
     parser.add_argument("--size", type=int, default=512)
     parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--rounds", type=int, default=3,
+                        help="the speed-against-error study runs each case's renderers in turn this many "
+                             "times, with a share of the repeats each (at least 2)")
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--quick", action="store_true", help="a tiny run that proves the harness works")
     parser.add_argument("--baseline", help="results.json of an earlier run to compare PSNR with "

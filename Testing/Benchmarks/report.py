@@ -255,6 +255,12 @@ def write(results, out):
               "Step in voxels of the smallest spacing. \"Preintegrated\" is OctreeRayCast with "
               "`--preintegrate` (each interval integrated from the scalars at its ends); the targets use "
               "point sampling.\n")
+    rounds = max((r.get("rounds", 1) for r in results["speed_error"]), default=1)
+    if rounds > 1:
+        n = results["speed_error"][0]["time"]["n"]
+        md.append(f"Each case's four renderers ran in turn, {rounds} times over with {n // rounds} warm renders "
+                  f"each, so that their times sample the same minutes of this machine: a row's time is the "
+                  f"median (min–max) of its {n}.\n")
     md.append("![speed against error](speed_error.png)\n")
     rows = []
     for r in results["speed_error"]:
