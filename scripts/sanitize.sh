@@ -21,16 +21,20 @@ case $kind in
 esac
 tree=${SANITIZE_BUILD_DIR:-$here/build-$kind}
 if [ ! -f "$tree/build.ninja" ]; then
-  # One SIMD instruction set besides the emulated one: the classifier's lanes are checked on AVX-512 (on
-  # a CPU without it, on the emulated set), and the build takes minutes less. scripts/test.sh's tree
-  # holds every set to the same image.
+  # One SIMD instruction set besides the emulated one: the classifier's lanes are checked on AVX2, which
+  # every x86-64 machine of this project's CI has (Intel's and AMD's alike), and the build takes minutes
+  # less. scripts/test.sh's tree holds every set to the same image.
   cmake -S "$here" -B "$tree" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DOCTREERAYCAST_WRAP_PYTHON=OFF \
-    -DOCTREERAYCAST_DISABLED_SIMD_TARGETS="HWY_AVX2|HWY_SSE4|HWY_SSSE3" \
+    -DOCTREERAYCAST_DISABLED_SIMD_TARGETS="HWY_AVX3_DL|HWY_AVX3|HWY_SSE4|HWY_SSSE3" \
     -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_C_FLAGS="$flags" \
     -DCMAKE_EXE_LINKER_FLAGS="$flags" -DCMAKE_SHARED_LINKER_FLAGS="$flags" >/dev/null
 fi
+# The thread tree builds only the suite whose tests it runs.
+targets=()
+[ "$kind" = thread ] && targets=(--target OctreeRayCastTests)
 log=$tree/build.log
-cmake --build "$tree" -- -j"$(nproc)" >"$log" 2>&1 || { cat "$log" >&2; echo "sanitize.sh: build failed" >&2; exit 1; }
+cmake --build "$tree" "${targets[@]}" -- -j"$(nproc)" >"$log" 2>&1 ||
+  { cat "$log" >&2; echo "sanitize.sh: build failed" >&2; exit 1; }
 
 export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1

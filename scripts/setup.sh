@@ -66,11 +66,12 @@ test -x "$build_dir/bin/orc-render"
 
 if ((with_serial)); then
   # Without MPI: what a VTK without ParallelMPI, or a user who wants no MPI, builds. One SIMD set
-  # besides the emulated one (./build holds every set to one image).
+  # besides the emulated one, AVX2, which every x86-64 machine of CI has (./build holds every set to
+  # one image).
   if [ ! -f "$serial_dir/build.ninja" ]; then
     echo "[setup] configuring $serial_dir" >&2
     cmake -S "$here" -B "$serial_dir" -G Ninja -DOCTREERAYCAST_USE_MPI=OFF -DPython3_EXECUTABLE=/usr/bin/python3 \
-      -DOCTREERAYCAST_DISABLED_SIMD_TARGETS="HWY_AVX2|HWY_SSE4|HWY_SSSE3" >/dev/null
+      -DOCTREERAYCAST_DISABLED_SIMD_TARGETS="HWY_AVX3_DL|HWY_AVX3|HWY_SSE4|HWY_SSSE3" >/dev/null
   fi
   echo "[setup] building $serial_dir" >&2
   log=$(mktemp); status=0
