@@ -397,6 +397,53 @@ struct NarrowLanes
   hn::Vec<DF> Place[3], Corner[8], Value, Coordinate;
 };
 
+#if HWY_TARGET == HWY_AVX2
+/**
+ * The table's entries e and e + 1 around each lane's coordinate, all four channels of both: each
+ * lane's eight floats from offset `entry` (r, g, b, a of e, then of e + 1) read as one row, and the
+ * eight rows transposed. On AVX2 that is eight loads and 24 shuffles where one channel at a time
+ * takes eight gathers, which are slow on some CPUs (AMD's Zen 3 among them). The values are the
+ * entries themselves, so the image does not change.
+ */
+HWY_INLINE void ReadEntriesByLane(hn::Full256<float> df, const float* entries,
+  hn::Vec<hn::Full256<std::int32_t>> entry, hn::Vec<hn::Full256<float>> below[4],
+  hn::Vec<hn::Full256<float>> above[4])
+{
+  using V = hn::Vec<decltype(df)>;
+  const hn::Full256<std::int32_t> di;
+  const hn::Full256<double> dd;
+  HWY_ALIGN std::int32_t at[8];
+  hn::Store(entry, di, at);
+  V row[8];
+  for (int i = 0; i < 8; ++i)
+  {
+    row[i] = hn::LoadU(df, entries + at[i]);
+  }
+  // Rows 2i and 2i + 1 interleaved by floats within each 128-bit half: [2i] holds elements 0, 1 | 4,
+  // 5 of both rows, [2i + 1] elements 2, 3 | 6, 7.
+  V pair[8];
+  for (int i = 0; i < 4; ++i)
+  {
+    pair[2 * i] = hn::InterleaveLower(df, row[2 * i], row[2 * i + 1]);
+    pair[2 * i + 1] = hn::InterleaveUpper(df, row[2 * i], row[2 * i + 1]);
+  }
+  // Then by pairs of floats: element c | c + 4 of four rows, for rows 0-3 (q) and 4-7 (p).
+  const auto quad = [&](V a, V b, bool upper) {
+    const auto x = hn::BitCast(dd, a), y = hn::BitCast(dd, b);
+    return hn::BitCast(df, upper ? hn::InterleaveUpper(dd, x, y) : hn::InterleaveLower(dd, x, y));
+  };
+  for (int c = 0; c < 4; ++c)
+  {
+    const int first = c < 2 ? 0 : 1; // the pair vectors that hold element c
+    const V q = quad(pair[first], pair[first + 2], c % 2 == 1);
+    const V p = quad(pair[first + 4], pair[first + 6], c % 2 == 1);
+    // Then by halves: lanes 0-3 from rows 0-3, lanes 4-7 from rows 4-7.
+    below[c] = hn::ConcatLowerLower(df, p, q);
+    above[c] = hn::ConcatUpperUpper(df, p, q);
+  }
+}
+#endif
+
 /// The last stage of ClassifyNarrowVectors for one vector, whose samples go to out from index j.
 template <typename T, class DF>
 HWY_INLINE void ClassifyNarrowEntries(
@@ -423,9 +470,28 @@ HWY_INLINE void ClassifyNarrowEntries(
   const auto f = hn::Sub(x, hn::ConvertTo(df, e));
   const auto entry = hn::ShiftLeft<2>(e);
   const auto empty = hn::Ne(l.Value, l.Value);
+#if HWY_TARGET == HWY_AVX2
+  constexpr bool byLane = std::is_same<DF, hn::Full256<float>>::value;
+#else
+  constexpr bool byLane = false;
+#endif
+  hn::Vec<DF> entries[2][4]; // [below, above][channel], when read by lane
+  if constexpr (byLane)
+  {
+    ReadEntriesByLane(df, run.Entries, entry, entries[0], entries[1]);
+  }
   const auto between = [&](int c) {
-    const auto below = hn::GatherIndex(df, run.Entries, hn::Add(entry, hn::Set(di, c)));
-    const auto above = hn::GatherIndex(df, run.Entries, hn::Add(entry, hn::Set(di, c + 4)));
+    hn::Vec<DF> below, above;
+    if constexpr (byLane)
+    {
+      below = entries[0][c];
+      above = entries[1][c];
+    }
+    else
+    {
+      below = hn::GatherIndex(df, run.Entries, hn::Add(entry, hn::Set(di, c)));
+      above = hn::GatherIndex(df, run.Entries, hn::Add(entry, hn::Set(di, c + 4)));
+    }
     return hn::IfThenZeroElse(empty, lerp(below, above, f));
   };
   const auto alpha = between(3);
