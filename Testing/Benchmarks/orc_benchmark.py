@@ -711,7 +711,10 @@ class Bench:
             self.results = kept
             facts = machine_facts(self.args)
             self.results["rerun"] = [r for r in self.results.get("rerun", []) if not set(r["studies"]) <= set(studies)]
-            self.results["rerun"].append({"studies": studies, "date": facts["date"], "git": facts["git"]})
+            # The machine too: one kind of machine here is an Intel Xeon (AVX-512) one session and an AMD
+            # EPYC (AVX2) the next, and a re-run's sections compare only with sections of the same CPU.
+            self.results["rerun"].append({"studies": studies, "date": facts["date"], "git": facts["git"],
+                                          "cpu": facts["cpu"]})
         baseline = self.args.baseline or previous
         if os.path.exists(baseline) and "speed_against_error" in studies:
             # The accuracy target compares PSNR with an earlier run: the one before this one, or the

@@ -244,7 +244,8 @@ def write(results, out):
           "Regenerate with `scripts/benchmark.sh` (see the README). The machine is shared and noisy: compare "
           "ratios within one run, not times across runs.\n"]
     for rerun in results.get("rerun", []):
-        md.append(f"Re-run on {rerun['date']} at OctreeRayCast {rerun['git']}: {', '.join(rerun['studies'])} "
+        cpu = f" on {rerun['cpu']}" if "cpu" in rerun else ""
+        md.append(f"Re-run on {rerun['date']}{cpu} at OctreeRayCast {rerun['git']}: {', '.join(rerun['studies'])} "
                   "(the other sections are from the run above).\n")
 
     md.append(target_tables(results))
