@@ -11,6 +11,7 @@
 
 #include "orcSampleClassifier.h"
 
+#include <cstring>
 #include <limits>
 #include <type_traits>
 
@@ -71,6 +72,27 @@ struct CornerReader
     std::is_same<T, int>::value;
 };
 
+/// The two 8- or 16-bit voxels in the low bits of each lane of `word` (the first lowest), as int32.
+template <typename T, class DI>
+HWY_INLINE void SplitPair(DI di, hn::Vec<DI> word, hn::Vec<DI>& first, hn::Vec<DI>& second)
+{
+  const hn::RebindToUnsigned<DI> du;
+  constexpr int bits = 8 * sizeof(T);
+  if constexpr (std::is_signed<T>::value)
+  {
+    first = hn::ShiftRight<32 - bits>(hn::ShiftLeft<32 - bits>(word));
+    second = sizeof(T) == 2 ? hn::ShiftRight<16>(word)
+                            : hn::ShiftRight<32 - bits>(hn::ShiftLeft<32 - 2 * bits>(word));
+  }
+  else
+  {
+    const auto mask = hn::Set(di, (1 << bits) - 1);
+    first = hn::And(word, mask);
+    second = sizeof(T) == 2 ? hn::BitCast(di, hn::ShiftRight<16>(hn::BitCast(du, word)))
+                            : hn::And(hn::BitCast(di, hn::ShiftRight<bits>(hn::BitCast(du, word))), mask);
+  }
+}
+
 /// The voxels at byte offset `bytes` and the one after it, for 8- and 16-bit T, as int32 lanes.
 template <typename T, class DI>
 HWY_INLINE void GatherPair(DI di, const SampleRun& run, hn::Vec<DI> bytes, hn::Vec<DI>& first,
@@ -92,19 +114,7 @@ HWY_INLINE void GatherPair(DI di, const SampleRun& run, hn::Vec<DI> bytes, hn::V
   {
     word = hn::GatherOffset(di, words, bytes);
   }
-  if constexpr (std::is_signed<T>::value)
-  {
-    first = hn::ShiftRight<32 - bits>(hn::ShiftLeft<32 - bits>(word));
-    second = sizeof(T) == 2 ? hn::ShiftRight<16>(word)
-                            : hn::ShiftRight<32 - bits>(hn::ShiftLeft<32 - 2 * bits>(word));
-  }
-  else
-  {
-    const auto mask = hn::Set(di, (1 << bits) - 1);
-    first = hn::And(word, mask);
-    second = sizeof(T) == 2 ? hn::BitCast(di, hn::ShiftRight<16>(hn::BitCast(du, word)))
-                            : hn::And(hn::BitCast(di, hn::ShiftRight<bits>(hn::BitCast(du, word))), mask);
-  }
+  SplitPair<T>(di, word, first, second);
 }
 
 /// The eight corners of each lane's cell (element index `index` of its corner voxel).
@@ -389,6 +399,54 @@ HWY_INLINE void LightLanes(DF df, DI di, const SampleRun& run, hn::Vec<DI> index
   }
 }
 
+/// Whether ReadCornersByLane reads the corners of vectors of DF for T voxels: 8- and 16-bit ones, on
+/// AVX2 (whose gathers are slow on some CPUs).
+template <typename T, class DF>
+constexpr bool CornersByLane()
+{
+#if HWY_TARGET == HWY_AVX2
+  return CornerReader<T>::Pairs && std::is_same<DF, hn::Full256<float>>::value;
+#else
+  return false;
+#endif
+}
+
+/**
+ * The eight corners of each lane's cell (element index `index` of its corner voxel), for 8- and
+ * 16-bit T, each lane's four x pairs read one at a time into rows of words and those loaded as
+ * vectors: ReadPair's values, without its gathers. Lanes are clamped so that all four of a lane's
+ * pairs lie in the array (a used lane's do already: its cell's far corner is a voxel).
+ */
+template <typename T, class DF>
+HWY_INLINE void ReadCornersByLane(DF df, const SampleRun& run, hn::Vec<hn::RebindToSigned<DF>> index,
+  const std::int32_t rowOffsets[4], hn::Vec<DF>* corner)
+{
+  const hn::RebindToSigned<DF> di;
+  constexpr int lanes = static_cast<int>(hn::MaxLanes(DF()));
+  HWY_ALIGN std::int32_t at[lanes];
+  hn::Store(hn::Min(hn::Max(index, hn::Zero(di)), hn::Set(di, run.LastPair - rowOffsets[3])), di, at);
+  const T* voxels = static_cast<const T*>(run.Voxels);
+  HWY_ALIGN std::int32_t words[4][lanes];
+  for (int i = 0; i < lanes; ++i)
+  {
+    for (int r = 0; r < 4; ++r)
+    {
+      // The pair, as the low bits of a word (an 8-bit pair as 16 bits: nothing read past the end).
+      using Pair = std::conditional_t<sizeof(T) == 2, std::uint32_t, std::uint16_t>;
+      Pair pair;
+      std::memcpy(&pair, voxels + at[i] + rowOffsets[r], sizeof(pair));
+      words[r][i] = static_cast<std::int32_t>(pair);
+    }
+  }
+  for (int r = 0; r < 4; ++r)
+  {
+    hn::Vec<decltype(di)> a, b;
+    SplitPair<T>(di, hn::Load(di, words[r]), a, b);
+    corner[2 * r] = hn::ConvertTo(df, a);
+    corner[2 * r + 1] = hn::ConvertTo(df, b);
+  }
+}
+
 /// What one vector of single-precision samples holds between the stages of ClassifyNarrowVectors.
 template <class DF>
 struct NarrowLanes
@@ -561,6 +619,11 @@ HWY_INLINE void ClassifyNarrowVectors(
   const std::int32_t rowOffsets[4] = { 0, sy, sz, sy + sz };
   for (int n = 0; n < N; ++n)
   {
+    if constexpr (CornersByLane<T, DF>())
+    {
+      ReadCornersByLane<T>(df, run, l[n].Index, rowOffsets, l[n].Corner);
+      continue;
+    }
     for (int r = 0; r < 4; ++r)
     {
       ReadPair<T>(df, di, run, hn::Add(l[n].Index, hn::Set(di, rowOffsets[r])), l[n].Corner[2 * r],
