@@ -17,9 +17,10 @@
  * across the serial and the distributed paths (whose bricked march samples one at a time).
  *
  * The instruction set is chosen at run time among those this build carries (Highway's dynamic
- * dispatch: SSE4, AVX2, AVX-512 on x86-64); the default build assumes only x86-64. The voxels are
- * gathered; so are the table's entries, but on AVX2, where each lane's two entries are read as one
- * row and the rows transposed (gathers are slow on some of its CPUs): the same values either way.
+ * dispatch: SSE4, AVX2, AVX-512 on x86-64); the default build assumes only x86-64. The voxels and
+ * the table's entries are gathered, but on AVX2, whose gathers are slow on some CPUs (AMD's Zen 3):
+ * there each lane's two entries are read as one row and the rows transposed, and 8- and 16-bit
+ * voxels' pairs are read lane by lane. The same values either way.
  *
  * @sa orc::RayMarcher
  */

@@ -168,5 +168,7 @@ endif ()
 add_test(NAME benchmark.quick
   COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/Benchmarks/run_quick.sh" "$<TARGET_FILE:orc-render>"
     "${MPIEXEC_EXECUTABLE}" "${OCTREERAYCAST_DATA_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/benchmark-quick")
+# It is timed by nothing, so it runs beside the others (started first: its minute and a half is the
+# longest); its pvbatch runs under Xvfb.
 set_tests_properties(benchmark.quick PROPERTIES
-  ENVIRONMENT "${OCTREERAYCAST_MPI_ENVIRONMENT}" TIMEOUT 900 RUN_SERIAL ON)
+  ENVIRONMENT "${OCTREERAYCAST_MPI_ENVIRONMENT}" TIMEOUT 900 COST 1000 RESOURCE_LOCK x_display)

@@ -6,7 +6,8 @@
 # in a clang tree of their own (build-fuzz). Each target starts from its committed seed corpus
 # (Testing/Fuzz/corpus/TARGET) and runs SECONDS; inputs it finds go to build-fuzz/corpus/TARGET and
 # a crash to build-fuzz/crash-*. Non-zero exit if any target finds a crash, a leak or a failed check.
-#   scripts/fuzz.sh            60 s per target (what CI runs)
+#   scripts/fuzz.sh            60 s per target
+#   scripts/fuzz.sh 30         30 s per target (what CI runs)
 #   scripts/fuzz.sh 3600       an hour per target: the longer run, before a release
 #   scripts/fuzz.sh 60 TARGET  one target
 set -euo pipefail

@@ -4,7 +4,7 @@
 # The C++ and MPI tests under a sanitizer, in a tree of their own; non-zero exit if a test fails or a
 # sanitizer reports anything.
 #   scripts/sanitize.sh address    AddressSanitizer + UndefinedBehaviorSanitizer: every C++ test (the
-#                                  GoogleTest suites, the volume mapper under Xvfb, 2 to 8 MPI ranks)
+#                                  GoogleTest suites, the volume mapper under Xvfb, 2, 3 and 8 MPI ranks)
 #   scripts/sanitize.sh thread     ThreadSanitizer: the threaded tests, on vtkSMPTools' STDThread backend
 # Python-driven tests are left out: they would need the sanitizer's runtime preloaded into Python.
 # Nothing of the project's is suppressed. Open MPI's and VTK's own allocations are not leak-checked
@@ -24,7 +24,9 @@ if [ ! -f "$tree/build.ninja" ]; then
   # One SIMD instruction set besides the emulated one: the classifier's lanes are checked on AVX2, which
   # every x86-64 machine of this project's CI has (Intel's and AMD's alike), and the build takes minutes
   # less. scripts/test.sh's tree holds every set to the same image.
+  # -g1: line tables, what a sanitizer's report names, for a fifth less compile time than -g.
   cmake -S "$here" -B "$tree" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DOCTREERAYCAST_WRAP_PYTHON=OFF \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" \
     -DOCTREERAYCAST_DISABLED_SIMD_TARGETS="HWY_AVX3_DL|HWY_AVX3|HWY_SSE4|HWY_SSSE3" \
     -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_C_FLAGS="$flags" \
     -DCMAKE_EXE_LINKER_FLAGS="$flags" -DCMAKE_SHARED_LINKER_FLAGS="$flags" >/dev/null
@@ -41,7 +43,8 @@ export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$here/scripts/tsan.supp"
 cd "$tree"
 if [ "$kind" = address ]; then
-  exec ctest --output-on-failure -j2 -E "^(python|orc-render|viewers|example|mpi.programs|install|benchmark)"
+  # The distributed suite on 2, 3 and 8 ranks (4 adds nothing 3 and 8 do not hold, and a minute).
+  exec ctest --output-on-failure -j2 -E "^(python|orc-render|viewers|example|mpi.programs|install|benchmark|mpi.distributed.4$)"
 else
   # The threaded tests: threads, pixel orders and tasks on every backend, and the shaded head on 2 threads.
   export VTK_SMP_BACKEND_IN_USE=STDThread

@@ -8,9 +8,13 @@ if (NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
 endif ()
 set(_orc_fuzz_flags -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
 
-add_executable(fuzz_exchange_message FuzzExchangeMessage.cxx)
-target_link_libraries(fuzz_exchange_message PRIVATE OctreeRayCast::Parallel OctreeRayCast::Filters)
-target_include_directories(fuzz_exchange_message PRIVATE "${PROJECT_SOURCE_DIR}/Testing/Cxx")
+# The decoder and the brick store it checks against are compiled into the target itself, as the
+# presets are below: the fuzz tree then builds nothing else of the project, whose libraries take
+# minutes to build under these sanitizers.
+add_executable(fuzz_exchange_message FuzzExchangeMessage.cxx
+  "${PROJECT_SOURCE_DIR}/Parallel/orcExchangeMessage.cxx" "${PROJECT_SOURCE_DIR}/Parallel/orcBrickStore.cxx")
+target_include_directories(fuzz_exchange_message PRIVATE "${PROJECT_SOURCE_DIR}/Testing/Cxx"
+  "${PROJECT_SOURCE_DIR}/Parallel" "${PROJECT_BINARY_DIR}/Parallel") # the last: the export header
 
 set(_orc_presets "${PROJECT_SOURCE_DIR}/Apps/orcTransferFunctionPresets.cxx")
 foreach (target IN ITEMS fuzz_transfer_function_file fuzz_preset)
