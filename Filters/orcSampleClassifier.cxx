@@ -455,6 +455,18 @@ struct NarrowLanes
   hn::Vec<DF> Place[3], Corner[8], Value, Coordinate;
 };
 
+/// Whether ReadEntriesByLane reads the table entries of vectors of DF: whole vectors, on AVX2 (whose
+/// gathers are slow on some CPUs).
+template <class DF>
+constexpr bool EntriesByLane()
+{
+#if HWY_TARGET == HWY_AVX2
+  return std::is_same<DF, hn::Full256<float>>::value;
+#else
+  return false;
+#endif
+}
+
 #if HWY_TARGET == HWY_AVX2
 /**
  * The table's entries e and e + 1 around each lane's coordinate, all four channels of both: each
@@ -528,11 +540,7 @@ HWY_INLINE void ClassifyNarrowEntries(
   const auto f = hn::Sub(x, hn::ConvertTo(df, e));
   const auto entry = hn::ShiftLeft<2>(e);
   const auto empty = hn::Ne(l.Value, l.Value);
-#if HWY_TARGET == HWY_AVX2
-  constexpr bool byLane = std::is_same<DF, hn::Full256<float>>::value;
-#else
-  constexpr bool byLane = false;
-#endif
+  constexpr bool byLane = EntriesByLane<DF>();
   hn::Vec<DF> entries[2][4]; // [below, above][channel], when read by lane
   if constexpr (byLane)
   {
