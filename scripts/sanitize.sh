@@ -43,7 +43,8 @@ export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$here/scripts/tsan.supp"
 cd "$tree"
 if [ "$kind" = address ]; then
-  # The distributed suite on 2, 3 and 8 ranks (4 adds nothing 3 and 8 do not hold, and a minute).
+  # The distributed suite on 2, 3 and 8 ranks: 4 is left out for time (50 s under the sanitizers);
+  # scripts/test.sh's tree runs it.
   exec ctest --output-on-failure -j2 -E "^(python|orc-render|viewers|example|mpi.programs|install|benchmark|mpi.distributed.4$)"
 else
   # The threaded tests: threads, pixel orders and tasks on every backend, and the shaded head on 2 threads.
