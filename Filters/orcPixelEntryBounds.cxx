@@ -87,6 +87,68 @@ std::int64_t CountSeen(const MinMaxOctree::NodeGrid& level)
   return std::count_if(level.State.begin(), level.State.end(),
     [](NodeState s) { return s != NodeState::Transparent; });
 }
+
+/**
+ * The box of nodes from `first` (free: not transparent, in no box yet) to `last`, at most RunNodes
+ * a side: grown along x, then by whole rows along y, then by whole layers along z, so that it holds
+ * only free nodes; they are then held.
+ */
+void GrowBox(
+  const MinMaxOctree::NodeGrid& level, const int first[3], std::vector<std::uint8_t>& held, int last[3])
+{
+  // Free: not transparent, and in no box yet.
+  const auto free = [&](int a, int b, int c) {
+    const std::size_t n = level.Index(a, b, c);
+    return level.State[n] != NodeState::Transparent && !held[n];
+  };
+  const auto rowFree = [&](int b, int c) {
+    for (int a = first[0]; a <= last[0]; ++a)
+    {
+      if (!free(a, b, c))
+      {
+        return false;
+      }
+    }
+    return true;
+  };
+  const auto layerFree = [&](int c) {
+    for (int b = first[1]; b <= last[1]; ++b)
+    {
+      if (!rowFree(b, c))
+      {
+        return false;
+      }
+    }
+    return true;
+  };
+  const auto grows = [&](int axis) {
+    return last[axis] + 1 < level.Dims[axis] && last[axis] + 1 - first[axis] < PixelEntryBounds::RunNodes;
+  };
+  std::copy(first, first + 3, last);
+  while (grows(0) && free(last[0] + 1, first[1], first[2]))
+  {
+    ++last[0];
+  }
+  while (grows(1) && rowFree(last[1] + 1, first[2]))
+  {
+    ++last[1];
+  }
+  while (grows(2) && layerFree(last[2] + 1))
+  {
+    ++last[2];
+  }
+  for (int c = first[2]; c <= last[2]; ++c)
+  {
+    for (int b = first[1]; b <= last[1]; ++b)
+    {
+      for (int a = first[0]; a <= last[0]; ++a)
+      {
+        held[level.Index(a, b, c)] = 1;
+      }
+    }
+  }
+}
+
 } // namespace
 
 void PixelEntryBounds::Prepare(
@@ -180,30 +242,26 @@ bool PixelEntryBounds::ProjectBoxes(const RayCamera& camera, const MinMaxOctree&
   const MinMaxOctree::NodeGrid& level = this->Level < 0
     ? static_cast<const MinMaxOctree::NodeGrid&>(octree.GetOccupancy())
     : octree.GetLevel(this->Level);
-  const auto seen = [&](int a, int b, int c) {
-    return level.State[level.Index(a, b, c)] != NodeState::Transparent;
-  };
+  std::vector<std::uint8_t> held(level.State.size(), 0); // nodes already in a box
   for (int c = 0; c < level.Dims[2]; ++c)
   {
     for (int b = 0; b < level.Dims[1]; ++b)
     {
       for (int a = 0; a < level.Dims[0]; ++a)
       {
-        if (!seen(a, b, c))
+        const std::size_t n = level.Index(a, b, c);
+        if (level.State[n] == NodeState::Transparent || held[n])
         {
           continue;
         }
-        // A run of up to RunNodes such nodes along x, a to last: one box, the union of theirs.
-        int last = a;
-        while (last + 1 < level.Dims[0] && last + 1 - a < RunNodes && seen(last + 1, b, c))
-        {
-          ++last;
-        }
+        const int first[3] = { a, b, c };
+        int last[3];
+        GrowBox(level, first, held, last);
         Box box;
-        this->NodeCells(octree, 0, a, last, box);
-        this->NodeCells(octree, 1, b, b, box);
-        this->NodeCells(octree, 2, c, c, box);
-        a = last;
+        for (int axis = 0; axis < 3; ++axis)
+        {
+          this->NodeCells(octree, axis, first[axis], last[axis], box);
+        }
         if (!this->CoveredPixels(camera, box))
         {
           return false;

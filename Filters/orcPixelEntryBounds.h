@@ -8,10 +8,11 @@
  * transparent is projected onto the image, and for each pixel of its image the pixel's own ray is
  * tested against the node's box (a slab test). The nodes are the octree's occupancy blocks, the
  * finest parts the walk tells apart, if there are at most MaximumBoxes of them that are not
- * transparent, else the nodes of the finest level that has so few; runs of them along x are tested
- * as one box (their union). A pixel keeps the least distance at which its ray enters any such box,
- * and +infinity where its ray meets none: then it meets only transparent cells, and its result is
- * exactly empty.
+ * transparent, else the nodes of the finest level that has so few. They are joined greedily into
+ * boxes of up to RunNodes a side that hold only such nodes, each tested as one: a box is their union
+ * exactly, so a ray enters it where it enters the first of them. A pixel keeps the least distance at
+ * which its ray enters any such box, and +infinity where its ray meets none: then it meets only
+ * transparent cells, and its result is exactly empty.
  *
  * The ray caster starts each ray's walk at the sample just before its pixel's bound instead of at
  * the volume's face, so the transparent space in front of the volume's content costs no walk at
@@ -54,9 +55,10 @@ class OCTREERAYCASTFILTERS_EXPORT PixelEntryBounds
 public:
   /// Testing more nodes than this a frame costs more than it saves: coarser levels are used.
   static constexpr std::int64_t MaximumBoxes = 65536;
-  /// Nodes joined into one box along x: fewer boxes to test, but a long box's image covers pixels
-  /// that its parts' images do not.
-  static constexpr int RunNodes = 4;
+  /// Nodes joined into one box, at most, along each axis: fewer boxes to test, but a large box's
+  /// image rectangle covers more pixels that its image does not. (Boxes of up to 4 nodes along x
+  /// alone were 1.03-1.07x slower per frame at coarse steps on the CT head, the images the same.)
+  static constexpr int RunNodes = 8;
   /// How far (in cells, on each side) a box is widened for its slab tests, against rounding.
   static constexpr double BoxMargin = 1.0 / 1024.0;
   /// How far (in pixels) past a box's projected corners its pixels are looked for, against rounding.
@@ -107,8 +109,8 @@ private:
   /// The finest nodes that are few enough (MaximumBoxes): the occupancy blocks, else a level.
   void ChooseLevel(const MinMaxOctree& octree);
 
-  /// The boxes of the chosen nodes that are not transparent and cover a pixel, runs of up to
-  /// RunNodes along x joined; false if one has a corner behind the eye (then no pixel gets a bound).
+  /// The boxes of the chosen nodes that are not transparent and cover a pixel, joined into boxes of
+  /// up to RunNodes a side; false if one has a corner behind the eye (then no pixel gets a bound).
   bool ProjectBoxes(const RayCamera& camera, const MinMaxOctree& octree);
 
   /// Along one axis, the cells of the chosen nodes first..last, into the box.
