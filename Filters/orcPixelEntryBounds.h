@@ -56,8 +56,8 @@ public:
   /// Testing more nodes than this a frame costs more than it saves: coarser levels are used.
   static constexpr std::int64_t MaximumBoxes = 65536;
   /// Nodes joined into one box, at most, along each axis: fewer boxes to test, but a large box's
-  /// image rectangle covers more pixels that its image does not. (Boxes of up to 4 nodes along x
-  /// alone were 1.03-1.07x slower per frame at coarse steps on the CT head, the images the same.)
+  /// image rectangle covers more pixels that its image does not. (Runs of up to 4 along x alone made
+  /// frames 1.03-1.06x as long on the CT head at 2 and 1/2 voxel, the images the same; 16 measured as 8.)
   static constexpr int RunNodes = 8;
   /// How far (in cells, on each side) a box is widened for its slab tests, against rounding.
   static constexpr double BoxMargin = 1.0 / 1024.0;
