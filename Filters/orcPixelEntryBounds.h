@@ -98,6 +98,9 @@ public:
   /// The nodes tested in the last Prepare(): the octree level, or -1 for the occupancy blocks.
   int GetLevel() const { return this->Level; }
 
+  /// The boxes tested in the last Prepare() (those that cover a pixel), each the union of nodes.
+  std::size_t GetNumberOfBoxes() const { return this->Boxes.size(); }
+
 private:
   /// A node that is not transparent: its box (index space, widened) and the pixels it may cover.
   struct Box

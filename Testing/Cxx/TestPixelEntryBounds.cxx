@@ -114,6 +114,7 @@ Tally CheckBounds(
   bounds.Prepare(camera, tree, w, h, true);
   allAtOnce.Prepare(camera, tree, w, h, false);
   EXPECT_EQ(bounds.GetLevel(), blocks ? -1 : 0) << "the head's bone nodes are few enough to test each";
+  EXPECT_EQ(allAtOnce.GetNumberOfBoxes(), bounds.GetNumberOfBoxes());
   const orc::MinMaxOctree::NodeGrid& leaves = blocks
     ? static_cast<const orc::MinMaxOctree::NodeGrid&>(tree.GetOccupancy())
     : tree.GetLevel(0);
@@ -167,6 +168,14 @@ Tally CheckBounds(
       tally.Culled += first == HUGE_VAL && bound == HUGE_VAL ? 1 : 0;
       tally.Grazed += first == HUGE_VAL && widened < HUGE_VAL ? 1 : 0;
     }
+  }
+  // The nodes are joined into boxes of several a side, not tested one by one (nor in runs of up to
+  // 4 along x only: those hold at most 4 nodes a box).
+  std::cout << "nodes that are not transparent " << boxes.size() << ", boxes tested "
+            << bounds.GetNumberOfBoxes() << "\n";
+  if (tight)
+  {
+    EXPECT_LT(bounds.GetNumberOfBoxes() * 4, boxes.size());
   }
   return tally;
 }
