@@ -88,19 +88,22 @@ std::int64_t CountSeen(const MinMaxOctree::NodeGrid& level)
     [](NodeState s) { return s != NodeState::Transparent; });
 }
 
+/// Whether node (a, b, c) may start or join a box: it is not transparent, and in no box yet.
+bool IsFree(const MinMaxOctree::NodeGrid& level, const std::vector<std::uint8_t>& held, int a, int b, int c)
+{
+  const std::size_t n = level.Index(a, b, c);
+  return level.State[n] != NodeState::Transparent && !held[n];
+}
+
 /**
- * The box of nodes from `first` (free: not transparent, in no box yet) to `last`, at most RunNodes
- * a side: grown along x, then by whole rows along y, then by whole layers along z, so that it holds
- * only free nodes; they are then held.
+ * The box of nodes from `first` (free: IsFree) to `last`, at most RunNodes a side: grown along x,
+ * then by whole rows along y, then by whole layers along z, so that it holds only free nodes; they
+ * are then held.
  */
 void GrowBox(
   const MinMaxOctree::NodeGrid& level, const int first[3], std::vector<std::uint8_t>& held, int last[3])
 {
-  // Free: not transparent, and in no box yet.
-  const auto free = [&](int a, int b, int c) {
-    const std::size_t n = level.Index(a, b, c);
-    return level.State[n] != NodeState::Transparent && !held[n];
-  };
+  const auto free = [&](int a, int b, int c) { return IsFree(level, held, a, b, c); };
   const auto rowFree = [&](int b, int c) {
     for (int a = first[0]; a <= last[0]; ++a)
     {
@@ -249,8 +252,7 @@ bool PixelEntryBounds::ProjectBoxes(const RayCamera& camera, const MinMaxOctree&
     {
       for (int a = 0; a < level.Dims[0]; ++a)
       {
-        const std::size_t n = level.Index(a, b, c);
-        if (level.State[n] == NodeState::Transparent || held[n])
+        if (!IsFree(level, held, a, b, c))
         {
           continue;
         }

@@ -99,7 +99,6 @@ HWY_INLINE void GatherPair(DI di, const SampleRun& run, hn::Vec<DI> bytes, hn::V
   hn::Vec<DI>& second)
 {
   const hn::RebindToUnsigned<DI> du;
-  constexpr int bits = 8 * sizeof(T);
   const std::int32_t* words = static_cast<const std::int32_t*>(run.Voxels);
   hn::Vec<DI> word;
   if constexpr (sizeof(T) == 1)
