@@ -54,7 +54,24 @@ BrickExchange::BrickExchange(
   , DelayState(0x9E3779B97F4A7C15ull * static_cast<std::uint64_t>(this->Rank + 1))
   , DoneFrom(this->Ranks, 0)
   , ClosedFrom(this->Ranks, 0)
+  , KnownQueue(this->Ranks, static_cast<std::int64_t>(queue.Size())) // every share alike, at first
 {
+}
+
+int NextVictim(int thief, const std::vector<std::int64_t>& known, const std::vector<std::uint8_t>& done,
+  const std::vector<std::uint8_t>& asked)
+{
+  const int ranks = static_cast<int>(known.size());
+  int best = -1;
+  for (int k = 1; k < ranks; ++k)
+  {
+    const int rank = (thief + k) % ranks;
+    if (!done[rank] && !asked[rank] && (best < 0 || known[rank] > known[best]))
+    {
+      best = rank;
+    }
+  }
+  return best;
 }
 
 BrickExchange::~BrickExchange()
@@ -223,15 +240,18 @@ void BrickExchange::HandleMessage(int source, const ExchangeMessage& message)
       ++this->Statistics[orc::RankStatistics::StealRequests];
       const std::vector<std::int64_t> given = this->Queue.GiveHalf();
       this->Statistics[orc::RankStatistics::TasksGiven] += given.size();
-      this->Send(source, EncodeStealReply(given));
+      this->KnownQueue[source] = static_cast<std::int64_t>(given.size()); // a thief's queue was empty
+      this->Send(source, EncodeStealReply(given, static_cast<std::int64_t>(this->Queue.Size())));
       break;
     }
     case MessageKind::StealReply:
       this->Reply = message.Tasks;
+      this->KnownQueue[source] = message.TasksLeft;
       this->AwaitingReply = false;
       break;
     case MessageKind::Done:
       this->DoneFrom[source] = 1;
+      this->KnownQueue[source] = 0;
       ++this->DoneRanks;
       break;
     case MessageKind::Closed:
@@ -274,7 +294,7 @@ void BrickExchange::SendMalformedMessage(int variant)
     case 2: message = EncodeBrickData(0, "abc", 3); break;
     case 3: message = EncodeSignal(static_cast<MessageKind>(99)); break;
     case 4: message = { 1, 0 }; break;
-    default: message = EncodeStealReply({ -1 }); break;
+    default: message = EncodeStealReply({ -1 }, 0); break;
   }
   this->Send((this->Rank + 1) % this->Ranks, std::move(message));
 }
@@ -306,9 +326,11 @@ void BrickExchange::AwaitBricks()
 
 bool BrickExchange::Steal()
 {
-  for (int k = 1; k < this->Ranks && !this->Aborted(); ++k)
+  std::vector<std::uint8_t> asked(this->Ranks, 0);
+  for (int victim; !this->Aborted() &&
+       (victim = NextVictim(this->Rank, this->KnownQueue, this->DoneFrom, asked)) >= 0;)
   {
-    const int victim = (this->Rank + k) % this->Ranks;
+    asked[victim] = 1;
     this->AwaitingReply = true;
     this->Send(victim, EncodeSignal(MessageKind::StealRequest));
     while (this->AwaitingReply && !this->Aborted())

@@ -10,6 +10,12 @@
  * only messages an Iprobe has seen, so a rank that waits for a brick or a steal reply keeps serving
  * the other ranks' brick and steal requests, and no two ranks can wait on each other.
  *
+ * Stealing: a thief asks the other ranks one at a time, the one with the most tasks it knows of
+ * first (orc::NextVictim), and is given the back half of that rank's queue. What a rank knows of the
+ * others' queues comes with the messages: a steal reply says how many tasks its giver kept, a steal
+ * request says that its sender's queue is empty, and so does Done (a rank that is done is not asked
+ * again); a rank it has heard nothing from holds its first share still, as far as it knows.
+ *
  * Termination: a rank whose queue is empty and whose steal attempts all came back empty tells every
  * other rank it is done, and keeps serving until every rank has said so. Work only moves from queues
  * to thieves, so once a rank has found all queues empty in turn it can never be needed for work
@@ -86,6 +92,14 @@ struct OCTREERAYCASTPARALLEL_EXPORT RankStatistics
   static const char* const* Names();
 };
 
+/**
+ * The rank a thief asks next for work: of the ranks not yet `asked` in this attempt, not done and not
+ * the thief itself, the one whose queue is known to be the longest (`known`, by rank), the nearest
+ * after the thief in rank order among equals; -1 if none is left.
+ */
+OCTREERAYCASTPARALLEL_EXPORT int NextVictim(int thief, const std::vector<std::int64_t>& known,
+  const std::vector<std::uint8_t>& done, const std::vector<std::uint8_t>& asked);
+
 class OCTREERAYCASTPARALLEL_EXPORT BrickExchange
 {
 public:
@@ -103,7 +117,7 @@ public:
   /// Bricks (marked by id) the cache must not evict to make room for arriving ones; null: any.
   void SetPinned(const std::vector<std::uint8_t>* pinned) { this->Pinned = pinned; }
 
-  /// Ask the other ranks in turn for work; true once some tasks were added to the queue.
+  /// Ask the other ranks in turn (NextVictim) for work; true once some tasks were added to the queue.
   bool Steal();
 
   /// Serve whatever has arrived, without waiting.
@@ -155,6 +169,7 @@ private:
   std::vector<std::int64_t> Reply;
   int DoneRanks = 0, ClosedRanks = 0;
   std::vector<std::uint8_t> DoneFrom, ClosedFrom; // by rank
+  std::vector<std::int64_t> KnownQueue;           // by rank: its queue's length, as last heard
   std::string Problem;                           // why the render was aborted; "" if it was not
   int DelayMicroseconds = -1; // ORC_TEST_MESSAGE_DELAY_US: random delays before handling messages
   std::uint64_t DelayState = 0;

@@ -86,16 +86,24 @@ bool DecodeBrickData(const char* data, std::size_t size, const BrickStore& store
   return true;
 }
 
-/// A steal reply: whole int64 task ids, each of a task of this render.
+/// A steal reply: the tasks the giver kept, then whole int64 task ids, each of a task of this render.
 bool DecodeStealReply(const char* data, std::size_t size, std::int64_t tasks,
   ExchangeMessage& message, std::string& problem)
 {
-  if ((size - 4) % 8 != 0)
+  if (size < 12 || (size - 12) % 8 != 0)
   {
-    problem = "a steal reply of " + std::to_string(size - 4) + " bytes (whole task ids expected)";
+    problem = "a steal reply of " + std::to_string(size - 4) +
+      " bytes (a count of tasks kept and whole task ids expected)";
     return false;
   }
-  for (std::size_t at = 4; at < size; at += 8)
+  message.TasksLeft = Read<std::int64_t>(data, 4);
+  if (message.TasksLeft < 0 || message.TasksLeft > tasks)
+  {
+    problem = "a steal reply keeping " + std::to_string(message.TasksLeft) + " tasks of " +
+      std::to_string(tasks);
+    return false;
+  }
+  for (std::size_t at = 12; at < size; at += 8)
   {
     const std::int64_t task = Read<std::int64_t>(data, at);
     if (task < 0 || task >= tasks)
@@ -169,9 +177,10 @@ std::vector<char> EncodeBrickData(int brick, const char* voxels, std::size_t byt
   return buffer;
 }
 
-std::vector<char> EncodeStealReply(const std::vector<std::int64_t>& tasks)
+std::vector<char> EncodeStealReply(const std::vector<std::int64_t>& tasks, std::int64_t tasksLeft)
 {
   std::vector<char> buffer = Begin(MessageKind::StealReply);
+  Append(buffer, tasksLeft);
   for (std::int64_t task : tasks)
   {
     Append(buffer, task);

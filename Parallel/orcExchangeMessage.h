@@ -8,7 +8,8 @@
  *  - BrickRequest: int32 brick ids, at least one, each a brick the receiver owns;
  *  - BrickData:    an int32 brick id, then exactly that brick's voxels;
  *  - StealRequest: nothing;
- *  - StealReply:   int64 task ids, none or more, each a task of this render;
+ *  - StealReply:   an int64, the tasks the sender keeps, then int64 task ids, none or more, each a
+ *                  task of this render;
  *  - Done:         nothing: the sender has no more work and will ask for nothing more;
  *  - Closed:       nothing: the sender has answered everything and will send nothing more;
  *  - Abort:        a reason, as text: the sender found a fault, and every rank is to stop.
@@ -52,6 +53,7 @@ struct OCTREERAYCASTPARALLEL_EXPORT ExchangeMessage
   MessageKind Kind = MessageKind::Done;
   std::vector<int> Bricks;          // BrickRequest: the bricks asked for; BrickData: the one brick
   std::vector<std::int64_t> Tasks;  // StealReply: the tasks given
+  std::int64_t TasksLeft = 0;       // StealReply: how many the giver kept
   const char* Voxels = nullptr;     // BrickData: the brick's voxels
   std::size_t VoxelBytes = 0;
   std::string Reason;               // Abort: why
@@ -79,7 +81,8 @@ OCTREERAYCASTPARALLEL_EXPORT bool DecodeExchangeMessage(const char* data, std::s
 OCTREERAYCASTPARALLEL_EXPORT std::vector<char> EncodeBrickRequest(const std::vector<int>& bricks);
 OCTREERAYCASTPARALLEL_EXPORT std::vector<char> EncodeBrickData(
   int brick, const char* voxels, std::size_t bytes);
-OCTREERAYCASTPARALLEL_EXPORT std::vector<char> EncodeStealReply(const std::vector<std::int64_t>& tasks);
+OCTREERAYCASTPARALLEL_EXPORT std::vector<char> EncodeStealReply(
+  const std::vector<std::int64_t>& tasks, std::int64_t tasksLeft);
 OCTREERAYCASTPARALLEL_EXPORT std::vector<char> EncodeAbort(const std::string& reason);
 /// StealRequest, Done and Closed: the kind alone.
 OCTREERAYCASTPARALLEL_EXPORT std::vector<char> EncodeSignal(MessageKind kind);

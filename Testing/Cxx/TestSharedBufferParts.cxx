@@ -2,6 +2,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The parts of the shared buffer on their own: the brick layout, the pieces' coverage, the brick store's
 // LRU cache (budget, pinning, recency), the task queue's schedules and stealing, and the messages.
+#include "orcBrickExchange.h"
 #include "orcBrickStore.h"
 #include "orcExchangeMessage.h"
 #include "orcMessageReceiver.h"
@@ -304,6 +305,38 @@ TEST(TaskQueue, BackwardsARankTakesTheSameShareAgainstTheCurveAndThievesTheEndIt
   EXPECT_EQ(victim.Take(), 9);
 }
 
+TEST(BrickExchange, AThiefAsksTheLongestKnownQueueFirstAndEachRankOnce)
+{
+  // Rank 2 of 6 steals; rank 5 is done.
+  const std::vector<std::int64_t> known = { 4, 9, 0, 9, 1, 30 };
+  const std::vector<std::uint8_t> done = { 0, 0, 0, 0, 0, 1 };
+  std::vector<std::uint8_t> asked(6, 0);
+  std::vector<int> order;
+  for (int victim; (victim = orc::NextVictim(2, known, done, asked)) >= 0;)
+  {
+    ASSERT_FALSE(asked[victim]) << "rank " << victim << " asked twice";
+    asked[victim] = 1;
+    order.push_back(victim);
+  }
+  // The longest first, equals (1 and 3) nearest after the thief first, the done rank and the thief
+  // never.
+  EXPECT_EQ(order, std::vector<int>({ 3, 1, 0, 4 }));
+  // Knowing nothing yet (every share alike), a thief asks in rank order after itself, as a ring.
+  const std::vector<std::int64_t> alike(4, 16);
+  const std::vector<std::uint8_t> none(4, 0);
+  std::vector<std::uint8_t> asked4(4, 0);
+  order.clear();
+  for (int victim; (victim = orc::NextVictim(2, alike, none, asked4)) >= 0;)
+  {
+    asked4[victim] = 1;
+    order.push_back(victim);
+  }
+  EXPECT_EQ(order, std::vector<int>({ 3, 0, 1 }));
+  EXPECT_EQ(orc::NextVictim(0, std::vector<std::int64_t>(1, 5), std::vector<std::uint8_t>(1, 0),
+              std::vector<std::uint8_t>(1, 0)),
+    -1); // one rank: nobody to ask
+}
+
 TEST(ExchangeMessage, EveryKindDecodesAsItWasEncoded)
 {
   const orctest::MessageReceiver rank1;
@@ -320,10 +353,12 @@ TEST(ExchangeMessage, EveryKindDecodesAsItWasEncoded)
   ASSERT_EQ(m.VoxelBytes, voxels.size());
   EXPECT_EQ(std::memcmp(m.Voxels, voxels.data(), voxels.size()), 0);
 
-  EXPECT_EQ(rank1.Problem(orc::EncodeStealReply({ 0, 99, 42 }), m), "");
+  EXPECT_EQ(rank1.Problem(orc::EncodeStealReply({ 0, 99, 42 }, 7), m), "");
   EXPECT_EQ(m.Tasks, std::vector<std::int64_t>({ 0, 99, 42 }));
-  EXPECT_EQ(rank1.Problem(orc::EncodeStealReply({}), m), ""); // nothing to give
+  EXPECT_EQ(m.TasksLeft, 7);
+  EXPECT_EQ(rank1.Problem(orc::EncodeStealReply({}, 0), m), ""); // nothing to give
   EXPECT_TRUE(m.Tasks.empty());
+  EXPECT_EQ(m.TasksLeft, 0);
 
   for (orc::MessageKind signal :
     { orc::MessageKind::StealRequest, orc::MessageKind::Done, orc::MessageKind::Closed })
@@ -344,7 +379,7 @@ TEST(ExchangeMessage, MalformedMessagesAreRefusedWithAReason)
   const std::vector<char> brickOf2(rank1.Store.BrickBytes(2), 0);
   std::vector<char> requestPlusByte = orc::EncodeBrickRequest({ 1 });
   requestPlusByte.push_back(0);
-  std::vector<char> stealReplyCut = orc::EncodeStealReply({ 5 });
+  std::vector<char> stealReplyCut = orc::EncodeStealReply({ 5 }, 1);
   stealReplyCut.pop_back();
   std::vector<char> doneWithPayload = orc::EncodeSignal(orc::MessageKind::Done);
   doneWithPayload.push_back(1);
@@ -366,8 +401,11 @@ TEST(ExchangeMessage, MalformedMessagesAreRefusedWithAReason)
     { orc::EncodeBrickData(1, brickOf2.data(), rank1.Store.BrickBytes(1)), "not another rank's brick" },
     { orc::EncodeBrickData(bricks, brickOf2.data(), 0), "not another rank's brick" },
     { orc::EncodeBrickData(2, brickOf2.data(), brickOf2.size() - 1), "bytes instead of" },
-    { orc::EncodeStealReply({ 100 }), "task 100 of 100" },
-    { orc::EncodeStealReply({ -1 }), "task -1" },
+    { orc::EncodeStealReply({ 100 }, 0), "task 100 of 100" },
+    { orc::EncodeStealReply({ -1 }, 0), "task -1" },
+    { orc::EncodeStealReply({ 3 }, -1), "keeping -1 tasks" },
+    { orc::EncodeStealReply({}, 101), "keeping 101 tasks of 100" },
+    { { 4, 0, 0, 0, 1, 0, 0, 0 }, "a count of tasks kept" },
     { stealReplyCut, "whole task ids" },
     { doneWithPayload, "payload" },
   };

@@ -59,6 +59,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       break;
     }
     case orc::MessageKind::StealReply:
+      Require(message.TasksLeft >= 0 && message.TasksLeft <= receiver.Limits.Tasks);
       for (std::int64_t task : message.Tasks)
       {
         Require(task >= 0 && task < receiver.Limits.Tasks);
