@@ -571,11 +571,12 @@ private:
 public:
   /**
    * A look at the octree costs a few samples' time (about 28 ns against 8-11 ns a sample, measured
-   * on the CT chest on a Zen 3 core): a coarse step does not pay for one look per small block. So a look at a node that is not transparent goes on at least a stretch of
-   * samples, past the node's exit if need be (those samples are marched; any in transparent cells
-   * have opacity 0). The stretch doubles from ShortestStretch to LongestStretch while the walk stays
-   * in space that is not transparent, and starts again at a transparent node: a thin shell (bone at
-   * a coarse step) costs few samples past it, thick translucent tissue few looks.
+   * on the CT chest on a Zen 3 core): a coarse step does not pay for one look per small block. So a
+   * look at a node that is not transparent goes on at least a stretch of samples, past the node's
+   * exit if need be (those samples are marched; any in transparent cells have opacity 0). The
+   * stretch doubles from ShortestStretch to LongestStretch while the walk stays in space that is not
+   * transparent, and starts again at a transparent node: a thin shell (bone at a coarse step) costs
+   * few samples past it, thick translucent tissue few looks.
    */
   static constexpr std::int64_t ShortestStretch = 16, LongestStretch = 64;
   struct RayWalk
