@@ -453,27 +453,39 @@ class Bench:
         tf = ([(lo, 1, 1, 1), (hi, 1, 1, 1)], [(lo, UNIFORM_ALPHA), (hi, UNIFORM_ALPHA)])
         camera = front_camera(volume, self.size)
         step = 0.5 * volume.voxel
-        log("worst case: uniform translucent transfer function, 1 thread pinned to core 0, then 2 threads")
-        _, report = self.ours(volume, tf, camera, step, ["--threads", "1", "--no-early-termination"], pin="0")
-        if report["threads"] != 1:
-            raise RuntimeError(f"the one-thread worst case ran {report['threads']} threads")
-        ours_rate = report["samples"] / statistics.median(report["repeat_seconds"])
-        _, report2 = self.ours(volume, tf, camera, step, ["--threads", "2", "--no-early-termination"])
-        ours_rate2 = report2["samples"] / statistics.median(report2["repeat_seconds"])
+        log("worst case: uniform translucent transfer function, 1 thread pinned to core 0, 2 threads, "
+            "FixedPoint pinned, in turn")
         # VTK's mapper takes about one sample per step along each ray's chord.
         origin, direction = reference_renderer.camera_rays(camera, self.size, self.size)
         chords = self.chord_lengths(volume, origin, direction)
         estimated = float(np.sum(np.ceil(chords / step)))
-        affinity = os.sched_getaffinity(0)
-        os.sched_setaffinity(0, {0})  # the peer pinned as well: one thread on one core
-        try:
-            _, times = self.peer("fixedpoint", volume, tf, camera, step, threads=1)
-        finally:
-            os.sched_setaffinity(0, affinity)
+        # The three in turn, for self.rounds rounds of a share of the repeats each, as the speed
+        # sections do: the machine's speed drifts between minutes, and each ratio is of times taken
+        # in the same minutes.
+        per_round = max(2, -(-self.repeats // self.rounds))
+        one, two, times = [], [], []
+        for _ in range(self.rounds):
+            _, report = self.ours(volume, tf, camera, step, ["--threads", "1", "--no-early-termination"],
+                                  repeats=per_round, pin="0")
+            if report["threads"] != 1:
+                raise RuntimeError(f"the one-thread worst case ran {report['threads']} threads")
+            one += report["repeat_seconds"]
+            _, report2 = self.ours(volume, tf, camera, step, ["--threads", "2", "--no-early-termination"],
+                                   repeats=per_round)
+            two += report2["repeat_seconds"]
+            affinity = os.sched_getaffinity(0)
+            os.sched_setaffinity(0, {0})  # the peer pinned as well: one thread on one core
+            try:
+                _, seconds = self.peer("fixedpoint", volume, tf, camera, step, threads=1, repeats=per_round)
+            finally:
+                os.sched_setaffinity(0, affinity)
+            times += seconds
+        ours_rate = report["samples"] / statistics.median(one)
+        ours_rate2 = report2["samples"] / statistics.median(two)
         self.results["worst_case"] = {
-            "ours_samples": report["samples"], "ours_seconds": summary(report["repeat_seconds"]),
+            "ours_samples": report["samples"], "ours_seconds": summary(one), "rounds": self.rounds,
             "ours_samples_per_second": ours_rate, "ours_threads": report["threads"], "pinned": "taskset -c 0",
-            "ours_2_threads_seconds": summary(report2["repeat_seconds"]),
+            "ours_2_threads_seconds": summary(two),
             "ours_2_threads_samples_per_second": ours_rate2,
             "instruction_set": report.get("instruction_set", ""),
             "fixedpoint_seconds": summary(times),

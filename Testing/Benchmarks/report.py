@@ -82,7 +82,9 @@ def target_tables(results):
         scale = w["ours_2_threads_samples_per_second"] / w["ours_samples_per_second"]
         md.append("**Worst case** (uniform opacity, no early termination, CT head, step 0.5 voxel): one thread "
                   f"pinned with `{w['pinned']}` and checked to be one thread ({w['ours_threads']}), instruction "
-                  f"set {w['instruction_set']}.\n\n")
+                  f"set {w['instruction_set']}"
+                  + (f"; one thread, two threads and FixedPoint (pinned) in turn, {w['rounds']} rounds over, "
+                     "medians of all their frames" if w.get("rounds") else "") + ".\n\n")
         md.append(table(["measure", "value", "target", ""], [
             ["M samples/s, 1 thread", f"{w['ours_samples_per_second'] / 1e6:.1f}", "≥ 120",
              ok(w["ours_samples_per_second"] >= 120e6)],
@@ -379,7 +381,7 @@ def write(results, out):
     w = results["worst_case"]
     md.append("## 6. Worst case: nothing to skip\n")
     md.append(f"Uniform opacity {0.002} over the whole scalar range of the CT head (no transparent node, no "
-              f"early termination), 1 thread pinned to one core (both), step 0.5 voxel: OctreeRayCast {w['ours_samples']:,} samples in "
+              f"early termination), 1 thread pinned to one core (both, in turn over the rounds), step 0.5 voxel: OctreeRayCast {w['ours_samples']:,} samples in "
               f"{ms(w['ours_seconds'])} ms = **{w['ours_samples_per_second'] / 1e6:.1f} M samples/s**; VTK "
               f"FixedPoint {ms(w['fixedpoint_seconds'])} ms for about {w['fixedpoint_estimated_samples']:,.0f} "
               f"samples (one per step along each chord) = **{w['fixedpoint_samples_per_second'] / 1e6:.1f} M "
