@@ -172,3 +172,20 @@ add_test(NAME benchmark.quick
 # longest); its pvbatch runs under Xvfb.
 set_tests_properties(benchmark.quick PROPERTIES
   ENVIRONMENT "${OCTREERAYCAST_MPI_ENVIRONMENT}" TIMEOUT 900 COST 1000 RESOURCE_LOCK x_display)
+
+# Each test its own Open MPI session directory. Every MPI program (orc-render and the examples start
+# MPI even alone) makes its session directory under a shared one in /tmp, which Open MPI removes when
+# a job ends and finds it empty: a job starting at that moment fails with "A call to mkdir was unable
+# to create the desired directory" (it failed orc-render.cthead once in CI, with tests running two at
+# a time). The bases are short paths, as Open MPI's sockets live under them (at most 107 characters),
+# and named by this build tree, so that two trees' tests may run at once.
+string(MD5 _orc_tree "${CMAKE_CURRENT_BINARY_DIR}")
+string(SUBSTRING "${_orc_tree}" 0 8 _orc_tree)
+get_directory_property(_orc_tests TESTS)
+set(_orc_index 0)
+foreach (_orc_test IN LISTS _orc_tests)
+  set(_orc_session "/tmp/orc-ompi-${_orc_tree}/${_orc_index}")
+  file(MAKE_DIRECTORY "${_orc_session}")
+  set_property(TEST "${_orc_test}" APPEND PROPERTY ENVIRONMENT "OMPI_MCA_orte_tmpdir_base=${_orc_session}")
+  math(EXPR _orc_index "${_orc_index} + 1")
+endforeach ()
