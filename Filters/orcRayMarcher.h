@@ -386,12 +386,7 @@ public:
   bool NextSegment(double from, double to, RayWalk& w) const
   {
     w.Comp.Next = 0;
-    w.K = 0;
-    w.RunStart = -1;
-    w.RunLength = 16;
-    w.Stretch = ShortestStretch;
-    w.Finished = false;
-    w.Brick = BrickSpan();
+    RestartWalk(w);
     if (!(to > from))
     {
       return false;
@@ -402,15 +397,21 @@ public:
   }
 
 private:
-  bool BeginWalk(const Ray& ray, RayWalk& w, MarchCounters& counters, double seenFrom, bool newRay) const
+  /// The walk's state at the start of a chord: nothing looked at, marched or finished yet.
+  static void RestartWalk(RayWalk& w)
   {
-    w.C.Count = 0;
     w.K = 0;
     w.RunStart = -1;
     w.RunLength = 16;
     w.Stretch = ShortestStretch;
     w.Finished = false;
     w.Brick = BrickSpan();
+  }
+
+  bool BeginWalk(const Ray& ray, RayWalk& w, MarchCounters& counters, double seenFrom, bool newRay) const
+  {
+    w.C.Count = 0;
+    RestartWalk(w);
     if (!this->SetUpChord(ray, w.C))
     {
       return false;

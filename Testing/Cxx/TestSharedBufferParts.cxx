@@ -50,6 +50,25 @@ std::vector<char> Bytes(std::size_t n, char value)
   return std::vector<char>(n, value);
 }
 
+/// The ranks a thief asks, in order, in one attempt to steal (as BrickExchange::Steal asks them).
+std::vector<int> AskingOrder(
+  int thief, const std::vector<std::int64_t>& known, const std::vector<std::uint8_t>& done)
+{
+  std::vector<std::uint8_t> asked(known.size(), 0);
+  std::vector<int> order;
+  for (int victim; (victim = orc::NextVictim(thief, known, done, asked)) >= 0;)
+  {
+    EXPECT_FALSE(asked[victim]) << "rank " << victim << " asked twice";
+    if (asked[victim])
+    {
+      break;
+    }
+    asked[victim] = 1;
+    order.push_back(victim);
+  }
+  return order;
+}
+
 } // namespace
 
 TEST(BrickLayout, BricksTileTheCellsWithAOneVoxelApron)
@@ -307,34 +326,14 @@ TEST(TaskQueue, BackwardsARankTakesTheSameShareAgainstTheCurveAndThievesTheEndIt
 
 TEST(BrickExchange, AThiefAsksTheLongestKnownQueueFirstAndEachRankOnce)
 {
-  // Rank 2 of 6 steals; rank 5 is done.
-  const std::vector<std::int64_t> known = { 4, 9, 0, 9, 1, 30 };
-  const std::vector<std::uint8_t> done = { 0, 0, 0, 0, 0, 1 };
-  std::vector<std::uint8_t> asked(6, 0);
-  std::vector<int> order;
-  for (int victim; (victim = orc::NextVictim(2, known, done, asked)) >= 0;)
-  {
-    ASSERT_FALSE(asked[victim]) << "rank " << victim << " asked twice";
-    asked[victim] = 1;
-    order.push_back(victim);
-  }
-  // The longest first, equals (1 and 3) nearest after the thief first, the done rank and the thief
-  // never.
-  EXPECT_EQ(order, std::vector<int>({ 3, 1, 0, 4 }));
+  // Rank 2 of 6 steals; rank 5 is done. The longest first, equals (1 and 3) nearest after the thief
+  // first, the done rank and the thief never.
+  EXPECT_EQ(AskingOrder(2, { 4, 9, 0, 9, 1, 30 }, { 0, 0, 0, 0, 0, 1 }), std::vector<int>({ 3, 1, 0, 4 }));
   // Knowing nothing yet (every share alike), a thief asks in rank order after itself, as a ring.
-  const std::vector<std::int64_t> alike(4, 16);
-  const std::vector<std::uint8_t> none(4, 0);
-  std::vector<std::uint8_t> asked4(4, 0);
-  order.clear();
-  for (int victim; (victim = orc::NextVictim(2, alike, none, asked4)) >= 0;)
-  {
-    asked4[victim] = 1;
-    order.push_back(victim);
-  }
-  EXPECT_EQ(order, std::vector<int>({ 3, 0, 1 }));
-  EXPECT_EQ(orc::NextVictim(0, std::vector<std::int64_t>(1, 5), std::vector<std::uint8_t>(1, 0),
-              std::vector<std::uint8_t>(1, 0)),
-    -1); // one rank: nobody to ask
+  EXPECT_EQ(AskingOrder(2, std::vector<std::int64_t>(4, 16), std::vector<std::uint8_t>(4, 0)),
+    std::vector<int>({ 3, 0, 1 }));
+  // One rank: nobody to ask.
+  EXPECT_TRUE(AskingOrder(0, { 5 }, { 0 }).empty());
 }
 
 TEST(ExchangeMessage, EveryKindDecodesAsItWasEncoded)
