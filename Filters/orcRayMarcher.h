@@ -556,17 +556,31 @@ private:
     std::int64_t Next = 0; // first sample not yet taken (after termination: the one after the last)
   };
 
+  /// A node (or occupancy block) of the walk: its box of cells [Lo, Hi) per axis.
+  struct NodeBox
+  {
+    int Lo[3], Hi[3];
+    bool Holds(const int cell[3]) const
+    {
+      return cell[0] >= this->Lo[0] && cell[0] < this->Hi[0] && cell[1] >= this->Lo[1] &&
+        cell[1] < this->Hi[1] && cell[2] >= this->Lo[2] && cell[2] < this->Hi[2];
+    }
+  };
+
   /**
-   * Over bricks: the brick the ray's samples are in, and the last of its samples that lies in it
+   * Over bricks: the brick the ray's samples are in, and the last of its samples that may lie in it
    * (found once per brick, not once per run: a sample's cell is monotone along the ray, so the
-   * samples in one brick are consecutive). The brick's voxels are looked up again for each run, as
-   * a faulting march may have evicted them in between.
+   * samples in one brick are consecutive; exact once the classifier has found the first sample past
+   * it, or where the brick is skipped). The brick's voxels are looked up again for each run, as a
+   * faulting march may have evicted them in between.
    */
   struct BrickSpan
   {
-    std::int64_t Last = -1; // samples up to Last lie in Brick (-1: not found yet)
+    std::int64_t Last = -1; // samples up to Last may lie in Brick (-1: not found yet) ...
+    bool Exact = false;     // ... or do, all of them, and sample Last + 1 does not
     int Brick = -1;
     int Corner[3] = { 0, 0, 0 }; // the cell at the brick's corner voxel
+    NodeBox Box;                 // the brick's cells
   };
 
 public:
@@ -595,17 +609,6 @@ public:
   };
 
 private:
-  /// A node (or occupancy block) of the walk: its box of cells [Lo, Hi) per axis.
-  struct NodeBox
-  {
-    int Lo[3], Hi[3];
-    bool Holds(const int cell[3]) const
-    {
-      return cell[0] >= this->Lo[0] && cell[0] < this->Hi[0] && cell[1] >= this->Lo[1] &&
-        cell[1] < this->Hi[1] && cell[2] >= this->Lo[2] && cell[2] < this->Hi[2];
-    }
-  };
-
   bool SetUpChord(const Ray& ray, Chord& c) const
   {
     std::copy(ray.Origin, ray.Origin + 3, c.Origin);
@@ -912,35 +915,45 @@ private:
 
   /**
    * Samples k..last over bricks: split where the samples change brick (a sample's cell is monotone
-   * in k, so the samples in one brick are consecutive: those up to where the ray leaves the brick's
-   * box, checked), each piece classified in SIMD lanes straight from its brick, and the pieces in
-   * transparent (or absent) bricks skipped, as Sample() skips each of their samples. `brick` carries
-   * the ray's brick from one run to the next. k ends after the last sample composited. Where a piece
-   * ends changes no sample, only which batch takes it.
+   * in k, so the samples in one brick are consecutive), each piece classified in SIMD lanes straight
+   * from its brick, and the pieces in transparent (or absent) bricks skipped, as Sample() skips each
+   * of their samples. A piece goes to the classifier up to where the ray is expected to leave the
+   * brick's box, and the classifier marks the samples whose cells lie outside it (SampleRun::
+   * MarksOutside): the piece ends before the first of them, exactly where the brick's samples end,
+   * with no point found twice. `brick` carries the ray's brick from one run to the next. k ends
+   * after the last sample composited. Where a piece ends changes no sample, only which batch takes it.
    */
   bool MarchBrickedRun(
     const Chord& c, std::int64_t& k, std::int64_t last, Composite& s, BrickSpan& brick) const
   {
     SampleRun run = this->RunOf(c);
     run.Lighting = this->Shaded && SampledInSinglePrecision<T>() ? &this->SingleLighting : nullptr;
+    run.MarksOutside = true;
     while (k <= last)
     {
       if (k > brick.Last)
       {
         this->FindBrickSpan(c, k, brick);
       }
-      const std::int64_t hi = std::min(last, brick.Last);
       const T* voxels;
       std::ptrdiff_t count;
       if (!this->Voxels.BrickArray(brick.Brick, voxels, run.RowStride, run.SliceStride, count))
       {
-        k = hi + 1; // empty: every sample in the brick reads opacity 0
+        // Empty: every sample in the brick reads opacity 0. Skipped unclassified, so its end must
+        // be exact.
+        if (!brick.Exact)
+        {
+          brick.Last = this->LastSampleInside(c, brick.Box, k, brick.Last);
+          brick.Exact = true;
+        }
+        k = std::min(last, brick.Last) + 1;
         continue;
       }
-      std::copy(brick.Corner, brick.Corner + 3, run.CellOrigin);
+      const std::int64_t hi = std::min(last, brick.Last);
       const std::ptrdiff_t bytes = count * static_cast<std::ptrdiff_t>(sizeof(T));
       if (bytes >= (std::ptrdiff_t(1) << 31)) // a huge brick: lanes index bytes in 32 bits
       {
+        // One sample at a time, each finding its own brick: past this one's end is no harm.
         for (; k <= hi; ++k)
         {
           if (this->Sample<false>(c, c.Enter + (static_cast<double>(k) + 0.5) * c.Step, s))
@@ -951,6 +964,9 @@ private:
         }
         continue;
       }
+      std::copy(brick.Corner, brick.Corner + 3, run.CellOrigin);
+      std::copy(brick.Box.Lo, brick.Box.Lo + 3, run.BoxLo);
+      std::copy(brick.Box.Hi, brick.Box.Hi + 3, run.BoxHi);
       run.Voxels = voxels;
       run.LastWord = static_cast<std::int32_t>(bytes - 4);
       run.LastPair = static_cast<std::int32_t>(count - 2);
@@ -958,25 +974,29 @@ private:
       {
         return true;
       }
+      if (k <= hi)
+      {
+        brick.Last = k - 1; // sample k is the first outside the brick
+        brick.Exact = true;
+      }
     }
     return false;
   }
 
   /**
    * The brick that holds sample k (of a whole step: not the ray's last), and the last sample of a
-   * whole step that lies in it.
+   * whole step that is expected to lie in it (where the ray leaves its box, a sample further than
+   * LastSampleBefore may err by): at least k, not checked (Exact false).
    */
   void FindBrickSpan(const Chord& c, std::int64_t k, BrickSpan& brick) const
   {
     int cell[3];
     double p[3];
     this->Locate(c, SampleT(c, k), cell, p);
-    NodeBox box;
-    this->Voxels.BrickCells(cell, box.Lo, box.Hi);
-    // LastSampleBefore errs by a sample at most: guess one further, and let the check step back.
+    this->Voxels.BrickCells(cell, brick.Box.Lo, brick.Box.Hi);
     const std::int64_t lastWhole = c.Count - 2;
-    brick.Last = this->LastSampleInside(
-      c, box, k, std::min(lastWhole, LastSampleBefore(c, ExitT(c, box)) + 1));
+    brick.Last = std::max(k, std::min(lastWhole, LastSampleBefore(c, ExitT(c, brick.Box)) + 1));
+    brick.Exact = false;
     brick.Brick = this->Voxels.BrickOf(cell);
     this->Voxels.BrickCorner(cell, brick.Corner);
   }
@@ -1007,7 +1027,8 @@ private:
 
   /**
    * Samples k..last of the run, classified in batches by the SIMD classifier and composited here in
-   * order; k ends after the last sample composited. True if the ray finished.
+   * order; k ends after the last sample composited. True if the ray finished. If the run marks
+   * samples outside its box, it stops before the first of them (then k <= last).
    */
   bool ClassifyAndComposite(const SampleRun& run, std::int64_t& k, std::int64_t last, Composite& s) const
   {
@@ -1019,8 +1040,13 @@ private:
     const bool litHere = this->Shaded && !SampledInSinglePrecision<T>();
     while (k <= last)
     {
-      const int count = static_cast<int>(std::min<std::int64_t>(Batch::MaxSamples, last - k + 1));
+      int count = static_cast<int>(std::min<std::int64_t>(Batch::MaxSamples, last - k + 1));
       ClassifySamples<T>(run, k, count, batch);
+      const std::uint32_t outside = batch.Outside & LowBits(count);
+      if (outside != 0)
+      {
+        count = __builtin_ctz(outside); // the samples before the first outside the box
+      }
       if (this->GradientOpacity)
       {
         this->ApplyGradientOpacity(run, k, count, batch);
@@ -1032,8 +1058,18 @@ private:
       {
         return true;
       }
+      if (outside != 0)
+      {
+        return false; // at the first sample outside the box
+      }
     }
     return false;
+  }
+
+  /// Bits 0 .. count - 1.
+  static std::uint32_t LowBits(int count)
+  {
+    return count < 32 ? (std::uint32_t(1) << count) - 1 : ~std::uint32_t(0);
   }
 
   /**
@@ -1042,7 +1078,7 @@ private:
    */
   void ApplyGradientOpacity(const SampleRun& run, std::int64_t k, int count, Batch& batch) const
   {
-    std::uint32_t lit = batch.Lit & (count < 32 ? (std::uint32_t(1) << count) - 1 : ~std::uint32_t(0));
+    std::uint32_t lit = batch.Lit & LowBits(count);
     for (; lit != 0; lit &= lit - 1)
     {
       const int j = __builtin_ctz(lit);
@@ -1078,7 +1114,7 @@ private:
    */
   int CompositeBatch(int count, const Batch& batch, Composite& s) const
   {
-    const std::uint32_t all = count < 32 ? (std::uint32_t(1) << count) - 1 : ~std::uint32_t(0);
+    const std::uint32_t all = LowBits(count);
     const std::uint32_t lit = batch.Lit & all;
     // Every sample lit (a run through translucent matter): walked in order, without finding the
     // next lit one. Else only the lit ones, which are all that change the composite.

@@ -42,6 +42,30 @@ HWY_INLINE void RecordLitLanes(D d, hn::Vec<D> alpha, int j, ClassifiedSamples<h
   out.Lit |= lanes << j;
 }
 
+/// Record which lanes j, j + 1, ... of `cell` lie outside the run's box [BoxLo, BoxHi), in out.Outside.
+template <class DI, typename V>
+HWY_INLINE void RecordOutsideLanes(
+  DI di, const SampleRun& run, const hn::Vec<DI>* cell, int j, ClassifiedSamples<V>& out)
+{
+  auto outside = hn::Lt(cell[0], hn::Set(di, run.BoxLo[0]));
+  for (int a = 0; a < 3; ++a)
+  {
+    outside = hn::Or(outside, hn::Lt(cell[a], hn::Set(di, run.BoxLo[a])));
+    outside = hn::Or(outside, hn::Gt(cell[a], hn::Set(di, run.BoxHi[a] - 1)));
+  }
+  std::uint8_t bits[8] = {};
+  hn::StoreMaskBits(di, outside, bits);
+  const std::uint32_t lanes = static_cast<std::uint32_t>(bits[0]) | (static_cast<std::uint32_t>(bits[1]) << 8);
+  out.Outside |= lanes << j;
+}
+
+/// Whether a cell lies in the run's box (RecordOutsideLanes, one lane).
+inline bool InRunBox(const SampleRun& run, const int cell[3])
+{
+  return cell[0] >= run.BoxLo[0] && cell[0] < run.BoxHi[0] && cell[1] >= run.BoxLo[1] &&
+    cell[1] < run.BoxHi[1] && cell[2] >= run.BoxLo[2] && cell[2] < run.BoxHi[2];
+}
+
 /**
  * The points of samples k, k + 1, ... (one per lane of d), clamped into the volume, their cells and
  * their places in the cells: LocateInVolume, across lanes.
@@ -195,6 +219,7 @@ void Classify(const SampleRun& run, std::int64_t first, int count, ClassifiedSam
   const int used = (count + lanes - 1) / lanes * lanes; // whole vectors; the extra lanes are unused
   const auto zero = hn::Zero(d);
   out.Lit = 0;
+  out.Outside = 0;
   const auto lerp = [](auto a, auto b, auto f) { return hn::Add(a, hn::Mul(f, hn::Sub(b, a))); };
   HWY_ALIGN std::int32_t cornerIndex[ClassifiedSamples<double>::MaxSamples];
   for (int j = 0; j < used; j += lanes)
@@ -203,6 +228,10 @@ void Classify(const SampleRun& run, std::int64_t first, int count, ClassifiedSam
     hn::Vec<decltype(d)> place[3];
     hn::Vec<decltype(di)> cell[3];
     LocateLanes(d, di, run, first + j, cell, place);
+    if (run.MarksOutside)
+    {
+      RecordOutsideLanes(di, run, cell, j, out);
+    }
     // Clamped so that a lane past the run's end (unused) reads nothing outside a brick's array; a
     // used lane's eight corners are always inside it.
     const auto index = hn::Min(hn::Max(CornerIndex(di, run, cell), hn::Zero(di)),
@@ -618,6 +647,10 @@ HWY_INLINE void ClassifyNarrowVectors(
       l[n].Place[a] = hn::Combine(df, hn::DemoteTo(dfh, places[1][a]), hn::DemoteTo(dfh, places[0][a]));
     }
     l[n].Index = CornerIndex(di, run, l[n].Cell);
+    if (run.MarksOutside)
+    {
+      RecordOutsideLanes(di, run, l[n].Cell, j + n * lanes, out);
+    }
   }
 
   // The corners.
@@ -671,6 +704,7 @@ template <typename T>
 void ClassifyNarrow(const SampleRun& run, std::int64_t first, int count, ClassifiedSamples<float>& out)
 {
   out.Lit = 0;
+  out.Outside = 0;
 #if HWY_TARGET == HWY_SCALAR
   // One lane: the scalar arithmetic itself.
   const T* voxels = static_cast<const T*>(run.Voxels);
@@ -680,6 +714,12 @@ void ClassifyNarrow(const SampleRun& run, std::int64_t first, int count, Classif
     int cell[3];
     double place[3];
     LocateInVolume(run.Origin, run.Direction, t, run.Upper, run.LastCell, cell, place);
+    if (run.MarksOutside && !InRunBox(run, cell))
+    {
+      out.Outside |= std::uint32_t(1) << j; // its voxels are not in the run's array: read nothing
+      out.Red[j] = out.Green[j] = out.Blue[j] = out.Alpha[j] = 0.0f;
+      continue;
+    }
     const std::ptrdiff_t index = (cell[0] - run.CellOrigin[0]) +
       (cell[1] - run.CellOrigin[1]) * run.RowStride + (cell[2] - run.CellOrigin[2]) * run.SliceStride;
     float rgba[4] = { 0, 0, 0, 0 };

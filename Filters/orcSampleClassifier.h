@@ -71,6 +71,12 @@ struct SampleRun
   double OpaqueLow = 0, OpaqueHigh = 0; // coordinates outside [low, high) read opacity 0 (GetOpaqueSpan)
   // Lighting, for single-precision samples of a flat volume (orcShading.h); null: colours as tabulated.
   const LightingTerms<float>* Lighting = nullptr;
+  // Over bricks: the cells [BoxLo, BoxHi) whose voxels the run's array holds (a brick's). With
+  // MarksOutside, the samples whose cell lies outside are marked in ClassifiedSamples::Outside (their
+  // values are not the samples'), so that the march learns where the ray leaves the brick from the
+  // cells the lanes find anyway, not from points of its own.
+  bool MarksOutside = false;
+  int BoxLo[3] = { 0, 0, 0 }, BoxHi[3] = { 0, 0, 0 };
 };
 
 /**
@@ -117,6 +123,7 @@ struct ClassifiedSamples
 {
   static constexpr int MaxSamples = 32;
   std::uint32_t Lit; // bit j: sample j has opacity above 0 (the only ones that change a composite)
+  std::uint32_t Outside; // bit j: sample j's cell is outside the run's box (SampleRun::MarksOutside)
   alignas(64) V Alpha[MaxSamples];
   alignas(64) V Red[MaxSamples];
   alignas(64) V Green[MaxSamples];
@@ -162,8 +169,10 @@ inline bool SampleInSinglePrecision(const T* v, std::ptrdiff_t sy, std::ptrdiff_
 
 /**
  * Classify samples first .. first + count - 1 (count <= MaxSamples) of the run, none of them the
- * ray's last (shorter) one; the volume must have fewer than 2^31 voxels. A NaN value (floating-point voxels only) classifies as empty: opacity and
- * colour 0. T is the voxels' type, one of VTK's scalar types.
+ * ray's last (shorter) one; the volume must have fewer than 2^31 voxels. A NaN value (floating-point
+ * voxels only) classifies as empty: opacity and colour 0. With run.MarksOutside, the samples whose
+ * cells lie outside the run's box are marked (their opacity and colour are not the samples'; nothing
+ * outside the array is read for them). T is the voxels' type, one of VTK's scalar types.
  */
 template <typename T>
 OCTREERAYCASTFILTERS_EXPORT void ClassifySamples(

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <memory>
 #include <random>
 
 namespace
@@ -285,4 +286,140 @@ TEST(OctreeEquivalence, ImageIndependentOfTheInstructionSet)
       flat = best;
     }
   }
+}
+
+namespace
+{
+
+/**
+ * Classify every sample of a ray through a volume of T voxels twice: from the whole volume, and from
+ * a brick's array alone (the cells of `box` and the voxels at their far corners, a heap array of just
+ * that size, as orc::BrickedVolume holds it) with the samples outside the box marked. Every sample
+ * is marked exactly when its cell (LocateInVolume's) lies outside the box, and every other is the
+ * same bit for bit. Runs start at every sample and take from 1 to 32 samples, so that each of the
+ * classifier's batch shapes (half a vector, one, two in lockstep) crosses the box's faces.
+ */
+template <typename T>
+void ExpectOutsideMarksExact(std::mt19937& rng, const int box[6])
+{
+  using Samples = orc::ClassifiedSamples<orc::SampleValue<T>>;
+  const int dims[3] = { 20, 18, 16 };
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<T> volume(static_cast<std::size_t>(dims[0]) * dims[1] * dims[2]);
+  for (T& v : volume)
+  {
+    v = static_cast<T>(100.0 * u(rng));
+  }
+  const int n = 64; // table entries over [0, 100]
+  std::vector<float> entries(4 * n);
+  for (float& e : entries)
+  {
+    e = static_cast<float>(u(rng));
+  }
+  const std::vector<double> wide(entries.begin(), entries.end());
+  orc::SampleRun whole;
+  const double origin[3] = { -3.1, 1.7, 2.3 }, direction[3] = { 0.83, 0.41, 0.37 };
+  for (int a = 0; a < 3; ++a)
+  {
+    whole.Origin[a] = origin[a];
+    whole.Direction[a] = direction[a];
+    whole.CellOrigin[a] = 0;
+    whole.LastCell[a] = dims[a] - 2;
+    whole.Upper[a] = dims[a] - 1.0;
+  }
+  whole.Enter = 0.0;
+  whole.Step = 0.37;
+  whole.Voxels = volume.data();
+  whole.RowStride = dims[0];
+  whole.SliceStride = static_cast<std::ptrdiff_t>(dims[0]) * dims[1];
+  whole.LastWord = static_cast<std::int32_t>(volume.size() * sizeof(T) - 4);
+  whole.LastPair = static_cast<std::int32_t>(volume.size() - 2);
+  whole.Entries = entries.data();
+  whole.WideEntries = wide.data();
+  whole.Lowest = 0.0;
+  whole.Scale = (n - 1) / 100.0;
+  whole.Top = n - 1;
+  whole.TopEntry = n - 2;
+  whole.OpaqueLow = 0.0;
+  whole.OpaqueHigh = n;
+
+  // The brick: the box's cells and the voxels of their far corners, in an array of its own.
+  const int size[3] = { box[1] - box[0] + 1, box[3] - box[2] + 1, box[5] - box[4] + 1 };
+  std::unique_ptr<T[]> brick(new T[static_cast<std::size_t>(size[0]) * size[1] * size[2]]);
+  for (int z = 0; z < size[2]; ++z)
+    for (int y = 0; y < size[1]; ++y)
+      for (int x = 0; x < size[0]; ++x)
+        brick[(static_cast<std::size_t>(z) * size[1] + y) * size[0] + x] =
+          volume[(static_cast<std::size_t>(z + box[4]) * dims[1] + y + box[2]) * dims[0] + x + box[0]];
+  orc::SampleRun inBrick = whole;
+  const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(size[0]) * size[1] * size[2];
+  inBrick.Voxels = brick.get();
+  inBrick.RowStride = size[0];
+  inBrick.SliceStride = static_cast<std::ptrdiff_t>(size[0]) * size[1];
+  inBrick.LastWord = static_cast<std::int32_t>(count * static_cast<std::ptrdiff_t>(sizeof(T)) - 4);
+  inBrick.LastPair = static_cast<std::int32_t>(count - 2);
+  inBrick.MarksOutside = true;
+  for (int a = 0; a < 3; ++a)
+  {
+    inBrick.CellOrigin[a] = inBrick.BoxLo[a] = box[2 * a];
+    inBrick.BoxHi[a] = box[2 * a + 1];
+  }
+
+  const int samples = 60; // the ray leaves the volume after about 52
+  int marked = 0;
+  for (int first = 0; first < samples; ++first)
+  {
+    for (int length = 1; length <= Samples::MaxSamples && first + length <= samples; length += 3)
+    {
+      Samples expected, got;
+      orc::ClassifySamples<T>(whole, first, length, expected);
+      orc::ClassifySamples<T>(inBrick, first, length, got);
+      ASSERT_EQ(0u, expected.Outside) << "a run without a box marks nothing";
+      for (int j = 0; j < length; ++j)
+      {
+        int cell[3];
+        double place[3];
+        orc::LocateInVolume(whole.Origin, whole.Direction,
+          whole.Enter + (static_cast<double>(first + j) + 0.5) * whole.Step, whole.Upper, whole.LastCell,
+          cell, place);
+        const bool outside = cell[0] < box[0] || cell[0] >= box[1] || cell[1] < box[2] ||
+          cell[1] >= box[3] || cell[2] < box[4] || cell[2] >= box[5];
+        ASSERT_EQ(outside, ((got.Outside >> j) & 1u) != 0) << "sample " << first + j;
+        marked += outside;
+        if (!outside)
+        {
+          ASSERT_EQ(expected.Alpha[j], got.Alpha[j]) << "sample " << first + j;
+          ASSERT_EQ(expected.Red[j], got.Red[j]) << "sample " << first + j;
+          ASSERT_EQ(expected.Green[j], got.Green[j]) << "sample " << first + j;
+          ASSERT_EQ(expected.Blue[j], got.Blue[j]) << "sample " << first + j;
+          ASSERT_EQ(((expected.Lit >> j) & 1u), ((got.Lit >> j) & 1u)) << "sample " << first + j;
+        }
+      }
+    }
+  }
+  EXPECT_GT(marked, 0) << "the ray never left the box";
+}
+
+} // namespace
+
+// The march over bricks learns where a ray leaves a brick from the classifier's own cells
+// (orc::SampleRun::MarksOutside): on every instruction set, exactly the samples outside are marked,
+// the others are what the whole volume gives, and nothing outside the brick's array is read
+// (AddressSanitizer would see it: the brick is a heap array of its own size).
+TEST(Classifier, MarksExactlyTheSamplesOutsideABrickOnEveryInstructionSet)
+{
+  std::mt19937 rng(11);
+  const int box[6] = { 4, 12, 3, 11, 5, 13 }; // cells [lo, hi) per axis
+  const std::vector<std::string> targets = orc::AvailableClassifierTargets();
+  for (const std::string& target : targets)
+  {
+    SCOPED_TRACE(target);
+    ASSERT_TRUE(orc::ForceClassifierTarget(target));
+    ExpectOutsideMarksExact<unsigned char>(rng, box);
+    ExpectOutsideMarksExact<short>(rng, box);
+    ExpectOutsideMarksExact<float>(rng, box);
+    ExpectOutsideMarksExact<int>(rng, box);
+    ExpectOutsideMarksExact<double>(rng, box);
+  }
+  ASSERT_TRUE(orc::ForceClassifierTarget(""));
 }
