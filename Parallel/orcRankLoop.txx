@@ -251,13 +251,17 @@ public:
     }
   }
 
-  /// Mark the bricks task `task` can read (never a transparent one).
-  void Needed(std::int64_t task, std::vector<std::uint8_t>& needed) const
+  /// The bricks task `task` can read (never a transparent one), in ascending order.
+  void Needed(std::int64_t task, std::vector<int>& needed) const
   {
+    needed.clear();
     const Rectangle& t = this->Tasks[task];
     for (std::size_t b = 0; b < this->Bricks.size(); ++b)
     {
-      needed[b] = this->Bricks[b].Meets(t) ? 1 : 0;
+      if (this->Bricks[b].Meets(t))
+      {
+        needed.push_back(static_cast<int>(b));
+      }
     }
   }
 
@@ -289,7 +293,7 @@ private:
 struct TaskPlan
 {
   std::int64_t Task = -1;
-  std::vector<std::uint8_t> Needed; // by brick id: bricks its samples read (never transparent ones)
+  std::vector<int> Needed;          // the bricks its samples read (never transparent ones)
   std::vector<int> Fetch;           // needed remote bricks not held when they were asked for
   std::size_t RemoteBytes = 0;      // bytes of all needed remote bricks
 };
@@ -332,20 +336,19 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
   const auto plan = [&](std::int64_t task) {
     TaskPlan p;
     p.Task = task;
-    p.Needed.assign(bricks, 0);
     footprints->Needed(task, p.Needed);
-    for (int b = 0; b < bricks; ++b)
+    for (const int b : p.Needed)
     {
-      p.RemoteBytes += p.Needed[b] && !in.Store.IsLocal(b) ? in.Store.BrickBytes(b) : 0;
+      p.RemoteBytes += in.Store.IsLocal(b) ? 0 : in.Store.BrickBytes(b);
     }
     return p;
   };
   // Ask for the plan's remote bricks that are not held now (hits: those that are).
   const auto request = [&](TaskPlan& p) {
     p.Fetch.clear();
-    for (int b = 0; b < bricks; ++b)
+    for (const int b : p.Needed)
     {
-      if (p.Needed[b] && !in.Store.IsLocal(b))
+      if (!in.Store.IsLocal(b))
       {
         if (in.Store.Find(b))
         {
@@ -404,7 +407,23 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
   const std::size_t chunk = 64; // pixels marched between two polls
   const int threads = vtkSMPTools::GetEstimatedNumberOfThreads();
 
+  // The bricks that must stay in the cache (by brick id), and which are set.
   std::vector<std::uint8_t> pinned(bricks);
+  std::vector<int> pinnedIds;
+  const auto pin = [&](const std::vector<int>& ids) {
+    for (const int b : ids)
+    {
+      pinned[b] = 1;
+    }
+    pinnedIds.insert(pinnedIds.end(), ids.begin(), ids.end());
+  };
+  const auto unpinAll = [&] {
+    for (const int b : pinnedIds)
+    {
+      pinned[b] = 0;
+    }
+    pinnedIds.clear();
+  };
   const bool injectFault = TestSwitch("ORC_TEST_FAIL_RANK") == ranks->GetLocalProcessId();
   const int malformedMessage = ranks->GetLocalProcessId() == 0 ? TestSwitch("ORC_TEST_CORRUPT_MESSAGE") : -1;
   TaskPlan current = planNext();
@@ -414,7 +433,8 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
     TaskPlan next;
     if (current.RemoteBytes <= budget)
     {
-      pinned = current.Needed;
+      unpinAll();
+      pin(current.Needed);
       exchange.SetPinned(&pinned);
       if (!requested)
       {
@@ -426,10 +446,7 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
       requested = next.Task >= 0 && current.RemoteBytes + next.RemoteBytes <= budget;
       if (requested)
       {
-        for (int b = 0; b < bricks; ++b)
-        {
-          pinned[b] |= next.Needed[b];
-        }
+        pin(next.Needed);
         request(next);
       }
       const std::size_t end = job.TaskEnd(current.Task);
