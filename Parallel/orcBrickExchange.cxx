@@ -149,7 +149,7 @@ void BrickExchange::WaitForOne()
   this->Statistics[orc::RankStatistics::IdleSeconds] += timer->GetElapsedTime();
 }
 
-void BrickExchange::Handle(int source, const std::vector<char>& buffer)
+void BrickExchange::Handle(int source, std::vector<char>& buffer)
 {
   if (this->DelayMicroseconds > 0)
   {
@@ -176,7 +176,7 @@ void BrickExchange::Handle(int source, const std::vector<char>& buffer)
   const bool serves =
     message.Kind == MessageKind::BrickRequest || message.Kind == MessageKind::StealRequest;
   const double cpuBefore = serves ? ProcessCpuSeconds() : 0.0;
-  this->HandleMessage(source, message);
+  this->HandleMessage(source, message, buffer);
   if (serves)
   {
     this->Statistics[RankStatistics::CpuServingSeconds] += ProcessCpuSeconds() - cpuBefore;
@@ -211,7 +211,7 @@ std::string BrickExchange::OutOfPlace(int source, const ExchangeMessage& message
   return "";
 }
 
-void BrickExchange::HandleMessage(int source, const ExchangeMessage& message)
+void BrickExchange::HandleMessage(int source, const ExchangeMessage& message, std::vector<char>& buffer)
 {
   switch (message.Kind)
   {
@@ -229,12 +229,15 @@ void BrickExchange::HandleMessage(int source, const ExchangeMessage& message)
       }
       break;
     case MessageKind::BrickData:
+    {
       this->Statistics[orc::RankStatistics::BytesReceived] += 8 + message.VoxelBytes;
       ++this->Statistics[orc::RankStatistics::BricksFetched];
-      this->Store.Insert(message.Bricks[0],
-        std::vector<char>(message.Voxels, message.Voxels + message.VoxelBytes), this->Pinned);
+      // The cache keeps the message as it came, its voxels where they are in it.
+      const std::size_t offset = static_cast<std::size_t>(message.Voxels - buffer.data());
+      this->Store.Insert(message.Bricks[0], std::move(buffer), offset, this->Pinned);
       --this->Outstanding;
       break;
+    }
     case MessageKind::StealRequest:
     {
       ++this->Statistics[orc::RankStatistics::StealRequests];

@@ -150,8 +150,9 @@ private:
 
   bool ReceiveOne();
   void WaitForOne(); // receive one message, idling meanwhile
-  void Handle(int source, const std::vector<char>& buffer); // checks, times the serving, then HandleMessage
-  void HandleMessage(int source, const ExchangeMessage& message);
+  /// Check a message, time the serving, then HandleMessage; brick data keeps `buffer` (no copy).
+  void Handle(int source, std::vector<char>& buffer);
+  void HandleMessage(int source, const ExchangeMessage& message, std::vector<char>& buffer);
   /// Why a well-formed message is out of place in the protocol's state, or "".
   std::string OutOfPlace(int source, const ExchangeMessage& message) const;
   void Send(int destination, std::vector<char>&& message);

@@ -80,13 +80,14 @@ const char* BrickStore::Find(int brick)
   return this->Pointers[brick];
 }
 
-bool BrickStore::Insert(int brick, std::vector<char>&& voxels, const std::vector<std::uint8_t>* pinned)
+bool BrickStore::Insert(
+  int brick, std::vector<char>&& buffer, std::size_t offset, const std::vector<std::uint8_t>* pinned)
 {
   if (this->Pointers[brick])
   {
     return true; // already held
   }
-  const std::size_t bytes = voxels.size();
+  const std::size_t bytes = buffer.size() - offset;
   // Evict from the least recently used end, skipping pinned bricks.
   auto victim = this->Recency.end();
   while (this->CacheBytes + bytes > this->Budget && victim != this->Recency.begin())
@@ -98,7 +99,7 @@ bool BrickStore::Insert(int brick, std::vector<char>&& voxels, const std::vector
       continue;
     }
     auto entry = this->Cache.find(id);
-    this->CacheBytes -= entry->second.Voxels.size();
+    this->CacheBytes -= entry->second.Bytes.size() - entry->second.Offset;
     this->Pointers[id] = nullptr;
     this->Cache.erase(entry);
     victim = this->Recency.erase(victim);
@@ -110,9 +111,10 @@ bool BrickStore::Insert(int brick, std::vector<char>&& voxels, const std::vector
   }
   this->Recency.push_front(brick);
   Entry& entry = this->Cache[brick];
-  entry.Voxels = std::move(voxels);
+  entry.Bytes = std::move(buffer);
+  entry.Offset = offset;
   entry.Use = this->Recency.begin();
-  this->Pointers[brick] = entry.Voxels.data();
+  this->Pointers[brick] = entry.Bytes.data() + offset;
   this->CacheBytes += bytes;
   this->PeakCacheBytes = std::max(this->PeakCacheBytes, this->CacheBytes);
   return true;

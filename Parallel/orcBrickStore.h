@@ -79,9 +79,16 @@ public:
 
   /**
    * Put a fetched remote brick into the cache, evicting the least recently used bricks that are not
-   * pinned until it fits. Returns false (and keeps nothing) if it cannot fit within the budget.
+   * pinned until it fits. Returns false (and keeps nothing) if it cannot fit within the budget. The
+   * brick's voxels are `bytes` from `offset` on (the message they came in, kept as it is: no copy);
+   * the budget counts the voxels.
    */
-  bool Insert(int brick, std::vector<char>&& voxels, const std::vector<std::uint8_t>* pinned = nullptr);
+  bool Insert(int brick, std::vector<char>&& bytes, std::size_t offset,
+    const std::vector<std::uint8_t>* pinned = nullptr);
+  bool Insert(int brick, std::vector<char>&& voxels, const std::vector<std::uint8_t>* pinned = nullptr)
+  {
+    return this->Insert(brick, std::move(voxels), 0, pinned);
+  }
 
   /// Pointers to every brick held, by brick id (null where absent).
   const std::vector<const char*>& Table() const { return this->Pointers; }
@@ -105,7 +112,8 @@ private:
   std::unordered_map<int, std::vector<char>> Own;
   struct Entry
   {
-    std::vector<char> Voxels;
+    std::vector<char> Bytes; // the voxels from Offset on
+    std::size_t Offset = 0;
     std::list<int>::iterator Use;
   };
   std::unordered_map<int, Entry> Cache;

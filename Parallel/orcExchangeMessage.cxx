@@ -167,13 +167,11 @@ std::vector<char> EncodeBrickRequest(const std::vector<int>& bricks)
 
 std::vector<char> EncodeBrickData(int brick, const char* voxels, std::size_t bytes)
 {
-  std::vector<char> buffer = Begin(MessageKind::BrickData);
+  std::vector<char> buffer;
+  buffer.reserve(8 + bytes);
+  Append(buffer, static_cast<std::int32_t>(MessageKind::BrickData));
   Append(buffer, static_cast<std::int32_t>(brick));
-  buffer.resize(8 + bytes);
-  if (bytes > 0)
-  {
-    std::memcpy(buffer.data() + 8, voxels, bytes);
-  }
+  buffer.insert(buffer.end(), voxels, voxels + bytes); // written once, not zeroed first
   return buffer;
 }
 

@@ -238,6 +238,31 @@ TEST(BrickStore, OwnsRoundRobinAndKeepsTheCacheWithinItsBudgetLeastRecentlyUsedF
   EXPECT_LE(store.GetCacheBytes(), store.GetCacheBudget());
 }
 
+// A fetched brick stays in the message it came in: the cache holds the decoded message's own bytes,
+// the voxels where the message has them, and counts only the voxels against its budget.
+TEST(BrickStore, AFetchedBrickIsKeptInItsMessageWithoutACopy)
+{
+  const int dims[3] = { 33, 17, 17 }; // two bricks
+  orc::BrickLayout layout;
+  layout.Initialize(dims, 16);
+  orc::BrickStore store;
+  store.Initialize(layout, 0, 2, 2, layout.VoxelCount(1) * 2); // room for rank 1's brick of shorts
+  const std::vector<char> voxels = Bytes(store.BrickBytes(1), 7);
+  std::vector<char> message = orc::EncodeBrickData(1, voxels.data(), voxels.size());
+  orc::ExchangeMessage decoded;
+  orc::MessageLimits limits;
+  limits.Store = &store;
+  std::string problem;
+  ASSERT_TRUE(orc::DecodeExchangeMessage(message.data(), message.size(), limits, decoded, problem))
+    << problem;
+  const char* where = decoded.Voxels;
+  const std::size_t offset = static_cast<std::size_t>(where - message.data());
+  ASSERT_TRUE(store.Insert(1, std::move(message), offset));
+  EXPECT_EQ(store.Find(1), where) << "the cache copied the brick";
+  EXPECT_EQ(0, std::memcmp(store.Find(1), voxels.data(), voxels.size()));
+  EXPECT_EQ(store.GetCacheBytes(), store.BrickBytes(1));
+}
+
 TEST(BrickStore, ABrickLargerThanTheBudgetIsRefused)
 {
   const int dims[3] = { 33, 17, 17 }; // two bricks
