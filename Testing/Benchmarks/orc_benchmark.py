@@ -391,6 +391,7 @@ class Bench:
         cpu = [r["cpu_seconds"] for r in warm]
         return {
             "ranks": ranks, "time": summary(report["repeat_seconds"]) if report.get("repeat_seconds") else None,
+            "frame_seconds": report.get("repeat_seconds", []),
             "first_render_seconds": report["render_seconds"], "march_seconds": report["march_seconds"],
             "busy_max": max(busy), "busy_mean": statistics.mean(busy), "imbalance": max(busy) / statistics.mean(busy)
             if statistics.mean(busy) > 0 else 1.0,
@@ -407,13 +408,25 @@ class Bench:
         }
 
     def ranks(self):
+        # Every rank count in turn, self.rounds times over (the order reversed every other round), so
+        # that the counts sample the same minutes of this noisy machine; each count's row is its round
+        # of median CPU (the work and balance figures), its time over all rounds' warm frames.
         counts = [1, 2] if self.quick else [1, 2, 3, 4, 5, 6, 7, 8]
         self.results["ranks"] = {}
         for vname in self.volumes:
+            runs = {n: [] for n in counts}
+            for round_ in range(self.rounds):
+                for n in (counts if round_ % 2 == 0 else counts[::-1]):
+                    log(f"ranks: {vname} N={n} (round {round_ + 1} of {self.rounds})")
+                    runs[n].append(self.distributed(vname, n, ["--cache-fraction", "0.2"]))
             rows = []
             for n in counts:
-                log(f"ranks: {vname} N={n}")
-                rows.append(self.distributed(vname, n, ["--cache-fraction", "0.2"]))
+                by_cpu = sorted(runs[n], key=lambda r: r["cpu_sum"])
+                row = dict(by_cpu[(len(by_cpu) - 1) // 2])
+                row["time"] = summary([t for r in runs[n] for t in r["frame_seconds"]])
+                row["rounds"] = len(runs[n])
+                row["cpu_sum_rounds"] = [r["cpu_sum"] for r in runs[n]]
+                rows.append(row)
             self.results["ranks"][vname] = rows
 
     def cache_fractions(self):
@@ -554,7 +567,11 @@ class Bench:
         camera = front_camera(volume, self.size)
         tf = TRANSFER_FUNCTIONS["cthead"]["bone"]
         step = 0.5 * volume.voxel
-        _, alone = self.ours(volume, tf, camera, step, ["--threads", "2"], pin="0,1")
+        def one_rank_two_threads():
+            _, report = self.ours(volume, tf, camera, step, ["--threads", "2"], pin="0,1")
+            return report
+        alone = one_rank_two_threads()
+        references = [alone["repeat_seconds"]]
         rows = []
         links = [("100mbit", 0.5)] if self.quick else [
             (link, cache) for link in ("shared memory", "1gbit", "100mbit") for cache in (0.2, 0.5)] + [
@@ -574,12 +591,16 @@ class Bench:
                     self.results["network"] = {"skipped": reason}
                     return
                 raise
+            # Its own 1 x 2 right after it: the ratio compares the same minutes of this noisy machine.
+            reference = one_rank_two_threads()["repeat_seconds"]
+            references.append(reference)
             rows.append({"link": link, "cache": cache, "first_render_seconds": report["render_seconds"],
                          "time": summary(report["repeat_seconds"]), "bytes_received": report["bytes_received"],
+                         "one_rank_two_threads": summary(reference),
                          "warm_bytes_received": statistics.median(report["repeat_bytes_received"]),
                          "warm_cache_hits": statistics.median(report["repeat_cache_hits"]),
                          "warm_cache_misses": statistics.median(report["repeat_cache_misses"])})
-        self.results["network"] = {"one_rank_two_threads": summary(alone["repeat_seconds"]),
+        self.results["network"] = {"one_rank_two_threads": summary([t for r in references for t in r]),
                                    "one_rank_first_render_seconds": alone["render_seconds"], "rows": rows}
 
     def camera_path(self):

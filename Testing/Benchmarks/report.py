@@ -302,8 +302,11 @@ def write(results, out):
     md.append("![leaf sizes](leaf_sizes.png)\n")
 
     md.append("## 3. The paper's Tables 2 and 3: ranks\n")
+    rounds = next(iter(results["ranks"].values()))[0].get("rounds")
     md.append("Ranks run with 1 thread each, cache 20 %, host sharing off (bricks move by message, as in the "
-              "paper), on this 2-core machine: 1 and 2 ranks are real "
+              "paper), on this 2-core machine" +
+              (f", every rank count in turn, {rounds} rounds over (each count's row is its round of median CPU, "
+               "its time the median of all its warm frames)" if rounds else "") + ": 1 and 2 ranks are real "
               "speed-ups; beyond 2 the ranks share the cores, so the wall time shows contention and the work "
               "counts are the result. **Derived** speed-up = busy(1) / max busy time of a rank, both from the "
               "first (cold) render (what N cores would give if only the work mattered; waits for bricks and "
@@ -418,20 +421,27 @@ def write(results, out):
             md.append("2 ranks of one thread (`--bind-to core`) on the CT head, bone, step 0.5 voxel, over Open "
                       "MPI's TCP transport on a loopback limited by `tc tbf` (`scripts/emulated-cluster.sh`), "
                       "beside the same over shared memory; against 1 rank of 2 threads (`taskset -c 0,1`): "
-                      f"{ms(alone)} ms warm. Warm frames reuse each rank's cache of remote bricks. Host sharing "
+                      f"{ms(alone)} ms warm" +
+                      (", run again after each row, whose ratio is to that run (the 1 × 2 column)"
+                       if all("one_rank_two_threads" in r for r in net["rows"]) else "") +
+                      ". Warm frames reuse each rank's cache of remote bricks. Host sharing "
                       "is off (bricks move by message), but in the last row, where the two ranks of this host "
                       "read each other's bricks from their shared window. Target (the distributed issue): over "
                       "1 Gbit/s, warm frames within 1.5× of 1 × 2.\n\n")
             rows = []
+            own = all("one_rank_two_threads" in r for r in net["rows"])
             for r in net["rows"]:
-                ratio = r["time"]["median"] / alone["median"]
+                reference = r["one_rank_two_threads"] if own else alone
+                ratio = r["time"]["median"] / reference["median"]
                 warm_share = r["warm_bytes_received"] / r["bytes_received"] if r["bytes_received"] else 0.0
-                rows.append([r["link"], f"{r['cache']:.0%}", f"{1000 * r['first_render_seconds']:.0f}", ms(r["time"]),
-                             f"{ratio:.2f}", ok(ratio <= 1.5) if r["link"] == "1gbit" else "",
+                rows.append([r["link"], f"{r['cache']:.0%}", f"{1000 * r['first_render_seconds']:.0f}", ms(r["time"])] +
+                            ([ms(reference)] if own else []) +
+                            [f"{ratio:.2f}", ok(ratio <= 1.5) if r["link"] == "1gbit" else "",
                              f"{r['bytes_received'] / 1e6:.1f}", f"{r['warm_bytes_received'] / 1e6:.1f}",
                              f"{warm_share:.2f}", ok(warm_share <= 0.1),
                              f"{r['warm_cache_hits']:.0f} / {r['warm_cache_misses']:.0f}"])
-            md.append(table(["link", "cache", "first render ms", "warm ms", "warm / (1 × 2)", "≤ 1.5 (1 Gbit/s)",
+            md.append(table(["link", "cache", "first render ms", "warm ms"] + (["1 × 2 ms"] if own else []) +
+                            ["warm / (1 × 2)", "≤ 1.5 (1 Gbit/s)",
                              "MB received, first frame", "MB a warm frame", "warm / first", "≤ 0.1",
                              "warm cache hits / misses"], rows))
     path = results.get("camera_path")
