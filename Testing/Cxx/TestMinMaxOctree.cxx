@@ -13,7 +13,8 @@
 namespace
 {
 
-void CheckAgainstBruteForce(const int dims[3], int leafSize, const std::vector<float>& voxels)
+template <typename T>
+void CheckAgainstBruteForce(const int dims[3], int leafSize, const std::vector<T>& voxels)
 {
   orc::MinMaxOctree tree;
   tree.Initialize(dims, leafSize);
@@ -86,6 +87,75 @@ TEST(MinMaxOctree, MatchesBruteForceOnRandomVolumesOfOddSizes)
       CheckAgainstBruteForce(dims, leaf, voxels);
     }
   }
+}
+
+// Integer voxels (what CT and MRI volumes hold): every node of every level, the occupancy blocks, and
+// blocks and leaves accumulated over boxes that overlap by a voxel (as the shared buffer's bricks
+// are) are the brute-force ranges, for every integer type up to 32 bits, values at the type's ends
+// included.
+template <typename T>
+void CheckIntegerVolumes(std::mt19937& rng)
+{
+  std::uniform_int_distribution<long long> value(std::numeric_limits<T>::lowest(), std::numeric_limits<T>::max());
+  const int sizes[][3] = { { 2, 2, 2 }, { 3, 5, 7 }, { 17, 9, 33 }, { 31, 2, 13 }, { 40, 41, 19 } };
+  for (const auto& dims : sizes)
+  {
+    std::vector<T> voxels(static_cast<size_t>(dims[0]) * dims[1] * dims[2]);
+    for (T& v : voxels)
+    {
+      v = static_cast<T>(value(rng));
+    }
+    voxels.front() = std::numeric_limits<T>::lowest();
+    voxels.back() = std::numeric_limits<T>::max();
+    for (int leaf : { 1, 2, 3, 4, 8, 16, 64 })
+    {
+      SCOPED_TRACE(testing::Message() << dims[0] << "x" << dims[1] << "x" << dims[2] << " leaf " << leaf);
+      CheckAgainstBruteForce(dims, leaf, voxels);
+    }
+    // Blocks and leaves over two boxes split along each axis in turn, each box's voxels on their own.
+    for (int axis = 0; axis < 3; ++axis)
+    {
+      SCOPED_TRACE(testing::Message() << dims[0] << "x" << dims[1] << "x" << dims[2] << " split on " << axis);
+      orc::MinMaxOctree whole, boxed;
+      for (orc::MinMaxOctree* tree : { &whole, &boxed })
+      {
+        tree->Initialize(dims, 8);
+        tree->InitializeOccupancy();
+      }
+      whole.ComputeOccupancy(voxels.data(), 0, whole.GetOccupancy().Dims[2]);
+      whole.ComputeLeaves(voxels.data(), 0, whole.GetLevel(0).Dims[2]);
+      boxed.ResetLeaves(0, boxed.GetLevel(0).Dims[2]);
+      const int cut = dims[axis] / 2;
+      for (int half = 0; half < 2; ++half)
+      {
+        int box[6] = { 0, dims[0] - 1, 0, dims[1] - 1, 0, dims[2] - 1 };
+        box[2 * axis + (half ? 0 : 1)] = cut; // [0, cut] and [cut, end]: one voxel in both
+        std::vector<T> part;
+        for (int z = box[4]; z <= box[5]; ++z)
+          for (int y = box[2]; y <= box[3]; ++y)
+            for (int x = box[0]; x <= box[1]; ++x)
+              part.push_back(voxels[(static_cast<size_t>(z) * dims[1] + y) * dims[0] + x]);
+        boxed.AccumulateOccupancy(part.data(), box, 0, boxed.GetOccupancy().Dims[2]);
+        boxed.AccumulateLeaves(part.data(), box, 0, boxed.GetLevel(0).Dims[2]);
+      }
+      EXPECT_EQ(whole.GetOccupancy().Min, boxed.GetOccupancy().Min);
+      EXPECT_EQ(whole.GetOccupancy().Max, boxed.GetOccupancy().Max);
+      EXPECT_EQ(whole.GetLeafMinima(), boxed.GetLeafMinima());
+      EXPECT_EQ(whole.GetLeafMaxima(), boxed.GetLeafMaxima());
+    }
+  }
+}
+
+TEST(MinMaxOctree, IntegerVoxelsMatchBruteForceWholeAndInBoxes)
+{
+  std::mt19937 rng(8);
+  CheckIntegerVolumes<char>(rng);
+  CheckIntegerVolumes<signed char>(rng);
+  CheckIntegerVolumes<unsigned char>(rng);
+  CheckIntegerVolumes<short>(rng);
+  CheckIntegerVolumes<unsigned short>(rng);
+  CheckIntegerVolumes<int>(rng);
+  CheckIntegerVolumes<unsigned int>(rng);
 }
 
 namespace
