@@ -47,12 +47,10 @@ template <class DI, typename V>
 HWY_INLINE void RecordOutsideLanes(
   DI di, const SampleRun& run, const hn::Vec<DI>* cell, int j, ClassifiedSamples<V>& out)
 {
-  auto outside = hn::Lt(cell[0], hn::Set(di, run.BoxLo[0]));
-  for (int a = 0; a < 3; ++a)
-  {
-    outside = hn::Or(outside, hn::Lt(cell[a], hn::Set(di, run.BoxLo[a])));
-    outside = hn::Or(outside, hn::Gt(cell[a], hn::Set(di, run.BoxHi[a] - 1)));
-  }
+  const auto outsideOn = [&](int a) {
+    return hn::Or(hn::Lt(cell[a], hn::Set(di, run.BoxLo[a])), hn::Gt(cell[a], hn::Set(di, run.BoxHi[a] - 1)));
+  };
+  const auto outside = hn::Or(outsideOn(0), hn::Or(outsideOn(1), outsideOn(2)));
   std::uint8_t bits[8] = {};
   hn::StoreMaskBits(di, outside, bits);
   const std::uint32_t lanes = static_cast<std::uint32_t>(bits[0]) | (static_cast<std::uint32_t>(bits[1]) << 8);
