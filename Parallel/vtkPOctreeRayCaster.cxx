@@ -35,77 +35,97 @@ namespace
 
 /**
  * Put the image together on rank 0 (or on every rank): every pixel was computed by exactly one rank,
- * so each sends the pixels it lit among those it computed (the pixels of the tasks it marched, whose
- * results `rgba` holds by position in the job's order: their index, and four values that `convert`
- * makes from the RGBA: the RGBA itself, or its bytes over the background; the pixels that stay 0
- * need not travel), and the gatherers `clear` their `image` (to
- * what an unlit pixel shows) and write them in, bit for bit. A rank reads only the pixels it
- * computed, so the RGBA need not be cleared first, and a rank's share of the lit pixels travels, not
- * the whole image. Collective; returns the bytes this rank sent.
+ * so each sends the pixels it lit among those it computed, and the gatherers `clear` their `image`
+ * (to what an unlit pixel shows) and write them in, bit for bit. A rank's results `rgba` are held by
+ * position in the job's order (PixelJob::ResultByPosition), and its lit pixels lie in runs of
+ * consecutive positions within its tasks (a task is a stretch of the Hilbert curve): it sends each
+ * run as its first position and length, then four values per pixel that `convert` makes from the
+ * RGBA (the RGBA itself, or its bytes over the background); every rank has the job's order, which
+ * maps positions to pixels. Pixels that stay 0 do not travel, nor does an index per pixel. A rank
+ * reads only the pixels it computed, so the RGBA need not be cleared first. Collective; returns the
+ * bytes this rank sent.
  */
 template <typename V, typename Convert, typename Clear>
 double GatherLitPixels(vtkMPIController* ranks, const float* rgba, const orc::PixelJob& job,
   const std::vector<std::int64_t>& marchedTasks, bool toAll, V* image, const Convert& convert,
   const Clear& clear)
 {
-  std::vector<long long> index;
+  std::vector<long long> runs; // pairs: a run's first position and its length
   std::vector<V> values;
+  const auto lit = [&](std::size_t k) {
+    const float* px = rgba + 4 * k;
+    return px[0] != 0.0f || px[1] != 0.0f || px[2] != 0.0f || px[3] != 0.0f;
+  };
   for (const std::int64_t task : marchedTasks)
   {
-    for (std::size_t k = job.TaskBegin(task); k < job.TaskEnd(task); ++k)
+    const std::size_t end = job.TaskEnd(task);
+    for (std::size_t k = job.TaskBegin(task); k < end;)
     {
-      const float* px = rgba + 4 * k; // by position in the order (PixelJob::ResultByPosition)
-      if (px[0] != 0.0f || px[1] != 0.0f || px[2] != 0.0f || px[3] != 0.0f)
+      if (!lit(k))
       {
-        index.push_back(job.Order[k]);
-        values.resize(values.size() + 4);
-        convert(px, &values[values.size() - 4]);
+        ++k;
+        continue;
       }
+      const std::size_t first = k;
+      for (; k < end && lit(k); ++k)
+      {
+        values.resize(values.size() + 4);
+        convert(rgba + 4 * k, &values[values.size() - 4]);
+      }
+      runs.push_back(static_cast<long long>(first));
+      runs.push_back(static_cast<long long>(k - first));
     }
   }
   const int count = ranks->GetNumberOfProcesses();
-  const long long mine = static_cast<long long>(index.size());
-  std::vector<long long> lit(static_cast<std::size_t>(count));
-  std::vector<vtkIdType> indexLengths(count), indexOffsets(count), valueLengths(count), valueOffsets(count);
+  const long long mine[2] = { static_cast<long long>(runs.size()), static_cast<long long>(values.size()) };
+  std::vector<long long> sizes(2 * static_cast<std::size_t>(count));
   if (toAll)
   {
-    ranks->AllGather(&mine, lit.data(), 1);
+    ranks->AllGather(mine, sizes.data(), 2);
   }
   else
   {
-    ranks->Gather(&mine, lit.data(), 1, 0);
+    ranks->Gather(mine, sizes.data(), 2, 0);
   }
-  vtkIdType total = 0;
+  std::vector<vtkIdType> runLengths(count), runOffsets(count), valueLengths(count), valueOffsets(count);
+  vtkIdType totalRuns = 0, totalValues = 0;
   for (int r = 0; r < count; ++r)
   {
-    indexLengths[r] = static_cast<vtkIdType>(lit[r]);
-    indexOffsets[r] = total;
-    valueLengths[r] = 4 * indexLengths[r];
-    valueOffsets[r] = 4 * total;
-    total += indexLengths[r];
+    runLengths[r] = static_cast<vtkIdType>(sizes[2 * r]);
+    runOffsets[r] = totalRuns;
+    totalRuns += runLengths[r];
+    valueLengths[r] = static_cast<vtkIdType>(sizes[2 * r + 1]);
+    valueOffsets[r] = totalValues;
+    totalValues += valueLengths[r];
   }
   const bool gathers = toAll || ranks->GetLocalProcessId() == 0;
-  std::vector<long long> allIndex(gathers ? static_cast<std::size_t>(total) : 0);
-  std::vector<V> allValues(gathers ? 4 * static_cast<std::size_t>(total) : 0);
+  std::vector<long long> allRuns(gathers ? static_cast<std::size_t>(totalRuns) : 0);
+  std::vector<V> allValues(gathers ? static_cast<std::size_t>(totalValues) : 0);
+  const vtkIdType myRuns = static_cast<vtkIdType>(runs.size()), myValues = static_cast<vtkIdType>(values.size());
   if (toAll)
   {
-    ranks->AllGatherV(index.data(), allIndex.data(), mine, indexLengths.data(), indexOffsets.data());
-    ranks->AllGatherV(values.data(), allValues.data(), 4 * mine, valueLengths.data(), valueOffsets.data());
+    ranks->AllGatherV(runs.data(), allRuns.data(), myRuns, runLengths.data(), runOffsets.data());
+    ranks->AllGatherV(values.data(), allValues.data(), myValues, valueLengths.data(), valueOffsets.data());
   }
   else
   {
-    ranks->GatherV(index.data(), allIndex.data(), mine, indexLengths.data(), indexOffsets.data(), 0);
-    ranks->GatherV(values.data(), allValues.data(), 4 * mine, valueLengths.data(), valueOffsets.data(), 0);
+    ranks->GatherV(runs.data(), allRuns.data(), myRuns, runLengths.data(), runOffsets.data(), 0);
+    ranks->GatherV(values.data(), allValues.data(), myValues, valueLengths.data(), valueOffsets.data(), 0);
   }
   if (gathers)
   {
     clear(image);
   }
-  for (std::size_t k = 0; k < allIndex.size(); ++k)
+  // The ranks' runs and values come in the same order: each run takes the next values.
+  const V* next = allValues.data();
+  for (std::size_t r = 0; r + 1 < allRuns.size(); r += 2)
   {
-    std::copy(&allValues[4 * k], &allValues[4 * k] + 4, image + 4 * allIndex[k]);
+    for (long long k = allRuns[r]; k < allRuns[r] + allRuns[r + 1]; ++k, next += 4)
+    {
+      std::copy(next, next + 4, image + 4 * static_cast<std::size_t>(job.Order[k]));
+    }
   }
-  return static_cast<double>(mine) * (sizeof(long long) + 4 * sizeof(V));
+  return static_cast<double>(runs.size() * sizeof(long long) + values.size() * sizeof(V));
 }
 
 /**

@@ -25,6 +25,7 @@
 
 #include <limits>
 
+#include <cmath>
 #include <cstring>
 
 namespace
@@ -180,14 +181,20 @@ TEST(Distributed, CTHeadIsBitIdenticalForEveryScheduleAndOrder)
           orctest::Statistic(distributed.Caster, "Tasks"));
         EXPECT_EQ(orctest::Statistic(distributed.Caster, "Total_bricks_fetched"),
           Total(distributed.Caster, "PerRank_bricks_fetched"));
-        // The image travels as its lit pixels, each once (an index and RGBA, 24 bytes).
+        // The image travels as its lit pixels, each once (its RGBA, 16 bytes), in runs of
+        // consecutive positions along the curve (each run's position and length, 16 bytes): far
+        // fewer runs than pixels on the head, whose lit pixels lie together.
         double lit = 0;
         for (std::size_t p = 0; p < serial.RGBA.size(); p += 4)
         {
           lit += serial.RGBA[p] != 0 || serial.RGBA[p + 1] != 0 || serial.RGBA[p + 2] != 0 ||
               serial.RGBA[p + 3] != 0 ? 1 : 0;
         }
-        EXPECT_EQ(Total(distributed.Caster, "PerRank_image_bytes_sent"), 24.0 * lit);
+        const double sent = Total(distributed.Caster, "PerRank_image_bytes_sent");
+        const double runs = (sent - 16.0 * lit) / 16.0;
+        EXPECT_EQ(runs, std::floor(runs)) << "not 16 bytes a pixel and 16 a run";
+        EXPECT_GE(runs, 1.0);
+        EXPECT_LE(runs, lit / 8.0) << "the lit pixels travel in short runs";
       }
     }
   }
