@@ -30,7 +30,9 @@ vtk_module_add_module(OctreeRayCast::Parallel
   SOURCES ${loop_sources}
   PRIVATE_TEMPLATES orcRankLoop.txx)
 # As OctreeRayCast::Filters: every path rounds alike, and the march over bricks is not exported.
-vtk_module_compile_options(OctreeRayCast::Parallel PRIVATE -ffp-contract=off)
+# -fno-plt: the march's calls into the Filters library (the classifier, once a batch) go through the
+# GOT, not a PLT stub.
+vtk_module_compile_options(OctreeRayCast::Parallel PRIVATE -ffp-contract=off -fno-plt)
 vtk_module_set_properties(OctreeRayCast::Parallel
   CXX_VISIBILITY_PRESET hidden
   VISIBILITY_INLINES_HIDDEN ON)
