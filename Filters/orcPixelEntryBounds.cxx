@@ -127,7 +127,10 @@ void GrowBox(
   const auto grows = [&](int axis) {
     return last[axis] + 1 < level.Dims[axis] && last[axis] + 1 - first[axis] < PixelEntryBounds::RunNodes;
   };
-  std::copy(first, first + 3, last);
+  for (int a = 0; a < 3; ++a) // a loop, not std::copy: GCC 12 calls memmove for it, per tile
+  {
+    last[a] = first[a];
+  }
   while (grows(0) && free(last[0] + 1, first[1], first[2]))
   {
     ++last[0];

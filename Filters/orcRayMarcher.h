@@ -611,8 +611,11 @@ public:
 private:
   bool SetUpChord(const Ray& ray, Chord& c) const
   {
-    std::copy(ray.Origin, ray.Origin + 3, c.Origin);
-    std::copy(ray.Direction, ray.Direction + 3, c.Direction);
+    for (int a = 0; a < 3; ++a) // loops, not std::copy: GCC 12 calls memmove for these
+    {
+      c.Origin[a] = ray.Origin[a];
+      c.Direction[a] = ray.Direction[a];
+    }
     double t0 = ray.Start, t1 = ray.End;
     if (!ClipRayToVolume(ray, this->Upper, t0, t1, c.Inverse))
     {
@@ -964,9 +967,12 @@ private:
         }
         continue;
       }
-      std::copy(brick.Corner, brick.Corner + 3, run.CellOrigin);
-      std::copy(brick.Box.Lo, brick.Box.Lo + 3, run.BoxLo);
-      std::copy(brick.Box.Hi, brick.Box.Hi + 3, run.BoxHi);
+      for (int a = 0; a < 3; ++a) // a loop, not std::copy: GCC 12 calls memmove for these, per piece
+      {
+        run.CellOrigin[a] = brick.Corner[a];
+        run.BoxLo[a] = brick.Box.Lo[a];
+        run.BoxHi[a] = brick.Box.Hi[a];
+      }
       run.Voxels = voxels;
       run.LastWord = static_cast<std::int32_t>(bytes - 4);
       run.LastPair = static_cast<std::int32_t>(count - 2);
