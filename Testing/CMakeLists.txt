@@ -90,6 +90,20 @@ add_test(NAME install.find_package
     -P "${CMAKE_CURRENT_SOURCE_DIR}/install_and_build_app.cmake")
 set_tests_properties(install.find_package PROPERTIES TIMEOUT 300 RUN_SERIAL ON)
 
+# The march's code as built: no calls to the C library's memcpy, memmove or memset in the functions a
+# ray goes through once or more (GCC made such calls of std::copy of three ints). Release builds only:
+# the sanitizers' builds instrument and intercept copies.
+if (CMAKE_BUILD_TYPE STREQUAL "Release")
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)
+  set(_orc_hot_libraries "$<TARGET_FILE:OctreeRayCast::Filters>")
+  if (OCTREERAYCAST_USE_MPI)
+    list(APPEND _orc_hot_libraries "$<TARGET_FILE:OctreeRayCast::Parallel>")
+  endif ()
+  add_test(NAME build.hot_path_calls
+    COMMAND "${Python3_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/Python/test_hot_path_calls.py"
+      ${_orc_hot_libraries})
+endif ()
+
 # Everything below needs MPI (OctreeRayCast::Parallel): without it, the serial tests above are all,
 # and these two, that the build is one without MPI: orc-render links no MPI library, and refuses
 # the options of several ranks with a clear error.
