@@ -127,7 +127,7 @@ void GrowBox(
   const auto grows = [&](int axis) {
     return last[axis] + 1 < level.Dims[axis] && last[axis] + 1 - first[axis] < PixelEntryBounds::RunNodes;
   };
-  for (int a = 0; a < 3; ++a) // a loop, not std::copy: GCC 12 calls memmove for it, per tile
+  for (int a = 0; a < 3; ++a) // a loop, not std::copy: GCC 12 calls memmove for it, once a box
   {
     last[a] = first[a];
   }
