@@ -405,19 +405,9 @@ private:
     w.RunLength = 16;
     w.Stretch = ShortestStretch;
     w.Finished = false;
-    if constexpr (IsBrickedSource<Source>::value)
-    {
-      // Field by field: a BrickSpan() built on the stack and copied stalled the store-to-load
-      // forwarding of every ray (2 % of a frame at a step of 2 voxels).
-      BrickSpan& b = w.Brick;
-      b.Last = -1;
-      b.Exact = false;
-      b.Brick = -1;
-      for (int a = 0; a < 3; ++a)
-      {
-        b.Corner[a] = b.Box.Lo[a] = b.Box.Hi[a] = 0;
-      }
-    }
+    // No brick found yet: the first sample marched finds its brick (FindBrickSpan sets the rest).
+    // Not a BrickSpan() copied in, whose reloads stalled store-to-load forwarding on every ray.
+    w.Brick.Last = -1;
   }
 
   bool BeginWalk(const Ray& ray, RayWalk& w, MarchCounters& counters, double seenFrom, bool newRay) const

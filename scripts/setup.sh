@@ -45,6 +45,7 @@ install() { # apt-get install [options] packages..., only what is missing
 install cmake g++ make ninja-build pkg-config libvtk9-dev python3-vtk9 python3-numpy \
         libopenmpi-dev openmpi-bin python3-mpi4py libgtest-dev libhwy-dev libembree-dev xvfb xauth
 install iproute2 # ip and tc: the emulated cluster network (scripts/emulated-cluster.sh)
+install binutils # objdump: the test build.hot_path_calls reads the march's disassembly
 command -v npm >/dev/null 2>&1 || install npm   # fetches the vtk.js volumes
 if ((with_fuzz)); then install clang libclang-rt-14-dev; fi # libFuzzer
 
