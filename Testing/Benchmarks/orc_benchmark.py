@@ -275,6 +275,7 @@ class Bench:
         per_round = max(2, -(-self.repeats // self.rounds))
         renderers = ("octreeraycast", "octreeraycast-preintegrated", "fixedpoint", "gpu")
         times = {r: [] for r in renderers}
+        colds = {"render_seconds": [], "octree_build_seconds": [], "classification_seconds": []}
         images, reports = {}, {}
         for _ in range(self.rounds):
             for renderer in renderers:
@@ -284,6 +285,9 @@ class Bench:
                         extra.append("--preintegrate")
                     images[renderer], reports[renderer] = self.ours(volume, tf, camera, step, extra, repeats=per_round)
                     times[renderer] += reports[renderer]["repeat_seconds"]
+                    if renderer == "octreeraycast":  # each round is a new process: its first render is cold
+                        for key in colds:
+                            colds[key].append(reports[renderer][key])
                 else:
                     images[renderer], seconds = self.peer(renderer, volume, tf, camera, step, repeats=per_round)
                     times[renderer] += seconds
@@ -295,9 +299,11 @@ class Bench:
             if report:
                 row["samples"] = report["samples"]
             if renderer == "octreeraycast":
-                row.update({"cold_seconds": report["render_seconds"],
-                            "octree_build_seconds": report["octree_build_seconds"],
-                            "classification_seconds": report["classification_seconds"],
+                # The cold render and its set-up, medians over the rounds (one cold render each).
+                row.update({"cold_seconds": statistics.median(colds["render_seconds"]),
+                            "cold_time": summary(colds["render_seconds"]),
+                            "octree_build_seconds": statistics.median(colds["octree_build_seconds"]),
+                            "classification_seconds": statistics.median(colds["classification_seconds"]),
                             "instruction_set": report.get("instruction_set", "")})
             row.update(reference_renderer.errors(images[renderer], reference))
             rows.append(row)

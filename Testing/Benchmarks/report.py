@@ -95,12 +95,14 @@ def target_tables(results):
         if r["renderer"] != "octreeraycast" or "cold_seconds" not in r or r["step_voxels"] != 0.5:
             continue
         warm = r["time"]["median"]
-        setup.append([r["volume"], r["tf"], f"{1000 * r['cold_seconds']:.0f}", f"{1000 * warm:.0f}",
+        cold = r.get("cold_time")
+        spread = f" ({1000 * cold['min']:.0f}–{1000 * cold['max']:.0f})" if cold else ""
+        setup.append([r["volume"], r["tf"], f"{1000 * r['cold_seconds']:.0f}{spread}", f"{1000 * warm:.0f}",
                       f"{r['cold_seconds'] / warm:.2f}", ok(r["cold_seconds"] <= 1.5 * warm),
                       f"{1000 * r['classification_seconds']:.1f}", f"{r['classification_seconds'] / warm:.3f}",
                       ok(r["classification_seconds"] <= 0.1 * warm)])
     md.append("**Set-up costs** (step 0.5 voxel): the first (cold) render, which builds the octree and "
-              "classifies, against a warm one; classification (tabulating the transfer function and "
+              "classifies (median and range over the rounds, one cold render a round), against a warm one; classification (tabulating the transfer function and "
               "classifying every node, what a transfer-function change costs) against a warm frame. A camera "
               "change rebuilds nothing (tested: `OctreeEquivalence.ReusesTheOctreeWhenOnlyViewOrTransferFunctionChange`).\n\n")
     md.append(table(["volume", "tf", "cold ms", "warm ms", "cold / warm", "≤ 1.5", "classification ms",
