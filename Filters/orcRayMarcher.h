@@ -541,6 +541,7 @@ private:
     double Origin[3], Direction[3], Inverse[3];
     double Enter = 0, Step = 1, InverseStep = 1;
     std::int64_t Count = 0; // samples on the chord
+    std::int64_t InsideFirst = 0, InsideLast = -1; // samples strictly inside the volume (PointsInside)
     double LastT = 0;       // the last, possibly shorter, interval's sample
     double LastFraction = 1; // that interval's length over the step
     double Exit = 0;         // where the chord ends
@@ -648,6 +649,15 @@ private:
     c.LastFraction = std::max(0.0, std::min(1.0, (t1 - lastStart) / step));
     c.LastT = lastStart + 0.5 * c.LastFraction * step;
     c.Exit = t1;
+    // The chord is clipped to the volume, so every sample but the first and the last lies inside it,
+    // but for rounding, or a ray along a face: checked, by the two ends.
+    c.InsideFirst = 1;
+    c.InsideLast = c.Count - 2;
+    if (!PointsInside(c.Origin, c.Direction, c.Enter, c.Step, this->Upper, this->LastCell, c.InsideFirst,
+          c.InsideLast))
+    {
+      c.InsideLast = c.InsideFirst - 1; // none
+    }
   }
 
   /// Where the walk's point k is along the ray: sample k, or with preintegration interval k's front.
@@ -1022,6 +1032,8 @@ private:
     }
     run.Enter = c.Enter;
     run.Step = c.Step;
+    run.InsideFirst = c.InsideFirst;
+    run.InsideLast = c.InsideLast;
     run.Entries = this->Entries;
     run.WideEntries = this->WideEntries;
     run.Lowest = this->Lowest;

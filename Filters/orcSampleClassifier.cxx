@@ -66,9 +66,10 @@ inline bool InRunBox(const SampleRun& run, const int cell[3])
 
 /**
  * The points of samples k, k + 1, ... (one per lane of d), clamped into the volume, their cells and
- * their places in the cells: LocateInVolume, across lanes.
+ * their places in the cells: LocateInVolume, across lanes. Without Clamp the clamps are left out,
+ * for lanes whose points all lie inside the volume, where they change nothing (PointsInside).
  */
-template <class D, class DI>
+template <bool Clamp, class D, class DI>
 HWY_INLINE void LocateLanes(D d, DI di, const SampleRun& run, std::int64_t k, hn::Vec<DI>* cell,
   hn::Vec<D>* place)
 {
@@ -78,10 +79,23 @@ HWY_INLINE void LocateLanes(D d, DI di, const SampleRun& run, std::int64_t k, hn
   {
     // x > 0 ? x : 0, then x < upper ? x : upper, as LocateInVolume clamps (points are finite).
     auto x = hn::Add(hn::Set(d, run.Origin[a]), hn::Mul(t, hn::Set(d, run.Direction[a])));
-    x = hn::Min(hn::Max(x, hn::Zero(d)), hn::Set(d, run.Upper[a]));
-    cell[a] = hn::Min(hn::DemoteTo(di, x), hn::Set(di, run.LastCell[a]));
+    if constexpr (Clamp)
+    {
+      x = hn::Min(hn::Max(x, hn::Zero(d)), hn::Set(d, run.Upper[a]));
+      cell[a] = hn::Min(hn::DemoteTo(di, x), hn::Set(di, run.LastCell[a]));
+    }
+    else
+    {
+      cell[a] = hn::DemoteTo(di, x);
+    }
     place[a] = hn::Sub(x, hn::PromoteTo(d, cell[a]));
   }
+}
+
+/// Whether lanes first .. last (those past the run's end included) may leave out LocateLanes' clamps.
+inline bool LanesInside(const SampleRun& run, std::int64_t first, std::int64_t last)
+{
+  return first >= run.InsideFirst && last <= run.InsideLast;
 }
 
 /// How a cell's eight corners are read: by pairs of x neighbours in one 32-bit gather for 8- and
@@ -208,8 +222,8 @@ HWY_INLINE void ReadCorners(D d, DI di, const SampleRun& run, hn::Vec<DI> index,
  * its place there; the cell's corners; the trilinear value; its place in the table; opacity and
  * colour between the two table entries around it.
  */
-template <typename T>
-void Classify(const SampleRun& run, std::int64_t first, int count, ClassifiedSamples<double>& out)
+template <typename T, bool Clamp>
+void ClassifyWideIn(const SampleRun& run, std::int64_t first, int count, ClassifiedSamples<double>& out)
 {
   const hn::ScalableTag<double> d;
   const hn::Rebind<std::int32_t, decltype(d)> di;
@@ -225,7 +239,7 @@ void Classify(const SampleRun& run, std::int64_t first, int count, ClassifiedSam
     // The point, its cell and its place in the cell.
     hn::Vec<decltype(d)> place[3];
     hn::Vec<decltype(di)> cell[3];
-    LocateLanes(d, di, run, first + j, cell, place);
+    LocateLanes<Clamp>(d, di, run, first + j, cell, place);
     if (run.MarksOutside)
     {
       RecordOutsideLanes(di, run, cell, j, out);
@@ -279,6 +293,22 @@ void Classify(const SampleRun& run, std::int64_t first, int count, ClassifiedSam
     {
       hn::Store(between(c), d, colours[c] + j);
     }
+  }
+}
+
+/// ClassifyWideIn without the points' clamps where every lane's point lies inside the volume.
+template <typename T>
+void Classify(const SampleRun& run, std::int64_t first, int count, ClassifiedSamples<double>& out)
+{
+  const int lanes = static_cast<int>(hn::Lanes(hn::ScalableTag<double>()));
+  const int used = (count + lanes - 1) / lanes * lanes;
+  if (LanesInside(run, first, first + used - 1))
+  {
+    ClassifyWideIn<T, false>(run, first, count, out);
+  }
+  else
+  {
+    ClassifyWideIn<T, true>(run, first, count, out);
   }
 }
 
@@ -618,7 +648,7 @@ HWY_INLINE void ClassifyNarrowEntries(
  * runs for all N vectors before the next, so that the gathers of one vector wait while the others'
  * are already under way (they are independent, and a gather's latency is what a vector costs).
  */
-template <typename T, int N, class DF>
+template <typename T, int N, bool Clamp, class DF>
 HWY_INLINE void ClassifyNarrowVectors(
   DF df, const SampleRun& run, std::int64_t first, int j, ClassifiedSamples<float>& out)
 {
@@ -637,7 +667,7 @@ HWY_INLINE void ClassifyNarrowVectors(
     hn::Vec<decltype(dd)> places[2][3];
     for (int h = 0; h < 2; ++h)
     {
-      LocateLanes(dd, dih, run, first + j + n * lanes + h * halfLanes, cells[h], places[h]);
+      LocateLanes<Clamp>(dd, dih, run, first + j + n * lanes + h * halfLanes, cells[h], places[h]);
     }
     for (int a = 0; a < 3; ++a)
     {
@@ -691,12 +721,37 @@ HWY_INLINE void ClassifyNarrowVectors(
   }
 }
 
-#endif
-
 /**
  * Single-precision classification: whole vectors of twice the lanes of double, two at a time in
  * lockstep, or, for a run that fits in half a vector (a short one), half a vector, whose gathers cost
- * half as much.
+ * half as much. Clamp as LocateLanes.
+ */
+template <typename T, bool Clamp>
+void ClassifyNarrowIn(const SampleRun& run, std::int64_t first, int count, ClassifiedSamples<float>& out)
+{
+  const hn::ScalableTag<float> df;
+  const hn::Half<decltype(df)> half;
+  if (count <= static_cast<int>(hn::Lanes(half)))
+  {
+    ClassifyNarrowVectors<T, 1, Clamp>(half, run, first, 0, out);
+    return;
+  }
+  const int lanes = static_cast<int>(hn::Lanes(df));
+  int j = 0;
+  for (; j + lanes < count; j += 2 * lanes) // two whole vectors at a time; extra lanes are unused
+  {
+    ClassifyNarrowVectors<T, 2, Clamp>(df, run, first, j, out);
+  }
+  if (j < count)
+  {
+    ClassifyNarrowVectors<T, 1, Clamp>(df, run, first, j, out);
+  }
+}
+#endif
+
+/**
+ * ClassifyNarrowIn, without the points' clamps where every lane's point lies inside the volume (on
+ * the scalar target, the scalar arithmetic itself).
  */
 template <typename T>
 void ClassifyNarrow(const SampleRun& run, std::int64_t first, int count, ClassifiedSamples<float>& out)
@@ -740,23 +795,17 @@ void ClassifyNarrow(const SampleRun& run, std::int64_t first, int count, Classif
     out.Lit |= rgba[3] > 0.0f ? std::uint32_t(1) << j : 0;
   }
 #else
-  const hn::ScalableTag<float> df;
-  const hn::Half<decltype(df)> half;
-
-  if (count <= static_cast<int>(hn::Lanes(half)))
+  // The lanes computed: half a vector, or whole ones.
+  const int halfLanes = static_cast<int>(hn::Lanes(hn::Half<hn::ScalableTag<float>>()));
+  const int lanes = 2 * halfLanes;
+  const int used = count <= halfLanes ? halfLanes : (count + lanes - 1) / lanes * lanes;
+  if (LanesInside(run, first, first + used - 1))
   {
-    ClassifyNarrowVectors<T, 1>(half, run, first, 0, out);
-    return;
+    ClassifyNarrowIn<T, false>(run, first, count, out);
   }
-  const int lanes = static_cast<int>(hn::Lanes(df));
-  int j = 0;
-  for (; j + lanes < count; j += 2 * lanes) // two whole vectors at a time; extra lanes are unused
+  else
   {
-    ClassifyNarrowVectors<T, 2>(df, run, first, j, out);
-  }
-  if (j < count)
-  {
-    ClassifyNarrowVectors<T, 1>(df, run, first, j, out);
+    ClassifyNarrowIn<T, true>(run, first, count, out);
   }
 #endif
 }

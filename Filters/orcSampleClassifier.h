@@ -77,6 +77,9 @@ struct SampleRun
   // cells the lanes find anyway, not from points of its own.
   bool MarksOutside = false;
   int BoxLo[3] = { 0, 0, 0 }, BoxHi[3] = { 0, 0, 0 };
+  // Samples InsideFirst .. InsideLast lie strictly inside the volume (PointsInside), where the
+  // classifier leaves out the clamps of LocateInVolume, which change nothing there.
+  std::int64_t InsideFirst = 0, InsideLast = -1;
 };
 
 /**
@@ -97,6 +100,30 @@ ORC_ALWAYS_INLINE void LocateInVolume(const double origin[3], const double direc
     place[a] = x - i;
     cell[a] = i;
   }
+}
+
+/**
+ * Whether the points of samples first .. last of a ray (sample k at t = enter + (k + 1/2) step) lie
+ * strictly inside the volume on every axis, with cells at most lastCell: there LocateInVolume's
+ * clamps change nothing. The two ends decide, as a point's coordinate origin + t direction is
+ * monotone in k (each of its roundings is).
+ */
+inline bool PointsInside(const double origin[3], const double direction[3], double enter, double step,
+  const double upper[3], const int lastCell[3], std::int64_t first, std::int64_t last)
+{
+  for (const std::int64_t k : { first, last })
+  {
+    const double t = enter + (static_cast<double>(k) + 0.5) * step;
+    for (int a = 0; a < 3; ++a)
+    {
+      const double x = origin[a] + t * direction[a];
+      if (!(x > 0.0 && x < upper[a] && x < lastCell[a] + 1.0))
+      {
+        return false;
+      }
+    }
+  }
+  return true;
 }
 
 /**

@@ -291,6 +291,58 @@ TEST(OctreeEquivalence, ImageIndependentOfTheInstructionSet)
 namespace
 {
 
+/// A random volume of T (20 x 18 x 16), a random table over [0, 100] and a ray's run through both.
+template <typename T>
+struct RandomVolumeRun
+{
+  static constexpr int Dims[3] = { 20, 18, 16 };
+  std::vector<T> Volume;
+  std::vector<float> Entries;
+  std::vector<double> WideEntries;
+  orc::SampleRun Run;
+
+  RandomVolumeRun(std::mt19937& rng, const double origin[3], const double direction[3], double step)
+    : Volume(static_cast<std::size_t>(Dims[0]) * Dims[1] * Dims[2])
+    , Entries(4 * 64)
+  {
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    for (T& v : this->Volume)
+    {
+      v = static_cast<T>(100.0 * u(rng));
+    }
+    for (float& e : this->Entries)
+    {
+      e = static_cast<float>(u(rng));
+    }
+    this->WideEntries.assign(this->Entries.begin(), this->Entries.end());
+    orc::SampleRun& run = this->Run;
+    for (int a = 0; a < 3; ++a)
+    {
+      run.Origin[a] = origin[a];
+      run.Direction[a] = direction[a];
+      run.CellOrigin[a] = 0;
+      run.LastCell[a] = Dims[a] - 2;
+      run.Upper[a] = Dims[a] - 1.0;
+    }
+    run.Enter = 0.0;
+    run.Step = step;
+    run.Voxels = this->Volume.data();
+    run.RowStride = Dims[0];
+    run.SliceStride = static_cast<std::ptrdiff_t>(Dims[0]) * Dims[1];
+    run.LastWord = static_cast<std::int32_t>(this->Volume.size() * sizeof(T) - 4);
+    run.LastPair = static_cast<std::int32_t>(this->Volume.size() - 2);
+    const int n = static_cast<int>(this->Entries.size() / 4);
+    run.Entries = this->Entries.data();
+    run.WideEntries = this->WideEntries.data();
+    run.Lowest = 0.0;
+    run.Scale = (n - 1) / 100.0;
+    run.Top = n - 1;
+    run.TopEntry = n - 2;
+    run.OpaqueLow = 0.0;
+    run.OpaqueHigh = n;
+  }
+};
+
 /**
  * Classify every sample of a ray through a volume of T voxels twice: from the whole volume, and from
  * a brick's array alone (the cells of `box` and the voxels at their far corners, a heap array of just
@@ -303,45 +355,11 @@ template <typename T>
 void ExpectOutsideMarksExact(std::mt19937& rng, const int box[6])
 {
   using Samples = orc::ClassifiedSamples<orc::SampleValue<T>>;
-  const int dims[3] = { 20, 18, 16 };
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  std::vector<T> volume(static_cast<std::size_t>(dims[0]) * dims[1] * dims[2]);
-  for (T& v : volume)
-  {
-    v = static_cast<T>(100.0 * u(rng));
-  }
-  const int n = 64; // table entries over [0, 100]
-  std::vector<float> entries(4 * n);
-  for (float& e : entries)
-  {
-    e = static_cast<float>(u(rng));
-  }
-  const std::vector<double> wide(entries.begin(), entries.end());
-  orc::SampleRun whole;
   const double origin[3] = { -3.1, 1.7, 2.3 }, direction[3] = { 0.83, 0.41, 0.37 };
-  for (int a = 0; a < 3; ++a)
-  {
-    whole.Origin[a] = origin[a];
-    whole.Direction[a] = direction[a];
-    whole.CellOrigin[a] = 0;
-    whole.LastCell[a] = dims[a] - 2;
-    whole.Upper[a] = dims[a] - 1.0;
-  }
-  whole.Enter = 0.0;
-  whole.Step = 0.37;
-  whole.Voxels = volume.data();
-  whole.RowStride = dims[0];
-  whole.SliceStride = static_cast<std::ptrdiff_t>(dims[0]) * dims[1];
-  whole.LastWord = static_cast<std::int32_t>(volume.size() * sizeof(T) - 4);
-  whole.LastPair = static_cast<std::int32_t>(volume.size() - 2);
-  whole.Entries = entries.data();
-  whole.WideEntries = wide.data();
-  whole.Lowest = 0.0;
-  whole.Scale = (n - 1) / 100.0;
-  whole.Top = n - 1;
-  whole.TopEntry = n - 2;
-  whole.OpaqueLow = 0.0;
-  whole.OpaqueHigh = n;
+  const RandomVolumeRun<T> random(rng, origin, direction, 0.37);
+  const orc::SampleRun& whole = random.Run;
+  const std::vector<T>& volume = random.Volume;
+  const int* dims = RandomVolumeRun<T>::Dims;
 
   // The brick: the box's cells and the voxels of their far corners, in an array of its own.
   const int size[3] = { box[1] - box[0] + 1, box[3] - box[2] + 1, box[5] - box[4] + 1 };
@@ -400,6 +418,96 @@ void ExpectOutsideMarksExact(std::mt19937& rng, const int box[6])
   EXPECT_GT(marked, 0) << "the ray never left the box";
 }
 
+/**
+ * Sample k of the run one at a time, as the march's scalar code defines it: the point clamped into
+ * the volume (orc::LocateInVolume), the trilinear value and the table's entries, in single precision
+ * (orc::SampleInSinglePrecision) or, for the other voxel types, in double precision written out here.
+ */
+template <typename T>
+void ReferenceSample(const orc::SampleRun& run, std::int64_t k, double rgba[4])
+{
+  int cell[3];
+  double place[3];
+  orc::LocateInVolume(run.Origin, run.Direction, run.Enter + (static_cast<double>(k) + 0.5) * run.Step,
+    run.Upper, run.LastCell, cell, place);
+  const T* v = static_cast<const T*>(run.Voxels) + cell[0] + cell[1] * run.RowStride +
+    cell[2] * run.SliceStride;
+  const std::ptrdiff_t sy = run.RowStride, sz = run.SliceStride;
+  if constexpr (orc::SampledInSinglePrecision<T>())
+  {
+    float single[4];
+    ASSERT_TRUE(orc::SampleInSinglePrecision(v, sy, sz, place, run.Entries, static_cast<float>(run.Lowest),
+      static_cast<float>(run.Scale), static_cast<float>(run.Top), run.TopEntry, single));
+    std::copy(single, single + 4, rgba);
+    return;
+  }
+  const auto lerp = [](double a, double b, double f) { return a + f * (b - a); };
+  const auto at = [&](std::ptrdiff_t i) { return static_cast<double>(v[i]); };
+  const double c00 = lerp(at(0), at(1), place[0]), c10 = lerp(at(sy), at(sy + 1), place[0]);
+  const double c01 = lerp(at(sz), at(sz + 1), place[0]), c11 = lerp(at(sz + sy), at(sz + sy + 1), place[0]);
+  const double value = lerp(lerp(c00, c10, place[1]), lerp(c01, c11, place[1]), place[2]);
+  const double x = std::min(std::max((value - run.Lowest) * run.Scale, 0.0), run.Top);
+  const int e = std::min(static_cast<int>(x), run.TopEntry);
+  const double* below = run.WideEntries + 4 * e;
+  for (int c = 0; c < 4; ++c)
+  {
+    rgba[c] = lerp(below[c], below[c + 4], x - e);
+  }
+}
+
+/**
+ * Classify runs of a ray with the samples that orc::PointsInside finds inside the volume declared so
+ * (SampleRun::InsideFirst, InsideLast), where the classifier leaves out the clamps of the points, and
+ * compare every lane with ReferenceSample, which always clamps. Runs start at every sample and take
+ * from 1 to 32 samples, so that lanes past a run's end and the samples on both sides of the range
+ * meet each batch shape. Counts in `clampFree` the runs that were wholly inside.
+ */
+template <typename T>
+void ExpectClampFreeLanesExact(
+  std::mt19937& rng, const double origin[3], const double direction[3], int& clampFree)
+{
+  using Samples = orc::ClassifiedSamples<orc::SampleValue<T>>;
+  const RandomVolumeRun<T> random(rng, origin, direction, 0.37);
+  orc::SampleRun run = random.Run;
+  const int samples = 60; // the ray leaves the volume after about 52
+  // The longest stretch of samples inside (lanes past the last run's end included), found one by one.
+  for (std::int64_t k = 0; k < samples + Samples::MaxSamples; ++k)
+  {
+    const bool in = orc::PointsInside(run.Origin, run.Direction, run.Enter, run.Step, run.Upper,
+      run.LastCell, k, k);
+    if (in && run.InsideLast < run.InsideFirst)
+    {
+      run.InsideFirst = run.InsideLast = k;
+    }
+    else if (in && k == run.InsideLast + 1)
+    {
+      run.InsideLast = k;
+    }
+  }
+  EXPECT_TRUE(run.InsideLast < run.InsideFirst ||
+    orc::PointsInside(run.Origin, run.Direction, run.Enter, run.Step, run.Upper, run.LastCell,
+      run.InsideFirst, run.InsideLast))
+    << "the two ends decide for the samples between them";
+  for (int first = 0; first < samples; ++first)
+  {
+    for (int length = 1; length <= Samples::MaxSamples && first + length <= samples; ++length)
+    {
+      Samples got;
+      orc::ClassifySamples<T>(run, first, length, got);
+      clampFree += first >= run.InsideFirst && first + length - 1 <= run.InsideLast;
+      for (int j = 0; j < length; ++j)
+      {
+        double expected[4];
+        ReferenceSample<T>(run, first + j, expected);
+        ASSERT_EQ(static_cast<orc::SampleValue<T>>(expected[0]), got.Red[j]) << "sample " << first + j;
+        ASSERT_EQ(static_cast<orc::SampleValue<T>>(expected[1]), got.Green[j]) << "sample " << first + j;
+        ASSERT_EQ(static_cast<orc::SampleValue<T>>(expected[2]), got.Blue[j]) << "sample " << first + j;
+        ASSERT_EQ(static_cast<orc::SampleValue<T>>(expected[3]), got.Alpha[j]) << "sample " << first + j;
+      }
+    }
+  }
+}
+
 } // namespace
 
 // The march over bricks learns where a ray leaves a brick from the classifier's own cells
@@ -420,6 +528,34 @@ TEST(Classifier, MarksExactlyTheSamplesOutsideABrickOnEveryInstructionSet)
     ExpectOutsideMarksExact<float>(rng, box);
     ExpectOutsideMarksExact<int>(rng, box);
     ExpectOutsideMarksExact<double>(rng, box);
+  }
+  ASSERT_TRUE(orc::ForceClassifierTarget(""));
+}
+
+// Inside the volume the classifier leaves out the clamps of a sample's point (LocateInVolume's),
+// which change nothing there: on every instruction set and for 8-, 16-bit, float, int and double
+// voxels, classifying with and without them gives the same samples bit for bit, on a ray that enters
+// and leaves the volume (its first samples lie outside, clamped to the face) and on one along a
+// face (x = 0 exactly: never declared inside).
+TEST(Classifier, LeavesOutThePointClampsOnlyWhereTheyChangeNothing)
+{
+  std::mt19937 rng(12);
+  const double across[3] = { -3.1, 1.7, 2.3 }, acrossDirection[3] = { 0.83, 0.41, 0.37 };
+  const double alongFace[3] = { 0.0, -2.0, 1.5 }, alongFaceDirection[3] = { 0.0, 0.7, 0.45 };
+  for (const std::string& target : orc::AvailableClassifierTargets())
+  {
+    SCOPED_TRACE(target);
+    ASSERT_TRUE(orc::ForceClassifierTarget(target));
+    int clampFree = 0;
+    ExpectClampFreeLanesExact<unsigned char>(rng, across, acrossDirection, clampFree);
+    ExpectClampFreeLanesExact<short>(rng, across, acrossDirection, clampFree);
+    ExpectClampFreeLanesExact<float>(rng, across, acrossDirection, clampFree);
+    ExpectClampFreeLanesExact<int>(rng, across, acrossDirection, clampFree);
+    ExpectClampFreeLanesExact<double>(rng, across, acrossDirection, clampFree);
+    EXPECT_GT(clampFree, 0) << "no run was classified without the clamps";
+    int alongFaceClampFree = 0;
+    ExpectClampFreeLanesExact<short>(rng, alongFace, alongFaceDirection, alongFaceClampFree);
+    EXPECT_EQ(0, alongFaceClampFree) << "a ray along a face has no sample strictly inside";
   }
   ASSERT_TRUE(orc::ForceClassifierTarget(""));
 }
