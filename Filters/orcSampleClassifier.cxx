@@ -83,12 +83,14 @@ HWY_INLINE void LocateLanes(D d, DI di, const SampleRun& run, std::int64_t k, hn
     {
       x = hn::Min(hn::Max(x, hn::Zero(d)), hn::Set(d, run.Upper[a]));
       cell[a] = hn::Min(hn::DemoteTo(di, x), hn::Set(di, run.LastCell[a]));
+      place[a] = hn::Sub(x, hn::PromoteTo(d, cell[a]));
     }
     else
     {
+      // x > 0: its cell (truncated) is its floor, which the place takes without waiting for the cell.
       cell[a] = hn::DemoteTo(di, x);
+      place[a] = hn::Sub(x, hn::Floor(x));
     }
-    place[a] = hn::Sub(x, hn::PromoteTo(d, cell[a]));
   }
 }
 
