@@ -33,6 +33,15 @@ target_compile_definitions(OctreeRayCastTests PRIVATE
 vtk_module_autoinit(TARGETS OctreeRayCastTests MODULES VTK::RenderingCore)
 gtest_discover_tests(OctreeRayCastTests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
+# The SIMD classifier timed alone (Testing/Benchmarks/orcClassifierBenchmark.cxx): a benchmark, not a
+# test of speed; ctest only checks that it runs and refuses a bad option.
+add_executable(orc-classifier-benchmark Benchmarks/orcClassifierBenchmark.cxx)
+target_link_libraries(orc-classifier-benchmark PRIVATE OctreeRayCast::Filters)
+add_test(NAME benchmark.classifier_runs COMMAND orc-classifier-benchmark --count 16 --repeats 1)
+set_tests_properties(benchmark.classifier_runs PROPERTIES PASS_REGULAR_EXPRESSION "ns a sample")
+add_test(NAME benchmark.classifier_refuses_bad_count COMMAND orc-classifier-benchmark --count 0)
+set_tests_properties(benchmark.classifier_refuses_bad_count PROPERTIES WILL_FAIL TRUE)
+
 # The volume mapper in a render window, under Xvfb (Debian's VTK renders through X).
 find_program(XVFB_RUN_EXECUTABLE xvfb-run REQUIRED)
 # -noreset: an X server resets when its last client disconnects, and drops a connection that arrives
