@@ -649,12 +649,14 @@ private:
     c.LastFraction = std::max(0.0, std::min(1.0, (t1 - lastStart) / step));
     c.LastT = lastStart + 0.5 * c.LastFraction * step;
     c.Exit = t1;
-    // The chord is clipped to the volume, so every sample but the first and the last lies inside it,
-    // but for rounding, or a ray along a face: checked, by the two ends.
+    // For the classifier's runs (no other path reads it): the chord is clipped to the volume, so every
+    // sample but the first and the last lies inside it, but for rounding, or a ray along a face:
+    // checked, by the two ends.
     c.InsideFirst = 1;
     c.InsideLast = c.Count - 2;
-    if (!PointsInside(c.Origin, c.Direction, c.Enter, c.Step, this->Upper, this->LastCell, c.InsideFirst,
-          c.InsideLast))
+    if (!this->UsesClassifier ||
+      !PointsInside(c.Origin, c.Direction, c.Enter, c.Step, this->Upper, this->LastCell, c.InsideFirst,
+        c.InsideLast))
     {
       c.InsideLast = c.InsideFirst - 1; // none
     }

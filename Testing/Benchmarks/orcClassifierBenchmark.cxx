@@ -32,22 +32,18 @@
 namespace
 {
 
-/// A ray's run through the benchmark's volume, and the samples the runs take from it.
-struct BenchmarkRay
-{
-  orc::SampleRun Run;
-  static constexpr int Samples = 48;
-};
+/// The samples classified on each ray, in runs of --count.
+constexpr int SamplesPerRay = 48;
 
-std::vector<BenchmarkRay> MakeRays(const std::vector<short>& voxels, int n, const std::vector<float>& entries,
+/// 4096 rays' runs from near the volume's centre, in random directions.
+std::vector<orc::SampleRun> MakeRays(const std::vector<short>& voxels, int n, const std::vector<float>& entries,
   bool clamped)
 {
   std::mt19937 rng(1);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  std::vector<BenchmarkRay> rays(4096);
-  for (BenchmarkRay& ray : rays)
+  std::vector<orc::SampleRun> rays(4096);
+  for (orc::SampleRun& run : rays)
   {
-    orc::SampleRun& run = ray.Run;
     double d[3] = { u(rng), u(rng), u(rng) };
     const double length = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
     for (int a = 0; a < 3; ++a)
@@ -73,7 +69,7 @@ std::vector<BenchmarkRay> MakeRays(const std::vector<short>& voxels, int n, cons
     run.TopEntry = table - 2;
     run.OpaqueLow = 0.0;
     run.OpaqueHigh = table;
-    const std::int64_t last = BenchmarkRay::Samples + orc::ClassifiedSamples<float>::MaxSamples - 1;
+    const std::int64_t last = SamplesPerRay + orc::ClassifiedSamples<float>::MaxSamples - 1;
     if (!clamped && orc::PointsInside(run.Origin, run.Direction, run.Enter, run.Step, run.Upper, run.LastCell, 0, last))
     {
       run.InsideFirst = 0;
@@ -144,9 +140,9 @@ int main(int argc, char* argv[])
     const float entry[4] = { f, 0.5f, 1.0f - f, 0.01f + e * 1e-5f };
     std::copy(entry, entry + 4, entries.begin() + 4 * e);
   }
-  const std::vector<BenchmarkRay> rays = MakeRays(voxels, n, entries, clamped);
+  const std::vector<orc::SampleRun> rays = MakeRays(voxels, n, entries, clamped);
   const std::size_t inside = static_cast<std::size_t>(std::count_if(rays.begin(), rays.end(),
-    [](const BenchmarkRay& r) { return r.Run.InsideFirst <= r.Run.InsideLast; }));
+    [](const orc::SampleRun& run) { return run.InsideFirst <= run.InsideLast; }));
 
   orc::ClassifiedSamples<float> out;
   double best = HUGE_VAL, checksum = 0.0;
@@ -157,11 +153,11 @@ int main(int argc, char* argv[])
     const auto start = std::chrono::steady_clock::now();
     for (int pass = 0; pass < 8; ++pass)
     {
-      for (const BenchmarkRay& ray : rays)
+      for (const orc::SampleRun& run : rays)
       {
-        for (int k = 0; k < BenchmarkRay::Samples; k += count)
+        for (int k = 0; k < SamplesPerRay; k += count)
         {
-          orc::ClassifySamples<short>(ray.Run, k, count, out);
+          orc::ClassifySamples<short>(run, k, count, out);
           checksum += out.Alpha[0]; // keeps the work
           samples += count;
         }
