@@ -649,17 +649,27 @@ private:
     c.LastFraction = std::max(0.0, std::min(1.0, (t1 - lastStart) / step));
     c.LastT = lastStart + 0.5 * c.LastFraction * step;
     c.Exit = t1;
-    // For the classifier's runs (no other path reads it): the chord is clipped to the volume, so every
-    // sample but the first and the last lies inside it, but for rounding, or a ray along a face:
-    // checked, by the two ends.
-    c.InsideFirst = 1;
-    c.InsideLast = c.Count - 2;
-    if (!this->UsesClassifier ||
-      !PointsInside(c.Origin, c.Direction, c.Enter, c.Step, this->Upper, this->LastCell, c.InsideFirst,
-        c.InsideLast))
+    // For the classifier's runs (no other path reads it; they never take the last sample, Sample()
+    // does): the chord is clipped to the volume, so its samples lie inside it, but for rounding, a ray
+    // along a face, or a first sample at the volume's edge: checked, by the two ends, with the first
+    // sample and without it.
+    c.InsideFirst = 0;
+    c.InsideLast = this->UsesClassifier ? c.Count - 2 : -1;
+    if (c.InsideFirst <= c.InsideLast && !this->SamplesInside(c))
     {
-      c.InsideLast = c.InsideFirst - 1; // none
+      c.InsideFirst = 1;
+      if (!this->SamplesInside(c))
+      {
+        c.InsideLast = c.InsideFirst - 1; // none
+      }
     }
+  }
+
+  /// Whether the chord's samples InsideFirst .. InsideLast lie inside the volume (PointsInside).
+  bool SamplesInside(const Chord& c) const
+  {
+    return PointsInside(c.Origin, c.Direction, c.Enter, c.Step, this->Upper, this->LastCell,
+      c.InsideFirst, c.InsideLast);
   }
 
   /// Where the walk's point k is along the ray: sample k, or with preintegration interval k's front.

@@ -94,7 +94,12 @@ HWY_INLINE void LocateLanes(D d, DI di, const SampleRun& run, std::int64_t k, hn
   }
 }
 
-/// Whether lanes first .. last (those past the run's end included) may leave out LocateLanes' clamps.
+/**
+ * Whether a call for samples first .. last may leave out LocateLanes' clamps: those samples lie
+ * inside the volume. Lanes past the run's end are left out of the test: their results are never
+ * read (the march masks Lit and Outside to the run's count), and no unclamped point makes a read
+ * outside the voxels, since every corner reader clamps its indices into the array.
+ */
 inline bool LanesInside(const SampleRun& run, std::int64_t first, std::int64_t last)
 {
   return first >= run.InsideFirst && last <= run.InsideLast;
@@ -298,13 +303,11 @@ void ClassifyWideIn(const SampleRun& run, std::int64_t first, int count, Classif
   }
 }
 
-/// ClassifyWideIn without the points' clamps where every lane's point lies inside the volume.
+/// ClassifyWideIn without the points' clamps where every used lane's point lies inside the volume.
 template <typename T>
 void Classify(const SampleRun& run, std::int64_t first, int count, ClassifiedSamples<double>& out)
 {
-  const int lanes = static_cast<int>(hn::Lanes(hn::ScalableTag<double>()));
-  const int used = (count + lanes - 1) / lanes * lanes;
-  if (LanesInside(run, first, first + used - 1))
+  if (LanesInside(run, first, first + count - 1))
   {
     ClassifyWideIn<T, false>(run, first, count, out);
   }
@@ -752,7 +755,7 @@ void ClassifyNarrowIn(const SampleRun& run, std::int64_t first, int count, Class
 #endif
 
 /**
- * ClassifyNarrowIn, without the points' clamps where every lane's point lies inside the volume (on
+ * ClassifyNarrowIn, without the points' clamps where every used lane's point lies inside the volume (on
  * the scalar target, the scalar arithmetic itself).
  */
 template <typename T>
@@ -797,11 +800,7 @@ void ClassifyNarrow(const SampleRun& run, std::int64_t first, int count, Classif
     out.Lit |= rgba[3] > 0.0f ? std::uint32_t(1) << j : 0;
   }
 #else
-  // The lanes computed: half a vector, or whole ones.
-  const int halfLanes = static_cast<int>(hn::Lanes(hn::Half<hn::ScalableTag<float>>()));
-  const int lanes = 2 * halfLanes;
-  const int used = count <= halfLanes ? halfLanes : (count + lanes - 1) / lanes * lanes;
-  if (LanesInside(run, first, first + used - 1))
+  if (LanesInside(run, first, first + count - 1))
   {
     ClassifyNarrowIn<T, false>(run, first, count, out);
   }

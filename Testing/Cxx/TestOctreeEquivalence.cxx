@@ -460,7 +460,9 @@ void ReferenceSample(const orc::SampleRun& run, std::int64_t k, double rgba[4])
  * (SampleRun::InsideFirst, InsideLast), where the classifier leaves out the clamps of the points, and
  * compare every lane with ReferenceSample, which always clamps. Runs start at every sample and take
  * from 1 to 32 samples, so that lanes past a run's end and the samples on both sides of the range
- * meet each batch shape. Counts in `clampFree` the runs that were wholly inside.
+ * meet each batch shape. Only a run's own samples decide: the lanes past its end may lie outside the
+ * volume, unclamped, and must change nothing (nor read outside the voxels, which AddressSanitizer
+ * would see). Counts in `clampFree` the runs that were wholly inside.
  */
 template <typename T>
 void ExpectClampFreeLanesExact(
