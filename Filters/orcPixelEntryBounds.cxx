@@ -295,8 +295,16 @@ void PixelEntryBounds::NodeCells(const MinMaxOctree& octree, int axis, int first
     octree.NodeBounds(this->Level, first, axis, lo, unused);
     octree.NodeBounds(this->Level, last, axis, unused, hi);
   }
-  box.Lo[axis] = lo - BoxMargin;
-  box.Hi[axis] = hi + BoxMargin;
+  const double margin = BoxMarginFor(octree);
+  box.Lo[axis] = lo - margin;
+  box.Hi[axis] = hi + margin;
+}
+
+double PixelEntryBounds::BoxMarginFor(const MinMaxOctree& octree)
+{
+  const int* dims = octree.GetPointDimensions();
+  const double extent = std::max({ dims[0], dims[1], dims[2] }) - 1.0;
+  return std::max(BoxMargin, std::ldexp(extent, -19));
 }
 
 bool PixelEntryBounds::CoveredPixels(const RayCamera& camera, Box& box) const

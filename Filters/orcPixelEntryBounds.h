@@ -19,8 +19,10 @@
  * all, and casts no ray where the bound is +infinity. The samples left out lie outside every node
  * that is not transparent, so each is in a transparent leaf and would have been skipped, and the
  * image does not change by one bit. Rounding cannot make a left-out sample's cell fall into a box:
- * the boxes are tested widened by BoxMargin cells, far more than a sample's position rounds by, and
- * the walk starts a whole step before the bound. A pixel whose ray has a direction component of
+ * the boxes are tested widened by BoxMargin cells, far more than a sample's point rounds by (its
+ * single-precision coordinates, orc::SamplePoints, err by at most about 2^-21 of the volume's
+ * largest extent, and the margin is at least 2^-19 of it), and the walk starts a whole step before
+ * the bound. A pixel whose ray has a direction component of
  * exactly 0 (where a slab test divides by it) gets no bound, as does every pixel when a box has a
  * corner behind the eye (its image is not the hull of its corners').
  *
@@ -59,8 +61,10 @@ public:
   /// image rectangle covers more pixels that its image does not. (Runs of up to 4 along x alone made
   /// frames 1.03-1.06x as long on the CT head at 2 and 1/2 voxel, the images the same; 16 measured as 8.)
   static constexpr int RunNodes = 8;
-  /// How far (in cells, on each side) a box is widened for its slab tests, against rounding.
+  /// How far (in cells, on each side) a box is widened for its slab tests, against rounding, at
+  /// least: on a volume more than 512 cells across, 2^-19 of its largest extent (SamplePoints).
   static constexpr double BoxMargin = 1.0 / 1024.0;
+  static double BoxMarginFor(const MinMaxOctree& octree);
   /// How far (in pixels) past a box's projected corners its pixels are looked for, against rounding.
   static constexpr double FootprintSlack = 1.0 / 1024.0;
   /// On demand, pixels are bounded by tiles of 2^TileShift x 2^TileShift, each when one of its

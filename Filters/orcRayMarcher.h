@@ -280,6 +280,7 @@ public:
     {
       this->Dims[k] = dims[k];
       this->Upper[k] = dims[k] - 1.0;
+      this->UpperPoint[k] = static_cast<float>(dims[k] - 1);
       this->LastCell[k] = dims[k] - 2;
     }
     if (octree)
@@ -475,7 +476,7 @@ public:
     }
     int cell[3];
     double p[3];
-    this->Locate(c, SampleT(c, w.K), cell, p);
+    this->Locate(c, PointU(c, w.K), cell, p);
     NodeBox box;
     const std::int64_t after =
       this->FindNode(c, cell, box) == NodeState::Transparent ? this->FirstAfter(c, box, w.K) : w.K;
@@ -540,9 +541,14 @@ private:
   {
     double Origin[3], Direction[3], Inverse[3];
     double Enter = 0, Step = 1, InverseStep = 1;
+    // Where the points are (orc::SamplePoints): u steps from Enter is Base + u Stride. The walk's
+    // guesses (LastSampleBefore, ExitT) work in t = Enter + u Step, in double; what a sample's point
+    // is, only the points say.
+    SamplePoints Points;
     std::int64_t Count = 0; // samples on the chord
     std::int64_t InsideFirst = 0, InsideLast = -1; // samples strictly inside the volume (PointsInside)
-    double LastT = 0;       // the last, possibly shorter, interval's sample
+    float LastU = 0;         // the last, possibly shorter, interval's sample
+    float ExitU = 0;         // the chord's end (preintegration's last point)
     double LastFraction = 1; // that interval's length over the step
     double Exit = 0;         // where the chord ends
     // Where the walk's point k sits in interval k, in steps: 1/2 (sample k at its middle), or 0
@@ -647,8 +653,15 @@ private:
     c.Count = std::max<std::int64_t>(c.Count, 1);
     const double lastStart = t0 + (c.Count - 1) * step;
     c.LastFraction = std::max(0.0, std::min(1.0, (t1 - lastStart) / step));
-    c.LastT = lastStart + 0.5 * c.LastFraction * step;
     c.Exit = t1;
+    for (int a = 0; a < 3; ++a)
+    {
+      c.Points.Base[a] = static_cast<float>(c.Origin[a] + t0 * c.Direction[a]);
+      c.Points.Stride[a] = static_cast<float>(step * c.Direction[a]);
+    }
+    const double lastFront = static_cast<double>(c.Count - 1);
+    c.LastU = static_cast<float>(lastFront + 0.5 * c.LastFraction);
+    c.ExitU = static_cast<float>(lastFront + c.LastFraction);
     // For the classifier's runs (no other path reads it; they never take the last sample, Sample()
     // does): the chord is clipped to the volume, so its samples lie inside it, but for rounding, a ray
     // along a face, or a first sample at the volume's edge: checked, by the two ends, with the first
@@ -668,30 +681,30 @@ private:
   /// Whether the chord's samples InsideFirst .. InsideLast lie inside the volume (PointsInside).
   bool SamplesInside(const Chord& c) const
   {
-    return PointsInside(c.Origin, c.Direction, c.Enter, c.Step, this->Upper, this->LastCell,
-      c.InsideFirst, c.InsideLast);
+    return PointsInside(c.Points, this->UpperPoint, this->LastCell, c.InsideFirst, c.InsideLast);
   }
 
-  /// Where the walk's point k is along the ray: sample k, or with preintegration interval k's front.
-  static double SampleT(const Chord& c, std::int64_t k)
+  /// Where the walk's point k is on the chord (its u, SamplePoints): sample k, or with
+  /// preintegration interval k's front.
+  static float PointU(const Chord& c, std::int64_t k)
   {
     if (c.Offset == 0.0)
     {
-      return k >= c.Count ? c.Exit : c.Enter + static_cast<double>(k) * c.Step;
+      return k >= c.Count ? c.ExitU : static_cast<float>(static_cast<std::int32_t>(k));
     }
-    return MiddleT(c, k);
+    return MiddleU(c, k);
   }
 
   /// The middle of interval k (where its sample is without preintegration).
-  static double MiddleT(const Chord& c, std::int64_t k)
+  static float MiddleU(const Chord& c, std::int64_t k)
   {
-    return k == c.Count - 1 ? c.LastT : c.Enter + (static_cast<double>(k) + 0.5) * c.Step;
+    return k == c.Count - 1 ? c.LastU : SampleU(k);
   }
 
-  /// The cell of the point at t, and the point's place in it. Points are clamped into the volume.
-  ORC_ALWAYS_INLINE void Locate(const Chord& c, double t, int cell[3], double p[3]) const
+  /// The cell of the point at u, and the point's place in it. Points are clamped into the volume.
+  ORC_ALWAYS_INLINE void Locate(const Chord& c, float u, int cell[3], double p[3]) const
   {
-    LocateInVolume(c.Origin, c.Direction, t, this->Upper, this->LastCell, cell, p);
+    LocateInVolume(c.Points, u, this->UpperPoint, this->LastCell, cell, p);
   }
 
   /// About the last sample whose position is at most t: a guess, which callers verify where it
@@ -804,7 +817,7 @@ private:
     const auto outside = [&](std::int64_t k, bool before) {
       int cell[3];
       double p[3];
-      this->Locate(c, SampleT(c, k), cell, p);
+      this->Locate(c, PointU(c, k), cell, p);
       for (int a = 0; a < 3; ++a)
       {
         const bool below = cell[a] < box.Lo[a], above = cell[a] >= box.Hi[a];
@@ -861,7 +874,7 @@ private:
     {
       int cell[3];
       double p[3];
-      this->Locate(c, SampleT(c, k), cell, p);
+      this->Locate(c, PointU(c, k), cell, p);
       if (box.Holds(cell))
       {
         return k;
@@ -908,12 +921,12 @@ private:
     {
       for (; k <= full && !finished; ++k)
       {
-        finished = this->Sample<false>(c, c.Enter + (static_cast<double>(k) + 0.5) * c.Step, s);
+        finished = this->Sample<false>(c, SampleU(k), s);
       }
     }
     if (!finished && last == lastOfRay && k == lastOfRay)
     {
-      finished = this->Sample<true>(c, c.LastT, s);
+      finished = this->Sample<true>(c, c.LastU, s);
       ++k;
     }
     counters.Samples += k - first;
@@ -983,7 +996,7 @@ private:
         // One sample at a time, each finding its own brick: past this one's end is no harm.
         for (; k <= hi; ++k)
         {
-          if (this->Sample<false>(c, c.Enter + (static_cast<double>(k) + 0.5) * c.Step, s))
+          if (this->Sample<false>(c, SampleU(k), s))
           {
             ++k;
             return true;
@@ -1022,7 +1035,7 @@ private:
   {
     int cell[3];
     double p[3];
-    this->Locate(c, SampleT(c, k), cell, p);
+    this->Locate(c, PointU(c, k), cell, p);
     this->Voxels.BrickCells(cell, brick.Box.Lo, brick.Box.Hi);
     const std::int64_t lastWhole = c.Count - 2;
     brick.Last = std::max(k, std::min(lastWhole, LastSampleBefore(c, ExitT(c, brick.Box)) + 1));
@@ -1035,15 +1048,12 @@ private:
   SampleRun RunOf(const Chord& c) const
   {
     SampleRun run;
+    run.Points = c.Points;
     for (int a = 0; a < 3; ++a)
     {
-      run.Origin[a] = c.Origin[a];
-      run.Direction[a] = c.Direction[a];
       run.LastCell[a] = this->LastCell[a];
-      run.Upper[a] = this->Upper[a];
+      run.Upper[a] = this->UpperPoint[a];
     }
-    run.Enter = c.Enter;
-    run.Step = c.Step;
     run.InsideFirst = c.InsideFirst;
     run.InsideLast = c.InsideLast;
     run.Entries = this->Entries;
@@ -1114,10 +1124,9 @@ private:
     for (; lit != 0; lit &= lit - 1)
     {
       const int j = __builtin_ctz(lit);
-      const double t = run.Enter + (static_cast<double>(k + j) + 0.5) * run.Step;
       int cell[3];
       double place[3];
-      LocateInVolume(run.Origin, run.Direction, t, run.Upper, run.LastCell, cell, place);
+      LocateInVolume(run.Points, SampleU(k + j), run.Upper, run.LastCell, cell, place);
       batch.Alpha[j] = static_cast<SampleValue<T>>(batch.Alpha[j] * this->GradientFactor(cell, place));
     }
   }
@@ -1202,10 +1211,9 @@ private:
       if (batch.Alpha[j] > 0.0)
       {
         // The sample's cell and place, found as the classifier found them.
-        const double t = run.Enter + (static_cast<double>(k + j) + 0.5) * run.Step;
-        int cell[3];
+          int cell[3];
         double place[3];
-        LocateInVolume(run.Origin, run.Direction, t, run.Upper, run.LastCell, cell, place);
+        LocateInVolume(run.Points, SampleU(k + j), run.Upper, run.LastCell, cell, place);
         double rgb[3] = { batch.Red[j], batch.Green[j], batch.Blue[j] };
         this->LightWide(cell, place, rgb);
         batch.Red[j] = static_cast<SampleValue<T>>(rgb[0]); // double here: T is not sampled in float
@@ -1252,7 +1260,7 @@ private:
     }
     int cell[3];
     double p[3];
-    this->Locate(c, SampleT(c, w.K), cell, p);
+    this->Locate(c, PointU(c, w.K), cell, p);
     NodeBox box;
     if (this->FindUnchangingNode(cell, w.Extreme, maximum, box))
     {
@@ -1331,7 +1339,7 @@ private:
     for (std::int64_t k = first; k <= last; ++k)
     {
       double value;
-      if (!this->ClampedValue(c, SampleT(c, k), value))
+      if (!this->ClampedValue(c, PointU(c, k), value))
       {
         continue; // NaN, or a brick known empty
       }
@@ -1344,12 +1352,12 @@ private:
     counters.Samples += last - first + 1;
   }
 
-  /// The trilinear value at t, clamped to its cell's corner range; false for a NaN (or absent) one.
-  bool ClampedValue(const Chord& c, double t, double& value) const
+  /// The trilinear value at u, clamped to its cell's corner range; false for a NaN (or absent) one.
+  bool ClampedValue(const Chord& c, float u, double& value) const
   {
     double p[3];
     int cell[3];
-    this->Locate(c, t, cell, p);
+    this->Locate(c, u, cell, p);
     const T* v;
     std::ptrdiff_t sy, sz;
     if (!this->Voxels.Stencil(cell, v, sy, sz))
@@ -1450,7 +1458,7 @@ private:
         {
           int cell[3];
           double p[3];
-          this->Locate(c, MiddleT(c, k), cell, p);
+          this->Locate(c, MiddleU(c, k), cell, p);
           alpha *= this->GradientOpacity ? this->GradientFactor(cell, p) : 1.0;
           if (this->Shaded)
           {
@@ -1474,7 +1482,7 @@ private:
   {
     double p[3];
     int cell[3];
-    this->Locate(c, SampleT(c, k), cell, p);
+    this->Locate(c, PointU(c, k), cell, p);
     const T* corner;
     std::ptrdiff_t sy, sz;
     if (!this->Voxels.Stencil(cell, corner, sy, sz))
@@ -1485,13 +1493,13 @@ private:
     return value == value;
   }
 
-  /// Take the sample at t; true if the ray is finished after it. The last one has its own length.
+  /// Take the sample at u; true if the ray is finished after it. The last one has its own length.
   template <bool LastOfRay>
-  bool Sample(const Chord& c, double t, Composite& s) const
+  bool Sample(const Chord& c, float u, Composite& s) const
   {
     double p[3];
     int cell[3];
-    this->Locate(c, t, cell, p);
+    this->Locate(c, u, cell, p);
     const T* corner;
     std::ptrdiff_t sy, sz;
     if (!this->Voxels.Stencil(cell, corner, sy, sz))
@@ -1597,6 +1605,7 @@ private:
   bool Preintegrated = false; // intervals are integrated whole (MarchSettings::Preintegrated)
   int Dims[3];
   double Upper[3];  // the volume's far corner in index space
+  float UpperPoint[3]; // the same, for the points (SamplePoints): exact below 2^24 voxels an axis
   int LastCell[3];  // the last cell along each axis: Dims - 2
   const float* Entries;
   const double* WideEntries;

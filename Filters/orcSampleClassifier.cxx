@@ -64,33 +64,69 @@ inline bool InRunBox(const SampleRun& run, const int cell[3])
     cell[1] < run.BoxHi[1] && cell[2] >= run.BoxLo[2] && cell[2] < run.BoxHi[2];
 }
 
-/**
- * The points of samples k, k + 1, ... (one per lane of d), clamped into the volume, their cells and
- * their places in the cells: LocateInVolume, across lanes. Without Clamp the clamps are left out,
- * for lanes whose points all lie inside the volume, where they change nothing (PointsInside).
- */
-template <bool Clamp, class D, class DI>
-HWY_INLINE void LocateLanes(D d, DI di, const SampleRun& run, std::int64_t k, hn::Vec<DI>* cell,
-  hn::Vec<D>* place)
+/// A run's SamplePoints as vectors, made once per call: the lanes then read no float of the run
+/// again (stores of the results, floats too, could otherwise alias them and force reloads).
+template <class DF>
+struct PointLanes
 {
-  const auto t = hn::Add(hn::Set(d, run.Enter),
-    hn::Mul(hn::Add(hn::Iota(d, static_cast<double>(k)), hn::Set(d, 0.5)), hn::Set(d, run.Step)));
+  hn::Vec<DF> Base[3], Stride[3], Upper[3];
+  PointLanes(DF df, const SampleRun& run)
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      this->Base[a] = hn::Set(df, run.Points.Base[a]);
+      this->Stride[a] = hn::Set(df, run.Points.Stride[a]);
+      this->Upper[a] = hn::Set(df, run.Upper[a]);
+    }
+  }
+};
+
+/**
+ * The points of samples k, k + 1, ... (one per lane of df, floats), clamped into the volume, their
+ * cells and their places in the cells: LocateInVolume, across lanes. Without Clamp the clamps are
+ * left out, for lanes whose points all lie inside the volume, where they change nothing
+ * (PointsInside).
+ */
+template <bool Clamp, class DF, class DI>
+HWY_INLINE void LocateLanes(DF df, DI di, const SampleRun& run, const PointLanes<DF>& points,
+  std::int64_t k, hn::Vec<DI>* cell, hn::Vec<DF>* place)
+{
+  // SampleU of each lane: its k converted to float, plus 1/2. (The lane numbers are a constant
+  // Iota, added to k: an Iota from k was built through the stack, lane by lane, and its load
+  // stalled on the stores.)
+  const auto lane = hn::Add(hn::Set(di, static_cast<std::int32_t>(k)), hn::Iota(di, 0));
+  const auto u = hn::Add(hn::ConvertTo(df, lane), hn::Set(df, 0.5f));
   for (int a = 0; a < 3; ++a)
   {
     // x > 0 ? x : 0, then x < upper ? x : upper, as LocateInVolume clamps (points are finite).
-    auto x = hn::Add(hn::Set(d, run.Origin[a]), hn::Mul(t, hn::Set(d, run.Direction[a])));
+    auto x = hn::Add(points.Base[a], hn::Mul(u, points.Stride[a]));
     if constexpr (Clamp)
     {
-      x = hn::Min(hn::Max(x, hn::Zero(d)), hn::Set(d, run.Upper[a]));
-      cell[a] = hn::Min(hn::DemoteTo(di, x), hn::Set(di, run.LastCell[a]));
-      place[a] = hn::Sub(x, hn::PromoteTo(d, cell[a]));
+      x = hn::Min(hn::Max(x, hn::Zero(df)), points.Upper[a]);
+      cell[a] = hn::Min(hn::ConvertTo(di, x), hn::Set(di, run.LastCell[a]));
+      place[a] = hn::Sub(x, hn::ConvertTo(df, cell[a]));
     }
     else
     {
       // x > 0: its cell (truncated) is its floor, which the place takes without waiting for the cell.
-      cell[a] = hn::DemoteTo(di, x);
+      cell[a] = hn::ConvertTo(di, x);
       place[a] = hn::Sub(x, hn::Floor(x));
     }
+  }
+}
+
+/// LocateLanes for lanes of doubles d: the same points in floats, their places widened (exactly).
+template <bool Clamp, class D, class DI>
+HWY_INLINE void LocateWideLanes(D d, DI di, const SampleRun& run, std::int64_t k, hn::Vec<DI>* cell,
+  hn::Vec<D>* place)
+{
+  using DF = hn::Rebind<float, D>;
+  const DF df;
+  hn::Vec<DF> narrow[3];
+  LocateLanes<Clamp>(df, di, run, PointLanes<DF>(df, run), k, cell, narrow);
+  for (int a = 0; a < 3; ++a)
+  {
+    place[a] = hn::PromoteTo(d, narrow[a]);
   }
 }
 
@@ -246,7 +282,7 @@ void ClassifyWideIn(const SampleRun& run, std::int64_t first, int count, Classif
     // The point, its cell and its place in the cell.
     hn::Vec<decltype(d)> place[3];
     hn::Vec<decltype(di)> cell[3];
-    LocateLanes<Clamp>(d, di, run, first + j, cell, place);
+    LocateWideLanes<Clamp>(d, di, run, first + j, cell, place);
     if (run.MarksOutside)
     {
       RecordOutsideLanes(di, run, cell, j, out);
@@ -658,27 +694,15 @@ HWY_INLINE void ClassifyNarrowVectors(
   DF df, const SampleRun& run, std::int64_t first, int j, ClassifiedSamples<float>& out)
 {
   const hn::RebindToSigned<DF> di;
-  const hn::Half<DF> dfh;
-  const hn::Rebind<double, decltype(dfh)> dd;
-  const hn::Rebind<std::int32_t, decltype(dd)> dih;
-  const int lanes = static_cast<int>(hn::Lanes(df)), halfLanes = static_cast<int>(hn::Lanes(dd));
+  const int lanes = static_cast<int>(hn::Lanes(df));
   const auto lerp = [](auto a, auto b, auto f) { return hn::Add(a, hn::Mul(f, hn::Sub(b, a))); };
   NarrowLanes<DF> l[N];
 
-  // The points, in double precision, a half vector at a time; cells and places joined.
+  // The points, cells and places.
+  const PointLanes<DF> points(df, run);
   for (int n = 0; n < N; ++n)
   {
-    hn::Vec<decltype(dih)> cells[2][3];
-    hn::Vec<decltype(dd)> places[2][3];
-    for (int h = 0; h < 2; ++h)
-    {
-      LocateLanes<Clamp>(dd, dih, run, first + j + n * lanes + h * halfLanes, cells[h], places[h]);
-    }
-    for (int a = 0; a < 3; ++a)
-    {
-      l[n].Cell[a] = hn::Combine(di, cells[1][a], cells[0][a]);
-      l[n].Place[a] = hn::Combine(df, hn::DemoteTo(dfh, places[1][a]), hn::DemoteTo(dfh, places[0][a]));
-    }
+    LocateLanes<Clamp>(df, di, run, points, first + j + n * lanes, l[n].Cell, l[n].Place);
     l[n].Index = CornerIndex(di, run, l[n].Cell);
     if (run.MarksOutside)
     {
@@ -768,10 +792,9 @@ void ClassifyNarrow(const SampleRun& run, std::int64_t first, int count, Classif
   const T* voxels = static_cast<const T*>(run.Voxels);
   for (int j = 0; j < count; ++j)
   {
-    const double t = run.Enter + (static_cast<double>(first + j) + 0.5) * run.Step;
     int cell[3];
     double place[3];
-    LocateInVolume(run.Origin, run.Direction, t, run.Upper, run.LastCell, cell, place);
+    LocateInVolume(run.Points, SampleU(first + j), run.Upper, run.LastCell, cell, place);
     if (run.MarksOutside && !InRunBox(run, cell))
     {
       out.Outside |= std::uint32_t(1) << j; // its voxels are not in the run's array: read nothing

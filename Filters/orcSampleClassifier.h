@@ -11,10 +11,12 @@
  * It is exported for the march over bricks (OctreeRayCast::Parallel); the library binds its own calls
  * to it directly (-Bsymbolic-functions), not through the PLT.
  *
- * The arithmetic is exactly RayMarcher::Sample's, operation by operation, in double precision with no
- * fused multiply-add (the module is built with -ffp-contract=off): every lane rounds as the scalar
- * code does, so the image is the same bit for bit with and without SIMD, on any instruction set, and
- * across the serial and the distributed paths (whose bricked march samples one at a time).
+ * The arithmetic is exactly RayMarcher::Sample's, operation by operation, with no fused multiply-add
+ * (the module is built with -ffp-contract=off): every lane rounds as the scalar code does, so the
+ * image is the same bit for bit with and without SIMD, on any instruction set, and across the serial
+ * and the distributed paths (whose bricked march samples one at a time). Points are in single
+ * precision (SamplePoints), values in single precision for 8- and 16-bit voxels and floats, in double
+ * for the others.
  *
  * The instruction set is chosen at run time among those this build carries (Highway's dynamic
  * dispatch: SSE4, AVX2, AVX-512 on x86-64); the default build assumes only x86-64. The voxels and
@@ -47,14 +49,35 @@
 namespace orc
 {
 
+/**
+ * Where a chord's points are, in index space: the point at u (steps from the chord's entry) is
+ * Base + u Stride on each axis, in single precision, two roundings and no fused multiply-add. Base
+ * is the entry point and Stride the step along the ray, each rounded to float once per chord; sample
+ * k sits at u = SampleU(k) = k + 1/2, an interval's front at u = k. In single precision, the
+ * classifier's lanes take a whole vector of points per operation (in double, half a vector, and
+ * conversions back to float for the interpolation). A point errs against the exact ray by a few
+ * roundings of its coordinates, at most about 2^-22 of the volume's extent (1e-4 of a voxel on
+ * 512 voxels), far below what the 8-bit image resolves; the march and the lanes compute the same
+ * floats, so every path puts a sample in the same cell at the same place.
+ */
+struct SamplePoints
+{
+  float Base[3];
+  float Stride[3];
+};
+
+/// Sample k's u on its chord: k + 1/2, with k converted to float as the lanes convert it (exact
+/// below 2^24 samples, which vtkOctreeRayCaster keeps a ray under).
+ORC_ALWAYS_INLINE float SampleU(std::int64_t k)
+{
+  return static_cast<float>(static_cast<std::int32_t>(k)) + 0.5f;
+}
+
 /// A run of samples on one ray through a flat volume, and the table that classifies them.
 struct SampleRun
 {
-  // The ray, in index space: sample k sits at Origin + (Enter + (k + 1/2) Step) Direction.
-  double Origin[3];
-  double Direction[3];
-  double Enter;
-  double Step;
+  // The ray, in index space: sample k sits at Points.Base + SampleU(k) Points.Stride.
+  SamplePoints Points;
   // The volume: voxels x fastest, clamped to [0, Upper] per axis, cells [0, Dims - 2].
   const void* Voxels;               // fewer than 2^31 of them: lanes index them in 32 bits
   std::ptrdiff_t RowStride, SliceStride;
@@ -62,7 +85,7 @@ struct SampleRun
   std::int32_t LastWord;            // byte offset of the last 32-bit word in the voxels
   std::int32_t LastPair;            // element index of the last x pair (voxel count - 2)
   int LastCell[3]; // Dims - 2
-  double Upper[3]; // Dims - 1
+  float Upper[3];  // Dims - 1
   // The transfer-function table: (r, g, b, a) entries, coordinate (v - Lowest) Scale in [0, Top].
   const float* Entries;      // for single-precision samples
   const double* WideEntries; // the same widened to double, for double-precision samples
@@ -83,41 +106,41 @@ struct SampleRun
 };
 
 /**
- * The point at t on a ray (index space), clamped into the volume [0, upper]: its cell (clamped to
- * lastCell) and its place in the cell. The march and the classifier's scalar lanes both call this, and
- * the SIMD lanes do the same operations, so every path puts a sample in the same cell at the same place.
+ * The point at u on a chord (SamplePoints), clamped into the volume [0, upper]: its cell (clamped to
+ * lastCell) and its place in the cell (x - cell, exact in float; widened exactly to double). The
+ * march and the classifier's scalar lanes both call this, and the SIMD lanes do the same
+ * operations, so every path puts a sample in the same cell at the same place.
  */
-ORC_ALWAYS_INLINE void LocateInVolume(const double origin[3], const double direction[3], double t,
-  const double upper[3], const int lastCell[3], int cell[3], double place[3])
+ORC_ALWAYS_INLINE void LocateInVolume(const SamplePoints& points, float u, const float upper[3],
+  const int lastCell[3], int cell[3], double place[3])
 {
   for (int a = 0; a < 3; ++a)
   {
-    double x = origin[a] + t * direction[a];
-    x = x > 0.0 ? x : 0.0;
+    float x = points.Base[a] + u * points.Stride[a];
+    x = x > 0.0f ? x : 0.0f;
     x = x < upper[a] ? x : upper[a];
     int i = static_cast<int>(x);
     i = i < lastCell[a] ? i : lastCell[a];
-    place[a] = x - i;
+    place[a] = x - static_cast<float>(i);
     cell[a] = i;
   }
 }
 
 /**
- * Whether the points of samples first .. last of a ray (sample k at t = enter + (k + 1/2) step) lie
- * strictly inside the volume on every axis, with cells at most lastCell: there LocateInVolume's
- * clamps change nothing. The two ends decide, as a point's coordinate origin + t direction is
- * monotone in k (each of its roundings is).
+ * Whether the points of samples first .. last of a chord lie strictly inside the volume on every
+ * axis, with cells at most lastCell: there LocateInVolume's clamps change nothing. The two ends
+ * decide, as a point's coordinate Base + SampleU(k) Stride is monotone in k (each of its roundings is).
  */
-inline bool PointsInside(const double origin[3], const double direction[3], double enter, double step,
-  const double upper[3], const int lastCell[3], std::int64_t first, std::int64_t last)
+inline bool PointsInside(const SamplePoints& points, const float upper[3], const int lastCell[3],
+  std::int64_t first, std::int64_t last)
 {
   for (const std::int64_t k : { first, last })
   {
-    const double t = enter + (static_cast<double>(k) + 0.5) * step;
+    const float u = SampleU(k);
     for (int a = 0; a < 3; ++a)
     {
-      const double x = origin[a] + t * direction[a];
-      if (!(x > 0.0 && x < upper[a] && x < lastCell[a] + 1.0))
+      const float x = points.Base[a] + u * points.Stride[a];
+      if (!(x > 0.0f && x < upper[a] && x < static_cast<float>(lastCell[a] + 1)))
       {
         return false;
       }

@@ -1169,6 +1169,28 @@ std::string vtkOctreeRayCaster::CheckPlacementAndStep(vtkImageData* input, Setup
   {
     return "The sample distance is 0: the input spacing is degenerate.";
   }
+  // A sample's place on its ray is a float (orc::SampleU, k + 1/2), exact for fewer than 2^24
+  // samples; the longest chord is the whole volume's diagonal (a rotation keeps its length). With a
+  // maximum error, the finest step is a 16th of the smallest spacing (orc::NodeSteps).
+  double diagonal = 0.0;
+  for (int a = 0; a < 3; ++a)
+  {
+    const double side = (setup.Dims[a] - 1) * spacing[a];
+    diagonal += side * side;
+  }
+  diagonal = std::sqrt(diagonal);
+  const double finest = this->MaximumError > 0.0
+    ? std::min(setup.Step,
+        std::min({ std::fabs(spacing[0]), std::fabs(spacing[1]), std::fabs(spacing[2]) }) / 16.0)
+    : setup.Step;
+  constexpr double MostSamplesPerRay = 1 << 24;
+  if (!(diagonal / finest < MostSamplesPerRay))
+  {
+    std::ostringstream message;
+    message << "The sample distance " << finest << " is too small for this volume: a ray across its "
+            << "diagonal of " << diagonal << " would take more than 2^24 samples.";
+    return message.str();
+  }
   if (setup.Scalars) // else a released piece: its type is kept, its voxels are in the bricks
   {
     setup.Voxels = setup.Scalars->GetVoidPointer(0);

@@ -48,14 +48,13 @@ std::vector<orc::SampleRun> MakeRays(const std::vector<short>& voxels, int n, co
     const double length = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
     for (int a = 0; a < 3; ++a)
     {
-      run.Origin[a] = n / 2 + 4.0 * u(rng);
-      run.Direction[a] = d[a] / length;
-      run.Upper[a] = n - 1.0;
+      // A ray from near the middle, a quarter of a voxel a step.
+      run.Points.Base[a] = static_cast<float>(n / 2 + 4.0 * u(rng));
+      run.Points.Stride[a] = static_cast<float>(0.25 * d[a] / length);
+      run.Upper[a] = n - 1.0f;
       run.LastCell[a] = n - 2;
       run.CellOrigin[a] = 0;
     }
-    run.Enter = 0.0;
-    run.Step = 0.25;
     run.Voxels = voxels.data();
     run.RowStride = n;
     run.SliceStride = static_cast<std::ptrdiff_t>(n) * n;
@@ -70,7 +69,7 @@ std::vector<orc::SampleRun> MakeRays(const std::vector<short>& voxels, int n, co
     run.OpaqueLow = 0.0;
     run.OpaqueHigh = table;
     const std::int64_t last = SamplesPerRay + orc::ClassifiedSamples<float>::MaxSamples - 1;
-    if (!clamped && orc::PointsInside(run.Origin, run.Direction, run.Enter, run.Step, run.Upper, run.LastCell, 0, last))
+    if (!clamped && orc::PointsInside(run.Points, run.Upper, run.LastCell, 0, last))
     {
       run.InsideFirst = 0;
       run.InsideLast = last;

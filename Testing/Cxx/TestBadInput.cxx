@@ -205,6 +205,21 @@ TEST(BadInput, DegenerateCameraAndUnitDistance)
   EXPECT_NE(RenderError(second).find("ScalarOpacityUnitDistance"), std::string::npos);
 }
 
+TEST(BadInput, ASampleDistanceThatWouldTakeMoreThan2To24SamplesARay)
+{
+  // The volume's diagonal is sqrt(4^2 + 5^2 + 6^2) = 8.77 world units (unit spacing).
+  vtkNew<vtkOctreeRayCaster> caster;
+  caster->SetInputData(SmallVolume());
+  caster->SetVolumeProperty(SimpleProperty());
+  caster->SetSampleDistance(1e-7); // 8.8e7 samples across the diagonal
+  EXPECT_NE(RenderError(caster).find("too small for this volume"), std::string::npos);
+  vtkNew<vtkOctreeRayCaster> allowed;
+  allowed->SetInputData(SmallVolume());
+  allowed->SetVolumeProperty(SimpleProperty());
+  allowed->SetSampleDistance(0.25);
+  EXPECT_TRUE(RenderError(allowed).empty());
+}
+
 TEST(BadInput, NonFiniteOrSingularPlacementInTheWorld)
 {
   const double inf = std::numeric_limits<double>::infinity();

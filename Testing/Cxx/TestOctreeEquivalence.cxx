@@ -318,14 +318,12 @@ struct RandomVolumeRun
     orc::SampleRun& run = this->Run;
     for (int a = 0; a < 3; ++a)
     {
-      run.Origin[a] = origin[a];
-      run.Direction[a] = direction[a];
+      run.Points.Base[a] = static_cast<float>(origin[a]);
+      run.Points.Stride[a] = static_cast<float>(step * direction[a]);
       run.CellOrigin[a] = 0;
       run.LastCell[a] = Dims[a] - 2;
-      run.Upper[a] = Dims[a] - 1.0;
+      run.Upper[a] = Dims[a] - 1.0f;
     }
-    run.Enter = 0.0;
-    run.Step = step;
     run.Voxels = this->Volume.data();
     run.RowStride = Dims[0];
     run.SliceStride = static_cast<std::ptrdiff_t>(Dims[0]) * Dims[1];
@@ -397,9 +395,7 @@ void ExpectOutsideMarksExact(std::mt19937& rng, const int box[6])
       {
         int cell[3];
         double place[3];
-        orc::LocateInVolume(whole.Origin, whole.Direction,
-          whole.Enter + (static_cast<double>(first + j) + 0.5) * whole.Step, whole.Upper, whole.LastCell,
-          cell, place);
+        orc::LocateInVolume(whole.Points, orc::SampleU(first + j), whole.Upper, whole.LastCell, cell, place);
         const bool outside = cell[0] < box[0] || cell[0] >= box[1] || cell[1] < box[2] ||
           cell[1] >= box[3] || cell[2] < box[4] || cell[2] >= box[5];
         ASSERT_EQ(outside, ((got.Outside >> j) & 1u) != 0) << "sample " << first + j;
@@ -428,8 +424,7 @@ void ReferenceSample(const orc::SampleRun& run, std::int64_t k, double rgba[4])
 {
   int cell[3];
   double place[3];
-  orc::LocateInVolume(run.Origin, run.Direction, run.Enter + (static_cast<double>(k) + 0.5) * run.Step,
-    run.Upper, run.LastCell, cell, place);
+  orc::LocateInVolume(run.Points, orc::SampleU(k), run.Upper, run.LastCell, cell, place);
   const T* v = static_cast<const T*>(run.Voxels) + cell[0] + cell[1] * run.RowStride +
     cell[2] * run.SliceStride;
   const std::ptrdiff_t sy = run.RowStride, sz = run.SliceStride;
@@ -475,8 +470,7 @@ void ExpectClampFreeLanesExact(
   // The longest stretch of samples inside (lanes past the last run's end included), found one by one.
   for (std::int64_t k = 0; k < samples + Samples::MaxSamples; ++k)
   {
-    const bool in = orc::PointsInside(run.Origin, run.Direction, run.Enter, run.Step, run.Upper,
-      run.LastCell, k, k);
+    const bool in = orc::PointsInside(run.Points, run.Upper, run.LastCell, k, k);
     if (in && run.InsideLast < run.InsideFirst)
     {
       run.InsideFirst = run.InsideLast = k;
@@ -487,8 +481,7 @@ void ExpectClampFreeLanesExact(
     }
   }
   EXPECT_TRUE(run.InsideLast < run.InsideFirst ||
-    orc::PointsInside(run.Origin, run.Direction, run.Enter, run.Step, run.Upper, run.LastCell,
-      run.InsideFirst, run.InsideLast))
+    orc::PointsInside(run.Points, run.Upper, run.LastCell, run.InsideFirst, run.InsideLast))
     << "the two ends decide for the samples between them";
   for (int first = 0; first < samples; ++first)
   {
