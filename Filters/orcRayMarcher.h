@@ -1552,7 +1552,7 @@ private:
       green = rgb[1];
       blue = rgb[2];
     }
-    if (LastOfRay && c.LastFraction < 1.0)
+    if (LastOfRay && c.LastFraction < 1.0 && alpha > 0.0) // (an opacity of 0 stays 0: no pow)
     {
       alpha = 1.0 - std::pow(1.0 - alpha, c.LastFraction);
     }
