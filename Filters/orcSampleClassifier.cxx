@@ -64,8 +64,8 @@ inline bool InRunBox(const SampleRun& run, const int cell[3])
     cell[1] < run.BoxHi[1] && cell[2] >= run.BoxLo[2] && cell[2] < run.BoxHi[2];
 }
 
-/// A run's SamplePoints as vectors, made once per call: the lanes then read no float of the run
-/// again (stores of the results, floats too, could otherwise alias them and force reloads).
+/// A run's SamplePoints (and the volume's far corner) as vectors, made once a call for all its
+/// vectors of lanes.
 template <class DF>
 struct PointLanes
 {
@@ -683,9 +683,8 @@ HWY_INLINE void ClassifyNarrowEntries(
 }
 /**
  * N vectors of single-precision samples (orc::SampledInSinglePrecision), first + j onward, one per
- * lane of df, vector by vector: the points found as two halves of doubles, their cells and places
- * (rounded to float) joined; then corners, trilinear value, table coordinate and entries in float, as
- * SampleInSinglePrecision does. Results are widened to double (exactly) for compositing. Each stage
+ * lane of df, vector by vector: the points (SamplePoints), their cells and places; then corners,
+ * trilinear value, table coordinate and entries in float, as SampleInSinglePrecision does. Results are widened to double (exactly) for compositing. Each stage
  * runs for all N vectors before the next, so that the gathers of one vector wait while the others'
  * are already under way (they are independent, and a gather's latency is what a vector costs).
  */

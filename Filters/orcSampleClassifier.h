@@ -56,7 +56,7 @@ namespace orc
  * k sits at u = SampleU(k) = k + 1/2, an interval's front at u = k. In single precision, the
  * classifier's lanes take a whole vector of points per operation (in double, half a vector, and
  * conversions back to float for the interpolation). A point errs against the exact ray by a few
- * roundings of its coordinates, at most about 2^-22 of the volume's extent (1e-4 of a voxel on
+ * roundings of its coordinates, at most about 2^-21 of the volume's extent (1e-4 of a voxel on
  * 512 voxels), far below what the 8-bit image resolves; the march and the lanes compute the same
  * floats, so every path puts a sample in the same cell at the same place.
  */
@@ -151,8 +151,8 @@ inline bool PointsInside(const SamplePoints& points, const float upper[3], const
 
 /**
  * Whether samples of T voxels are interpolated and classified in single precision: voxels that float
- * holds exactly (8- and 16-bit integers) and floats. Twice the lanes per vector; the points stay in
- * double precision, and single precision begins at a sample's place in its cell.
+ * holds exactly (8- and 16-bit integers) and floats. Twice the lanes per vector of the
+ * double-precision path; the points (SamplePoints) are floats on both.
  */
 template <typename T>
 constexpr bool SampledInSinglePrecision()
