@@ -1175,7 +1175,7 @@ std::string vtkOctreeRayCaster::CheckPlacementAndStep(vtkImageData* input, Setup
   double diagonal = 0.0;
   for (int a = 0; a < 3; ++a)
   {
-    const double side = (setup.Dims[a] - 1) * spacing[a];
+    const double side = std::max(setup.Dims[a] - 1, 1) * spacing[a]; // a slab one voxel thick: 1
     diagonal += side * side;
   }
   diagonal = std::sqrt(diagonal);
