@@ -550,7 +550,6 @@ private:
     float LastU = 0;         // the last, possibly shorter, interval's sample
     float ExitU = 0;         // the chord's end (preintegration's last point)
     double LastFraction = 1; // that interval's length over the step
-    double Exit = 0;         // where the chord ends
     // Where the walk's point k sits in interval k, in steps: 1/2 (sample k at its middle), or 0
     // with preintegration (the interval's front; point Count is the chord's end).
     double Offset = 0.5;
@@ -653,7 +652,6 @@ private:
     c.Count = std::max<std::int64_t>(c.Count, 1);
     const double lastStart = t0 + (c.Count - 1) * step;
     c.LastFraction = std::max(0.0, std::min(1.0, (t1 - lastStart) / step));
-    c.Exit = t1;
     for (int a = 0; a < 3; ++a)
     {
       c.Points.Base[a] = static_cast<float>(c.Origin[a] + t0 * c.Direction[a]);
@@ -690,7 +688,7 @@ private:
   {
     if (c.Offset == 0.0)
     {
-      return k >= c.Count ? c.ExitU : static_cast<float>(static_cast<std::int32_t>(k));
+      return k >= c.Count ? c.ExitU : FrontU(k);
     }
     return MiddleU(c, k);
   }
@@ -1211,7 +1209,7 @@ private:
       if (batch.Alpha[j] > 0.0)
       {
         // The sample's cell and place, found as the classifier found them.
-          int cell[3];
+        int cell[3];
         double place[3];
         LocateInVolume(run.Points, SampleU(k + j), run.Upper, run.LastCell, cell, place);
         double rgb[3] = { batch.Red[j], batch.Green[j], batch.Blue[j] };

@@ -66,11 +66,17 @@ struct SamplePoints
   float Stride[3];
 };
 
-/// Sample k's u on its chord: k + 1/2, with k converted to float as the lanes convert it (exact
-/// below 2^24 samples, which vtkOctreeRayCaster keeps a ray under).
+/// Interval k's front on its chord: u = k, converted to float as the lanes convert it (exact below
+/// 2^24 samples, which vtkOctreeRayCaster keeps a ray under).
+ORC_ALWAYS_INLINE float FrontU(std::int64_t k)
+{
+  return static_cast<float>(static_cast<std::int32_t>(k));
+}
+
+/// Sample k's u on its chord: the middle of interval k, k + 1/2.
 ORC_ALWAYS_INLINE float SampleU(std::int64_t k)
 {
-  return static_cast<float>(static_cast<std::int32_t>(k)) + 0.5f;
+  return FrontU(k) + 0.5f;
 }
 
 /// A run of samples on one ray through a flat volume, and the table that classifies them.
