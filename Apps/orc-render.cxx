@@ -1014,7 +1014,7 @@ Json::Value Statistics(const std::string& inputPath, const std::string& outputPa
     stats[key] = key.compare(0, 5, "peak_") == 0 ? peak : sum;
   }
   static const std::pair<const char*, const char*> keys[] = { { "rays", "Rays" },
-    { "samples", "Samples" }, { "segments", "Segments" },
+    { "samples", "Samples" }, { "samples_classified", "SamplesClassified" }, { "segments", "Segments" },
     { "transparent_nodes_skipped", "TransparentNodesSkipped" },
     { "early_terminations", "EarlyTerminations" }, { "octree_nodes", "OctreeNodes" },
     { "tasks", "Tasks" }, { "threads", "Threads" } };

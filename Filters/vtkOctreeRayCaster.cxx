@@ -977,6 +977,7 @@ void vtkOctreeRayCaster::ReportStatistics(const Frame& frame, const orc::MarchCo
   fd->Initialize();
   orc::AddCount(fd, "Rays", total.Rays);
   orc::AddCount(fd, "Samples", total.Samples);
+  orc::AddCount(fd, "SamplesClassified", total.SamplesClassified);
   orc::AddCount(fd, "Segments", total.Segments);
   orc::AddCount(fd, "TransparentNodesSkipped", total.TransparentNodesSkipped);
   orc::AddCount(fd, "EarlyTerminations", total.EarlyTerminations);

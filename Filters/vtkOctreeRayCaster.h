@@ -34,7 +34,8 @@
  * thread, with the same arithmetic.
  *
  * What the last render did is in the output's field data (one-tuple arrays): Rays, Samples,
- * Segments, TransparentNodesSkipped, EarlyTerminations, OctreeNodes, OctreeBuildSeconds,
+ * SamplesClassified (the SIMD classifier's share of the work: the samples it computed, including
+ * those behind where a ray stopped in the same batch), Segments, TransparentNodesSkipped, EarlyTerminations, OctreeNodes, OctreeBuildSeconds,
  * ClassificationSeconds, MarchSeconds, RenderSeconds, CpuSeconds (this process's CPU time over the
  * render, all threads), Threads, Ranks (1; vtkPOctreeRayCaster adds the statistics of its ranks).
  *

@@ -545,7 +545,7 @@ bool vtkPOctreeRayCaster::GatherRanks(
   mine[orc::RankStatistics::Samples] = static_cast<double>(total.Samples);
   perRank.resize(orc::RankStatistics::Count * static_cast<size_t>(ranks->GetNumberOfProcesses()));
   std::vector<std::int64_t> local = { total.Rays, total.Samples, total.Segments,
-    total.TransparentNodesSkipped, total.EarlyTerminations };
+    total.TransparentNodesSkipped, total.EarlyTerminations, total.SamplesClassified };
   std::vector<std::int64_t> sum(local.size());
   const vtkIdType n = static_cast<vtkIdType>(local.size());
   if (this->GatherToAll)
@@ -565,6 +565,7 @@ bool vtkPOctreeRayCaster::GatherRanks(
     total.Segments = sum[2];
     total.TransparentNodesSkipped = sum[3];
     total.EarlyTerminations = sum[4];
+    total.SamplesClassified = sum[5];
   }
   else
   {

@@ -298,6 +298,7 @@ class Bench:
             report = reports.get(renderer)
             if report:
                 row["samples"] = report["samples"]
+                row["samples_classified"] = report.get("samples_classified")
             if renderer == "octreeraycast":
                 # The cold render and its set-up, medians over the rounds (one cold render each).
                 row.update({"cold_seconds": statistics.median(colds["render_seconds"]),

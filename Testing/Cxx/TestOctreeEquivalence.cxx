@@ -123,6 +123,40 @@ TEST(OctreeEquivalence, OctreeSkipsSpaceOnTheRealCTHead)
   }
 }
 
+// A ray's batches end a little past where the ray marched before it stopped (RayMarcher::
+// ExpectedStop), so that the classifier computes fewer samples behind the bone it stops at. Tasks of
+// one pixel leave every ray without a neighbour: the same image and samples, more classified.
+TEST(OctreeEquivalence, BatchesEndWhereTheNeighbouringRayStoppedWithoutChangingTheImage)
+{
+  vtkSmartPointer<vtkImageData> head = orctest::ReadDataset("cthead");
+  ASSERT_TRUE(head) << "run Data/fetch_data.py first (data folder " << orctest::DataDirectory() << ")";
+  vtkSmartPointer<vtkVolumeProperty> property = orctest::CTBoneProperty();
+  const double* spacing = head->GetSpacing();
+  vtkNew<vtkOctreeRayCaster> neighbours, alone;
+  for (vtkOctreeRayCaster* c : { neighbours.Get(), alone.Get() })
+  {
+    c->SetInputData(head);
+    c->SetVolumeProperty(property);
+    c->SetImageSize(160, 160);
+    c->SetSampleDistance(2.0 * spacing[0]);
+    c->SetNumberOfThreads(1);
+  }
+  alone->SetSegmentLength(1);
+  orctest::ExpectBitIdentical(orctest::RenderRGBA(alone), orctest::RenderRGBA(neighbours), "CT head");
+  const double samples = orctest::Statistic(neighbours, "Samples");
+  const double classified = orctest::Statistic(neighbours, "SamplesClassified");
+  const double classifiedAlone = orctest::Statistic(alone, "SamplesClassified");
+  std::cout << "CT head, bone, 2 voxels: " << samples << " samples taken, " << classified
+            << " classified (" << classifiedAlone << " without neighbours)\n";
+  EXPECT_EQ(samples, orctest::Statistic(alone, "Samples"));
+  // Every sample but a ray's last (taken alone) is classified, and only the last batch of a
+  // ray may hold samples it does not take.
+  const double rays = orctest::Statistic(neighbours, "Rays");
+  EXPECT_GE(classified, samples - rays);
+  EXPECT_LE(classified, samples + 31.0 * rays);
+  EXPECT_LT(classified, 0.95 * classifiedAlone);
+}
+
 // The walk starts where each pixel's ray may first see something (orc::PixelEntryBounds), and the
 // pixels whose rays see nothing get no ray at all: the image stays the one without the octree, from
 // outside the head, from inside it and in a parallel projection.
