@@ -1049,6 +1049,7 @@ Json::Value Statistics(const std::string& inputPath, const std::string& outputPa
   if (mpi.Ranks() == 1)
   {
     stats["peak_resident_bytes"] = orc::PeakResidentBytes();
+    stats["proportional_resident_bytes"] = orc::ProportionalResidentBytes();
   }
   for (const char* rows : { "per_rank", "last_per_rank" })
   {

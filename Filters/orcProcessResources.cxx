@@ -47,4 +47,17 @@ double PeakResidentBytes()
   return 1024.0 * static_cast<double>(usage.ru_maxrss); // kilobytes on Linux
 }
 
+double ProportionalResidentBytes()
+{
+  std::ifstream rollup("/proc/self/smaps_rollup"); // the sums over every mapping (Linux 4.14 on)
+  for (std::string line; std::getline(rollup, line);)
+  {
+    if (line.compare(0, 4, "Pss:") == 0)
+    {
+      return 1024.0 * std::atof(line.c_str() + 4); // "Pss:   123456 kB"
+    }
+  }
+  return 0.0;
+}
+
 } // namespace orc

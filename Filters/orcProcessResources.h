@@ -3,8 +3,8 @@
 /**
  * @brief   what this process has used so far: CPU time over all its threads, and resident memory
  *
- * The clocks and gauges behind the caster's statistics (CpuSeconds; per rank cpu_seconds and
- * peak_resident_bytes) and orc-render's baseline_resident_bytes.
+ * The clocks and gauges behind the caster's statistics (CpuSeconds; per rank cpu_seconds,
+ * peak_resident_bytes and proportional_resident_bytes) and orc-render's baseline_resident_bytes.
  */
 #ifndef orcProcessResources_h
 #define orcProcessResources_h
@@ -22,6 +22,14 @@ OCTREERAYCASTFILTERS_EXPORT double ResidentBytes();
 
 /// The most memory this process has held resident so far, in bytes (Linux: VmHWM; else ru_maxrss).
 OCTREERAYCASTFILTERS_EXPORT double PeakResidentBytes();
+
+/**
+ * This process's share of the memory resident now, in bytes: each page counted once over the
+ * processes that map it, split among them (Linux: the Pss of /proc/self/smaps_rollup; else 0). Over
+ * the ranks of a host it adds up to what the host holds for them, where resident memory counts a
+ * shared page (a host-shared brick, a library) once in every rank. The kernel keeps no peak of it.
+ */
+OCTREERAYCASTFILTERS_EXPORT double ProportionalResidentBytes();
 
 } // namespace orc
 

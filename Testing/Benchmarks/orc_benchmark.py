@@ -668,13 +668,14 @@ class Bench:
                                   ranks=count, repeats=2, tag="memory")
             per_rank = report.get("last_per_rank", []) if count > 1 else [
                 {"rank": 0, "peak_resident_bytes": report["peak_resident_bytes"], "own_brick_bytes": 0,
-                 "peak_cache_bytes": 0}]
+                 "peak_cache_bytes": 0, "proportional_resident_bytes": report.get("proportional_resident_bytes")}]
             for row in per_rank:
                 row["baseline_resident_bytes"] = (row.get("baseline_resident_bytes") if count > 1
                                                   else report["baseline_resident_bytes"])
             rows.append({"label": label, "ranks": count, "cache_budget_bytes": report.get("cache_budget_bytes", 0),
-                         "per_rank": [{k: r[k] for k in ("rank", "baseline_resident_bytes", "peak_resident_bytes",
-                                                         "own_brick_bytes", "peak_cache_bytes")} for r in per_rank]})
+                         "per_rank": [{k: r.get(k) for k in ("rank", "baseline_resident_bytes", "peak_resident_bytes",
+                                                             "own_brick_bytes", "peak_cache_bytes",
+                                                             "proportional_resident_bytes")} for r in per_rank]})
         os.remove(path)
         self.results["memory"] = {"volume": "cthead upsampled 2x", "dimensions": list(upsampled.GetDimensions()),
                                   "volume_bytes": volume_bytes, "ranks": ranks, "cache_fraction": cache, "rows": rows}

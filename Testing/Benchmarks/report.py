@@ -475,17 +475,22 @@ def write(results, out):
                   f"{memory['cache_fraction']:.0%} cache, peak ≤ baseline + 1.5 × the rank's quarter "
                   f"({mb / 4:.1f} MB) + the cache + 24 MB. With host sharing on, the window's pages count in "
                   "the resident memory of every rank that reads them, so its peaks overstate what the host "
-                  "holds.\n\n")
+                  "holds; `proportional_resident_bytes` (Linux PSS, after the last frame: each shared page "
+                  "split among the ranks that map it, the window's and the libraries' alike) adds up over the "
+                  "ranks to what the host holds for them.\n\n")
         rows = []
         for r in memory["rows"]:
             for p in r["per_rank"]:
                 grown = (p["peak_resident_bytes"] - p["baseline_resident_bytes"]) / 1e6
                 limit = 1.5 * mb / memory["ranks"] + r["cache_budget_bytes"] / 1e6 + 24 if r["ranks"] > 1 else None
+                pss = p.get("proportional_resident_bytes")
                 rows.append([r["label"], str(p["rank"]), f"{p['baseline_resident_bytes'] / 1e6:.1f}",
-                             f"{p['peak_resident_bytes'] / 1e6:.1f}", f"{grown:.1f}",
+                             f"{p['peak_resident_bytes'] / 1e6:.1f}", f"{pss / 1e6:.1f}" if pss else "",
+                             f"{grown:.1f}",
                              f"{p['own_brick_bytes'] / 1e6:.1f}", f"{p['peak_cache_bytes'] / 1e6:.1f}",
                              f"{limit:.1f}" if limit else "", ok(grown <= limit) if limit else ""])
-        md.append(table(["run", "rank", "baseline MB", "peak MB", "peak − baseline MB", "own bricks MB",
+        md.append(table(["run", "rank", "baseline MB", "peak MB", "share after, MB (PSS)", "peak − baseline MB",
+                         "own bricks MB",
                          "cache peak MB", "target MB", ""], rows))
     paraview = results.get("paraview")
     if paraview:

@@ -85,6 +85,13 @@ class MPIPrograms(unittest.TestCase):
                     self.assertGreater(row["baseline_resident_bytes"], 0)
                     self.assertGreater(row["peak_resident_bytes"],
                                        row["baseline_resident_bytes"] + row["own_brick_bytes"])
+                    # Its share of the host's memory after the frame: at least its own bricks, at most
+                    # what it held resident (pages it shares count in part).
+                    self.assertGreater(row["proportional_resident_bytes"], row["own_brick_bytes"])
+                    self.assertLessEqual(row["proportional_resident_bytes"], row["peak_resident_bytes"])
+                # Over the ranks, the shares add up (the host's total).
+                self.assertAlmostEqual(report["proportional_resident_bytes"],
+                                       sum(r["proportional_resident_bytes"] for r in report["per_rank"]))
                 self.assertEqual(report["peak_resident_bytes"],
                                  max(r["peak_resident_bytes"] for r in report["per_rank"]))
 
