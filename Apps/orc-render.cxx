@@ -48,6 +48,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <numeric>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -947,11 +948,19 @@ bool WriteImages(const Options& options, vtkImageData* image, const std::string&
   return true;
 }
 
+/// Each rank's memory gauges, gathered at rank 0: its resident memory once MPI had started, before
+/// anything was read, and its share of the host's memory after its last frame (PSS, read once: it
+/// walks every mapping of the process, milliseconds that no frame should pay).
+struct RankMemory
+{
+  std::vector<double> Baselines, Shares;
+};
+
 /// What the first render did (and the frames after it), for --stats: the input, the settings, per
 /// rank and in total, and the camera used.
 Json::Value Statistics(const std::string& inputPath, const std::string& outputPath, const InputDescription& input,
   const int size[2], vtkOctreeRayCaster* caster, vtkFieldData* first, const std::vector<FrameRecord>& warm,
-  const std::vector<FrameRecord>& orbit, const MPISession& mpi, const std::vector<double>& baselines)
+  const std::vector<FrameRecord>& orbit, const MPISession& mpi, const RankMemory& memory)
 {
   Json::Value stats;
   stats["input"] = inputPath;
@@ -1043,21 +1052,23 @@ Json::Value Statistics(const std::string& inputPath, const std::string& outputPa
   {
     stats["cpu_seconds"] = FieldValue(first, "CpuSeconds"); // no per-rank loop: the whole render
   }
-  // Memory: each process's baseline (MPI started, nothing read) and its peak (on several ranks, per
-  // rank as its render measured it, and the largest of them above).
-  stats["baseline_resident_bytes"] = baselines[0];
+  // Memory: each process's baseline (MPI started, nothing read), its peak (on several ranks, per
+  // rank as its render measured it, and the largest of them above) and its share of the host after
+  // the last frame (the ranks' shares add up to what the host holds for them).
+  stats["baseline_resident_bytes"] = memory.Baselines[0];
   if (mpi.Ranks() == 1)
   {
     stats["peak_resident_bytes"] = orc::PeakResidentBytes();
-    stats["proportional_resident_bytes"] = orc::ProportionalResidentBytes();
   }
+  stats["proportional_resident_bytes"] = std::accumulate(memory.Shares.begin(), memory.Shares.end(), 0.0);
   for (const char* rows : { "per_rank", "last_per_rank" })
   {
     if (stats.isMember(rows))
     {
       for (Json::Value& row : stats[rows])
       {
-        row["baseline_resident_bytes"] = baselines[row["rank"].asUInt()];
+        row["baseline_resident_bytes"] = memory.Baselines[row["rank"].asUInt()];
+        row["proportional_resident_bytes"] = memory.Shares[row["rank"].asUInt()];
       }
     }
   }
@@ -1186,7 +1197,8 @@ int Run(int argc, char* argv[], MPISession& mpi)
   first->DeepCopy(caster->GetOutput()->GetFieldData());
   const std::vector<FrameRecord> warm = RenderFrames(caster, nullptr, plan.Repeats, 0.0, errors);
   const std::vector<FrameRecord> orbit = RenderFrames(caster, camera, plan.OrbitFrames, plan.OrbitDegrees, errors);
-  const std::vector<double> baselines = mpi.GatherAtFirst(mpi.GetBaselineResidentBytes());
+  const RankMemory memory{ mpi.GatherAtFirst(mpi.GetBaselineResidentBytes()),
+    mpi.GatherAtFirst(orc::ProportionalResidentBytes()) };
   vtkImageData* image = caster->GetOutput();
   if (errors.Failed || !image)
   {
@@ -1204,7 +1216,7 @@ int Run(int argc, char* argv[], MPISession& mpi)
   {
     return Fail(error);
   }
-  const Json::Value stats = Statistics(inputPath, outputPath, input, size, caster, first, warm, orbit, mpi, baselines);
+  const Json::Value stats = Statistics(inputPath, outputPath, input, size, caster, first, warm, orbit, mpi, memory);
   if (options.Has("--stats"))
   {
     std::ofstream out(options.Text("--stats"));

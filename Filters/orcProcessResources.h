@@ -3,8 +3,8 @@
 /**
  * @brief   what this process has used so far: CPU time over all its threads, and resident memory
  *
- * The clocks and gauges behind the caster's statistics (CpuSeconds; per rank cpu_seconds,
- * peak_resident_bytes and proportional_resident_bytes) and orc-render's baseline_resident_bytes.
+ * The clocks and gauges behind the caster's statistics (CpuSeconds; per rank cpu_seconds and
+ * peak_resident_bytes) and orc-render's baseline_resident_bytes and proportional_resident_bytes.
  */
 #ifndef orcProcessResources_h
 #define orcProcessResources_h

@@ -82,8 +82,6 @@ struct OCTREERAYCASTPARALLEL_EXPORT RankStatistics
     ImageBytesSent,     // the rank's lit pixels sent to the image's gatherer (index, RGBA bytes or floats)
     HostSharedBytes,    // other ranks' bricks read from this host's shared window (HostSharing)
     PeakResidentBytes,  // the process's peak resident memory so far (the window's pages count in each)
-    ProportionalResidentBytes, // its share of the host's memory after the frame (Linux PSS: shared
-                               // pages, the window's among them, split among the ranks that map them)
     Count
   };
   double Values[Count] = {};

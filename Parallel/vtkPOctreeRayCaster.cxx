@@ -542,7 +542,6 @@ bool vtkPOctreeRayCaster::GatherRanks(
   }
   mine[orc::RankStatistics::Rays] = static_cast<double>(total.Rays);
   mine[orc::RankStatistics::PeakResidentBytes] = orc::PeakResidentBytes();
-  mine[orc::RankStatistics::ProportionalResidentBytes] = orc::ProportionalResidentBytes();
   mine[orc::RankStatistics::Samples] = static_cast<double>(total.Samples);
   perRank.resize(orc::RankStatistics::Count * static_cast<size_t>(ranks->GetNumberOfProcesses()));
   std::vector<std::int64_t> local = { total.Rays, total.Samples, total.Segments,

@@ -32,8 +32,7 @@
  * The output's field data adds, with several ranks, Bricks, CacheBudgetBytes, PerRank_<statistic>
  * (one tuple per rank: tasks_done, steals, bricks_fetched, bytes_received, cache_hits, cache_misses,
  * busy_seconds, idle_seconds, peak_brick_bytes, cpu_seconds split into cpu_planning_seconds,
- * cpu_march_seconds, cpu_serving_seconds and cpu_waiting_seconds, peak_resident_bytes,
- * proportional_resident_bytes (the rank's share of the host's memory after the frame), ...) and
+ * cpu_march_seconds, cpu_serving_seconds and cpu_waiting_seconds, peak_resident_bytes, ...) and
  * Total_<statistic> where every rank's row is there.
  *
  * @warning Every rank must execute the filter, with the same input, camera and settings: a render is
