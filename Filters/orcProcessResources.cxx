@@ -2,6 +2,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "orcProcessResources.h"
 
+#include <algorithm>
 #include <cstdlib>
 #include <ctime>
 #include <fstream>
@@ -11,6 +12,22 @@
 
 namespace orc
 {
+namespace
+{
+/// The value of a "Key:   123456 kB" line of a /proc file, in bytes; -1 if there is none.
+double KilobyteField(const char* path, const std::string& key)
+{
+  std::ifstream file(path);
+  for (std::string line; std::getline(file, line);)
+  {
+    if (line.compare(0, key.size(), key) == 0)
+    {
+      return 1024.0 * std::atof(line.c_str() + key.size());
+    }
+  }
+  return -1.0;
+}
+} // namespace
 
 double ProcessCpuSeconds()
 {
@@ -34,13 +51,10 @@ double PeakResidentBytes()
 {
   // VmHWM, this address space's high-water mark: getrusage's ru_maxrss would carry over that of the
   // process that exec'd this one (a forked Python's, say).
-  std::ifstream status("/proc/self/status");
-  for (std::string line; std::getline(status, line);)
+  const double peak = KilobyteField("/proc/self/status", "VmHWM:");
+  if (peak >= 0.0)
   {
-    if (line.compare(0, 6, "VmHWM:") == 0)
-    {
-      return 1024.0 * std::atof(line.c_str() + 6); // "VmHWM:   123456 kB"
-    }
+    return peak;
   }
   rusage usage;
   getrusage(RUSAGE_SELF, &usage);
@@ -49,15 +63,8 @@ double PeakResidentBytes()
 
 double ProportionalResidentBytes()
 {
-  std::ifstream rollup("/proc/self/smaps_rollup"); // the sums over every mapping (Linux 4.14 on)
-  for (std::string line; std::getline(rollup, line);)
-  {
-    if (line.compare(0, 4, "Pss:") == 0)
-    {
-      return 1024.0 * std::atof(line.c_str() + 4); // "Pss:   123456 kB"
-    }
-  }
-  return 0.0;
+  // The sums over every mapping (Linux 4.14 on).
+  return std::max(0.0, KilobyteField("/proc/self/smaps_rollup", "Pss:"));
 }
 
 } // namespace orc
