@@ -22,6 +22,19 @@ namespace HWY_NAMESPACE
 {
 namespace hn = hwy::HWY_NAMESPACE;
 
+// On x86's AVX2 and AVX-512 targets, single-precision samples go 8 to a vector (256 bits), and each
+// lane's voxel pairs and table entries are read by lane and transposed instead of gathered: the
+// gathers of 16 lanes cost more than those of 8 on the CPUs measured (AMD's Zen 3 and Zen 5), and
+// rows read by lane beat both (docs/benchmarks/reading.md). AVX-512 keeps its masks and encodings.
+#undef ORC_READS_BY_LANE // defined once for each target that foreach_target compiles
+#if HWY_TARGET == HWY_AVX2 || HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
+#define ORC_READS_BY_LANE 1
+using NarrowTag = hn::Full256<float>;
+#else
+#define ORC_READS_BY_LANE 0
+using NarrowTag = hn::ScalableTag<float>;
+#endif
+
 /// Where each lane's cell's corner voxel is in the run's voxels (cells counted from CellOrigin).
 template <class DI>
 HWY_INLINE hn::Vec<DI> CornerIndex(DI di, const SampleRun& run, const hn::Vec<DI>* cell)
@@ -497,11 +510,11 @@ HWY_INLINE void LightLanes(DF df, DI di, const SampleRun& run, hn::Vec<DI> index
 }
 
 /// Whether ReadCornersByLane reads the corners of vectors of DF for T voxels: 8- and 16-bit ones, on
-/// AVX2 (whose gathers are slow on some CPUs).
+/// AVX2 and AVX-512 (ORC_READS_BY_LANE).
 template <typename T, class DF>
 constexpr bool CornersByLane()
 {
-#if HWY_TARGET == HWY_AVX2
+#if ORC_READS_BY_LANE
   return CornerReader<T>::Pairs && std::is_same<DF, hn::Full256<float>>::value;
 #else
   return false;
@@ -522,16 +535,20 @@ HWY_INLINE void ReadCornersByLane(DF df, const SampleRun& run, hn::Vec<hn::Rebin
   constexpr int lanes = static_cast<int>(hn::MaxLanes(DF()));
   HWY_ALIGN std::int32_t at[lanes];
   hn::Store(hn::Min(hn::Max(index, hn::Zero(di)), hn::Set(di, run.LastPair - rowOffsets[3])), di, at);
+  // Each row's first voxel, so that a lane's read is one load from a row base and the lane's index.
   const T* voxels = static_cast<const T*>(run.Voxels);
+  const T* const rows[4] = { voxels + rowOffsets[0], voxels + rowOffsets[1], voxels + rowOffsets[2],
+    voxels + rowOffsets[3] };
   HWY_ALIGN std::int32_t words[4][lanes];
   for (int i = 0; i < lanes; ++i)
   {
+    const std::ptrdiff_t lane = at[i];
     for (int r = 0; r < 4; ++r)
     {
       // The pair, as the low bits of a word (an 8-bit pair as 16 bits: nothing read past the end).
       using Pair = std::conditional_t<sizeof(T) == 2, std::uint32_t, std::uint16_t>;
       Pair pair;
-      std::memcpy(&pair, voxels + at[i] + rowOffsets[r], sizeof(pair));
+      std::memcpy(&pair, rows[r] + lane, sizeof(pair));
       words[r][i] = static_cast<std::int32_t>(pair);
     }
   }
@@ -552,24 +569,24 @@ struct NarrowLanes
   hn::Vec<DF> Place[3], Corner[8], Value, Coordinate;
 };
 
-/// Whether ReadEntriesByLane reads the table entries of vectors of DF: whole vectors, on AVX2 (whose
-/// gathers are slow on some CPUs).
+/// Whether ReadEntriesByLane reads the table entries of vectors of DF: whole vectors, on AVX2 and
+/// AVX-512 (ORC_READS_BY_LANE).
 template <class DF>
 constexpr bool EntriesByLane()
 {
-#if HWY_TARGET == HWY_AVX2
+#if ORC_READS_BY_LANE
   return std::is_same<DF, hn::Full256<float>>::value;
 #else
   return false;
 #endif
 }
 
-#if HWY_TARGET == HWY_AVX2
+#if ORC_READS_BY_LANE
 /**
  * The table's entries e and e + 1 around each lane's coordinate, all four channels of both: each
  * lane's eight floats from offset `entry` (r, g, b, a of e, then of e + 1) read as one row, and the
- * eight rows transposed. On AVX2 that is eight loads and 24 shuffles where one channel at a time
- * takes eight gathers, which are slow on some CPUs (AMD's Zen 3 among them). The values are the
+ * eight rows transposed: eight loads and 24 shuffles where one channel at a time takes eight
+ * gathers, which are slow on some CPUs (AMD's Zen 3 and Zen 5 among them). The values are the
  * entries themselves, so the image does not change.
  */
 HWY_INLINE void ReadEntriesByLane(hn::Full256<float> df, const float* entries,
@@ -757,7 +774,7 @@ HWY_INLINE void ClassifyNarrowVectors(
 template <typename T, bool Clamp>
 void ClassifyNarrowIn(const SampleRun& run, std::int64_t first, int count, ClassifiedSamples<float>& out)
 {
-  const hn::ScalableTag<float> df;
+  const NarrowTag df;
   const hn::Half<decltype(df)> half;
   if (count <= static_cast<int>(hn::Lanes(half)))
   {

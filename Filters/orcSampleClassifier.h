@@ -20,9 +20,10 @@
  *
  * The instruction set is chosen at run time among those this build carries (Highway's dynamic
  * dispatch: SSE4, AVX2, AVX-512 on x86-64); the default build assumes only x86-64. The voxels and
- * the table's entries are gathered, but on AVX2, whose gathers are slow on some CPUs (AMD's Zen 3):
- * there each lane's two entries are read as one row and the rows transposed, and 8- and 16-bit
- * voxels' pairs are read lane by lane. The same values either way.
+ * the table's entries are gathered, but on AVX2 and AVX-512, whose gathers are slow on some CPUs
+ * (AMD's Zen 3 and Zen 5), single-precision samples go 8 to a vector, each lane's two entries are
+ * read as one row and the rows transposed, and 8- and 16-bit voxels' pairs are read lane by lane.
+ * The same values either way, and on every instruction set.
  *
  * @sa orc::RayMarcher
  */
