@@ -38,7 +38,7 @@ int TestSwitch(const char* name)
 
 struct BrickExchange::PendingSend
 {
-  std::vector<char> Buffer;
+  std::vector<char> Buffer; // the message, if the send owns it (empty for one sent from storage)
   vtkMPICommunicator::Request Request;
 };
 
@@ -83,9 +83,20 @@ void BrickExchange::Send(int destination, std::vector<char>&& message)
 {
   auto pending = std::make_unique<PendingSend>();
   pending->Buffer = std::move(message);
-  this->Statistics[orc::RankStatistics::BytesSent] += pending->Buffer.size();
-  this->Controller->NoBlockSend(pending->Buffer.data(), static_cast<int>(pending->Buffer.size()),
-    destination, Tag, pending->Request);
+  const char* bytes = pending->Buffer.data();
+  this->Post(destination, bytes, pending->Buffer.size(), std::move(pending));
+}
+
+void BrickExchange::SendStored(int destination, const char* message, std::size_t bytes)
+{
+  this->Post(destination, message, bytes, std::make_unique<PendingSend>());
+}
+
+void BrickExchange::Post(
+  int destination, const char* message, std::size_t bytes, std::unique_ptr<PendingSend>&& pending)
+{
+  this->Statistics[orc::RankStatistics::BytesSent] += bytes;
+  this->Controller->NoBlockSend(message, static_cast<int>(bytes), destination, Tag, pending->Request);
   this->Sends.push_back(std::move(pending));
 }
 
@@ -218,14 +229,15 @@ void BrickExchange::HandleMessage(int source, const ExchangeMessage& message, st
     case MessageKind::BrickRequest:
       for (int brick : message.Bricks)
       {
-        const char* voxels = this->Store.Find(brick);
-        if (!voxels) // every own brick is held: this would be a flaw of the store, not of the message
+        // Sent from where the brick is stored, header and all (BrickStore::OwnMessage): no copy.
+        const char* stored = this->Store.OwnMessage(brick);
+        if (!stored) // every own brick is held: this would be a flaw of the store, not of the message
         {
           this->Abort("rank " + std::to_string(this->Rank) + " does not hold its own brick " +
             std::to_string(brick) + ".");
           return;
         }
-        this->Send(source, EncodeBrickData(brick, voxels, this->Store.BrickBytes(brick)));
+        this->SendStored(source, stored, BrickDataHeaderBytes + this->Store.BrickBytes(brick));
       }
       break;
     case MessageKind::BrickData:

@@ -155,7 +155,13 @@ private:
   void HandleMessage(int source, const ExchangeMessage& message, std::vector<char>& buffer);
   /// Why a well-formed message is out of place in the protocol's state, or "".
   std::string OutOfPlace(int source, const ExchangeMessage& message) const;
+  struct PendingSend;
   void Send(int destination, std::vector<char>&& message);
+  /// Send `bytes` from `message`, which stays where it is until the send completes (an own brick in
+  /// the store, which holds it for the whole render: CompleteSends waits before the render ends).
+  void SendStored(int destination, const char* message, std::size_t bytes);
+  void Post(
+    int destination, const char* message, std::size_t bytes, std::unique_ptr<PendingSend>&& pending);
   void SendToAll(const std::vector<char>& message);
   void CompleteSends(bool wait);
 
@@ -174,7 +180,6 @@ private:
   std::string Problem;                           // why the render was aborted; "" if it was not
   int DelayMicroseconds = -1; // ORC_TEST_MESSAGE_DELAY_US: random delays before handling messages
   std::uint64_t DelayState = 0;
-  struct PendingSend;
   std::list<std::unique_ptr<PendingSend>> Sends;
 };
 

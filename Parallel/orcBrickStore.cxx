@@ -54,12 +54,18 @@ void BrickStore::Initialize(const BrickLayout& layout, int rank, int ranks, std:
   this->Pointers.assign(layout.GetNumberOfBricks(), nullptr);
 }
 
-void BrickStore::StoreOwn(int brick, std::vector<char>&& voxels)
+void BrickStore::StoreOwn(int brick, std::vector<char>&& message)
 {
-  this->OwnBytes += voxels.size();
+  this->OwnBytes += message.size() - BrickDataHeaderBytes;
   std::vector<char>& kept = this->Own[brick];
-  kept = std::move(voxels);
-  this->Pointers[brick] = kept.data();
+  kept = std::move(message);
+  this->Pointers[brick] = kept.data() + BrickDataHeaderBytes;
+}
+
+const char* BrickStore::OwnMessage(int brick) const
+{
+  const char* voxels = this->IsOwn(brick) ? this->Pointers[brick] : nullptr;
+  return voxels ? voxels - BrickDataHeaderBytes : nullptr;
 }
 
 void BrickStore::ShareOnHost(int brick, const char* voxels)

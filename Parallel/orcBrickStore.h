@@ -20,6 +20,7 @@
 #define orcBrickStore_h
 
 #include "OctreeRayCastParallelModule.h" // for export macro
+#include "orcExchangeMessage.h"               // for the brick data header kept before own bricks
 
 #include <cstddef>
 #include <cstdint>
@@ -62,13 +63,24 @@ public:
   bool IsOwn(int brick) const { return this->Owner(brick) == this->Rank; }
   std::size_t BrickBytes(int brick) const { return this->Layout.VoxelCount(brick) * this->ElementSize; }
 
-  /// Keep one of this rank's own bricks (its voxels, x fastest).
-  void StoreOwn(int brick, std::vector<char>&& voxels);
+  /**
+   * Keep one of this rank's own bricks as its brick data message: WriteBrickDataHeader, then its
+   * voxels, x fastest (EncodeBrickData writes one). It is kept whole, so that OwnMessage() can send it
+   * as it is stored.
+   */
+  void StoreOwn(int brick, std::vector<char>&& message);
   /**
    * Hold a brick that lies in the host's shared window (orc::HostWindow): this rank's own, or one
-   * of a rank on the same host. It is held as an own brick is, for as long as the window lives.
+   * of a rank on the same host. It is held as an own brick is, for as long as the window lives. An
+   * own brick's voxels there follow its header (WriteBrickDataHeader), as in StoreOwn.
    */
   void ShareOnHost(int brick, const char* voxels);
+  /**
+   * One of this rank's own bricks as its brick data message, where it is stored (its header, then
+   * its voxels: BrickDataHeaderBytes + BrickBytes(brick) bytes), valid as long as the brick is held;
+   * null if the brick is not this rank's own or not held.
+   */
+  const char* OwnMessage(int brick) const;
   /// Whether a brick is held without messages: this rank's own, or shared on its host.
   bool IsLocal(int brick) const { return this->IsOwn(brick) || this->OnHost[brick]; }
   /// Bytes of the bricks of other ranks that this rank reads from its host's window.
@@ -109,7 +121,7 @@ private:
   std::size_t Budget = 0, CacheBytes = 0, PeakCacheBytes = 0, OwnBytes = 0, HostSharedBytes = 0;
   std::vector<std::uint8_t> OnHost; // by brick: in the host's window
   std::int64_t Evictions = 0;
-  std::unordered_map<int, std::vector<char>> Own;
+  std::unordered_map<int, std::vector<char>> Own; // own bricks as their messages (StoreOwn)
   struct Entry
   {
     std::vector<char> Bytes; // the voxels from Offset on

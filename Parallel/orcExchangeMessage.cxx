@@ -165,12 +165,19 @@ std::vector<char> EncodeBrickRequest(const std::vector<int>& bricks)
   return buffer;
 }
 
+void WriteBrickDataHeader(int brick, char* header)
+{
+  const std::int32_t fields[2] = { static_cast<std::int32_t>(MessageKind::BrickData),
+    static_cast<std::int32_t>(brick) };
+  static_assert(sizeof(fields) == BrickDataHeaderBytes, "kind and brick id");
+  std::memcpy(header, fields, sizeof(fields));
+}
+
 std::vector<char> EncodeBrickData(int brick, const char* voxels, std::size_t bytes)
 {
-  std::vector<char> buffer;
-  buffer.reserve(8 + bytes);
-  Append(buffer, static_cast<std::int32_t>(MessageKind::BrickData));
-  Append(buffer, static_cast<std::int32_t>(brick));
+  std::vector<char> buffer(BrickDataHeaderBytes);
+  buffer.reserve(BrickDataHeaderBytes + bytes);
+  WriteBrickDataHeader(brick, buffer.data());
   buffer.insert(buffer.end(), voxels, voxels + bytes); // written once, not zeroed first
   return buffer;
 }

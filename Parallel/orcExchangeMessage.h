@@ -76,6 +76,16 @@ constexpr std::size_t MaxAbortReason = 1024;
 OCTREERAYCASTPARALLEL_EXPORT bool DecodeExchangeMessage(const char* data, std::size_t size,
   const MessageLimits& limits, ExchangeMessage& message, std::string& problem);
 
+/// The bytes of brick data before its voxels: the kind and the brick id.
+constexpr std::size_t BrickDataHeaderBytes = 8;
+
+/**
+ * Write brick data's header for `brick` to the BrickDataHeaderBytes bytes at `header`. An owner keeps
+ * one before each of its bricks (orc::BrickStore::StoreOwn, and the host's window), so that a
+ * requested brick is sent from where it is stored, as it is: no copy into a message.
+ */
+OCTREERAYCASTPARALLEL_EXPORT void WriteBrickDataHeader(int brick, char* header);
+
 ///@{
 /// The messages, written.
 OCTREERAYCASTPARALLEL_EXPORT std::vector<char> EncodeBrickRequest(const std::vector<int>& bricks);

@@ -2,6 +2,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "orcHostWindow.h"
 
+#include "orcBrickExchange.h" // TestSwitch
+
 #include "vtkMPI.h"
 #include "vtkMPICommunicator.h"
 #include "vtkMPIController.h"
@@ -37,7 +39,11 @@ bool HostWindow::Create(vtkMPIController* ranks, std::size_t bytes, std::string&
   int rank = 0, count = 0;
   MPI_Comm_rank(world, &rank);
   MPI_Comm_size(world, &count);
-  if (MPI_Comm_split_type(world, MPI_COMM_TYPE_SHARED, rank, MPI_INFO_NULL, &in.Host) != MPI_SUCCESS)
+  const int ranksPerHost = TestSwitch("ORC_TEST_RANKS_PER_HOST"); // the tests' emulated hosts
+  const int grouped = ranksPerHost > 0
+    ? MPI_Comm_split(world, rank / ranksPerHost, rank, &in.Host)
+    : MPI_Comm_split_type(world, MPI_COMM_TYPE_SHARED, rank, MPI_INFO_NULL, &in.Host);
+  if (grouped != MPI_SUCCESS)
   {
     problem = "MPI could not group the ranks by host (MPI_Comm_split_type).";
     return false;

@@ -17,6 +17,10 @@
  * build of the shared buffer and when it is destroyed, which every rank does alike. After
  * MPI_Finalize the release only forgets the window (MPI can no longer free it).
  *
+ * For the tests, ORC_TEST_RANKS_PER_HOST=n (orc::TestSwitch) groups the ranks n to a "host" by rank
+ * instead (MPI_Comm_split), so that one machine plays several hosts: bricks of other "hosts" then
+ * travel by message, from their owners' parts of the windows.
+ *
  * @sa orc::BrickStore, orc::BuildSharedBuffer
  */
 #ifndef orcHostWindow_h

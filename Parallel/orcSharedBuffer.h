@@ -13,6 +13,7 @@
 #define orcSharedBuffer_h
 
 #include "orcBrickStore.h"
+#include "orcExchangeMessage.h"
 #include "orcHostWindow.h"
 #include "orcMinMaxOctree.h"
 #include "orcTransferFunctionTable.h"
@@ -113,8 +114,9 @@ void CopyBox(const T* source, const int from[6], T* target, const int to[6], con
 
 /**
  * With host sharing: every brick's place in its owner's part of the host's window (an owner's bricks
- * one after another, in id order), and this rank's part of it, allocated collectively. False, with
- * a problem, on every rank if any rank's host could not allocate.
+ * one after another, in id order, each after its brick data header: sent from there as it is), and
+ * this rank's part of it, allocated collectively. False, with a problem, on every rank if any rank's
+ * host could not allocate.
  */
 inline bool ShareOnHost(SharedBuffer& in, vtkMPIController* ranks, std::string& problem)
 {
@@ -124,8 +126,8 @@ inline bool ShareOnHost(SharedBuffer& in, vtkMPIController* ranks, std::string& 
   for (int b = 0; b < bricks; ++b)
   {
     std::size_t& end = next[in.Store.Owner(b)];
-    in.HostOffsets[b] = end;
-    end += in.Store.BrickBytes(b);
+    in.HostOffsets[b] = end + BrickDataHeaderBytes; // 8 bytes: the voxels' alignment is kept
+    end = in.HostOffsets[b] + in.Store.BrickBytes(b);
   }
   in.Host.reset(new HostWindow);
   int ok = in.Host->Create(ranks, next[ranks->GetLocalProcessId()], problem) ? 1 : 0, allOk = 0;
@@ -376,21 +378,26 @@ bool BuildSharedBuffer(SharedBuffer& in, MinMaxOctree& octree, vtkMPIController*
     return false;
   }
 
-  // The own bricks, where they will stay (the host's window, or arrays the store takes): first
-  // what this rank's piece holds, then the rest from the other ranks.
+  // The own bricks, where they will stay (the host's window, or arrays the store takes), each after
+  // its brick data header, so that a request is answered from there: first what this rank's piece
+  // holds, then the rest from the other ranks.
   std::vector<std::vector<char>> ownArrays(in.Host ? 0 : bricks);
   std::vector<T*> own(bricks, nullptr);
   for (int b = rank; b < bricks; b += count)
   {
+    char* message;
     if (in.Host)
     {
-      own[b] = reinterpret_cast<T*>(in.Host->Mine() + in.HostOffsets[b]);
+      message = in.Host->Mine() + in.HostOffsets[b] - BrickDataHeaderBytes;
     }
     else
     {
-      ownArrays[b].resize(in.Store.BrickBytes(b)); // new[]'s alignment suits any voxel type
-      own[b] = reinterpret_cast<T*>(ownArrays[b].data());
+      // new[]'s alignment and the 8-byte header suit any voxel type.
+      ownArrays[b].resize(BrickDataHeaderBytes + in.Store.BrickBytes(b));
+      message = ownArrays[b].data();
     }
+    WriteBrickDataHeader(b, message);
+    own[b] = reinterpret_cast<T*>(message + BrickDataHeaderBytes);
     int box[6], part[6];
     in.Layout.VoxelBox(b, box);
     if (detail::Intersect(piece, box, part))

@@ -824,6 +824,38 @@ TEST(Distributed, HostSharingReadsTheHostsBricksAndMovesNone)
   }
 }
 
+TEST(Distributed, HostSharingAcrossHostsSendsBricksFromTheOwnersWindows)
+{
+  // One rank to a "host" (ORC_TEST_RANKS_PER_HOST=1): each rank's window holds only its own bricks,
+  // each after its brick data header, and every other brick travels by message, sent from the
+  // owner's window as it lies there. The image is the serial one, flat and shaded.
+  vtkSmartPointer<vtkImageData> head = orctest::ReadDataset("cthead");
+  ASSERT_TRUE(head);
+  vtkSmartPointer<vtkVolumeProperty> property = orctest::CTBoneProperty();
+  ASSERT_EQ(setenv("ORC_TEST_RANKS_PER_HOST", "1", 1), 0);
+  for (bool shade : { false, true })
+  {
+    SCOPED_TRACE(testing::Message() << "ranks " << NumberOfRanks() << " shade " << shade);
+    property->SetShade(shade);
+    const Render serial = RenderWith(head, property, true);
+    const Render distributed = RenderWith(head, property, false, [](vtkPOctreeRayCaster* c) {
+      c->HostSharingOn();
+      c->SetBrickSize(16);
+      c->SetCacheFraction(0.2);
+    });
+    orctest::ExpectBitIdentical(serial.RGBA, distributed.RGBA);
+    EXPECT_EQ(Mine(distributed.Caster, "PerRank_host_shared_bytes"), 0);
+    if (NumberOfRanks() > 1)
+    {
+      EXPECT_GT(Total(distributed.Caster, "PerRank_bricks_fetched"), 0);
+      EXPECT_GT(Total(distributed.Caster, "PerRank_bytes_received"), 0);
+      // Every brick's bytes received were sent (with the requests and signals besides).
+      EXPECT_GE(Total(distributed.Caster, "PerRank_bytes_sent"), Total(distributed.Caster, "PerRank_bytes_received"));
+    }
+  }
+  unsetenv("ORC_TEST_RANKS_PER_HOST");
+}
+
 TEST(Distributed, TransparentBricksAreNeverFetched)
 {
   // The left half (x < 24) is 0, which the transfer function makes fully transparent.

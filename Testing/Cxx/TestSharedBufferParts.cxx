@@ -207,9 +207,11 @@ TEST(BrickStore, OwnsRoundRobinAndKeepsTheCacheWithinItsBudgetLeastRecentlyUsedF
   EXPECT_TRUE(store.IsOwn(4));
   EXPECT_FALSE(store.IsOwn(0));
   EXPECT_EQ(store.Owner(5), 2);
-  store.StoreOwn(1, Bytes(store.BrickBytes(1), 1));
+  const std::vector<char> ownVoxels = Bytes(store.BrickBytes(1), 1);
+  store.StoreOwn(1, orc::EncodeBrickData(1, ownVoxels.data(), ownVoxels.size()));
   EXPECT_EQ(store.GetOwnBytes(), store.BrickBytes(1));
   ASSERT_NE(store.Find(1), nullptr);
+  EXPECT_EQ(store.Find(1)[0], 1);
   EXPECT_EQ(store.Find(0), nullptr);
 
   ASSERT_TRUE(store.Insert(0, Bytes(store.BrickBytes(0), 10)));
@@ -236,6 +238,41 @@ TEST(BrickStore, OwnsRoundRobinAndKeepsTheCacheWithinItsBudgetLeastRecentlyUsedF
   EXPECT_TRUE(store.Insert(5, Bytes(store.BrickBytes(5), 15), &pinned));
   EXPECT_EQ(store.Find(3), nullptr);
   EXPECT_LE(store.GetCacheBytes(), store.GetCacheBudget());
+}
+
+// An owner answers a request from where its brick is stored: the stored brick is its brick data
+// message, which decodes to the brick, with the voxels the store reads; a brick that is not the
+// rank's own, or not held, has none.
+TEST(BrickStore, AnOwnBrickIsStoredAsTheMessageThatSendsIt)
+{
+  const int dims[3] = { 33, 17, 17 }; // two bricks
+  orc::BrickLayout layout;
+  layout.Initialize(dims, 16);
+  orc::BrickStore owner, receiver;
+  owner.Initialize(layout, 1, 2, 2, layout.VoxelCount(0) * 2); // rank 1 of 2 owns brick 1
+  receiver.Initialize(layout, 0, 2, 2, layout.VoxelCount(1) * 2);
+  EXPECT_EQ(owner.OwnMessage(1), nullptr); // not held yet
+  const std::vector<char> voxels = Bytes(owner.BrickBytes(1), 9);
+  owner.StoreOwn(1, orc::EncodeBrickData(1, voxels.data(), voxels.size()));
+  const char* stored = owner.OwnMessage(1);
+  ASSERT_NE(stored, nullptr);
+  EXPECT_EQ(stored + orc::BrickDataHeaderBytes, owner.Find(1));
+  EXPECT_EQ(owner.OwnMessage(0), nullptr); // rank 0's
+  EXPECT_EQ(receiver.OwnMessage(1), nullptr);
+
+  orc::ExchangeMessage decoded;
+  orc::MessageLimits limits;
+  limits.Store = &receiver;
+  std::string problem;
+  ASSERT_TRUE(orc::DecodeExchangeMessage(
+    stored, orc::BrickDataHeaderBytes + owner.BrickBytes(1), limits, decoded, problem))
+    << problem;
+  EXPECT_EQ(decoded.Kind, orc::MessageKind::BrickData);
+  ASSERT_EQ(decoded.Bricks.size(), 1u);
+  EXPECT_EQ(decoded.Bricks[0], 1);
+  EXPECT_EQ(decoded.Voxels, owner.Find(1));
+  EXPECT_EQ(decoded.VoxelBytes, voxels.size());
+  EXPECT_TRUE(std::equal(voxels.begin(), voxels.end(), decoded.Voxels));
 }
 
 // A fetched brick stays in the message it came in: the cache holds the decoded message's own bytes,

@@ -23,6 +23,10 @@ view.ViewSize = [600, 600]
 display = Show(reader, view)
 ColorBy(display, ("POINTS", name))
 display.SetRepresentationType("Octree Ray Cast Volume")
+# A still frame far over the 0.2 s an interactive one is given, on any machine of this kind (one
+# at the default step took about that on a fast one, which then barely needed fewer rays).
+display.OctreeSampleDistance = 0.1
+display.OctreeEarlyRayTermination = 0
 GetOpacityTransferFunction(name).Points = [-3024, 0, 0.5, 0, -16.4458, 0, 0.5, 0,
                                            641.385, 0.715686, 0.5, 0, 3071, 0.705882, 0.5, 0]
 ResetCamera(view)
