@@ -20,6 +20,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstdlib> // setenv, unsetenv
 #include <unistd.h> // getppid
 #include <fstream>
 
@@ -832,7 +833,11 @@ TEST(Distributed, HostSharingAcrossHostsSendsBricksFromTheOwnersWindows)
   vtkSmartPointer<vtkImageData> head = orctest::ReadDataset("cthead");
   ASSERT_TRUE(head);
   vtkSmartPointer<vtkVolumeProperty> property = orctest::CTBoneProperty();
-  ASSERT_EQ(setenv("ORC_TEST_RANKS_PER_HOST", "1", 1), 0);
+  struct OneRankPerHost // set for this test only, however it ends
+  {
+    OneRankPerHost() { setenv("ORC_TEST_RANKS_PER_HOST", "1", 1); }
+    ~OneRankPerHost() { unsetenv("ORC_TEST_RANKS_PER_HOST"); }
+  } oneRankPerHost;
   for (bool shade : { false, true })
   {
     SCOPED_TRACE(testing::Message() << "ranks " << NumberOfRanks() << " shade " << shade);
@@ -853,7 +858,6 @@ TEST(Distributed, HostSharingAcrossHostsSendsBricksFromTheOwnersWindows)
       EXPECT_GE(Total(distributed.Caster, "PerRank_bytes_sent"), Total(distributed.Caster, "PerRank_bytes_received"));
     }
   }
-  unsetenv("ORC_TEST_RANKS_PER_HOST");
 }
 
 TEST(Distributed, TransparentBricksAreNeverFetched)
