@@ -83,8 +83,8 @@ void BrickExchange::Send(int destination, std::vector<char>&& message)
 {
   auto pending = std::make_unique<PendingSend>();
   pending->Buffer = std::move(message);
-  const char* bytes = pending->Buffer.data();
-  this->Post(destination, bytes, pending->Buffer.size(), std::move(pending));
+  const char* data = pending->Buffer.data(); // taken before `pending` moves; the buffer stays put
+  this->Post(destination, data, pending->Buffer.size(), std::move(pending));
 }
 
 void BrickExchange::SendStored(int destination, const char* message, std::size_t bytes)
