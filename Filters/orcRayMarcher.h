@@ -407,7 +407,7 @@ private:
   {
     w.K = 0;
     w.RunStart = -1;
-    w.RunLength = 16;
+    w.RunLength = ShortestRun;
     w.Stretch = ShortestStretch;
     w.Finished = false;
     // No brick found yet: the first sample marched finds its brick (FindBrickSpan sets the rest).
@@ -464,8 +464,8 @@ public:
    */
   bool Step(RayWalk& w, MarchCounters& counters) const
   {
-    // Runs grow from 16 to 64 samples: most opaque rays end within the first, and the walk need not
-    // run far ahead of a ray that is about to terminate.
+    // Runs grow from ShortestRun to 64 samples: most opaque rays end within the first, and the walk
+    // need not run far ahead of a ray that is about to terminate.
     constexpr std::int64_t LongestRun = 64;
     if (this->Settings.Blend != BlendMode::Composite)
     {
@@ -606,6 +606,13 @@ public:
    * few samples past it, thick translucent tissue few looks.
    */
   static constexpr std::int64_t ShortestStretch = 16, LongestStretch = 64;
+  /**
+   * The samples of a segment's first run (then 64). 32 fills the classifier's four vectors in
+   * lockstep, where 16 filled two: on the Zen 5 machine 0.94-0.96x the time of 16 on the CT head
+   * with bone at 2 and 1/2 voxel, the same on the chest at 1 voxel (reading.md); the image is the
+   * same, since where a run ends changes no sample.
+   */
+  static constexpr std::int64_t ShortestRun = 32;
   struct RayWalk
   {
     Chord C;
@@ -613,7 +620,7 @@ public:
     BrickSpan Brick; // over bricks only
     std::int64_t K = 0, Last = -1; // the next sample to look at, and the last that may be seen
     std::int64_t RunStart = -1;    // the segment's samples not yet marched: RunStart .. K - 1
-    std::int64_t RunLength = 16;
+    std::int64_t RunLength = ShortestRun;
     std::int64_t Stretch = ShortestStretch; // the next look's stretch, in samples
     bool Finished = false; // stopped early (or transmittance 0)
     // Where this ray stopped early (its parameter t), or never; and where the ray marched before it
@@ -1104,8 +1111,8 @@ private:
   bool ClassifyAndComposite(const SampleRun& run, std::int64_t& k, std::int64_t last, Composite& s,
     std::int64_t expectedStop, MarchCounters& counters) const
   {
-    // Whole batches from the first: the classifier takes two vectors in lockstep for little more than
-    // one (their gathers overlap), so the samples a ray does not outlive cost less than the second,
+    // Whole batches from the first: the classifier takes up to four vectors in lockstep for little
+    // more than one (their chains of reads overlap), so the samples a ray does not outlive cost less than the second,
     // dependent batch that a small first one needs. (Batches that grew from one vector were 5-15 %
     // slower on the CT head and chest, bit for bit the same image.) Where the ray is expected to stop,
     // though, the lanes past it are classified for nothing: its batch ends there.

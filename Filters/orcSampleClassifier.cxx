@@ -701,9 +701,10 @@ HWY_INLINE void ClassifyNarrowEntries(
 /**
  * N vectors of single-precision samples (orc::SampledInSinglePrecision), first + j onward, one per
  * lane of df, vector by vector: the points (SamplePoints), their cells and places; then corners,
- * trilinear value, table coordinate and entries in float, as SampleInSinglePrecision does. Results are widened to double (exactly) for compositing. Each stage
- * runs for all N vectors before the next, so that the gathers of one vector wait while the others'
- * are already under way (they are independent, and a gather's latency is what a vector costs).
+ * trilinear value, table coordinate and entries in float, as SampleInSinglePrecision does. Results
+ * are widened to double (exactly) for compositing. Each stage runs for all N vectors before the next,
+ * so that the reads of one vector wait while the others' are already under way (they are independent,
+ * and the latency of a vector's chain of reads is what it costs).
  */
 template <typename T, int N, bool Clamp, class DF>
 HWY_INLINE void ClassifyNarrowVectors(
@@ -767,9 +768,13 @@ HWY_INLINE void ClassifyNarrowVectors(
 }
 
 /**
- * Single-precision classification: whole vectors of twice the lanes of double, two at a time in
- * lockstep, or, for a run that fits in half a vector (a short one), half a vector, whose gathers cost
- * half as much. Clamp as LocateLanes.
+ * Single-precision classification: whole vectors of twice the lanes of double, up to four at a time
+ * in lockstep, or, for a run that fits in half a vector (a short one), half a vector, whose gathers
+ * cost half as much. A vector's stages form one long dependent chain (point, cell, eight corner reads,
+ * value, two entry reads), so the processor overlaps as many vectors as are in flight at once: on
+ * AMD's Zen 5, a run of 32 samples classified as four vectors in lockstep took 0.79x the time of two
+ * pairs (AVX-512; 0.89x on AVX2, 0.84x on SSE4; orc-classifier-benchmark, reading.md). Each lane's
+ * arithmetic is the same however many vectors go together. Clamp as LocateLanes.
  */
 template <typename T, bool Clamp>
 void ClassifyNarrowIn(const SampleRun& run, std::int64_t first, int count, ClassifiedSamples<float>& out)
@@ -783,11 +788,21 @@ void ClassifyNarrowIn(const SampleRun& run, std::int64_t first, int count, Class
   }
   const int lanes = static_cast<int>(hn::Lanes(df));
   int j = 0;
-  for (; j + lanes < count; j += 2 * lanes) // two whole vectors at a time; extra lanes are unused
+  for (; count - j > 3 * lanes; j += 4 * lanes) // four whole vectors at a time
+  {
+    ClassifyNarrowVectors<T, 4, Clamp>(df, run, first, j, out);
+  }
+  // The rest in as many whole vectors as it needs (extra lanes are unused).
+  const int rest = count - j;
+  if (rest > 2 * lanes)
+  {
+    ClassifyNarrowVectors<T, 3, Clamp>(df, run, first, j, out);
+  }
+  else if (rest > lanes)
   {
     ClassifyNarrowVectors<T, 2, Clamp>(df, run, first, j, out);
   }
-  if (j < count)
+  else if (rest > 0)
   {
     ClassifyNarrowVectors<T, 1, Clamp>(df, run, first, j, out);
   }
