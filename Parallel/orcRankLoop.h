@@ -48,13 +48,17 @@ namespace orc
  *
  * The bricks of the next task are asked for before the current task is marched, so their transfer
  * overlaps the work; the march goes in chunks, between which the rank serves the others' requests.
+ * Contiguous shares follow `expectedCosts` (TaskQueue::ContiguousShareBegin: one a task, the same on
+ * every rank, or empty); `taskNanoseconds` gets the march time of each task this rank did (0 for the
+ * others), which summed over the ranks are the next frame's expected costs.
  */
 template <typename T>
 std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffer& in,
   const TransferFunctionTable& table, const MinMaxOctree* octree, const int dims[3],
   const MarchSettings& settings, const PixelJob& job,
   vtkSMPThreadLocal<MarchCounters>& counters, Schedule schedule, TaskDirection direction,
-  RankStatistics& statistics, std::vector<std::int64_t>& marchedTasks);
+  const std::vector<std::int64_t>& expectedCosts, RankStatistics& statistics,
+  std::vector<std::int64_t>& marchedTasks, std::vector<std::int64_t>& taskNanoseconds);
 
 } // namespace orc
 

@@ -23,6 +23,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <functional>
 #include <limits>
 #include <memory>
@@ -303,15 +304,17 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
   const TransferFunctionTable& table, const MinMaxOctree* octree, const int dims[3],
   const MarchSettings& settings, const PixelJob& job,
   vtkSMPThreadLocal<MarchCounters>& counters, Schedule schedule, TaskDirection direction,
-  RankStatistics& statistics, std::vector<std::int64_t>& marchedTasks)
+  const std::vector<std::int64_t>& expectedCosts, RankStatistics& statistics,
+  std::vector<std::int64_t>& marchedTasks, std::vector<std::int64_t>& taskNanoseconds)
 {
   marchedTasks.clear();
+  taskNanoseconds.assign(static_cast<std::size_t>(job.NumberOfTasks()), 0);
   // Progress: this rank's share of the tasks (an abort cannot be honoured alone: ranks depend on
   // each other's bricks until all are done).
   const double share = std::max(1.0, double(job.NumberOfTasks()) / ranks->GetNumberOfProcesses());
   TaskQueue queue;
-  queue.Assign(
-    schedule, job.NumberOfTasks(), ranks->GetLocalProcessId(), ranks->GetNumberOfProcesses(), direction);
+  queue.Assign(schedule, job.NumberOfTasks(), ranks->GetLocalProcessId(), ranks->GetNumberOfProcesses(),
+    direction, expectedCosts);
   in.Store.ResetPeak();
   BrickExchange exchange(ranks, in.Store, queue, statistics);
   const int bricks = in.Layout.GetNumberOfBricks();
@@ -431,6 +434,7 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
   while (current.Task >= 0 && !exchange.Aborted())
   {
     TaskPlan next;
+    std::chrono::steady_clock::time_point marchStart, marchEnd; // the task's march, timed for its cost
     if (current.RemoteBytes <= budget)
     {
       unpinAll();
@@ -453,6 +457,7 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
       // The task's chunks and the polls between them are timed as one (the clocks are system calls,
       // too dear per chunk); what the polls spent serving other ranks is taken out of the march.
       const double servingBefore = statistics[RankStatistics::CpuServingSeconds];
+      marchStart = std::chrono::steady_clock::now();
       busy(RankStatistics::CpuMarchSeconds, [&] {
         for (std::size_t first = job.TaskBegin(current.Task); first < end && !exchange.Aborted();
              first += chunk)
@@ -472,6 +477,7 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
           exchange.Poll();
         }
       });
+      marchEnd = std::chrono::steady_clock::now();
       statistics[RankStatistics::CpuMarchSeconds] -=
         statistics[RankStatistics::CpuServingSeconds] - servingBefore;
     }
@@ -481,14 +487,18 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
       // (nothing else is on its way: a next task is only asked for when both fit).
       ++statistics[orc::RankStatistics::FaultedTasks];
       exchange.SetPinned(nullptr);
+      marchStart = std::chrono::steady_clock::now();
       busy(RankStatistics::CpuMarchSeconds, [&] {
         march(true, job.TaskBegin(current.Task), job.TaskEnd(current.Task), counters.Local());
       });
+      marchEnd = std::chrono::steady_clock::now();
       next = planNext();
       requested = false;
     }
     ++statistics[orc::RankStatistics::TasksDone];
     marchedTasks.push_back(current.Task); // its pixels are this rank's to send
+    taskNanoseconds[static_cast<std::size_t>(current.Task)] = std::max<std::int64_t>(
+      1, std::chrono::duration_cast<std::chrono::nanoseconds>(marchEnd - marchStart).count());
     self->UpdateProgress(std::min(0.99, statistics[orc::RankStatistics::TasksDone] / share));
     current = std::move(next);
     if (malformedMessage > 0 && statistics[orc::RankStatistics::TasksDone] == 1)
@@ -538,6 +548,7 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
   template std::string orc::RunRankLoop<T>(vtkAlgorithm*, vtkMPIController*, orc::SharedBuffer&,     \
     const orc::TransferFunctionTable&, const orc::MinMaxOctree*, const int[3],                      \
     const orc::MarchSettings&, const orc::PixelJob&, vtkSMPThreadLocal<orc::MarchCounters>&,        \
-    orc::Schedule, orc::TaskDirection, orc::RankStatistics&, std::vector<std::int64_t>&)
+    orc::Schedule, orc::TaskDirection, const std::vector<std::int64_t>&, orc::RankStatistics&,     \
+    std::vector<std::int64_t>&, std::vector<std::int64_t>&)
 
 #endif

@@ -10,6 +10,10 @@
  *  - Stealing: contiguous at first, then idle ranks steal (dynamic: distributed queues, stealing):
  *    the default, as a rank's run of the curve keeps its bricks together frame after frame;
  *  - InterleavedStealing: round-robin at first, then stealing: the paper's best.
+ * A contiguous share may follow the tasks' costs in an earlier frame (their march times, the same on
+ * every rank): each rank's run of the curve then holds an equal part of the frame's expected cost
+ * instead of an equal count of tasks, so that the ranks finish together with little stealing, and a
+ * thief's stolen tasks (whose bricks it seldom holds) are few.
  * The owner takes tasks from the front; a thief is given the back half. A rank's share can be taken
  * backwards along the pixel order (TaskDirection): every other frame, so that the bricks a frame read
  * last, which the rank's least-recently-used cache holds, are those the next frame reads first, and a
@@ -46,9 +50,18 @@ class OCTREERAYCASTPARALLEL_EXPORT TaskQueue
 {
 public:
   /// Fill the queue with this rank's share of `tasks` tasks under the schedule, to be taken in
-  /// `direction` along the pixel order.
+  /// `direction` along the pixel order. A contiguous share follows `costs` (ContiguousShareBegin).
   void Assign(Schedule schedule, std::int64_t tasks, int rank, int ranks,
-    TaskDirection direction = TaskDirection::Forward);
+    TaskDirection direction = TaskDirection::Forward, const std::vector<std::int64_t>& costs = {});
+
+  /**
+   * The first task of rank `rank`'s contiguous share (`ranks` for the end): tasks * rank / ranks, or,
+   * with one cost a task (any unit, at least 0, not all 0), the first task whose middle lies at or
+   * past rank / ranks of the costs' sum along the curve. Integer arithmetic, so that every rank finds
+   * the same cuts from the same costs, and the shares tile the tasks.
+   */
+  static std::int64_t ContiguousShareBegin(
+    std::int64_t tasks, int rank, int ranks, const std::vector<std::int64_t>& costs = {});
 
   static bool Steals(Schedule s) { return s == Schedule::Stealing || s == Schedule::InterleavedStealing; }
 

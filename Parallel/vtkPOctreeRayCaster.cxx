@@ -207,6 +207,11 @@ struct vtkPOctreeRayCaster::RankInternals
   orc::SharedBuffer Buffer;
   orc::RankStatistics Mine; // this rank's statistics of this render
   std::vector<std::int64_t> MarchedTasks; // the tasks this rank marched in this render
+  // Each task's march time in the last render on several ranks (ns, the same on every rank), which
+  // the next one's contiguous shares follow; kept for one image size, pixel order and task length.
+  std::vector<std::int64_t> TaskCosts;
+  int TaskCostsOf[4] = { 0, 0, -1, 0 }; // width, height, pixel order, segment length
+  std::vector<std::int64_t> TaskNanoseconds; // this render's, for this rank's tasks
 };
 
 //------------------------------------------------------------------------------
@@ -504,13 +509,29 @@ std::string vtkPOctreeRayCaster::MarchTasks(Frame& frame, bool& aborted)
   // count is the same on all.
   const orc::TaskDirection direction =
     this->RankFrames++ % 2 == 0 ? orc::TaskDirection::Forward : orc::TaskDirection::Backward;
+  RankInternals& r = *this->Ranks;
+  const int costsOf[4] = { this->ImageSize[0], this->ImageSize[1], this->PixelOrder, this->SegmentLength };
+  if (!std::equal(costsOf, costsOf + 4, r.TaskCostsOf))
+  {
+    r.TaskCosts.clear(); // another image's tasks: no costs to follow
+    std::copy(costsOf, costsOf + 4, r.TaskCostsOf);
+  }
   std::string problem;
   switch (frame.In.DataType)
   {
-    vtkTemplateMacro(problem = orc::RunRankLoop<VTK_TT>(this, this->Ranks->Current, this->Ranks->Buffer,
-      in.Table, octree, frame.In.Dims, frame.Settings, frame.Job, frame.Counters,
-      static_cast<orc::Schedule>(this->Schedule), direction, this->Ranks->Mine,
-      this->Ranks->MarchedTasks));
+    vtkTemplateMacro(problem = orc::RunRankLoop<VTK_TT>(this, r.Current, r.Buffer, in.Table, octree,
+      frame.In.Dims, frame.Settings, frame.Job, frame.Counters,
+      static_cast<orc::Schedule>(this->Schedule), direction, r.TaskCosts, r.Mine, r.MarchedTasks,
+      r.TaskNanoseconds));
+  }
+  // Every rank comes back from the loop (it ends the same way on all), so all take part here. Each
+  // task was marched by one rank: the sum is its time, exactly, on every rank.
+  r.TaskCosts.resize(r.TaskNanoseconds.size());
+  r.Current->AllReduce(r.TaskNanoseconds.data(), r.TaskCosts.data(),
+    static_cast<vtkIdType>(r.TaskNanoseconds.size()), vtkCommunicator::SUM_OP);
+  if (!problem.empty())
+  {
+    r.TaskCosts.clear();
   }
   return problem;
 }

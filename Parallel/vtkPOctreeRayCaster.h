@@ -12,7 +12,9 @@
  *     the pieces, and the min-max octree is combined from every rank's bricks;
  *  3. the image's Hilbert-curve tasks go to the ranks by Schedule (by default one run of the curve
  *     per rank, then stolen by idle ranks; the paper's round-robin, then stolen, with
- *     INTERLEAVED_STEALING), taken backwards every other frame; a rank fetches the remote bricks a
+ *     INTERLEAVED_STEALING), taken backwards every other frame; after a first frame the runs are cut
+ *     where they hold equal parts of the tasks' march times in the frame before, not equal counts;
+ *     a rank fetches the remote bricks a
  *     task needs by message into an LRU cache of CacheFraction of the volume, and answers the
  *     others' requests while it works;
  *  4. every pixel is computed by one rank, and the lit pixels are gathered to rank 0 (or to all).
@@ -116,7 +118,10 @@ public:
    * How image tasks go to ranks: CONTIGUOUS, INTERLEAVED, STEALING (default) or INTERLEAVED_STEALING.
    * STEALING gives each rank one run of the Hilbert curve, so that its rays stay behind one part of
    * the image and read the same bricks frame after frame (its cache holds them), and idle ranks
-   * steal; the paper's INTERLEAVED_STEALING spreads each rank's tasks over the whole image, which
+   * steal. The runs of CONTIGUOUS and STEALING hold equal counts of tasks in a first frame and, in
+   * the frames after it (the same image size, PixelOrder and SegmentLength), equal parts of the time
+   * the previous frame's tasks took to march, the same on every rank (orc::TaskQueue), so that the
+   * ranks finish together with little to steal. The paper's INTERLEAVED_STEALING spreads each rank's tasks over the whole image, which
    * balances before any stealing but makes every rank read most of the volume (docs/benchmarks).
    */
   vtkSetClampMacro(Schedule, int, CONTIGUOUS, INTERLEAVED_STEALING);

@@ -2,6 +2,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The distributed shared buffer and task stealing over MPI: run by ctest under mpiexec with 1, 2,
 // 3, 4 and 8 ranks. Every rank runs every test; a test fails if it fails on any rank.
+#include "orcTaskQueue.h"
 #include "orcTestHelpers.h"
 
 #include "vtkAppendPolyData.h"
@@ -884,17 +885,12 @@ TEST(Distributed, TransparentBricksAreNeverFetched)
   }
 }
 
-TEST(Distributed, IdleRanksStealFromBusyOnes)
+/// A set-up that shows the head small in the bottom-left corner of the 72 x 64 image, where the
+/// Hilbert curve starts (with contiguous tasks of equal counts, rank 0 gets all the work), in tasks of
+/// 16 pixels under `schedule`.
+std::function<void(vtkPOctreeRayCaster*)> HeadInTheCurvesFirstCorner(vtkImageData* head, int schedule)
 {
-  if (NumberOfRanks() < 2)
-  {
-    GTEST_SKIP() << "stealing needs two ranks";
-  }
-  vtkSmartPointer<vtkImageData> head = orctest::ReadDataset("cthead");
-  ASSERT_TRUE(head);
-  // The head small in the bottom-left corner of the image, where the Hilbert curve starts: with
-  // contiguous tasks, rank 0 gets all the work and the others must steal it.
-  vtkNew<vtkCamera> camera;
+  auto camera = vtkSmartPointer<vtkCamera>::New();
   camera->SetPosition(0, 1, 0);
   camera->SetViewUp(0, 0, 1);
   double bounds[6];
@@ -916,11 +912,22 @@ TEST(Distributed, IdleRanksStealFromBusyOnes)
   }
   camera->SetPosition(position);
   camera->SetFocalPoint(focal);
-  auto setup = [&](vtkPOctreeRayCaster* c) {
+  return [camera, schedule](vtkPOctreeRayCaster* c) {
     c->SetCamera(camera);
     c->SetSegmentLength(16);
-    c->SetSchedule(vtkPOctreeRayCaster::STEALING);
+    c->SetSchedule(schedule);
   };
+}
+
+TEST(Distributed, IdleRanksStealFromBusyOnes)
+{
+  if (NumberOfRanks() < 2)
+  {
+    GTEST_SKIP() << "stealing needs two ranks";
+  }
+  vtkSmartPointer<vtkImageData> head = orctest::ReadDataset("cthead");
+  ASSERT_TRUE(head);
+  const auto setup = HeadInTheCurvesFirstCorner(head, vtkPOctreeRayCaster::STEALING);
   const Render serial = RenderWith(head, orctest::CTBoneProperty(), true, setup);
   const Render distributed = RenderWith(head, orctest::CTBoneProperty(), false, setup);
   orctest::ExpectBitIdentical(serial.RGBA, distributed.RGBA);
@@ -930,6 +937,46 @@ TEST(Distributed, IdleRanksStealFromBusyOnes)
     EXPECT_EQ(Total(distributed.Caster, "PerRank_tasks_stolen"),
       Total(distributed.Caster, "PerRank_tasks_given"));
   }
+}
+
+TEST(Distributed, ContiguousSharesFollowTheTaskTimesOfTheRenderBefore)
+{
+  if (NumberOfRanks() < 2)
+  {
+    GTEST_SKIP() << "shares need two ranks";
+  }
+  vtkSmartPointer<vtkImageData> head = orctest::ReadDataset("cthead");
+  ASSERT_TRUE(head);
+  const auto setup = HeadInTheCurvesFirstCorner(head, vtkPOctreeRayCaster::CONTIGUOUS); // no stealing: the shares are what they were cut
+  const Render serial = RenderWith(head, orctest::CTBoneProperty(), true, setup);
+  Render distributed = RenderWith(head, orctest::CTBoneProperty(), false, setup);
+  orctest::ExpectBitIdentical(serial.RGBA, distributed.RGBA);
+  const std::int64_t tasks = static_cast<std::int64_t>(orctest::Statistic(distributed.Caster, "Tasks"));
+  const int ranks = NumberOfRanks(), rank = Rank();
+  // The first render has no times to follow: equal counts.
+  const std::int64_t equal =
+    orc::TaskQueue::ContiguousShareBegin(tasks, rank + 1, ranks) - orc::TaskQueue::ContiguousShareBegin(tasks, rank, ranks);
+  EXPECT_EQ(Mine(distributed.Caster, "PerRank_tasks_done"), static_cast<double>(equal));
+  // The second, the same view again: rank 0's share held all of the head's tasks, which cost far
+  // more than those of empty pixels, so its share is cut down to a part of them. (Checked on two
+  // ranks, where the other's tasks are all empty; on more, ranks that share a core time each other's
+  // waits into their tasks.)
+  distributed.Caster->Modified();
+  distributed.RGBA = orctest::RenderRGBA(distributed.Caster);
+  orctest::ExpectBitIdentical(serial.RGBA, distributed.RGBA);
+  EXPECT_EQ(Total(distributed.Caster, "PerRank_tasks_done"), static_cast<double>(tasks));
+  if (rank == 0 && ranks == 2)
+  {
+    const std::int64_t firstShare = orc::TaskQueue::ContiguousShareBegin(tasks, 1, ranks);
+    EXPECT_LT(Mine(distributed.Caster, "PerRank_tasks_done"), 0.75 * static_cast<double>(firstShare));
+  }
+  // Another image size: its tasks are other tasks, and the shares equal counts again.
+  distributed.Caster->SetImageSize(64, 64);
+  distributed.RGBA = orctest::RenderRGBA(distributed.Caster);
+  const std::int64_t tasks64 = static_cast<std::int64_t>(orctest::Statistic(distributed.Caster, "Tasks"));
+  EXPECT_EQ(Mine(distributed.Caster, "PerRank_tasks_done"),
+    static_cast<double>(orc::TaskQueue::ContiguousShareBegin(tasks64, rank + 1, ranks) -
+      orc::TaskQueue::ContiguousShareBegin(tasks64, rank, ranks)));
 }
 
 TEST(Distributed, SecondRenderWithNewViewAndTransferFunctionReusesTheOctree)

@@ -357,6 +357,70 @@ TEST(TaskQueue, SchedulesShareEveryTaskOnceAndThievesTakeTheBackHalf)
   EXPECT_EQ(single.Size(), 1u);
 }
 
+TEST(TaskQueue, ContiguousSharesFollowEarlierCostsAndTileTheTasks)
+{
+  // Eight cheap tasks and two dear ones: the second rank's share begins at the task whose middle is
+  // at half the sum (28): task 8 ends at 18, its middle 13 before it; task 9's middle 23 after.
+  const std::vector<std::int64_t> costs = { 1, 1, 1, 1, 1, 1, 1, 1, 10, 10 };
+  EXPECT_EQ(orc::TaskQueue::ContiguousShareBegin(10, 1, 2, costs), 9);
+  EXPECT_EQ(orc::TaskQueue::ContiguousShareBegin(10, 1, 2), 5); // no costs: equal counts
+  orc::TaskQueue first, second;
+  first.Assign(orc::Schedule::Stealing, 10, 0, 2, orc::TaskDirection::Forward, costs);
+  second.Assign(orc::Schedule::Contiguous, 10, 1, 2, orc::TaskDirection::Backward, costs);
+  EXPECT_EQ(first.Size(), 9u);
+  EXPECT_EQ(second.Take(), 9);
+  orc::TaskQueue interleaved; // round-robin ignores costs
+  interleaved.Assign(orc::Schedule::Interleaved, 10, 0, 2, orc::TaskDirection::Forward, costs);
+  EXPECT_EQ(interleaved.Size(), 5u);
+  // Costs that cannot be followed give equal counts: the wrong number, a negative one, all zero.
+  for (const std::vector<std::int64_t>& bad : { std::vector<std::int64_t>(9, 1),
+         std::vector<std::int64_t>{ 1, 1, 1, 1, 1, 1, 1, 1, 1, -1 }, std::vector<std::int64_t>(10, 0) })
+  {
+    EXPECT_EQ(orc::TaskQueue::ContiguousShareBegin(10, 1, 2, bad), 5);
+  }
+  // Random costs, some huge: for every rank count the shares tile the tasks in order, and each
+  // share's cost is within one task's of an equal part.
+  std::mt19937_64 rng(7);
+  for (int trial = 0; trial < 50; ++trial)
+  {
+    const std::int64_t tasks = 1 + static_cast<std::int64_t>(rng() % 300);
+    std::vector<std::int64_t> random(static_cast<std::size_t>(tasks));
+    std::int64_t dearest = 0;
+    for (std::int64_t& c : random)
+    {
+      c = rng() % 4 == 0 ? static_cast<std::int64_t>(rng() >> 2) : static_cast<std::int64_t>(rng() % 1000);
+      dearest = std::max(dearest, c);
+    }
+    long double total = 0;
+    for (const std::int64_t c : random)
+    {
+      total += c;
+    }
+    for (int ranks = 1; ranks <= 9; ++ranks)
+    {
+      SCOPED_TRACE(testing::Message() << "trial " << trial << " tasks " << tasks << " ranks " << ranks);
+      std::int64_t begin = orc::TaskQueue::ContiguousShareBegin(tasks, 0, ranks, random);
+      EXPECT_EQ(begin, 0);
+      for (int rank = 0; rank < ranks; ++rank)
+      {
+        const std::int64_t end = orc::TaskQueue::ContiguousShareBegin(tasks, rank + 1, ranks, random);
+        ASSERT_GE(end, begin);
+        long double share = 0;
+        for (std::int64_t t = begin; t < end; ++t)
+        {
+          share += random[static_cast<std::size_t>(t)];
+        }
+        EXPECT_LE(std::fabs(share - total / ranks), static_cast<long double>(dearest) * 1.0001L);
+        orc::TaskQueue queue;
+        queue.Assign(orc::Schedule::Contiguous, tasks, rank, ranks, orc::TaskDirection::Forward, random);
+        EXPECT_EQ(static_cast<std::int64_t>(queue.Size()), end - begin);
+        begin = end;
+      }
+      EXPECT_EQ(begin, tasks);
+    }
+  }
+}
+
 TEST(TaskQueue, BackwardsARankTakesTheSameShareAgainstTheCurveAndThievesTheEndItReachesLast)
 {
   for (orc::Schedule schedule : { orc::Schedule::Stealing, orc::Schedule::InterleavedStealing })
