@@ -415,21 +415,24 @@ class Bench:
         }
 
     def ranks(self):
-        # Every rank count in turn, self.rounds times over (the order reversed every other round), so
+        # Every rank count in turn, at least 6 times over (the order reversed every other round), so
         # that the counts sample the same minutes of this noisy machine; each count's row is its round
-        # of median CPU (the work and balance figures), its time over all rounds' warm frames.
+        # of least CPU (the work and balance figures: the machine's slowdowns only add, and a median of
+        # three rounds measured the one rank at 87 and at 141 ms in two runs a minute apart), its time
+        # over all rounds' warm frames.
         counts = [1, 2] if self.quick else [1, 2, 3, 4, 5, 6, 7, 8]
+        rounds = self.rounds if self.quick else max(self.rounds, 6)
         self.results["ranks"] = {}
         for vname in self.volumes:
             runs = {n: [] for n in counts}
-            for round_ in range(self.rounds):
+            for round_ in range(rounds):
                 for n in (counts if round_ % 2 == 0 else counts[::-1]):
-                    log(f"ranks: {vname} N={n} (round {round_ + 1} of {self.rounds})")
+                    log(f"ranks: {vname} N={n} (round {round_ + 1} of {rounds})")
                     runs[n].append(self.distributed(vname, n, ["--cache-fraction", "0.2"]))
             rows = []
             for n in counts:
                 by_cpu = sorted(runs[n], key=lambda r: r["cpu_sum"])
-                row = dict(by_cpu[(len(by_cpu) - 1) // 2])
+                row = dict(by_cpu[0])
                 row["time"] = summary([t for r in runs[n] for t in r["frame_seconds"]])
                 row["rounds"] = len(runs[n])
                 row["cpu_sum_rounds"] = [r["cpu_sum"] for r in runs[n]]

@@ -307,8 +307,9 @@ def write(results, out):
     rounds = next(iter(results["ranks"].values()))[0].get("rounds")
     md.append("Ranks run with 1 thread each, cache 20 %, host sharing off (bricks move by message, as in the "
               "paper), on this 2-core machine" +
-              (f", every rank count in turn, {rounds} rounds over (each count's row is its round of median CPU, "
-               "its time the median of all its warm frames)" if rounds else "") + ": 1 and 2 ranks are real "
+              (f", every rank count in turn, {rounds} rounds over (each count's row is its round of least CPU, "
+               "the least disturbed, as this machine's slowdowns only add; its time the median of all its warm "
+               "frames)" if rounds else "") + ": 1 and 2 ranks are real "
               "speed-ups; beyond 2 the ranks share the cores, so the wall time shows contention and the work "
               "counts are the result. **Derived** speed-up = busy(1) / max busy time of a rank, both from the "
               "first (cold) render (what N cores would give if only the work mattered; waits for bricks and "
