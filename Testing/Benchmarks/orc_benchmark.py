@@ -779,7 +779,7 @@ class Bench:
             json.dump(self.results, f, indent=1)
         import report
         report.write(self.results, self.args.out)
-        log(f"wrote {os.path.join(self.args.out, 'README.md')} in {self.results['seconds']:.0f} s")
+        log(f"wrote {os.path.join(self.args.out, 'README.md')} in {time.time() - started:.0f} s")  # this run's
 
 
 def machine_facts(args):
