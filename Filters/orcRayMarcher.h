@@ -608,9 +608,9 @@ public:
   static constexpr std::int64_t ShortestStretch = 16, LongestStretch = 64;
   /**
    * The samples of a segment's first run (then 64). 32 fills the classifier's four vectors in
-   * lockstep, where 16 filled two: on the Zen 5 machine 0.94-0.96x the time of 16 on the CT head
-   * with bone at 2 and 1/2 voxel, the same on the chest at 1 voxel (reading.md); the image is the
-   * same, since where a run ends changes no sample.
+   * lockstep, where 16 filled two: on the Zen 5 machine 0.94x the time of 16 on the CT head with
+   * bone at 2 and at 1/2 voxel, 0.99x on the chest at 1 voxel (least frames of alternated rounds;
+   * reading.md); the image is the same, since where a run ends changes no sample.
    */
   static constexpr std::int64_t ShortestRun = 32;
   struct RayWalk
@@ -1112,8 +1112,8 @@ private:
     std::int64_t expectedStop, MarchCounters& counters) const
   {
     // Whole batches from the first: the classifier takes up to four vectors in lockstep for little
-    // more than one (their chains of reads overlap), so the samples a ray does not outlive cost less than the second,
-    // dependent batch that a small first one needs. (Batches that grew from one vector were 5-15 %
+    // more than one (their chains of reads overlap), so the samples a ray does not outlive cost less
+    // than the second, dependent batch that a small first one needs. (Batches that grew from one vector were 5-15 %
     // slower on the CT head and chest, bit for bit the same image.) Where the ray is expected to stop,
     // though, the lanes past it are classified for nothing: its batch ends there.
     Batch batch;

@@ -23,7 +23,7 @@
 
 #include <algorithm>
 #include <atomic>
-#include <chrono>
+#include <cmath>
 #include <functional>
 #include <limits>
 #include <memory>
@@ -322,7 +322,7 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
   const BrickLookup lookup(in.Layout);
   vtkNew<vtkTimerLog> timer;
   const double cpuStart = ProcessCpuSeconds();
-  // Work on this rank's threads: its wall time is busy time, its CPU time goes to `cpu`.
+  // Work on this rank's threads: its wall time is busy time (and returned), its CPU time goes to `cpu`.
   const auto busy = [&](RankStatistics::Statistic cpu, const std::function<void()>& work) {
     const double cpuBefore = ProcessCpuSeconds();
     timer->StartTimer();
@@ -330,6 +330,7 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
     timer->StopTimer();
     statistics[orc::RankStatistics::BusySeconds] += timer->GetElapsedTime();
     statistics[cpu] += ProcessCpuSeconds() - cpuBefore;
+    return timer->GetElapsedTime();
   };
 
   // Which bricks will a task's rays read? Their footprints on the screen tell, once per frame.
@@ -434,7 +435,7 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
   while (current.Task >= 0 && !exchange.Aborted())
   {
     TaskPlan next;
-    std::chrono::steady_clock::time_point marchStart, marchEnd; // the task's march, timed for its cost
+    double marched = 0; // the task's march, in seconds: its cost for the next frame's shares
     if (current.RemoteBytes <= budget)
     {
       unpinAll();
@@ -457,8 +458,7 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
       // The task's chunks and the polls between them are timed as one (the clocks are system calls,
       // too dear per chunk); what the polls spent serving other ranks is taken out of the march.
       const double servingBefore = statistics[RankStatistics::CpuServingSeconds];
-      marchStart = std::chrono::steady_clock::now();
-      busy(RankStatistics::CpuMarchSeconds, [&] {
+      marched = busy(RankStatistics::CpuMarchSeconds, [&] {
         for (std::size_t first = job.TaskBegin(current.Task); first < end && !exchange.Aborted();
              first += chunk)
         {
@@ -477,7 +477,6 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
           exchange.Poll();
         }
       });
-      marchEnd = std::chrono::steady_clock::now();
       statistics[RankStatistics::CpuMarchSeconds] -=
         statistics[RankStatistics::CpuServingSeconds] - servingBefore;
     }
@@ -487,18 +486,16 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
       // (nothing else is on its way: a next task is only asked for when both fit).
       ++statistics[orc::RankStatistics::FaultedTasks];
       exchange.SetPinned(nullptr);
-      marchStart = std::chrono::steady_clock::now();
-      busy(RankStatistics::CpuMarchSeconds, [&] {
+      marched = busy(RankStatistics::CpuMarchSeconds, [&] {
         march(true, job.TaskBegin(current.Task), job.TaskEnd(current.Task), counters.Local());
       });
-      marchEnd = std::chrono::steady_clock::now();
       next = planNext();
       requested = false;
     }
     ++statistics[orc::RankStatistics::TasksDone];
     marchedTasks.push_back(current.Task); // its pixels are this rank's to send
-    taskNanoseconds[static_cast<std::size_t>(current.Task)] = std::max<std::int64_t>(
-      1, std::chrono::duration_cast<std::chrono::nanoseconds>(marchEnd - marchStart).count());
+    taskNanoseconds[static_cast<std::size_t>(current.Task)] =
+      std::max<std::int64_t>(1, std::llround(marched * 1e9));
     self->UpdateProgress(std::min(0.99, statistics[orc::RankStatistics::TasksDone] / share));
     current = std::move(next);
     if (malformedMessage > 0 && statistics[orc::RankStatistics::TasksDone] == 1)
