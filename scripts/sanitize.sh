@@ -15,8 +15,10 @@ here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 kind=${1:?usage: sanitize.sh address|thread}
 "$here/scripts/setup.sh" >/dev/null # packages and data
 case $kind in
-  address) flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer" ;;
-  thread) flags="-fsanitize=thread" ;;
+  # -O1 for AddressSanitizer, as its documentation advises: the tree compiles in about half the time of
+  # -O2 (its SIMD classifier alone took 280 s of a CI run's 560 s build), for tests a little slower.
+  address) flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"; opt=-O1 ;;
+  thread) flags="-fsanitize=thread"; opt=-O2 ;;
   *) echo "sanitize.sh: unknown sanitizer $kind (address or thread)" >&2; exit 2 ;;
 esac
 tree=${SANITIZE_BUILD_DIR:-$here/build-$kind}
@@ -26,7 +28,7 @@ if [ ! -f "$tree/build.ninja" ]; then
   # less. scripts/test.sh's tree holds every set to the same image.
   # -g1: line tables, what a sanitizer's report names, for a fifth less compile time than -g.
   cmake -S "$here" -B "$tree" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DOCTREERAYCAST_WRAP_PYTHON=OFF \
-    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$opt -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="$opt -g1 -DNDEBUG" \
     -DOCTREERAYCAST_DISABLED_SIMD_TARGETS="HWY_AVX3_DL|HWY_AVX3|HWY_SSE4|HWY_SSSE3" \
     -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_C_FLAGS="$flags" \
     -DCMAKE_EXE_LINKER_FLAGS="$flags" -DCMAKE_SHARED_LINKER_FLAGS="$flags" >/dev/null

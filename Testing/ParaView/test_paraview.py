@@ -10,11 +10,13 @@ Runs with Debian's /usr/bin/python3 (its VTK reads the PNGs); ParaView's process
 Python package through PYTHONPATH (python3-paraview cannot be installed beside python3-vtk9).
 """
 import argparse
+import concurrent.futures
 import json
 import os
 import shutil
 import subprocess
 import sys
+import time
 import unittest
 
 import numpy as np
@@ -180,9 +182,9 @@ class ParaViewPlugin(unittest.TestCase):
 
     def assert_setting_changes_and_agrees_with_paraview_volume(self, setting, name, *extra):
         """The representation with `extra` options differs from without and stays 30 dB from ParaView's Volume."""
-        _, plain = self.volume(os.path.join(A.work, "orc-plain.png"))
+        _, plain = self.volume(os.path.join(A.work, f"orc-plain-for-{name}.png"))
         _, changed = self.volume(os.path.join(A.work, f"orc-{name}.png"), *extra)
-        _, stock = self.volume(os.path.join(A.work, "stock-0.png"), "--stock")
+        _, stock = self.volume(os.path.join(A.work, f"stock-for-{name}.png"), "--stock")
         mse = ((changed.astype(float) - stock) ** 2).mean()
         psnr = 10 * np.log10(255.0 ** 2 / max(mse, 1e-12))
         print(f"representation, {name}: {psnr:.1f} dB against ParaView's Volume", file=sys.stderr)
@@ -217,7 +219,8 @@ class ParaViewPlugin(unittest.TestCase):
 
     def run_gui(self, script, **variables):
         """The ParaView GUI under Xvfb running `script` with --exit; the JSON report it writes."""
-        config = os.path.join(A.work, "config", "ParaView")
+        # A configuration of its own: the GUI tests may run at the same time (run_side_by_side).
+        config = os.path.join(A.work, "config-" + os.path.splitext(script)[0], "ParaView")
         os.makedirs(config, exist_ok=True)
         with open(os.path.join(config, "ParaView5.11.0.ini"), "w") as f:
             f.write("[General]\nGeneralSettings.ShowWelcomeDialog=0\n")
@@ -286,6 +289,36 @@ class ParaViewPlugin(unittest.TestCase):
         self.assertGreater(middle[..., 0].mean(), middle[..., 2].mean())
 
 
+def run_side_by_side(suite, workers=2):
+    """Run the suite's tests `workers` at a time, each in a thread with a result of its own: a test's
+    time is in the ParaView processes it starts, one or two cores each, so two at once take about
+    half the time on this project's two-core machines. Each test writes files of its own names; the
+    GUI tests run one after the other, so that no two ParaView windows share the display at once.
+    Prints each test's outcome in the suite's order; true if all passed."""
+    def run(test):
+        result = unittest.TestResult()
+        started = time.monotonic()
+        test(result)
+        return result, time.monotonic() - started
+
+    tests = list(suite)
+    gui = [t for t in tests if t.id().split(".")[-1].startswith("test_gui_")]
+    lanes = [[t] for t in tests if t not in gui] + [gui]  # the GUI's lane is one job
+    with concurrent.futures.ThreadPoolExecutor(workers) as pool:
+        done = dict(pair for lane in pool.map(lambda lane: [(t, run(t)) for t in lane], lanes[::-1])
+                    for pair in lane)
+    outcomes = [done[t] for t in tests]
+    passed = True
+    for test, (result, seconds) in zip(tests, outcomes):
+        ok = result.wasSuccessful()
+        passed = passed and ok
+        print(f"{test.id()}: {'ok' if ok else 'FAILED'} ({seconds:.1f} s)", file=sys.stderr)
+        for _, trace in result.errors + result.failures:
+            print(trace, file=sys.stderr)
+    print(f"{sum(1 for r, _ in outcomes if r.wasSuccessful())} of {len(tests)} tests passed", file=sys.stderr)
+    return passed
+
+
 def main():
     global A
     parser = argparse.ArgumentParser()
@@ -295,7 +328,9 @@ def main():
     A, rest = parser.parse_known_args()
     shutil.rmtree(A.work, ignore_errors=True)
     os.makedirs(A.work)
-    unittest.main(argv=[sys.argv[0], *rest], verbosity=2)
+    if rest:  # names of tests to run: unittest's own runner, one at a time
+        unittest.main(argv=[sys.argv[0], *rest], verbosity=2)
+    sys.exit(0 if run_side_by_side(unittest.defaultTestLoader.loadTestsFromTestCase(ParaViewPlugin)) else 1)
 
 
 if __name__ == "__main__":
