@@ -650,9 +650,8 @@ bool ConfigureRanks(const Options& options, vtkOctreeRayCaster* caster, std::str
   return true;
 }
 
-/// The caster's options: the array, the image size, octree, threads and tasks, sampling, early
-/// termination, pixel order, blend mode and background; then those of several ranks (ConfigureRanks).
-bool ConfigureCaster(const Options& options, vtkOctreeRayCaster* caster, int size[2], std::string& error)
+/// What is rendered and how large: the array (--array) and the image size (--size).
+bool ConfigureImage(const Options& options, vtkOctreeRayCaster* caster, int size[2], std::string& error)
 {
   double value[3];
   if (options.Has("--array"))
@@ -675,6 +674,13 @@ bool ConfigureCaster(const Options& options, vtkOctreeRayCaster* caster, int siz
     size[1] = static_cast<int>(value[1]);
   }
   caster->SetImageSize(size);
+  return true;
+}
+
+/// How the march is cut up and run: the octree's leaf size, the threads and the task length.
+bool ConfigureWork(const Options& options, vtkOctreeRayCaster* caster, std::string& error)
+{
+  double value[3];
   struct IntegerOption
   {
     const char* Name;
@@ -699,6 +705,23 @@ bool ConfigureCaster(const Options& options, vtkOctreeRayCaster* caster, int siz
       (caster->*o.Set)(static_cast<int>(value[0]));
     }
   }
+  if (options.Has("--traversal"))
+  {
+    const std::string t = options.Text("--traversal");
+    if (t != "hilbert" && t != "scanline")
+    {
+      return Refuse(error, "--traversal must be hilbert or scanline");
+    }
+    caster->SetPixelOrder(t == "hilbert" ? vtkOctreeRayCaster::HILBERT : vtkOctreeRayCaster::SCANLINE);
+  }
+  return true;
+}
+
+/// Where samples are taken and when a ray stops: the sample distance or an error bound,
+/// preintegration, and early termination.
+bool ConfigureSampling(const Options& options, vtkOctreeRayCaster* caster, std::string& error)
+{
+  double value[3];
   if (options.Has("--sample-distance"))
   {
     if (!options.Numbers("--sample-distance", value, error) || !(value[0] > 0))
@@ -732,15 +755,12 @@ bool ConfigureCaster(const Options& options, vtkOctreeRayCaster* caster, int siz
     }
     caster->SetEarlyRayTerminationThreshold(value[0]);
   }
-  if (options.Has("--traversal"))
-  {
-    const std::string t = options.Text("--traversal");
-    if (t != "hilbert" && t != "scanline")
-    {
-      return Refuse(error, "--traversal must be hilbert or scanline");
-    }
-    caster->SetPixelOrder(t == "hilbert" ? vtkOctreeRayCaster::HILBERT : vtkOctreeRayCaster::SCANLINE);
-  }
+  return true;
+}
+
+/// How a ray's samples make a pixel: the blend mode, and the background behind it.
+bool ConfigureBlend(const Options& options, vtkOctreeRayCaster* caster, std::string& error)
+{
   if (options.Has("--blend") && options.Has("--blend-mode"))
   {
     return Refuse(error, "--blend and --blend-mode are the same option: give one");
@@ -772,7 +792,16 @@ bool ConfigureCaster(const Options& options, vtkOctreeRayCaster* caster, int siz
     }
     caster->SetBackground(colour);
   }
-  return ConfigureRanks(options, caster, error);
+  return true;
+}
+
+/// The caster's options, step by step (each refuses what it cannot take, and says why); then those
+/// of several ranks (ConfigureRanks).
+bool ConfigureCaster(const Options& options, vtkOctreeRayCaster* caster, int size[2], std::string& error)
+{
+  return ConfigureImage(options, caster, size, error) && ConfigureWork(options, caster, error) &&
+    ConfigureSampling(options, caster, error) && ConfigureBlend(options, caster, error) &&
+    ConfigureRanks(options, caster, error);
 }
 
 /// The camera: framed like vtkRenderer::ResetCamera (from +y, +z up), or placed as asked, then moved.
@@ -956,13 +985,10 @@ struct RankMemory
   std::vector<double> Baselines, Shares;
 };
 
-/// What the first render did (and the frames after it), for --stats: the input, the settings, per
-/// rank and in total, and the camera used.
-Json::Value Statistics(const std::string& inputPath, const std::string& outputPath, const InputDescription& input,
-  const int size[2], vtkOctreeRayCaster* caster, vtkFieldData* first, const std::vector<FrameRecord>& warm,
-  const std::vector<FrameRecord>& orbit, const MPISession& mpi, const RankMemory& memory)
+/// The input and the settings of the render (caster, property, ranks).
+void ReportSettings(const std::string& inputPath, const std::string& outputPath, const InputDescription& input,
+  const int size[2], vtkOctreeRayCaster* caster, vtkFieldData* first, const MPISession& mpi, Json::Value& stats)
 {
-  Json::Value stats;
   stats["input"] = inputPath;
   stats["output"] = outputPath;
   const int* dims = input.Dimensions;
@@ -999,11 +1025,16 @@ Json::Value Statistics(const std::string& inputPath, const std::string& outputPa
     stats["cache_budget_bytes"] = FieldValue(first, "CacheBudgetBytes");
   }
 #endif
-  // Per rank, and their totals (zero on one rank, which has no shared buffer); with frames after the
-  // first, the last one's per rank too (warm: what the first frame's fetching and building leave out).
+}
+
+/// Per rank, and their totals (zero on one rank, which has no shared buffer); with frames after the
+/// first, the last one's per rank too (warm: what the first frame's fetching and building leave out).
+void ReportRanks(vtkOctreeRayCaster* caster, vtkFieldData* first, bool laterFrames, const MPISession& mpi,
+  Json::Value& stats)
+{
   stats["per_rank"] = PerRankRows(first, mpi.Ranks());
   vtkFieldData* last = caster->GetOutput()->GetFieldData();
-  if (!warm.empty() || !orbit.empty())
+  if (laterFrames)
   {
     stats["last_per_rank"] = PerRankRows(last, mpi.Ranks());
     stats["last_march_seconds"] = FieldValue(last, "MarchSeconds");
@@ -1022,6 +1053,11 @@ Json::Value Statistics(const std::string& inputPath, const std::string& outputPa
     }
     stats[key] = key.compare(0, 5, "peak_") == 0 ? peak : sum;
   }
+}
+
+/// What the first render did and how long its stages took.
+void ReportWork(vtkFieldData* first, const MPISession& mpi, Json::Value& stats)
+{
   static const std::pair<const char*, const char*> keys[] = { { "rays", "Rays" },
     { "samples", "Samples" }, { "samples_classified", "SamplesClassified" }, { "segments", "Segments" },
     { "transparent_nodes_skipped", "TransparentNodesSkipped" },
@@ -1052,9 +1088,13 @@ Json::Value Statistics(const std::string& inputPath, const std::string& outputPa
   {
     stats["cpu_seconds"] = FieldValue(first, "CpuSeconds"); // no per-rank loop: the whole render
   }
-  // Memory: each process's baseline (MPI started, nothing read), its peak (on several ranks, per
-  // rank as its render measured it, and the largest of them above) and its share of the host after
-  // the last frame (the ranks' shares add up to what the host holds for them).
+}
+
+/// Memory: each process's baseline (MPI started, nothing read), its peak (on several ranks, per
+/// rank as its render measured it, and the largest of them above) and its share of the host after
+/// the last frame (the ranks' shares add up to what the host holds for them).
+void ReportMemory(const RankMemory& memory, const MPISession& mpi, Json::Value& stats)
+{
   stats["baseline_resident_bytes"] = memory.Baselines[0];
   if (mpi.Ranks() == 1)
   {
@@ -1072,8 +1112,11 @@ Json::Value Statistics(const std::string& inputPath, const std::string& outputPa
       }
     }
   }
-  ReportFrames(warm, "repeat", mpi.Ranks() > 1, stats);
-  ReportFrames(orbit, "orbit", mpi.Ranks() > 1, stats);
+}
+
+/// The camera the last frame was rendered with.
+void ReportCamera(vtkOctreeRayCaster* caster, Json::Value& stats)
+{
   vtkCamera* used = caster->GetLastCamera();
   for (int k = 0; k < 3; ++k)
   {
@@ -1084,6 +1127,22 @@ Json::Value Statistics(const std::string& inputPath, const std::string& outputPa
   stats["camera"]["view_angle"] = used->GetViewAngle();
   stats["camera"]["parallel_projection"] = used->GetParallelProjection() != 0;
   stats["camera"]["parallel_scale"] = used->GetParallelScale();
+}
+
+/// What the first render did (and the frames after it), for --stats: the input, the settings, per
+/// rank and in total, and the camera used.
+Json::Value Statistics(const std::string& inputPath, const std::string& outputPath, const InputDescription& input,
+  const int size[2], vtkOctreeRayCaster* caster, vtkFieldData* first, const std::vector<FrameRecord>& warm,
+  const std::vector<FrameRecord>& orbit, const MPISession& mpi, const RankMemory& memory)
+{
+  Json::Value stats;
+  ReportSettings(inputPath, outputPath, input, size, caster, first, mpi, stats);
+  ReportRanks(caster, first, !warm.empty() || !orbit.empty(), mpi, stats);
+  ReportWork(first, mpi, stats);
+  ReportMemory(memory, mpi, stats);
+  ReportFrames(warm, "repeat", mpi.Ranks() > 1, stats);
+  ReportFrames(orbit, "orbit", mpi.Ranks() > 1, stats);
+  ReportCamera(caster, stats);
   return stats;
 }
 
@@ -1124,25 +1183,53 @@ bool ConnectGeometry(
   return true;
 }
 
-int Run(int argc, char* argv[], MPISession& mpi)
+/// The statistics as JSON, to the file --stats names (if it does).
+bool WriteStatistics(const Options& options, const Json::Value& stats, std::string& error)
 {
-  Options options;
+  if (!options.Has("--stats"))
+  {
+    return true;
+  }
+  std::ofstream out(options.Text("--stats"));
+  out << stats.toStyledString();
+  return out ? true : Refuse(error, "could not write " + options.Text("--stats"));
+}
+
+/// Parse the command line into `options`: true to go on and render; else false, with orc-render's
+/// exit code (0 after --help, or the error's, with the usage).
+bool ParseCommandLine(int argc, char* argv[], Options& options, int& exitCode)
+{
   std::string error;
   if (!options.Parse(argc, argv, error))
   {
     std::cerr << Usage;
-    return Fail(error);
+    exitCode = Fail(error);
+    return false;
   }
   if (options.Has("--help"))
   {
     std::cout << Usage;
-    return 0;
+    exitCode = 0;
+    return false;
   }
   if (options.Positional.size() != 2)
   {
     std::cerr << Usage;
-    return Fail("expected INPUT and OUTPUT.png");
+    exitCode = Fail("expected INPUT and OUTPUT.png");
+    return false;
   }
+  return true;
+}
+
+int Run(int argc, char* argv[], MPISession& mpi)
+{
+  Options options;
+  int exitCode = 0;
+  if (!ParseCommandLine(argc, argv, options, exitCode))
+  {
+    return exitCode;
+  }
+  std::string error;
   const std::string inputPath = options.Positional[0], outputPath = options.Positional[1];
   ErrorObserver errors;
 
@@ -1217,14 +1304,9 @@ int Run(int argc, char* argv[], MPISession& mpi)
     return Fail(error);
   }
   const Json::Value stats = Statistics(inputPath, outputPath, input, size, caster, first, warm, orbit, mpi, memory);
-  if (options.Has("--stats"))
+  if (!WriteStatistics(options, stats, error))
   {
-    std::ofstream out(options.Text("--stats"));
-    out << stats.toStyledString();
-    if (!out)
-    {
-      return Fail("could not write " + options.Text("--stats"));
-    }
+    return Fail(error);
   }
   PrintSummary(inputPath, outputPath, input, size, stats, mpi);
   return 0;

@@ -104,13 +104,26 @@ void OnKey(vtkObject* caller, unsigned long, void* clientData, void*)
   viewer->Window->Render();
 }
 
-} // namespace
-
-int main(int argc, char* argv[])
+/// What the command line asks for.
+struct ViewOptions
 {
-  std::string input, screenshot, preset, blend = "composite";
-  int size[2] = { 800, 600 };
-  bool shade = false;
+  std::string Input, Screenshot, Preset, Blend = "composite";
+  int Size[2] = { 800, 600 };
+  bool Shade = false;
+  int BlendMode = vtkVolumeMapper::COMPOSITE_BLEND;
+};
+
+/// Give up with `code` as the exit code: false.
+bool Stop(int& exitCode, int code)
+{
+  exitCode = code;
+  return false;
+}
+
+/// Parse the command line: true to go on; else false, with the exit code (0 after --help).
+bool ParseViewOptions(int argc, char* argv[], ViewOptions& o, int& exitCode)
+{
+  exitCode = 0;
   for (int i = 1; i < argc; ++i)
   {
     const std::string a = argv[i];
@@ -118,119 +131,103 @@ int main(int argc, char* argv[])
     if (a == "--help")
     {
       std::cout << Usage;
-      return 0;
+      return false;
     }
     else if (a == "--preset" && hasValue)
-      preset = argv[++i];
+      o.Preset = argv[++i];
     else if (a == "--blend" && hasValue)
-      blend = argv[++i];
+      o.Blend = argv[++i];
     else if (a == "--screenshot" && hasValue)
-      screenshot = argv[++i];
+      o.Screenshot = argv[++i];
     else if (a == "--shade")
-      shade = true;
+      o.Shade = true;
     else if (a == "--size" && i + 2 < argc)
     {
-      size[0] = std::atoi(argv[++i]);
-      size[1] = std::atoi(argv[++i]);
-      if (size[0] < 1 || size[1] < 1)
-        return Fail("--size takes two positive integers");
+      o.Size[0] = std::atoi(argv[++i]);
+      o.Size[1] = std::atoi(argv[++i]);
+      if (o.Size[0] < 1 || o.Size[1] < 1)
+        return Stop(exitCode, Fail("--size takes two positive integers"));
     }
     else if (a.compare(0, 2, "--") == 0)
-      return Fail("unknown option or missing value: " + a + " (see --help)");
-    else if (input.empty())
-      input = a;
+      return Stop(exitCode, Fail("unknown option or missing value: " + a + " (see --help)"));
+    else if (o.Input.empty())
+      o.Input = a;
     else
-      return Fail("one INPUT only (see --help)");
+      return Stop(exitCode, Fail("one INPUT only (see --help)"));
   }
-  if (input.empty())
+  if (o.Input.empty())
   {
-    return Fail("expected INPUT (see --help)");
+    return Stop(exitCode, Fail("expected INPUT (see --help)"));
   }
-  int blendMode = -1;
+  o.BlendMode = -1;
   for (int m = 0; m < 4; ++m)
   {
-    blendMode = blend == BlendNames[m] ? m : blendMode;
+    o.BlendMode = o.Blend == BlendNames[m] ? m : o.BlendMode;
   }
-  if (blendMode < 0)
+  if (o.BlendMode < 0)
   {
-    return Fail("--blend must be composite, maximum, minimum or average");
+    return Stop(exitCode, Fail("--blend must be composite, maximum, minimum or average"));
   }
+  return true;
+}
 
-  // The volume, and its transfer function.
-  std::string error;
-  vtkSmartPointer<vtkAlgorithm> reader = orc::MakeVolumeReader(input, error);
+/// The volume's reader, run, and its transfer function (the preset asked for, or the one its range
+/// suggests) in `property`; the viewer learns the range and the presets. False with `error`.
+bool LoadVolume(const ViewOptions& o, Viewer& viewer, vtkSmartPointer<vtkAlgorithm>& reader,
+  vtkVolumeProperty* property, std::string& error)
+{
+  reader = orc::MakeVolumeReader(o.Input, error);
   if (!reader)
   {
-    return Fail(error);
+    return false;
   }
   reader->Update();
   vtkImageData* image = vtkImageData::SafeDownCast(reader->GetOutputDataObject(0));
   if (!image || !image->GetPointData()->GetScalars())
   {
-    return Fail("could not read a volume with scalars from " + input);
+    error = "could not read a volume with scalars from " + o.Input;
+    return false;
   }
-  Viewer viewer;
   image->GetPointData()->GetScalars()->GetRange(viewer.Range);
   viewer.Presets = orc::PresetNames();
-  if (preset.empty())
-  {
-    preset = viewer.Range[0] < -500 ? "ct-bone" : "mri";
-  }
-  vtkNew<vtkVolumeProperty> property;
+  const std::string preset = o.Preset.empty() ? (viewer.Range[0] < -500 ? "ct-bone" : "mri") : o.Preset;
   if (!orc::LoadPreset(preset, viewer.Range, property, error))
   {
-    return Fail(error);
+    return false;
   }
   for (std::size_t p = 0; p < viewer.Presets.size(); ++p)
   {
     viewer.Preset = viewer.Presets[p] == preset ? p : viewer.Preset;
   }
-  property->SetShade(shade ? 1 : 0);
+  property->SetShade(o.Shade ? 1 : 0);
+  return true;
+}
 
-  // The scene: the volume, framed from +y with +z up, as orc-render frames it.
-  vtkNew<vtkOctreeRayCastVolumeMapper> mapper;
-  mapper->SetInputConnection(reader->GetOutputPort());
-  mapper->SetBlendMode(blendMode);
-  vtkNew<vtkVolume> volume;
-  volume->SetMapper(mapper);
-  volume->SetProperty(property);
-  vtkNew<vtkRenderer> renderer;
-  renderer->SetBackground(0, 0, 0);
-  renderer->AddVolume(volume);
-  vtkCamera* camera = renderer->GetActiveCamera();
-  camera->SetPosition(0, 1, 0);
-  camera->SetFocalPoint(0, 0, 0);
-  camera->SetViewUp(0, 0, 1);
-  renderer->ResetCamera();
-  vtkNew<vtkRenderWindow> window;
-  window->SetSize(size[0], size[1]);
-  window->SetMultiSamples(0);
-  window->AddRenderer(renderer);
-  window->SetWindowName("orc-view");
-  viewer.Property = property;
-  viewer.Mapper = mapper;
-  viewer.Window = window;
-
-  if (!screenshot.empty())
+/// Render the window once off screen and write it as a PNG.
+int SaveScreenshot(vtkRenderWindow* window, const ViewOptions& o)
+{
+  window->SetOffScreenRendering(1);
+  window->Render();
+  vtkNew<vtkWindowToImageFilter> grab;
+  grab->SetInput(window);
+  grab->SetInputBufferTypeToRGB();
+  grab->ReadFrontBufferOff();
+  vtkNew<vtkPNGWriter> writer;
+  writer->SetInputConnection(grab->GetOutputPort());
+  writer->SetFileName(o.Screenshot.c_str());
+  writer->Write();
+  if (writer->GetErrorCode())
   {
-    window->SetOffScreenRendering(1);
-    window->Render();
-    vtkNew<vtkWindowToImageFilter> grab;
-    grab->SetInput(window);
-    grab->SetInputBufferTypeToRGB();
-    grab->ReadFrontBufferOff();
-    vtkNew<vtkPNGWriter> writer;
-    writer->SetInputConnection(grab->GetOutputPort());
-    writer->SetFileName(screenshot.c_str());
-    writer->Write();
-    if (writer->GetErrorCode())
-    {
-      return Fail("could not write " + screenshot);
-    }
-    std::cout << "wrote " << screenshot << " (" << size[0] << "x" << size[1] << ")\n";
-    return 0;
+    return Fail("could not write " + o.Screenshot);
   }
+  std::cout << "wrote " << o.Screenshot << " (" << o.Size[0] << "x" << o.Size[1] << ")\n";
+  return 0;
+}
 
+/// Turn the volume with the mouse (trackball), and change it with the viewer's keys, until the
+/// window closes.
+int Interact(vtkRenderWindow* window, Viewer& viewer)
+{
   vtkNew<vtkRenderWindowInteractor> interactor;
   vtkNew<vtkInteractorStyleTrackballCamera> style;
   interactor->SetInteractorStyle(style);
@@ -243,4 +240,49 @@ int main(int argc, char* argv[])
   window->Render();
   interactor->Start();
   return 0;
+}
+
+} // namespace
+
+int main(int argc, char* argv[])
+{
+  ViewOptions o;
+  int exitCode = 0;
+  if (!ParseViewOptions(argc, argv, o, exitCode))
+  {
+    return exitCode;
+  }
+  Viewer viewer;
+  vtkSmartPointer<vtkAlgorithm> reader;
+  vtkNew<vtkVolumeProperty> property;
+  std::string error;
+  if (!LoadVolume(o, viewer, reader, property, error))
+  {
+    return Fail(error);
+  }
+
+  // The scene: the volume, framed from +y with +z up, as orc-render frames it.
+  vtkNew<vtkOctreeRayCastVolumeMapper> mapper;
+  mapper->SetInputConnection(reader->GetOutputPort());
+  mapper->SetBlendMode(o.BlendMode);
+  vtkNew<vtkVolume> volume;
+  volume->SetMapper(mapper);
+  volume->SetProperty(property);
+  vtkNew<vtkRenderer> renderer;
+  renderer->SetBackground(0, 0, 0);
+  renderer->AddVolume(volume);
+  vtkCamera* camera = renderer->GetActiveCamera();
+  camera->SetPosition(0, 1, 0);
+  camera->SetFocalPoint(0, 0, 0);
+  camera->SetViewUp(0, 0, 1);
+  renderer->ResetCamera();
+  vtkNew<vtkRenderWindow> window;
+  window->SetSize(o.Size[0], o.Size[1]);
+  window->SetMultiSamples(0);
+  window->AddRenderer(renderer);
+  window->SetWindowName("orc-view");
+  viewer.Property = property;
+  viewer.Mapper = mapper;
+  viewer.Window = window;
+  return o.Screenshot.empty() ? Interact(window, viewer) : SaveScreenshot(window, o);
 }

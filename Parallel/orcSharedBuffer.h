@@ -343,15 +343,21 @@ void AllReduceInSlices(vtkMPIController* ranks, std::vector<V>& values, int oper
  * Besides the piece and the bricks, a rank holds at most two messages of the exchange and a slice
  * of the octree's reductions at a time.
  */
+namespace detail
+{
+/**
+ * The store's layout and cache for this rank, and the checks every rank makes alike (the cache holds
+ * a brick; the pieces cover the volume; host sharing on every rank or none): false with a problem,
+ * the same on every rank. `pieces` gets every rank's piece.
+ */
 template <typename T>
-bool BuildSharedBuffer(SharedBuffer& in, MinMaxOctree& octree, vtkMPIController* ranks,
-  const T* voxels, const int piece[6], const int dims[3], int leafSize, int brickSize, int apron,
-  double cacheFraction, bool hostSharing, std::string& problem)
+bool PrepareStore(SharedBuffer& in, vtkMPIController* ranks, const int piece[6], const int dims[3],
+  int brickSize, int apron, double cacheFraction, bool hostSharing, std::vector<int>& pieces,
+  std::string& problem)
 {
   const int rank = ranks->GetLocalProcessId(), count = ranks->GetNumberOfProcesses();
   in.Host.reset(); // collective: every rank of the host frees the previous window together
   in.Layout.Initialize(dims, brickSize, apron);
-  const int bricks = in.Layout.GetNumberOfBricks();
   const double volumeBytes = static_cast<double>(dims[0]) * dims[1] * dims[2] * sizeof(T);
   in.Store.Initialize(in.Layout, rank, count, sizeof(T),
     static_cast<std::size_t>(std::floor(cacheFraction * volumeBytes)));
@@ -364,25 +370,32 @@ bool BuildSharedBuffer(SharedBuffer& in, MinMaxOctree& octree, vtkMPIController*
     problem = message.str();
     return false;
   }
-  std::vector<int> pieces(6 * static_cast<std::size_t>(count));
+  pieces.resize(6 * static_cast<std::size_t>(count));
   ranks->AllGather(piece, pieces.data(), 6);
-  if (!detail::PiecesCoverVolume(pieces, count, dims))
+  if (!PiecesCoverVolume(pieces, count, dims))
   {
     problem = "The ranks' pieces of the input do not cover the whole volume.";
     return false;
   }
   int share = hostSharing ? 1 : 0, everyRankShares = 0; // one setting everywhere, or none would wait
   ranks->AllReduce(&share, &everyRankShares, 1, vtkCommunicator::MIN_OP);
-  if (everyRankShares && !detail::ShareOnHost(in, ranks, problem))
-  {
-    return false;
-  }
+  return !everyRankShares || ShareOnHost(in, ranks, problem);
+}
 
-  // The own bricks, where they will stay (the host's window, or arrays the store takes), each after
-  // its brick data header, so that a request is answered from there: first what this rank's piece
-  // holds, then the rest from the other ranks.
-  std::vector<std::vector<char>> ownArrays(in.Host ? 0 : bricks);
-  std::vector<T*> own(bricks, nullptr);
+/**
+ * This rank's own bricks, where they will stay (the host's window, or the arrays in `ownArrays`
+ * that the store takes later), each after its brick data header, so that a request is answered from
+ * there: first what this rank's piece holds, then the rest from the other ranks. `own[b]` is brick
+ * b's voxels (null for bricks of other ranks).
+ */
+template <typename T>
+void BuildOwnBricks(SharedBuffer& in, vtkMPIController* ranks, const T* voxels, const int piece[6],
+  const std::vector<int>& pieces, std::vector<std::vector<char>>& ownArrays, std::vector<T*>& own)
+{
+  const int rank = ranks->GetLocalProcessId(), count = ranks->GetNumberOfProcesses();
+  const int bricks = in.Layout.GetNumberOfBricks();
+  ownArrays.assign(in.Host ? 0 : bricks, {});
+  own.assign(bricks, nullptr);
   for (int b = rank; b < bricks; b += count)
   {
     char* message;
@@ -400,25 +413,36 @@ bool BuildSharedBuffer(SharedBuffer& in, MinMaxOctree& octree, vtkMPIController*
     own[b] = reinterpret_cast<T*>(message + BrickDataHeaderBytes);
     int box[6], part[6];
     in.Layout.VoxelBox(b, box);
-    if (detail::Intersect(piece, box, part))
+    if (Intersect(piece, box, part))
     {
-      detail::CopyBox(voxels, piece, own[b], box, part);
+      CopyBox(voxels, piece, own[b], box, part);
     }
   }
-  detail::ExchangePieceParts(in, ranks, voxels, pieces, own);
+  ExchangePieceParts(in, ranks, voxels, pieces, own);
+}
 
-  // Ranges of this rank's bricks and of the leaves they hold; then combined over the ranks.
+/**
+ * The value ranges of this rank's own bricks (`lo`, `hi`; NaN left out, as in the octree) and of the
+ * octree's leaves and blocks they hold; then each own brick goes to the store (or stays in the
+ * host's window). Leaves of whole blocks are ranged later from the combined blocks
+ * (`leavesFromBlocks`), as vtkOctreeRayCaster's are on one process: the same (rounded) ranges, so
+ * the same states and steps.
+ */
+template <typename T>
+void RangeOwnBricks(SharedBuffer& in, MinMaxOctree& octree, vtkMPIController* ranks, const int dims[3],
+  int leafSize, bool leavesFromBlocks, std::vector<std::vector<char>>& ownArrays, const std::vector<T*>& own,
+  std::vector<double>& lo, std::vector<double>& hi)
+{
+  const int rank = ranks->GetLocalProcessId(), count = ranks->GetNumberOfProcesses();
+  const int bricks = in.Layout.GetNumberOfBricks();
+  lo.assign(bricks, std::numeric_limits<double>::infinity());
+  hi.assign(bricks, -std::numeric_limits<double>::infinity());
   if (leafSize > 0)
   {
     octree.Initialize(dims, leafSize);
     octree.ResetLeaves(0, octree.GetLevel(0).Dims[2]);
     octree.InitializeOccupancy();
   }
-  // Leaves of whole blocks are ranged from the combined blocks, as vtkOctreeRayCaster's are on one
-  // process: the same (rounded) ranges, so the same states and steps.
-  const bool leavesFromBlocks = leafSize > 0 && leafSize % MinMaxOctree::BlockSize == 0;
-  std::vector<double> lo(bricks, std::numeric_limits<double>::infinity()),
-    hi(bricks, -std::numeric_limits<double>::infinity());
   for (int b = rank; b < bricks; b += count)
   {
     int box[6];
@@ -427,7 +451,7 @@ bool BuildSharedBuffer(SharedBuffer& in, MinMaxOctree& octree, vtkMPIController*
     for (const T* v = own[b]; v != own[b] + n; ++v)
     {
       const double d = static_cast<double>(*v);
-      lo[b] = d < lo[b] ? d : lo[b]; // NaN left out, as in the octree
+      lo[b] = d < lo[b] ? d : lo[b];
       hi[b] = d > hi[b] ? d : hi[b];
     }
     if (leafSize > 0)
@@ -445,27 +469,57 @@ bool BuildSharedBuffer(SharedBuffer& in, MinMaxOctree& octree, vtkMPIController*
   }
   if (in.Host)
   {
-    detail::HoldHostBricks(in);
+    HoldHostBricks(in);
   }
+}
+
+/// Combine the ranks' ranges: every brick's, and the octree's blocks and leaves, then its upper
+/// levels (the same on every rank).
+inline void CombineRanges(SharedBuffer& in, MinMaxOctree& octree, vtkMPIController* ranks, int leafSize,
+  bool leavesFromBlocks, const std::vector<double>& lo, const std::vector<double>& hi)
+{
+  const int bricks = in.Layout.GetNumberOfBricks();
   in.BrickMin.resize(bricks);
   in.BrickMax.resize(bricks);
   ranks->AllReduce(lo.data(), in.BrickMin.data(), bricks, vtkCommunicator::MIN_OP);
   ranks->AllReduce(hi.data(), in.BrickMax.data(), bricks, vtkCommunicator::MAX_OP);
-  if (leafSize > 0)
+  if (leafSize <= 0)
   {
-    detail::AllReduceInSlices(ranks, octree.GetBlockMinima(), vtkCommunicator::MIN_OP);
-    detail::AllReduceInSlices(ranks, octree.GetBlockMaxima(), vtkCommunicator::MAX_OP);
-    if (leavesFromBlocks)
-    {
-      octree.ComputeLeavesFromOccupancy(0, octree.GetLevel(0).Dims[2]);
-    }
-    else
-    {
-      detail::AllReduceInSlices(ranks, octree.GetLeafMinima(), vtkCommunicator::MIN_OP);
-      detail::AllReduceInSlices(ranks, octree.GetLeafMaxima(), vtkCommunicator::MAX_OP);
-    }
-    octree.ComputeUpperLevels();
+    return;
   }
+  AllReduceInSlices(ranks, octree.GetBlockMinima(), vtkCommunicator::MIN_OP);
+  AllReduceInSlices(ranks, octree.GetBlockMaxima(), vtkCommunicator::MAX_OP);
+  if (leavesFromBlocks)
+  {
+    octree.ComputeLeavesFromOccupancy(0, octree.GetLevel(0).Dims[2]);
+  }
+  else
+  {
+    AllReduceInSlices(ranks, octree.GetLeafMinima(), vtkCommunicator::MIN_OP);
+    AllReduceInSlices(ranks, octree.GetLeafMaxima(), vtkCommunicator::MAX_OP);
+  }
+  octree.ComputeUpperLevels();
+}
+} // namespace detail
+
+template <typename T>
+bool BuildSharedBuffer(SharedBuffer& in, MinMaxOctree& octree, vtkMPIController* ranks,
+  const T* voxels, const int piece[6], const int dims[3], int leafSize, int brickSize, int apron,
+  double cacheFraction, bool hostSharing, std::string& problem)
+{
+  std::vector<int> pieces;
+  if (!detail::PrepareStore<T>(
+        in, ranks, piece, dims, brickSize, apron, cacheFraction, hostSharing, pieces, problem))
+  {
+    return false;
+  }
+  std::vector<std::vector<char>> ownArrays;
+  std::vector<T*> own;
+  detail::BuildOwnBricks(in, ranks, voxels, piece, pieces, ownArrays, own);
+  const bool leavesFromBlocks = leafSize > 0 && leafSize % MinMaxOctree::BlockSize == 0;
+  std::vector<double> lo, hi;
+  detail::RangeOwnBricks(in, octree, ranks, dims, leafSize, leavesFromBlocks, ownArrays, own, lo, hi);
+  detail::CombineRanges(in, octree, ranks, leafSize, leavesFromBlocks, lo, hi);
   return true;
 }
 
