@@ -393,13 +393,13 @@ HWY_INLINE void ReadPair(DF df, DI di, const SampleRun& run, hn::Vec<DI> at, hn:
 }
 
 /**
- * Light the lanes' colours (orc::LightSampleColour across lanes, operation by operation): the
- * gradient from the voxels' central differences around each lane's cell, read as x pairs beside
- * the cell's corners (`corner`, [2 (y + 2 z) + x]); |n.l|; then (Ka + Kd |n.l|) C + Ks |n.l|^P.
+ * The lanes' gradients in index space (`g`, one vector an axis), as orc::LightSampleColour takes
+ * them: the voxels' central differences around each lane's cell, read as x pairs beside the cell's
+ * corners (`corner`, [2 (y + 2 z) + x]), blended trilinearly at the lane's place.
  */
 template <typename T, class DF, class DI>
-HWY_INLINE void LightLanes(DF df, DI di, const SampleRun& run, hn::Vec<DI> index, const hn::Vec<DI>* cell,
-  const hn::Vec<DF>* place, const hn::Vec<DF>* corner, hn::Vec<DF>* rgb)
+HWY_INLINE void GradientLanes(DF df, DI di, const SampleRun& run, hn::Vec<DI> index, const hn::Vec<DI>* cell,
+  const hn::Vec<DF>* place, const hn::Vec<DF>* corner, hn::Vec<DF> g[3])
 {
   const LightingTerms<float>& l = *run.Lighting;
   const std::int32_t stride[3] = { 1, static_cast<std::int32_t>(run.RowStride),
@@ -407,7 +407,6 @@ HWY_INLINE void LightLanes(DF df, DI di, const SampleRun& run, hn::Vec<DI> index
   const auto lerp = [](auto a, auto b, auto f) { return hn::Add(a, hn::Mul(f, hn::Sub(b, a))); };
   const auto half = hn::Set(df, 0.5f), one = hn::Set(df, 1.0f);
   const auto voxel = [&](int x, int y, int z) { return corner[2 * (y + 2 * z) + x]; };
-  hn::Vec<DF> g[3];
   for (int a = 0; a < 3; ++a)
   {
     const auto hasBefore = hn::Gt(cell[a], hn::Zero(di));
@@ -457,8 +456,14 @@ HWY_INLINE void LightLanes(DF df, DI di, const SampleRun& run, hn::Vec<DI> index
     const int b = (a + 1) % 3, c = (a + 2) % 3;
     g[a] = lerp(lerp(edge[0][0], edge[1][0], place[b]), lerp(edge[0][1], edge[1][1], place[b]), place[c]);
   }
+}
 
-  // |n.l|, as orc::Facing.
+/// |n.l| of each lane's gradient `g` (index space), as orc::Facing: 1 where the gradient is 0 or not
+/// finite.
+template <class DF>
+HWY_INLINE hn::Vec<DF> FacingLanes(DF df, const LightingTerms<float>& l, const hn::Vec<DF> g[3])
+{
+  const auto one = hn::Set(df, 1.0f);
   const float* m = l.GradientToWorld;
   hn::Vec<DF> w[3];
   for (int r = 0; r < 3; ++r)
@@ -473,9 +478,15 @@ HWY_INLINE void LightLanes(DF df, DI di, const SampleRun& run, hn::Vec<DI> index
   facing = hn::IfThenElse(hn::Lt(facing, one), facing, one);
   const auto valid =
     hn::And(hn::Gt(squared, hn::Zero(df)), hn::Lt(squared, hn::Set(df, std::numeric_limits<float>::infinity())));
-  facing = hn::IfThenElse(valid, facing, one);
+  return hn::IfThenElse(valid, facing, one);
+}
 
-  // (Ka + Kd |n.l|) C + Ks |n.l|^P, as orc::LightColour and orc::Highlight.
+/// The lanes' colours `rgb` lit by `facing` (|n.l|): (Ka + Kd |n.l|) C + Ks |n.l|^P, as
+/// orc::LightColour and orc::Highlight.
+template <class DF>
+HWY_INLINE void LitColourLanes(DF df, const LightingTerms<float>& l, hn::Vec<DF> facing, hn::Vec<DF>* rgb)
+{
+  const auto one = hn::Set(df, 1.0f);
   const auto lit = hn::Add(hn::Set(df, l.Ambient), hn::Mul(hn::Set(df, l.Diffuse), facing));
   auto highlight = hn::Zero(df);
   if (l.Specular > 0.0f)
@@ -507,6 +518,20 @@ HWY_INLINE void LightLanes(DF df, DI di, const SampleRun& run, hn::Vec<DI> index
   {
     rgb[c] = hn::Add(hn::Mul(lit, rgb[c]), highlight);
   }
+}
+
+/**
+ * Light the lanes' colours (orc::LightSampleColour across lanes, operation by operation): the
+ * gradient (GradientLanes), |n.l| (FacingLanes), then (Ka + Kd |n.l|) C + Ks |n.l|^P
+ * (LitColourLanes).
+ */
+template <typename T, class DF, class DI>
+HWY_INLINE void LightLanes(DF df, DI di, const SampleRun& run, hn::Vec<DI> index, const hn::Vec<DI>* cell,
+  const hn::Vec<DF>* place, const hn::Vec<DF>* corner, hn::Vec<DF>* rgb)
+{
+  hn::Vec<DF> g[3];
+  GradientLanes<T>(df, di, run, index, cell, place, corner, g);
+  LitColourLanes(df, *run.Lighting, FacingLanes(df, *run.Lighting, g), rgb);
 }
 
 /// Whether ReadCornersByLane reads the corners of vectors of DF for T voxels: 8- and 16-bit ones, on
