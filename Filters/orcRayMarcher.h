@@ -438,11 +438,14 @@ private:
       w.K = w.C.Count;
       return true;
     }
-    if (newRay && !this->ClipToVisibleBox(w.C, w.K, w.Last)) // a segment lies in visible leaves
+    // Segments lie in visible leaves. Where the pixel's entry bound lies on the chord, it starts
+    // the walk, and the box only ends it.
+    const bool bounded = seenFrom > w.C.Enter;
+    if (newRay && !this->ClipToVisibleBox(w.C, w.K, w.Last, !bounded))
     {
       return false;
     }
-    if (seenFrom > w.C.Enter)
+    if (bounded)
     {
       // LastSampleBefore errs by one sample at most: samples before the one before it lie a whole
       // step before the bound, outside every node that is not transparent, in transparent cells.
@@ -805,9 +808,11 @@ private:
    * around every leaf that is not transparent); false if none do. Exact, by the cells of the samples
    * just outside: if a sample's cell is outside the box on an axis along which the ray moves towards
    * the box (or not at all), so are the cells of all samples before it, as cell indices are
-   * monotone along the ray; and likewise after the ray leaves.
+   * monotone along the ray; and likewise after the ray leaves. `clipFront` false leaves `first` as
+   * it is: for a ray whose pixel has an entry bound (orc::PixelEntryBounds), which starts the walk
+   * no earlier than the box would, at the cost of two points found and checked here.
    */
-  bool ClipToVisibleBox(const Chord& c, std::int64_t& first, std::int64_t& last) const
+  bool ClipToVisibleBox(const Chord& c, std::int64_t& first, std::int64_t& last, bool clipFront) const
   {
     const NodeBox& box = this->VisibleBox;
     double tEnter = -std::numeric_limits<double>::infinity();
@@ -843,7 +848,7 @@ private:
       return false;
     };
     // The last sample before the box, and the first after it, each checked (or a step further).
-    std::int64_t before = tEnter > c.Enter ? LastSampleBefore(c, tEnter) : -1;
+    std::int64_t before = clipFront && tEnter > c.Enter ? LastSampleBefore(c, tEnter) : -1;
     for (int tries = 0; before >= first && tries < 3 && !outside(before, true); ++tries)
     {
       --before;
