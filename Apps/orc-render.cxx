@@ -677,7 +677,8 @@ bool ConfigureImage(const Options& options, vtkOctreeRayCaster* caster, int size
   return true;
 }
 
-/// How the march is cut up and run: the octree's leaf size, the threads and the task length.
+/// How the march is cut up and run: the octree's leaf size, the threads, the task length and the
+/// pixel order.
 bool ConfigureWork(const Options& options, vtkOctreeRayCaster* caster, std::string& error)
 {
   double value[3];

@@ -810,7 +810,7 @@ private:
    * the box (or not at all), so are the cells of all samples before it, as cell indices are
    * monotone along the ray; and likewise after the ray leaves. `clipFront` false leaves `first` as
    * it is: for a ray whose pixel has an entry bound (orc::PixelEntryBounds), which starts the walk
-   * no earlier than the box would, at the cost of two points found and checked here.
+   * no earlier than the box would, so that the two points the front's check finds are not found.
    */
   bool ClipToVisibleBox(const Chord& c, std::int64_t& first, std::int64_t& last, bool clipFront) const
   {
