@@ -133,6 +133,10 @@ bool RayCamera::Configure(const View& view, int width, int height, const double 
   {
     this->RowV[j] = (2.0 * (j + 0.5) / height - 1.0) * this->HalfHeight;
   }
+  // In perspective every ray starts at the eye: its index-space origin once, as PixelRay made it.
+  const double relative[3] = { this->Eye[0] - this->WorldOrigin[0], this->Eye[1] - this->WorldOrigin[1],
+    this->Eye[2] - this->WorldOrigin[2] };
+  Apply(this->WorldToIndex, relative, this->EyeIndex);
   return true;
 }
 
@@ -164,9 +168,16 @@ Ray RayCamera::PixelRay(int i, int j) const
     ray.End = this->Far / along;
   } // else from the eye (0), without end (HUGE_VAL): what 0 / along and HUGE_VAL / along are
 
-  double relative[3] = { start[0] - this->WorldOrigin[0], start[1] - this->WorldOrigin[1],
-    start[2] - this->WorldOrigin[2] };
-  Apply(this->WorldToIndex, relative, ray.Origin);
+  if (this->Parallel)
+  {
+    const double relative[3] = { start[0] - this->WorldOrigin[0], start[1] - this->WorldOrigin[1],
+      start[2] - this->WorldOrigin[2] };
+    Apply(this->WorldToIndex, relative, ray.Origin);
+  }
+  else
+  {
+    std::copy(this->EyeIndex, this->EyeIndex + 3, ray.Origin);
+  }
   Apply(this->WorldToIndex, direction, ray.Direction);
   std::copy(start, start + 3, ray.WorldOrigin);
   std::copy(direction, direction + 3, ray.WorldDirection);

@@ -110,6 +110,7 @@ private:
   int Width = 0, Height = 0;
   double WorldOrigin[3];
   double WorldToIndex[9], IndexToWorld[9];
+  double EyeIndex[3] = { 0, 0, 0 }; // the eye in index space (perspective rays' origin)
 };
 
 } // namespace orc
