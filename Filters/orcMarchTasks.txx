@@ -69,10 +69,9 @@ bool MarchTasksWith(
   if (aborted)
   {
     // The loops that ran marched every task up to `end`; the pixels of the others stay transparent.
-    const float empty[4] = { 0, 0, 0, 0 };
     for (std::size_t p = job.TaskBegin(end); p < job.Pixels; ++p)
     {
-      job.Write(p, empty);
+      job.WriteEmpty(p);
     }
   }
   return aborted;

@@ -1723,7 +1723,8 @@ struct PixelJob
   // Result indexed by the pixel's position in Order, not by the pixel: each task's results then lie
   // together (several ranks, which send the pixels of their tasks).
   bool ResultByPosition = false;
-  double Background[3] = { 0, 0, 0 };
+  double Background[3] = { 0, 0, 0 }; // set with SetBackground
+  unsigned char EmptyPixel[4] = { 0, 0, 0, 0 }; // what an empty ray's pixel is over it, to 8 bits
   const float* RayEnds = nullptr; // per pixel, where its ray stops (world distance); null: nowhere
   const SceneGeometry* Geometry = nullptr; // opaque surfaces behind which rays stop; null: none
   double TowardsLight[3] = { 0, 0, 1 };     // the headlight that lights them (world, unit)
@@ -1789,6 +1790,31 @@ struct PixelJob
     rgba[3] = 1.0f;
   }
 
+  /// The background behind the volume, and the bytes of a pixel that nothing covers (Write of a
+  /// transparent result, made once).
+  void SetBackground(const double background[3])
+  {
+    std::copy(background, background + 3, this->Background);
+    const float empty[4] = { 0.0f, 0.0f, 0.0f, 0.0f };
+    PixelOverBackground(empty, this->Background, this->EmptyPixel);
+  }
+
+  /// Write of a transparent result (0, 0, 0, 0) at `position`: a pixel whose ray meets nothing.
+  void WriteEmpty(std::size_t position) const
+  {
+    const std::int32_t pixel = this->Order[position];
+    const std::size_t at = 4 * static_cast<std::size_t>(pixel);
+    if (this->Result)
+    {
+      float* out = this->Result + (this->ResultByPosition ? 4 * position : at);
+      std::fill(out, out + 4, 0.0f);
+    }
+    if (this->Image)
+    {
+      std::copy(this->EmptyPixel, this->EmptyPixel + 4, this->Image + at);
+    }
+  }
+
   /// Put the premultiplied (r, g, b) and opacity of the pixel at `position` in Order wherever this
   /// job's results go.
   void Write(std::size_t position, const float rgba[4]) const
@@ -1837,7 +1863,6 @@ void MarchPixels(const Marcher& marcher, const PixelJob& job, std::size_t first,
   };
   // Put the next pixel's ray in slot s (finishing at once the rays that are done at their start, and
   // the pixels outside the volume's footprint without a ray: they are what a ray that misses gives).
-  const float empty[4] = { 0.0f, 0.0f, 0.0f, 0.0f };
   const auto start = [&](int s) {
     while (next < last)
     {
@@ -1847,13 +1872,13 @@ void MarchPixels(const Marcher& marcher, const PixelJob& job, std::size_t first,
       job.ColumnAndRow(pixels[s], perRow, column, row);
       if (!job.MaySeeVolume(column, row))
       {
-        job.Write(positions[s], empty);
+        job.WriteEmpty(positions[s]);
         continue;
       }
       const double seenFrom = job.EntryBounds ? job.EntryBounds->At(column, row) : -HUGE_VAL;
       if (seenFrom == HUGE_VAL)
       {
-        job.Write(positions[s], empty); // nothing but transparent cells lies on this ray
+        job.WriteEmpty(positions[s]); // nothing but transparent cells lies on this ray
         continue;
       }
       Ray ray = job.Camera->PixelRay(column, row);

@@ -869,7 +869,7 @@ void vtkOctreeRayCaster::SetUpJob(Frame& frame, const orc::SceneGeometry* geomet
   {
     job.RayEnds = this->RayEnds->GetPointer(0);
   }
-  std::copy(this->Background, this->Background + 3, job.Background);
+  job.SetBackground(this->Background);
   job.Geometry = geometry;
   frame.Rays.GetTowardsCamera(job.TowardsLight);
   const int* dims = frame.In.Dims;
