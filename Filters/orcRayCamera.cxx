@@ -176,7 +176,10 @@ Ray RayCamera::PixelRay(int i, int j) const
   }
   else
   {
-    std::copy(this->EyeIndex, this->EyeIndex + 3, ray.Origin);
+    for (int k = 0; k < 3; ++k) // a loop, not std::copy: GCC 12 calls memcpy for it
+    {
+      ray.Origin[k] = this->EyeIndex[k];
+    }
   }
   Apply(this->WorldToIndex, direction, ray.Direction);
   std::copy(start, start + 3, ray.WorldOrigin);

@@ -1804,14 +1804,21 @@ struct PixelJob
   {
     const std::int32_t pixel = this->Order[position];
     const std::size_t at = 4 * static_cast<std::size_t>(pixel);
+    // Element by element, not std::fill and std::copy: GCC 12 calls memmove for these.
     if (this->Result)
     {
       float* out = this->Result + (this->ResultByPosition ? 4 * position : at);
-      std::fill(out, out + 4, 0.0f);
+      for (int c = 0; c < 4; ++c)
+      {
+        out[c] = 0.0f;
+      }
     }
     if (this->Image)
     {
-      std::copy(this->EmptyPixel, this->EmptyPixel + 4, this->Image + at);
+      for (int c = 0; c < 4; ++c)
+      {
+        this->Image[at + c] = this->EmptyPixel[c];
+      }
     }
   }
 
