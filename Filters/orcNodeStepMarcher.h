@@ -113,6 +113,10 @@ public:
       {
         return true;
       }
+      if (LevelMarcher::Parked(w.Segment))
+      {
+        return false; // at an absent brick: the segment goes on when it is there
+      }
       w.Marching = false;
       if (w.Segment.Finished)
       {
@@ -136,6 +140,11 @@ public:
   {
     this->Marchers[0].Finish(w.Segment, rgba, counters);
   }
+
+  /// Whether the ray waits at a brick its rank does not hold (RayMarcher::Parked).
+  static bool Parked(const RayWalk& w) { return LevelMarcher::Parked(w.Segment); }
+  static int AwaitedBrick(const RayWalk& w) { return LevelMarcher::AwaitedBrick(w.Segment); }
+  static void Unpark(RayWalk& w) { LevelMarcher::Unpark(w.Segment); }
 
 private:
   /**

@@ -53,6 +53,12 @@
  * rays in flight and interleave their steps. MarchPixels starts each walk where the ray may first
  * see anything (orc::PixelEntryBounds), and casts no ray where it cannot.
  *
+ * Over bricks, a ray that reaches a brick its rank does not hold parks there (Parked(), with the
+ * brick it awaits): its walk is put back to where the step that met the brick began, with what it
+ * composited kept, and a later Step() (once the brick is there) takes that step again from the first
+ * sample not yet composited. The samples are fixed along the ray, so a parked ray's image is the one
+ * it would have had unparked, bit for bit, and so are its counts.
+ *
  * Samples are trilinear in the volume's index space (voxel i at coordinate i). A sample whose stencil
  * touches a NaN voxel is empty.
  *
@@ -78,6 +84,7 @@
 #include <cstring>
 #include <limits>
 #include <type_traits>
+#include <vector>
 
 namespace orc
 {
@@ -219,6 +226,18 @@ template <typename Source>
 struct IsBrickedSource<Source, std::void_t<decltype(Source::IsBricked)>>
   : std::integral_constant<bool, Source::IsBricked>
 {
+};
+
+/**
+ * What a bricked source gives for a brick (its ReadBrick): its voxels; nothing because every sample
+ * in it reads opacity 0 (a transparent brick, skipped unread); or nothing yet, because it is held on
+ * another rank and not here (the ray then parks there: RayMarcher::Parked).
+ */
+enum class BrickRead
+{
+  Voxels,
+  Empty,
+  Absent
 };
 
 /**
@@ -413,6 +432,7 @@ private:
     // No brick found yet: the first sample marched finds its brick (FindBrickSpan sets the rest).
     // Not a BrickSpan() copied in, whose reloads stalled store-to-load forwarding on every ray.
     w.Brick.Last = -1;
+    w.Brick.Absent = false;
   }
 
   bool BeginWalk(const Ray& ray, RayWalk& w, MarchCounters& counters, double seenFrom, bool newRay) const
@@ -466,6 +486,55 @@ public:
    * changes the work, never the image. Returns false once the ray is finished.
    */
   bool Step(RayWalk& w, MarchCounters& counters) const
+  {
+    if constexpr (IsBrickedSource<Source>::value)
+    {
+      // A step that meets an absent brick is taken again once it is there: from the same place of
+      // the walk and the same counts, with what it composited before the brick kept.
+      const WalkPlace before = PlaceOf(w, counters);
+      if (this->StepWalk(w, counters))
+      {
+        return true;
+      }
+      if (w.Brick.Absent)
+      {
+        ReturnTo(before, w, counters);
+      }
+      return false;
+    }
+    return this->StepWalk(w, counters);
+  }
+
+  /// Whether the ray waits at a brick its rank does not hold (over bricks only): AwaitedBrick().
+  static bool Parked(const RayWalk& w) { return w.Brick.Absent; }
+  static int AwaitedBrick(const RayWalk& w) { return w.Brick.Brick; }
+  /// The awaited brick is here (or on its way, for a parked ray's next Step to find out).
+  static void Unpark(RayWalk& w) { w.Brick.Absent = false; }
+
+private:
+  /// Where a walk is, and the counts of its steps: what a parked step returns to.
+  struct WalkPlace
+  {
+    std::int64_t K, RunStart, RunLength, Stretch, Segments, TransparentNodesSkipped;
+  };
+  static WalkPlace PlaceOf(const RayWalk& w, const MarchCounters& counters)
+  {
+    return WalkPlace{ w.K, w.RunStart, w.RunLength, w.Stretch, counters.Segments,
+      counters.TransparentNodesSkipped };
+  }
+  static void ReturnTo(const WalkPlace& place, RayWalk& w, MarchCounters& counters)
+  {
+    w.K = place.K;
+    w.RunStart = place.RunStart;
+    w.RunLength = place.RunLength;
+    w.Stretch = place.Stretch;
+    w.Finished = false;
+    counters.Segments = place.Segments;
+    counters.TransparentNodesSkipped = place.TransparentNodesSkipped;
+  }
+
+  /// Step() itself (a parked step is put back by Step).
+  bool StepWalk(RayWalk& w, MarchCounters& counters) const
   {
     // Runs grow from ShortestRun to 64 samples: most opaque rays end within the first, and the walk
     // need not run far ahead of a ray that is about to terminate.
@@ -522,6 +591,7 @@ public:
     return true;
   }
 
+public:
   /// The finished ray's premultiplied (r, g, b) and opacity.
   void Finish(const RayWalk& w, float rgba[4], MarchCounters& counters) const
   {
@@ -596,6 +666,7 @@ private:
     int Brick = -1;
     int Corner[3] = { 0, 0, 0 }; // the cell at the brick's corner voxel
     NodeBox Box;                 // the brick's cells
+    bool Absent = false;         // the ray is parked at Brick, which this rank does not hold yet
   };
 
 public:
@@ -926,6 +997,10 @@ private:
     Composite& composite = w.Comp;
     const std::int64_t lastOfRay = c.Count - 1;
     const std::int64_t full = last < lastOfRay ? last : lastOfRay - 1; // samples of a whole step
+    if constexpr (IsBrickedSource<Source>::value)
+    {
+      first = std::max(first, composite.Next); // a parked step taken again: on from where it parked
+    }
     // The state in locals: nothing the loop reads can alias it.
     Composite s = composite;
     std::int64_t k = first;
@@ -949,7 +1024,7 @@ private:
       {
         finished = this->MarchBrickedRun(c, k, full, s, w.Brick, expectedStop, counters);
       }
-      if (finished && k < c.Count)
+      if (finished && k < c.Count && !w.Brick.Absent)
       {
         w.StoppedAt = c.Enter + (static_cast<double>(k - 1) + c.Offset) * c.Step; // its last sample
       }
@@ -963,8 +1038,15 @@ private:
     }
     if (!finished && last == lastOfRay && k == lastOfRay)
     {
-      finished = this->Sample<true>(c, c.LastU, s);
-      ++k;
+      if (this->ParksAtBrickOf(c, c.LastU, w.Brick))
+      {
+        finished = true; // unwound as finished; Step() puts the walk back
+      }
+      else
+      {
+        finished = this->Sample<true>(c, c.LastU, s);
+        ++k;
+      }
     }
     counters.Samples += k - first;
     s.Next = k;
@@ -995,8 +1077,9 @@ private:
   /**
    * Samples k..last over bricks: split where the samples change brick (a sample's cell is monotone
    * in k, so the samples in one brick are consecutive), each piece classified in SIMD lanes straight
-   * from its brick, and the pieces in transparent (or absent) bricks skipped, as Sample() skips each
-   * of their samples. A piece goes to the classifier up to where the ray is expected to leave the
+   * from its brick, and the pieces in transparent bricks skipped, as Sample() skips each of their
+   * samples; at a brick the source does not hold (BrickRead::Absent) the ray parks, and true is
+   * returned with brick.Absent set (Step() puts the walk back). A piece goes to the classifier up to where the ray is expected to leave the
    * brick's box, and the classifier marks the samples whose cells lie outside it (SampleRun::
    * MarksOutside): the piece ends before the first of them, exactly where the brick's samples end,
    * with no point found twice. `brick` carries the ray's brick from one run to the next. k ends
@@ -1017,7 +1100,14 @@ private:
       }
       const T* voxels;
       std::ptrdiff_t count;
-      if (!this->Voxels.BrickArray(brick.Brick, voxels, run.RowStride, run.SliceStride, count))
+      const BrickRead read =
+        this->Voxels.ReadBrick(brick.Brick, voxels, run.RowStride, run.SliceStride, count);
+      if (read == BrickRead::Absent)
+      {
+        brick.Absent = true; // parked here: unwound as a finished run, and put back by Step()
+        return true;
+      }
+      if (read == BrickRead::Empty)
       {
         // Empty: every sample in the brick reads opacity 0. Skipped unclassified, so its end must
         // be exact.
@@ -1061,6 +1151,35 @@ private:
       {
         brick.Last = k - 1; // sample k is the first outside the brick
         brick.Exact = true;
+      }
+    }
+    return false;
+  }
+
+  /**
+   * Whether the ray parks at the point at u, because a source that parks rays does not hold its
+   * brick (BrickRead::Absent); then `brick` is that brick, to be found again after it (Last -1).
+   */
+  bool ParksAtBrickOf(const Chord& c, float u, BrickSpan& brick) const
+  {
+    if constexpr (IsBrickedSource<Source>::value)
+    {
+      if (!this->Voxels.ParksRays())
+      {
+        return false;
+      }
+      int cell[3];
+      double p[3];
+      this->Locate(c, u, cell, p);
+      const int id = this->Voxels.BrickOf(cell);
+      const T* voxels;
+      std::ptrdiff_t row, slice, count;
+      if (this->Voxels.ReadBrick(id, voxels, row, slice, count) == BrickRead::Absent)
+      {
+        brick.Brick = id;
+        brick.Last = -1;
+        brick.Absent = true;
+        return true;
       }
     }
     return false;
@@ -1839,16 +1958,42 @@ struct PixelJob
   }
 };
 
+/// A ray parked at a brick its rank does not hold (RayMarcher::Parked): its walk and its pixel.
+template <typename Walk>
+struct ParkedRay
+{
+  Walk W;
+  std::size_t Position = 0; // in the job's pixel order
+  bool OnSurface = false;   // over a surface (geometry) in front of the volume ...
+  SurfaceHit Surface;       // ... this one
+};
+
+/// A finished ray's pixel: its walk's result, over the surface it ends at, if any.
+template <typename Marcher>
+void WriteRay(const Marcher& marcher, const PixelJob& job, const typename Marcher::RayWalk& walk,
+  std::size_t position, bool onSurface, const SurfaceHit& surface, MarchCounters& counters)
+{
+  float rgba[4];
+  marcher.Finish(walk, rgba, counters);
+  if (onSurface)
+  {
+    PixelJob::OverSurface(surface, rgba);
+  }
+  job.Write(position, rgba);
+}
+
 /**
  * March the pixels at positions [first, last) of the job's pixel order, a few rays in flight at
  * once: each step of one ray's walk is a chain of dependent loads and arithmetic, and interleaving
  * the steps of independent rays lets the processor overlap them. Each ray is still computed whole,
  * in its own order, so the image is the same as one ray at a time. `marcher` is an orc::RayMarcher or
- * an orc::NodeStepMarcher (anything with their RayWalk, Begin, Step and Finish).
+ * an orc::NodeStepMarcher (anything with their RayWalk, Begin, Step, Finish and Parked). Over bricks
+ * that park rays, a ray that parks goes to `parked` (ResumeParkedRays goes on with it later) and
+ * its pixel is not written yet.
  */
 template <typename Marcher>
 void MarchPixels(const Marcher& marcher, const PixelJob& job, std::size_t first, std::size_t last,
-  MarchCounters& counters)
+  MarchCounters& counters, std::vector<ParkedRay<typename Marcher::RayWalk>>* parked = nullptr)
 {
   using Walk = typename Marcher::RayWalk;
   constexpr int InFlight = 2;
@@ -1860,13 +2005,12 @@ void MarchPixels(const Marcher& marcher, const PixelJob& job, std::size_t first,
   std::size_t next = first;
   const double perRow = 1.0 / job.Width;
   const auto write = [&](int s) {
-    float rgba[4];
-    marcher.Finish(walks[s], rgba, counters);
-    if (onSurface[s])
+    if (parked && Marcher::Parked(walks[s]))
     {
-      PixelJob::OverSurface(surfaces[s], rgba);
+      parked->push_back(ParkedRay<Walk>{ walks[s], positions[s], onSurface[s], surfaces[s] });
+      return;
     }
-    job.Write(positions[s], rgba);
+    WriteRay(marcher, job, walks[s], positions[s], onSurface[s], surfaces[s], counters);
   };
   // Put the next pixel's ray in slot s (finishing at once the rays that are done at their start, and
   // the pixels outside the volume's footprint without a ray: they are what a ray that misses gives).
@@ -1918,6 +2062,34 @@ void MarchPixels(const Marcher& marcher, const PixelJob& job, std::size_t first,
         start(s);
       }
       any = any || going[s];
+    }
+  }
+}
+
+/**
+ * Go on with parked rays [begin, end) of `rays`, whose awaited bricks the caller has fetched: each
+ * marches on until it finishes (its pixel written) or parks again, at a brick further on (then it
+ * is appended to `again`).
+ */
+template <typename Marcher>
+void ResumeParkedRays(const Marcher& marcher, const PixelJob& job,
+  std::vector<ParkedRay<typename Marcher::RayWalk>>& rays, std::size_t begin, std::size_t end,
+  MarchCounters& counters, std::vector<ParkedRay<typename Marcher::RayWalk>>& again)
+{
+  for (std::size_t r = begin; r < end; ++r)
+  {
+    ParkedRay<typename Marcher::RayWalk>& ray = rays[r];
+    Marcher::Unpark(ray.W);
+    while (marcher.Step(ray.W, counters))
+    {
+    }
+    if (Marcher::Parked(ray.W))
+    {
+      again.push_back(ray);
+    }
+    else
+    {
+      WriteRay(marcher, job, ray.W, ray.Position, ray.OnSurface, ray.Surface, counters);
     }
   }
 }

@@ -35,6 +35,7 @@
 #include "vtkSMPThreadLocal.h"
 
 #include <string>
+#include <vector>
 
 class vtkAlgorithm;
 class vtkMPIController;
@@ -51,6 +52,14 @@ namespace orc
  * Contiguous shares follow `expectedCosts` (TaskQueue::ContiguousShareBegin: one a task, the same on
  * every rank, or empty); `taskNanoseconds` gets the march time of each task this rank did (0 for the
  * others), which summed over the ranks are the next frame's expected costs.
+ *
+ * The composite march fetches its bricks on demand: a ray that reaches a brick this rank does not
+ * hold parks there, and once a task's pixels are marched, the bricks its parked rays await are
+ * fetched and the rays go on, round by round, until none is left (so only bricks that samples read
+ * move). `taskBricks` keeps, by task, the remote bricks this rank's rays read when it last marched
+ * the task: those are asked for first, and for the next task while this one is marched. The
+ * intensity projections and preintegration, which read single samples, instead fetch the bricks a
+ * task's footprint may reach (orc::BrickFootprints) before it is marched.
  */
 template <typename T>
 std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffer& in,
@@ -58,7 +67,8 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
   const MarchSettings& settings, const PixelJob& job,
   vtkSMPThreadLocal<MarchCounters>& counters, Schedule schedule, TaskDirection direction,
   const std::vector<std::int64_t>& expectedCosts, RankStatistics& statistics,
-  std::vector<std::int64_t>& marchedTasks, std::vector<std::int64_t>& taskNanoseconds);
+  std::vector<std::int64_t>& marchedTasks, std::vector<std::int64_t>& taskNanoseconds,
+  std::vector<std::vector<int>>& taskBricks);
 
 } // namespace orc
 

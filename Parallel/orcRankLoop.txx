@@ -110,17 +110,26 @@ private:
   int BricksX = 0, BricksXY = 0, Size = 0;
 };
 
-/// The voxels as bricks: a rank's own bricks and its cache. Used as a RayMarcher source.
+/**
+ * The voxels as bricks: a rank's own bricks and its cache. Used as a RayMarcher source. A brick that
+ * is not held is fetched by `fault` (null: none is, and the march is wrong: HadMissingBrick); where
+ * `parks`, a run of samples that reaches one parks its ray instead (RayMarcher::Parked), and only the
+ * single samples (Sample(): a ray's last, intensity projections, preintegration) fault. `reads`, if
+ * given, marks (by brick id) every brick a sample read.
+ */
 template <typename T>
 class BrickedVolume
 {
 public:
   BrickedVolume(const BrickLookup& lookup, const std::vector<const char*>& table,
-    const std::vector<NodeState>& brickStates, const std::function<const char*(int)>* fault)
+    const std::vector<NodeState>& brickStates, const std::function<const char*(int)>* fault,
+    bool parks = false, std::atomic<std::uint8_t>* reads = nullptr)
     : Lookup(lookup)
     , Table(table)
     , States(brickStates)
     , Fault(fault)
+    , Parks(parks)
+    , Reads(reads)
   {
   }
 
@@ -147,23 +156,30 @@ public:
   void BrickCorner(const int cell[3], int corner[3]) const { this->Lookup.Corner(cell, corner); }
 
   /**
-   * A brick as one flat array: its voxels, strides and voxel count. False if its samples are known
-   * empty (a transparent brick) or it is absent (then faulted in if this source fetches, else
-   * recorded as missing).
+   * A brick as one flat array: its voxels, strides and voxel count; or Empty if its samples are known
+   * empty (a transparent brick); or, if it is not held, Absent where this source parks rays, else
+   * Empty after a fault (faulted in if this source fetches, else recorded as missing).
    */
-  bool BrickArray(
+  BrickRead ReadBrick(
     int brick, const T*& voxels, std::ptrdiff_t& row, std::ptrdiff_t& slice, std::ptrdiff_t& count) const
   {
+    if (this->Parks && this->States[brick] != NodeState::Transparent && !this->Table[brick])
+    {
+      return BrickRead::Absent;
+    }
     const char* bytes = this->Resolve(brick);
     if (!bytes)
     {
-      return false;
+      return BrickRead::Empty;
     }
     voxels = reinterpret_cast<const T*>(bytes);
     this->Lookup.Strides(brick, row, slice);
     count = this->Lookup.NumberOfVoxels(brick);
-    return true;
+    return BrickRead::Voxels;
   }
+
+  /// Whether runs that reach a brick not held park their rays (ReadBrick gives Absent).
+  bool ParksRays() const { return this->Parks; }
 
   /// True if a sample found its brick absent (a bug in the prefetch; reported, never silent).
   bool HadMissingBrick() const { return this->Missing; }
@@ -186,6 +202,10 @@ private:
         this->Missing = true;
       }
     }
+    if (voxels && this->Reads)
+    {
+      this->Reads[brick].store(1, std::memory_order_relaxed);
+    }
     return voxels;
   }
 
@@ -193,6 +213,8 @@ private:
   const std::vector<const char*>& Table;
   const std::vector<NodeState>& States;
   const std::function<const char*(int)>* Fault;
+  const bool Parks;
+  std::atomic<std::uint8_t>* const Reads;
   mutable std::atomic<bool> Missing{ false };
 };
 
@@ -290,6 +312,16 @@ private:
   std::vector<Rectangle> Tasks;
 };
 
+/**
+ * Whether tasks fetch their bricks on demand (their rays parked at absent bricks, RayMarcher::Parked)
+ * rather than planned from the footprints before they are marched: the composite march, whose runs
+ * can park; the intensity projections and preintegration read single samples, which cannot.
+ */
+inline bool FetchesOnDemand(const MarchSettings& settings)
+{
+  return settings.Blend == BlendMode::Composite && !settings.Preintegrated;
+}
+
 /// What a task needs from the shared buffer, found from the bricks' footprints on the screen.
 struct TaskPlan
 {
@@ -305,7 +337,8 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
   const MarchSettings& settings, const PixelJob& job,
   vtkSMPThreadLocal<MarchCounters>& counters, Schedule schedule, TaskDirection direction,
   const std::vector<std::int64_t>& expectedCosts, RankStatistics& statistics,
-  std::vector<std::int64_t>& marchedTasks, std::vector<std::int64_t>& taskNanoseconds)
+  std::vector<std::int64_t>& marchedTasks, std::vector<std::int64_t>& taskNanoseconds,
+  std::vector<std::vector<int>>& taskBricks)
 {
   marchedTasks.clear();
   taskNanoseconds.assign(static_cast<std::size_t>(job.NumberOfTasks()), 0);
@@ -333,17 +366,47 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
     return timer->GetElapsedTime();
   };
 
-  // Which bricks will a task's rays read? Their footprints on the screen tell, once per frame.
+  // Rays fetch their bricks on demand, parking where one is absent (FetchesOnDemand); or the
+  // bricks a task's rays may read are found from their footprints on the screen, once per frame,
+  // and fetched before the task is marched.
+  const bool onDemand = FetchesOnDemand(settings);
   std::unique_ptr<BrickFootprints> footprints;
-  busy(RankStatistics::CpuPlanningSeconds,
-    [&] { footprints.reset(new BrickFootprints(in.Layout, in.BrickStates, job)); });
+  if (!onDemand)
+  {
+    busy(RankStatistics::CpuPlanningSeconds,
+      [&] { footprints.reset(new BrickFootprints(in.Layout, in.BrickStates, job)); });
+  }
+  if (taskBricks.size() != static_cast<std::size_t>(job.NumberOfTasks()))
+  {
+    taskBricks.assign(static_cast<std::size_t>(job.NumberOfTasks()), {}); // another image's tasks
+  }
   const auto plan = [&](std::int64_t task) {
     TaskPlan p;
     p.Task = task;
-    footprints->Needed(task, p.Needed);
+    if (footprints)
+    {
+      footprints->Needed(task, p.Needed);
+    }
+    else
+    {
+      // On demand, what the task's rays read when this rank last marched it is asked for first (a
+      // still or slowly turning camera reads the same again); the rest is fetched as rays park.
+      for (const int b : taskBricks[static_cast<std::size_t>(task)])
+      {
+        if (b < bricks && in.BrickStates[b] != NodeState::Transparent)
+        {
+          p.Needed.push_back(b);
+        }
+      }
+    }
     for (const int b : p.Needed)
     {
       p.RemoteBytes += in.Store.IsLocal(b) ? 0 : in.Store.BrickBytes(b);
+    }
+    if (!footprints && p.RemoteBytes > budget)
+    {
+      p = TaskPlan(); // more than the cache holds at once: all on demand
+      p.Task = task;
     }
     return p;
   };
@@ -356,7 +419,7 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
       {
         if (in.Store.Find(b))
         {
-          ++statistics[orc::RankStatistics::CacheHits];
+          statistics[orc::RankStatistics::CacheHits] += onDemand ? 0 : 1; // on demand: as read
         }
         else
         {
@@ -387,16 +450,20 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
     exchange.AwaitBricks();
     return in.Store.Find(brick);
   };
+  std::vector<std::atomic<std::uint8_t>> reads(onDemand ? bricks : 0); // by brick: read in this task
   const BrickedVolume<T> prefetched(lookup, in.Store.Table(), in.BrickStates, nullptr);
   const BrickedVolume<T> faulting(lookup, in.Store.Table(), in.BrickStates, &fault);
+  const BrickedVolume<T> parking(lookup, in.Store.Table(), in.BrickStates, nullptr, true, reads.data());
   const RayMarcher<T, BrickedVolume<T>> marcher(prefetched, dims, table, octree, settings);
   const RayMarcher<T, BrickedVolume<T>> faultMarcher(faulting, dims, table, octree, settings);
+  const RayMarcher<T, BrickedVolume<T>> parkingMarcher(parking, dims, table, octree, settings);
   // For a maximum error, each leaf at its own step (orc::NodeStepMarcher) instead.
-  std::unique_ptr<const NodeStepMarcher<T, BrickedVolume<T>>> stepped, steppedFaulting;
+  std::unique_ptr<const NodeStepMarcher<T, BrickedVolume<T>>> stepped, steppedFaulting, steppedParking;
   if (MarchesByNodeSteps(settings, octree))
   {
     stepped.reset(new NodeStepMarcher<T, BrickedVolume<T>>(prefetched, dims, octree, settings));
     steppedFaulting.reset(new NodeStepMarcher<T, BrickedVolume<T>>(faulting, dims, octree, settings));
+    steppedParking.reset(new NodeStepMarcher<T, BrickedVolume<T>>(parking, dims, octree, settings));
   }
   const auto march = [&](bool faults, std::size_t first, std::size_t last, MarchCounters& mine) {
     if (stepped)
@@ -428,6 +495,120 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
     }
     pinnedIds.clear();
   };
+  // Work over [0, n) on this rank's threads (here, with one: a parallel loop costs).
+  const auto inParallel = [&](std::size_t n, const std::function<void(std::size_t, std::size_t)>& work) {
+    if (threads <= 1)
+    {
+      work(0, n);
+      return;
+    }
+    vtkSMPTools::For(0, static_cast<vtkIdType>(n), 16,
+      [&](vtkIdType b, vtkIdType e) { work(static_cast<std::size_t>(b), static_cast<std::size_t>(e)); });
+  };
+  // A task's pixels chunk by chunk on this rank's threads (`pixels` marches [b, e) of the job's
+  // order), a poll between; the chunks and polls are timed as one (the clocks are system calls, too
+  // dear per chunk). Returns the time.
+  const auto marchChunks = [&](std::int64_t task,
+                             const std::function<void(std::size_t, std::size_t)>& pixels) {
+    const std::size_t begin = job.TaskBegin(task), end = job.TaskEnd(task);
+    return busy(RankStatistics::CpuMarchSeconds, [&] {
+      for (std::size_t first = begin; first < end && !exchange.Aborted(); first += chunk)
+      {
+        inParallel(std::min(end, first + chunk) - first,
+          [&](std::size_t b, std::size_t e) { pixels(first + b, first + e); });
+        exchange.Poll();
+      }
+    });
+  };
+  // A task's march with its bricks fetched on demand: its pixels chunk by chunk, a poll between;
+  // then, round by round, the bricks that the parked rays await (as many as the cache holds at once,
+  // pinned while they are read) and the rays that awaited them, until no ray is parked. Returns the
+  // march's time (the waits for bricks left out).
+  const auto marchOnDemand = [&](const auto& m, const TaskPlan& planned) {
+    const std::int64_t task = planned.Task;
+    using Marcher = std::decay_t<decltype(m)>;
+    using Rays = std::vector<ParkedRay<typename Marcher::RayWalk>>;
+    vtkSMPThreadLocal<Rays> parkedHere;
+    Rays waiting;
+    const auto collectParked = [&] {
+      for (Rays& rays : parkedHere)
+      {
+        waiting.insert(waiting.end(), rays.begin(), rays.end());
+        rays.clear();
+      }
+    };
+    double marched = marchChunks(task, [&](std::size_t b, std::size_t e) {
+      MarchPixels(m, job, b, e, counters.Local(), &parkedHere.Local());
+    });
+    collectParked();
+    std::vector<std::uint8_t> fetched(bricks);
+    for (const int b : planned.Fetch)
+    {
+      fetched[b] = 1;
+    }
+    while (!waiting.empty() && !exchange.Aborted())
+    {
+      std::sort(waiting.begin(), waiting.end(), [](const auto& a, const auto& b) {
+        return Marcher::AwaitedBrick(a.W) < Marcher::AwaitedBrick(b.W);
+      });
+      // This round's bricks: the first awaited ones that fit in the cache together (one at least).
+      std::vector<int> round;
+      std::size_t bytes = 0, resumed = 0;
+      for (; resumed < waiting.size(); ++resumed)
+      {
+        const int b = Marcher::AwaitedBrick(waiting[resumed].W);
+        if (round.empty() || round.back() != b)
+        {
+          if (!round.empty() && bytes + in.Store.BrickBytes(b) > budget)
+          {
+            break;
+          }
+          round.push_back(b);
+          bytes += in.Store.BrickBytes(b);
+        }
+      }
+      unpinAll();
+      pin(round);
+      exchange.SetPinned(&pinned);
+      std::vector<int> fetch;
+      for (const int b : round)
+      {
+        if (!in.Store.Find(b))
+        {
+          fetch.push_back(b);
+          fetched[b] = 1;
+        }
+      }
+      statistics[orc::RankStatistics::CacheMisses] += fetch.size();
+      exchange.RequestBricks(fetch);
+      exchange.AwaitBricks();
+      if (exchange.Aborted())
+      {
+        break;
+      }
+      marched += busy(RankStatistics::CpuMarchSeconds, [&] {
+        inParallel(resumed, [&](std::size_t b, std::size_t e) {
+          ResumeParkedRays(m, job, waiting, b, e, counters.Local(), parkedHere.Local());
+        });
+      });
+      waiting.erase(waiting.begin(), waiting.begin() + static_cast<std::ptrdiff_t>(resumed));
+      collectParked();
+    }
+    // Hits: the remote bricks the task read that it did not fetch. Each is marked used (LRU), and
+    // the next frame's march of this task asks for them first.
+    std::vector<int>& read = taskBricks[static_cast<std::size_t>(task)];
+    read.clear();
+    for (int b = 0; b < bricks; ++b)
+    {
+      if (reads[b].exchange(0, std::memory_order_relaxed) && !in.Store.IsLocal(b))
+      {
+        statistics[orc::RankStatistics::CacheHits] += fetched[b] ? 0 : 1;
+        in.Store.Find(b);
+        read.push_back(b);
+      }
+    }
+    return marched;
+  };
   const bool injectFault = TestSwitch("ORC_TEST_FAIL_RANK") == ranks->GetLocalProcessId();
   const int malformedMessage = ranks->GetLocalProcessId() == 0 ? TestSwitch("ORC_TEST_CORRUPT_MESSAGE") : -1;
   TaskPlan current = planNext();
@@ -436,7 +617,7 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
   {
     TaskPlan next;
     double marched = 0; // the task's march, in seconds: its cost for the next frame's shares
-    if (current.RemoteBytes <= budget)
+    if (onDemand || current.RemoteBytes <= budget)
     {
       unpinAll();
       pin(current.Needed);
@@ -458,25 +639,11 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
       // The task's chunks and the polls between them are timed as one (the clocks are system calls,
       // too dear per chunk); what the polls spent serving other ranks is taken out of the march.
       const double servingBefore = statistics[RankStatistics::CpuServingSeconds];
-      marched = busy(RankStatistics::CpuMarchSeconds, [&] {
-        for (std::size_t first = job.TaskBegin(current.Task); first < end && !exchange.Aborted();
-             first += chunk)
-        {
-          const std::size_t last = std::min(end, first + chunk);
-          if (threads <= 1)
-          {
-            march(false, first, last, counters.Local()); // here: a parallel loop per chunk costs
-          }
-          else
-          {
-            vtkSMPTools::For(static_cast<vtkIdType>(first), static_cast<vtkIdType>(last), 16,
-              [&](vtkIdType b, vtkIdType e) {
-                march(false, static_cast<std::size_t>(b), static_cast<std::size_t>(e), counters.Local());
-              });
-          }
-          exchange.Poll();
-        }
-      });
+      marched = !onDemand ? marchChunks(current.Task, [&](std::size_t b, std::size_t e) {
+        march(false, b, e, counters.Local());
+      })
+        : steppedParking ? marchOnDemand(*steppedParking, current)
+                         : marchOnDemand(parkingMarcher, current);
       statistics[RankStatistics::CpuMarchSeconds] -=
         statistics[RankStatistics::CpuServingSeconds] - servingBefore;
     }
@@ -518,7 +685,7 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
   {
     return "The render was aborted: " + exchange.GetProblem();
   }
-  if (prefetched.HadMissingBrick())
+  if (prefetched.HadMissingBrick() || parking.HadMissingBrick())
   {
     return "Internal error: a brick was missing during a prefetched march.";
   }
@@ -546,6 +713,6 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
     const orc::TransferFunctionTable&, const orc::MinMaxOctree*, const int[3],                      \
     const orc::MarchSettings&, const orc::PixelJob&, vtkSMPThreadLocal<orc::MarchCounters>&,        \
     orc::Schedule, orc::TaskDirection, const std::vector<std::int64_t>&, orc::RankStatistics&,     \
-    std::vector<std::int64_t>&, std::vector<std::int64_t>&)
+    std::vector<std::int64_t>&, std::vector<std::int64_t>&, std::vector<std::vector<int>>&)
 
 #endif

@@ -14,9 +14,11 @@
  *     per rank, then stolen by idle ranks; the paper's round-robin, then stolen, with
  *     INTERLEAVED_STEALING), taken backwards every other frame; after a first frame the runs are cut
  *     where they hold equal parts of the tasks' march times in the frame before, not equal counts;
- *     a rank fetches the remote bricks a
- *     task needs by message into an LRU cache of CacheFraction of the volume, and answers the
- *     others' requests while it works;
+ *     a rank fetches the remote bricks its rays reach by message into an LRU cache of
+ *     CacheFraction of the volume (a ray that reaches a brick not held parks there and goes on,
+ *     exactly, once it has come: so bricks behind what stops the rays never move; what a task's rays
+ *     read in the frame before is asked for first, and for the next task while one is marched), and
+ *     answers the others' requests while it works;
  *  4. every pixel is computed by one rank, and the lit pixels are gathered to rank 0 (or to all).
  * With HostSharing, the ranks of one host keep their bricks in one MPI shared-memory window and fetch
  * only bricks owned on other hosts.

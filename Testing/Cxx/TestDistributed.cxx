@@ -885,6 +885,43 @@ TEST(Distributed, TransparentBricksAreNeverFetched)
   }
 }
 
+TEST(Distributed, BricksBehindWhatStopsEveryRayAreNeverFetched)
+{
+  // An opaque slab (z >= 24) over translucent data, seen from above along -z in parallel projection:
+  // every ray stops at its first sample, in the top layer of bricks. Rays fetch bricks as they reach
+  // them, so the three layers below, whose footprints cover every task, never move.
+  const int dims[3] = { 33, 33, 33 };
+  vtkSmartPointer<vtkImageData> volume =
+    orctest::MakeVolume(dims, [](int, int, int k) { return k >= 24 ? 200.0 : 100.0; });
+  vtkSmartPointer<vtkVolumeProperty> property = BlobProperty();
+  property->GetScalarOpacity()->AddPoint(200, 1.0);
+  vtkNew<vtkCamera> above;
+  above->SetPosition(16, 16, 200);
+  above->SetFocalPoint(16, 16, 16);
+  above->SetViewUp(0, 1, 0);
+  above->ParallelProjectionOn();
+  above->SetParallelScale(20);
+  const auto configure = [&](vtkPOctreeRayCaster* c) {
+    c->SetCamera(above);
+    c->SetBrickSize(8); // 4 x 4 x 4 bricks, the top layer (cells z 24-31) ids 48-63
+    c->SetCacheFraction(1.0);
+    c->HostSharingOff();
+  };
+  const Render serial = ExpectDistributedIsSerial(volume, property, configure);
+  EXPECT_EQ(orctest::Statistic(serial.Caster, "EarlyTerminations"), orctest::Statistic(serial.Caster, "Rays"));
+  const Render distributed = RenderWith(volume, property, false, configure);
+  if (NumberOfRanks() > 1)
+  {
+    int topRemote = 0;
+    for (int b = 48; b < 64; ++b)
+    {
+      topRemote += b % NumberOfRanks() != Rank() ? 1 : 0;
+    }
+    EXPECT_LE(Mine(distributed.Caster, "PerRank_bricks_fetched"), topRemote);
+    EXPECT_GT(Total(distributed.Caster, "PerRank_bricks_fetched"), 0);
+  }
+}
+
 /// A set-up that shows the head small in the bottom-left corner of the 72 x 64 image, where the
 /// Hilbert curve starts (with contiguous tasks of equal counts, rank 0 gets all the work), in tasks of
 /// 16 pixels under `schedule`.

@@ -62,7 +62,8 @@ class MPIPrograms(unittest.TestCase):
                     self.assertIn(key, report["per_rank"][0])
                 for row in report["per_rank"]:  # CPU time, split into its parts
                     self.assertGreater(row["cpu_march_seconds"], 0)
-                    self.assertGreater(row["cpu_planning_seconds"], 0)
+                    # Composite renders fetch bricks as rays reach them: nothing is planned.
+                    self.assertEqual(row["cpu_planning_seconds"], 0)
                     self.assertGreaterEqual(row["cpu_serving_seconds"], 0)
                     self.assertAlmostEqual(row["cpu_seconds"], row["cpu_planning_seconds"] +
                                            row["cpu_march_seconds"] + row["cpu_serving_seconds"] +
