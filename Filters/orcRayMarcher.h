@@ -803,7 +803,7 @@ private:
   }
 
   /// Where the ray leaves a box of cells.
-  static double ExitT(const Chord& c, const NodeBox& box)
+  ORC_ALWAYS_INLINE static double ExitT(const Chord& c, const NodeBox& box)
   {
     double t = std::numeric_limits<double>::infinity();
     for (int a = 0; a < 3; ++a)

@@ -26,7 +26,7 @@ const char* const* RankStatistics::Names()
     "bytes_sent", "cache_hits", "cache_misses", "evictions", "peak_brick_bytes", "own_brick_bytes",
     "peak_cache_bytes", "busy_seconds", "idle_seconds", "faulted_tasks", "cpu_seconds",
     "cpu_planning_seconds", "cpu_march_seconds", "cpu_serving_seconds", "cpu_waiting_seconds",
-    "image_bytes_sent", "host_shared_bytes", "peak_resident_bytes" };
+    "image_bytes_sent", "host_shared_bytes", "peak_resident_bytes", "parked_rays", "fetch_rounds" };
   return names;
 }
 

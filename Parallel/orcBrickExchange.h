@@ -82,6 +82,8 @@ struct OCTREERAYCASTPARALLEL_EXPORT RankStatistics
     ImageBytesSent,     // the rank's lit pixels sent to the image's gatherer (index, RGBA bytes or floats)
     HostSharedBytes,    // other ranks' bricks read from this host's shared window (HostSharing)
     PeakResidentBytes,  // the process's peak resident memory so far (the window's pages count in each)
+    ParkedRays,         // rays parked at a brick not held (each time one parks), fetching on demand
+    FetchRounds,        // rounds of fetches for parked rays (each a wait for their bricks)
     Count
   };
   double Values[Count] = {};

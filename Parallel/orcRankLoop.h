@@ -43,6 +43,13 @@ class vtkMPIController;
 namespace orc
 {
 
+/// What a task's rays read (the remote bricks) when this rank last marched it, if it did.
+struct TaskReads
+{
+  bool Known = false;
+  std::vector<int> Bricks;
+};
+
 /**
  * The loop above, for one rank: collective over `ranks`. Writes the pixels of the tasks this rank
  * did into job.Result (the others stay as they were); returns a problem, or an empty string.
@@ -56,8 +63,10 @@ namespace orc
  * The composite march fetches its bricks on demand: a ray that reaches a brick this rank does not
  * hold parks there, and once a task's pixels are marched, the bricks its parked rays await are
  * fetched and the rays go on, round by round, until none is left (so only bricks that samples read
- * move). `taskBricks` keeps, by task, the remote bricks this rank's rays read when it last marched
- * the task: those are asked for first, and for the next task while this one is marched. The
+ * move). `taskReads` keeps, by task, the remote bricks this rank's rays read when it last marched
+ * the task: those are asked for first, and for the next task while this one is marched. A task this
+ * rank has not marched before (stolen) asks for the bricks its footprint may reach
+ * (orc::BrickFootprints), as the rest of the frame is known; in a first frame, nothing. The
  * intensity projections and preintegration, which read single samples, instead fetch the bricks a
  * task's footprint may reach (orc::BrickFootprints) before it is marched.
  */
@@ -68,7 +77,7 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
   vtkSMPThreadLocal<MarchCounters>& counters, Schedule schedule, TaskDirection direction,
   const std::vector<std::int64_t>& expectedCosts, RankStatistics& statistics,
   std::vector<std::int64_t>& marchedTasks, std::vector<std::int64_t>& taskNanoseconds,
-  std::vector<std::vector<int>>& taskBricks);
+  std::vector<TaskReads>& taskReads);
 
 } // namespace orc
 

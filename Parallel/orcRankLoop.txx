@@ -338,7 +338,7 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
   vtkSMPThreadLocal<MarchCounters>& counters, Schedule schedule, TaskDirection direction,
   const std::vector<std::int64_t>& expectedCosts, RankStatistics& statistics,
   std::vector<std::int64_t>& marchedTasks, std::vector<std::int64_t>& taskNanoseconds,
-  std::vector<std::vector<int>>& taskBricks)
+  std::vector<TaskReads>& taskReads)
 {
   marchedTasks.clear();
   taskNanoseconds.assign(static_cast<std::size_t>(job.NumberOfTasks()), 0);
@@ -370,28 +370,34 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
   // bricks a task's rays may read are found from their footprints on the screen, once per frame,
   // and fetched before the task is marched.
   const bool onDemand = FetchesOnDemand(settings);
-  std::unique_ptr<BrickFootprints> footprints;
-  if (!onDemand)
+  if (taskReads.size() != static_cast<std::size_t>(job.NumberOfTasks()))
   {
-    busy(RankStatistics::CpuPlanningSeconds,
-      [&] { footprints.reset(new BrickFootprints(in.Layout, in.BrickStates, job)); });
+    taskReads.assign(static_cast<std::size_t>(job.NumberOfTasks()), {}); // another image's tasks
   }
-  if (taskBricks.size() != static_cast<std::size_t>(job.NumberOfTasks()))
-  {
-    taskBricks.assign(static_cast<std::size_t>(job.NumberOfTasks()), {}); // another image's tasks
-  }
+  const bool firstFrame =
+    std::none_of(taskReads.begin(), taskReads.end(), [](const TaskReads& r) { return r.Known; });
+  std::unique_ptr<BrickFootprints> footprints; // made when first needed
+  const auto footprintOf = [&](std::int64_t task, std::vector<int>& needed) {
+    if (!footprints)
+    {
+      busy(RankStatistics::CpuPlanningSeconds,
+        [&] { footprints.reset(new BrickFootprints(in.Layout, in.BrickStates, job)); });
+    }
+    footprints->Needed(task, needed);
+  };
   const auto plan = [&](std::int64_t task) {
     TaskPlan p;
     p.Task = task;
-    if (footprints)
+    const TaskReads& read = taskReads[static_cast<std::size_t>(task)];
+    if (!onDemand || (!read.Known && !firstFrame))
     {
-      footprints->Needed(task, p.Needed);
+      footprintOf(task, p.Needed); // planned; or on demand, a task this rank did not march before
     }
     else
     {
       // On demand, what the task's rays read when this rank last marched it is asked for first (a
       // still or slowly turning camera reads the same again); the rest is fetched as rays park.
-      for (const int b : taskBricks[static_cast<std::size_t>(task)])
+      for (const int b : read.Bricks)
       {
         if (b < bricks && in.BrickStates[b] != NodeState::Transparent)
         {
@@ -403,7 +409,7 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
     {
       p.RemoteBytes += in.Store.IsLocal(b) ? 0 : in.Store.BrickBytes(b);
     }
-    if (!footprints && p.RemoteBytes > budget)
+    if (onDemand && p.RemoteBytes > budget)
     {
       p = TaskPlan(); // more than the cache holds at once: all on demand
       p.Task = task;
@@ -541,6 +547,7 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
       MarchPixels(m, job, b, e, counters.Local(), &parkedHere.Local());
     });
     collectParked();
+    statistics[orc::RankStatistics::ParkedRays] += waiting.size();
     std::vector<std::uint8_t> fetched(bricks);
     for (const int b : planned.Fetch)
     {
@@ -580,6 +587,7 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
         }
       }
       statistics[orc::RankStatistics::CacheMisses] += fetch.size();
+      ++statistics[orc::RankStatistics::FetchRounds];
       exchange.RequestBricks(fetch);
       exchange.AwaitBricks();
       if (exchange.Aborted())
@@ -592,15 +600,24 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
         });
       });
       waiting.erase(waiting.begin(), waiting.begin() + static_cast<std::ptrdiff_t>(resumed));
+      const std::size_t before = waiting.size();
       collectParked();
+      statistics[orc::RankStatistics::ParkedRays] += waiting.size() - before;
     }
     // Hits: the remote bricks the task read that it did not fetch. Each is marked used (LRU), and
     // the next frame's march of this task asks for them first.
-    std::vector<int>& read = taskBricks[static_cast<std::size_t>(task)];
+    TaskReads& known = taskReads[static_cast<std::size_t>(task)];
+    known.Known = true;
+    std::vector<int>& read = known.Bricks;
     read.clear();
     for (int b = 0; b < bricks; ++b)
     {
-      if (reads[b].exchange(0, std::memory_order_relaxed) && !in.Store.IsLocal(b))
+      if (!reads[b].load(std::memory_order_relaxed))
+      {
+        continue; // (a load, not an exchange: a locked exchange a brick a task costs)
+      }
+      reads[b].store(0, std::memory_order_relaxed);
+      if (!in.Store.IsLocal(b))
       {
         statistics[orc::RankStatistics::CacheHits] += fetched[b] ? 0 : 1;
         in.Store.Find(b);
@@ -713,6 +730,6 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
     const orc::TransferFunctionTable&, const orc::MinMaxOctree*, const int[3],                      \
     const orc::MarchSettings&, const orc::PixelJob&, vtkSMPThreadLocal<orc::MarchCounters>&,        \
     orc::Schedule, orc::TaskDirection, const std::vector<std::int64_t>&, orc::RankStatistics&,     \
-    std::vector<std::int64_t>&, std::vector<std::int64_t>&, std::vector<std::vector<int>>&)
+    std::vector<std::int64_t>&, std::vector<std::int64_t>&, std::vector<orc::TaskReads>&)
 
 #endif

@@ -214,7 +214,7 @@ struct vtkPOctreeRayCaster::RankInternals
   std::vector<std::int64_t> TaskNanoseconds; // this render's, for this rank's tasks
   // By task, the remote bricks this rank's rays read when it last marched it (orc::RunRankLoop asks
   // for them first); kept for one image size, pixel order and task length, and one set of bricks.
-  std::vector<std::vector<int>> TaskBricks;
+  std::vector<orc::TaskReads> TaskReads;
 };
 
 //------------------------------------------------------------------------------
@@ -451,7 +451,7 @@ bool vtkPOctreeRayCaster::BuildVolume(Frame& frame, std::string& problem)
   }
   const Setup& setup = frame.In;
   const int apron = this->BrickApron();
-  this->Ranks->TaskBricks.clear(); // new bricks: what the tasks read of the old ones says nothing
+  this->Ranks->TaskReads.clear(); // new bricks: what the tasks read of the old ones says nothing
   bool built = false;
   switch (setup.DataType)
   {
@@ -518,7 +518,7 @@ std::string vtkPOctreeRayCaster::MarchTasks(Frame& frame, bool& aborted)
   if (!std::equal(costsOf, costsOf + 4, r.TaskCostsOf))
   {
     r.TaskCosts.clear(); // another image's tasks: no costs to follow, no bricks they read
-    r.TaskBricks.clear();
+    r.TaskReads.clear();
     std::copy(costsOf, costsOf + 4, r.TaskCostsOf);
   }
   std::string problem;
@@ -527,7 +527,7 @@ std::string vtkPOctreeRayCaster::MarchTasks(Frame& frame, bool& aborted)
     vtkTemplateMacro(problem = orc::RunRankLoop<VTK_TT>(this, r.Current, r.Buffer, in.Table, octree,
       frame.In.Dims, frame.Settings, frame.Job, frame.Counters,
       static_cast<orc::Schedule>(this->Schedule), direction, r.TaskCosts, r.Mine, r.MarchedTasks,
-      r.TaskNanoseconds, r.TaskBricks));
+      r.TaskNanoseconds, r.TaskReads));
   }
   // Every rank comes back from the loop (it ends the same way on all), so all take part here. Each
   // task was marched by one rank: the sum is its time, exactly, on every rank.

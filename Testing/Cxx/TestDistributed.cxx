@@ -922,6 +922,39 @@ TEST(Distributed, BricksBehindWhatStopsEveryRayAreNeverFetched)
   }
 }
 
+TEST(Distributed, AWarmFrameFetchesBeforeItMarchesAndParksNoRay)
+{
+  // A first frame fetches what its rays reach as they park there. The frame after asks first, for
+  // each task, for what its rays read the frame before, before the task is marched: no ray parks,
+  // although the cache is too small for the volume (without this, 211 of 838 rays parked at 2 ranks),
+  // and the image is the same. Round-robin tasks: each rank marches the same tasks in both frames.
+  vtkSmartPointer<vtkImageData> head = orctest::ReadDataset("cthead");
+  ASSERT_TRUE(head);
+  vtkSmartPointer<vtkVolumeProperty> property = orctest::CTBoneProperty();
+  const auto configure = [](vtkPOctreeRayCaster* c) {
+    c->HostSharingOff();
+    c->SetBrickSize(16);
+    c->SetCacheFraction(0.05);
+    c->SetSchedule(vtkPOctreeRayCaster::INTERLEAVED); // the same tasks every frame
+  };
+  const Render serial = RenderWith(head, property, true, configure);
+  const Render distributed = RenderWith(head, property, false, configure);
+  orctest::ExpectBitIdentical(serial.RGBA, distributed.RGBA, "first frame");
+  if (NumberOfRanks() > 1)
+  {
+    EXPECT_GT(Total(distributed.Caster, "PerRank_parked_rays"), 0);
+    EXPECT_GT(Total(distributed.Caster, "PerRank_fetch_rounds"), 0);
+  }
+  distributed.Caster->Modified(); // the same frame again: the bricks stay, the caches too
+  orctest::ExpectBitIdentical(serial.RGBA, orctest::RenderRGBA(distributed.Caster), "second frame");
+  if (NumberOfRanks() > 1)
+  {
+    EXPECT_EQ(Mine(distributed.Caster, "PerRank_parked_rays"), 0);
+    EXPECT_EQ(Mine(distributed.Caster, "PerRank_fetch_rounds"), 0);
+    EXPECT_GT(Total(distributed.Caster, "PerRank_evictions"), 0); // the cache does not hold it all
+  }
+}
+
 /// A set-up that shows the head small in the bottom-left corner of the 72 x 64 image, where the
 /// Hilbert curve starts (with contiguous tasks of equal counts, rank 0 gets all the work), in tasks of
 /// 16 pixels under `schedule`.
