@@ -331,6 +331,609 @@ struct TaskPlan
   std::size_t RemoteBytes = 0;      // bytes of all needed remote bricks
 };
 
+/**
+ * One rank's loop over the shared buffer for one frame (RunRankLoop): the tasks it takes or steals;
+ * for each, how its bricks are found (its rays' reads of the frame before, its footprint, or on demand
+ * as its rays park) and fetched; its march on the rank's threads; and the end that every rank shares.
+ */
+template <typename T>
+class RankLoop
+{
+public:
+  RankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffer& in,
+    const TransferFunctionTable& table, const MinMaxOctree* octree, const int dims[3],
+    const MarchSettings& settings, const PixelJob& job, vtkSMPThreadLocal<MarchCounters>& counters,
+    Schedule schedule, TaskDirection direction, const std::vector<std::int64_t>& expectedCosts,
+    RankStatistics& statistics, std::vector<std::int64_t>& marchedTasks,
+    std::vector<std::int64_t>& taskNanoseconds, std::vector<TaskReads>& taskReads);
+
+  /// Every task, then the end (collective); a problem, or an empty string.
+  std::string Run();
+
+private:
+  using Bricked = BrickedVolume<T>;
+  using Marcher = RayMarcher<T, Bricked>;
+  using StepMarcher = NodeStepMarcher<T, Bricked>;
+
+  /// Work on this rank's threads: its wall time is busy time (and returned), its CPU time `cpu`'s.
+  double Busy(RankStatistics::Statistic cpu, const std::function<void()>& work);
+
+  // -- Which bricks a task needs, and asking for them ----------------------------------------------
+  TaskPlan Plan(std::int64_t task);
+  /// The next task: this rank's own, or stolen; its plan (Task -1: no work left anywhere).
+  TaskPlan PlanNext();
+  /// Ask for the plan's remote bricks that are not held now.
+  void Request(TaskPlan& p);
+  /// A brick fetched at its first miss, waiting for it (the faulting march's source).
+  const char* Fault(int brick);
+  void Pin(const std::vector<int>& ids);
+  void UnpinAll();
+
+  // -- Marching --------------------------------------------------------------------------------------
+  /// A task whose bricks are asked for before it is marched; `next` is planned (and asked for, if
+  /// both fit in the cache: then `requested`) meanwhile. Returns the march's time.
+  double MarchFetched(TaskPlan& current, TaskPlan& next, bool& requested);
+  /// A task with more bricks than the cache holds, fetched as the march misses them.
+  double MarchFaulting(const TaskPlan& current, TaskPlan& next, bool& requested);
+  /// Work over [0, n) on this rank's threads (here, with one: a parallel loop costs).
+  void InParallel(std::size_t n, const std::function<void(std::size_t, std::size_t)>& work);
+  /// A task's pixels chunk by chunk (`pixels` marches [b, e) of the job's order), a poll between,
+  /// timed as one (the clocks are system calls, too dear per chunk). Returns the time.
+  double MarchChunks(std::int64_t task, const std::function<void(std::size_t, std::size_t)>& pixels);
+  /// Pixels [first, last) with the prefetched (or faulting) source.
+  void MarchPrefetched(bool faults, std::size_t first, std::size_t last, MarchCounters& mine);
+  template <typename M>
+  double MarchOnDemand(const M& m, const TaskPlan& planned);
+  template <typename M, typename Rays>
+  std::size_t NextFetchRound(const M& m, Rays& waiting, std::vector<int>& round) const;
+  void FetchRound(const std::vector<int>& round, std::vector<std::uint8_t>& fetched);
+  template <typename Rays>
+  void CollectParked(vtkSMPThreadLocal<Rays>& parked, Rays& waiting);
+  void KeepReads(std::int64_t task, const std::vector<std::uint8_t>& fetched);
+  /// A task done: its pixels this rank's, its time the next frame's cost, the progress.
+  void FinishTask(std::int64_t task, double marched);
+  /// The end every rank shares, whatever went wrong on it; the problem, and the statistics.
+  std::string End();
+
+  /// Assign the queue and reset the cache's peak, before the exchange (which reads the queue).
+  static bool Prepare(TaskQueue& queue, SharedBuffer& in, Schedule schedule, TaskDirection direction,
+    const std::vector<std::int64_t>& expectedCosts, vtkMPIController* ranks, const PixelJob& job);
+  /// `reads` laid out for the job's tasks; true if none is known (a first frame).
+  static bool LayOutReads(std::vector<TaskReads>& reads, const PixelJob& job);
+
+  vtkAlgorithm* Self;
+  vtkMPIController* Ranks;
+  SharedBuffer& In;
+  const PixelJob& Job;
+  vtkSMPThreadLocal<MarchCounters>& Counters;
+  const Schedule TaskSchedule;
+  RankStatistics& Statistics;
+  std::vector<std::int64_t>& MarchedTasks;
+  std::vector<std::int64_t>& TaskNanoseconds;
+  std::vector<TaskReads>& KnownReads;
+
+  // Progress: this rank's share of the tasks (an abort cannot be honoured alone: ranks depend on
+  // each other's bricks until all are done).
+  const double Share;
+  TaskQueue Queue;
+  const bool Prepared;
+  BrickExchange Exchange;
+  const int Bricks;
+  const std::size_t Budget;
+  const BrickLookup Lookup;
+  vtkNew<vtkTimerLog> Timer;
+  const double CpuStart;
+
+  // Rays fetch their bricks on demand, parking where one is absent (FetchesOnDemand); or the
+  // bricks a task's rays may read are found from their footprints on the screen (made when first
+  // needed, once a frame) and fetched before the task is marched.
+  const bool OnDemand;
+  const bool FirstFrame;
+  std::unique_ptr<BrickFootprints> Footprints;
+
+  const std::function<const char*(int)> FaultIn;
+  std::vector<std::atomic<std::uint8_t>> ReadNow; // by brick: read in the task being marched
+  const Bricked Prefetched, Faulting, Parking;
+  const Marcher PrefetchedMarcher, FaultingMarcher, ParkingMarcher;
+  // For a maximum error, each leaf at its own step (orc::NodeStepMarcher) instead.
+  std::unique_ptr<const StepMarcher> SteppedPrefetched, SteppedFaulting, SteppedParking;
+  static constexpr std::size_t Chunk = 64; // pixels marched between two polls
+  const int Threads;
+
+  // The bricks that must stay in the cache (by brick id), and which are set.
+  std::vector<std::uint8_t> Pinned;
+  std::vector<int> PinnedIds;
+};
+
+template <typename T>
+RankLoop<T>::RankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffer& in,
+  const TransferFunctionTable& table, const MinMaxOctree* octree, const int dims[3],
+  const MarchSettings& settings, const PixelJob& job, vtkSMPThreadLocal<MarchCounters>& counters,
+  Schedule schedule, TaskDirection direction, const std::vector<std::int64_t>& expectedCosts,
+  RankStatistics& statistics, std::vector<std::int64_t>& marchedTasks,
+  std::vector<std::int64_t>& taskNanoseconds, std::vector<TaskReads>& taskReads)
+  : Self(self)
+  , Ranks(ranks)
+  , In(in)
+  , Job(job)
+  , Counters(counters)
+  , TaskSchedule(schedule)
+  , Statistics(statistics)
+  , MarchedTasks(marchedTasks)
+  , TaskNanoseconds(taskNanoseconds)
+  , KnownReads(taskReads)
+  , Share(std::max(1.0, double(job.NumberOfTasks()) / ranks->GetNumberOfProcesses()))
+  , Prepared(Prepare(this->Queue, in, schedule, direction, expectedCosts, ranks, job))
+  , Exchange(ranks, in.Store, this->Queue, statistics)
+  , Bricks(in.Layout.GetNumberOfBricks())
+  , Budget(in.Store.GetCacheBudget())
+  , Lookup(in.Layout)
+  , CpuStart(ProcessCpuSeconds())
+  , OnDemand(FetchesOnDemand(settings))
+  , FirstFrame(LayOutReads(taskReads, job))
+  , FaultIn([this](int brick) { return this->Fault(brick); })
+  , ReadNow(this->OnDemand ? this->Bricks : 0)
+  , Prefetched(this->Lookup, in.Store.Table(), in.BrickStates, nullptr)
+  , Faulting(this->Lookup, in.Store.Table(), in.BrickStates, &this->FaultIn)
+  , Parking(this->Lookup, in.Store.Table(), in.BrickStates, nullptr, true, this->ReadNow.data())
+  , PrefetchedMarcher(this->Prefetched, dims, table, octree, settings)
+  , FaultingMarcher(this->Faulting, dims, table, octree, settings)
+  , ParkingMarcher(this->Parking, dims, table, octree, settings)
+  , Threads(vtkSMPTools::GetEstimatedNumberOfThreads())
+  , Pinned(this->Bricks)
+{
+  marchedTasks.clear();
+  taskNanoseconds.assign(static_cast<std::size_t>(job.NumberOfTasks()), 0);
+  if (MarchesByNodeSteps(settings, octree))
+  {
+    this->SteppedPrefetched.reset(new StepMarcher(this->Prefetched, dims, octree, settings));
+    this->SteppedFaulting.reset(new StepMarcher(this->Faulting, dims, octree, settings));
+    this->SteppedParking.reset(new StepMarcher(this->Parking, dims, octree, settings));
+  }
+}
+
+template <typename T>
+bool RankLoop<T>::Prepare(TaskQueue& queue, SharedBuffer& in, Schedule schedule,
+  TaskDirection direction, const std::vector<std::int64_t>& expectedCosts, vtkMPIController* ranks,
+  const PixelJob& job)
+{
+  queue.Assign(schedule, job.NumberOfTasks(), ranks->GetLocalProcessId(),
+    ranks->GetNumberOfProcesses(), direction, expectedCosts);
+  in.Store.ResetPeak();
+  return true;
+}
+
+template <typename T>
+bool RankLoop<T>::LayOutReads(std::vector<TaskReads>& reads, const PixelJob& job)
+{
+  if (reads.size() != static_cast<std::size_t>(job.NumberOfTasks()))
+  {
+    reads.assign(static_cast<std::size_t>(job.NumberOfTasks()), {}); // another image's tasks
+  }
+  return std::none_of(reads.begin(), reads.end(), [](const TaskReads& r) { return r.Known; });
+}
+
+template <typename T>
+std::string RankLoop<T>::Run()
+{
+  const int rank = this->Ranks->GetLocalProcessId();
+  const bool injectFault = TestSwitch("ORC_TEST_FAIL_RANK") == rank;
+  const int malformedMessage = rank == 0 ? TestSwitch("ORC_TEST_CORRUPT_MESSAGE") : -1;
+  TaskPlan current = this->PlanNext();
+  bool requested = false; // current's bricks already asked for, while the previous task ran
+  while (current.Task >= 0 && !this->Exchange.Aborted())
+  {
+    TaskPlan next;
+    const double marched = this->OnDemand || current.RemoteBytes <= this->Budget
+      ? this->MarchFetched(current, next, requested)
+      : this->MarchFaulting(current, next, requested);
+    this->FinishTask(current.Task, marched);
+    current = std::move(next);
+    if (malformedMessage > 0 && this->Statistics[RankStatistics::TasksDone] == 1)
+    {
+      this->Exchange.SendMalformedMessage(malformedMessage); // the next rank is to abort the render
+    }
+    if (injectFault)
+    {
+      // As an error in the middle of a render: every other rank is told, and stops too.
+      this->Exchange.Abort("rank " + std::to_string(rank) +
+        ": injected fault (ORC_TEST_FAIL_RANK), this rank stops after its first task.");
+      break;
+    }
+  }
+  return this->End();
+}
+
+template <typename T>
+double RankLoop<T>::Busy(RankStatistics::Statistic cpu, const std::function<void()>& work)
+{
+  const double cpuBefore = ProcessCpuSeconds();
+  this->Timer->StartTimer();
+  work();
+  this->Timer->StopTimer();
+  this->Statistics[RankStatistics::BusySeconds] += this->Timer->GetElapsedTime();
+  this->Statistics[cpu] += ProcessCpuSeconds() - cpuBefore;
+  return this->Timer->GetElapsedTime();
+}
+
+template <typename T>
+TaskPlan RankLoop<T>::Plan(std::int64_t task)
+{
+  TaskPlan p;
+  p.Task = task;
+  const TaskReads& read = this->KnownReads[static_cast<std::size_t>(task)];
+  if (!this->OnDemand || (!read.Known && !this->FirstFrame))
+  {
+    // Planned; or on demand, a task this rank did not march the frame before (stolen, or moved by
+    // the contiguous shares): its footprint.
+    if (!this->Footprints)
+    {
+      this->Busy(RankStatistics::CpuPlanningSeconds, [&] {
+        this->Footprints.reset(new BrickFootprints(this->In.Layout, this->In.BrickStates, this->Job));
+      });
+    }
+    this->Footprints->Needed(task, p.Needed);
+  }
+  else
+  {
+    // On demand, what the task's rays read when this rank last marched it is asked for first (a
+    // still or slowly turning camera reads the same again); the rest is fetched as rays park.
+    for (const int b : read.Bricks)
+    {
+      if (b < this->Bricks && this->In.BrickStates[b] != NodeState::Transparent)
+      {
+        p.Needed.push_back(b);
+      }
+    }
+  }
+  for (const int b : p.Needed)
+  {
+    p.RemoteBytes += this->In.Store.IsLocal(b) ? 0 : this->In.Store.BrickBytes(b);
+  }
+  if (this->OnDemand && p.RemoteBytes > this->Budget)
+  {
+    p = TaskPlan(); // more than the cache holds at once: all on demand
+    p.Task = task;
+  }
+  return p;
+}
+
+template <typename T>
+TaskPlan RankLoop<T>::PlanNext()
+{
+  this->Exchange.Poll();
+  if (this->Queue.Empty() && !(TaskQueue::Steals(this->TaskSchedule) && this->Exchange.Steal()))
+  {
+    return TaskPlan();
+  }
+  return this->Plan(this->Queue.Take());
+}
+
+template <typename T>
+void RankLoop<T>::Request(TaskPlan& p)
+{
+  p.Fetch.clear();
+  for (const int b : p.Needed)
+  {
+    if (!this->In.Store.IsLocal(b))
+    {
+      if (this->In.Store.Find(b))
+      {
+        // Hits; on demand, they are counted as the task reads them (KeepReads).
+        this->Statistics[RankStatistics::CacheHits] += this->OnDemand ? 0 : 1;
+      }
+      else
+      {
+        p.Fetch.push_back(b);
+      }
+    }
+  }
+  this->Statistics[RankStatistics::CacheMisses] += p.Fetch.size();
+  this->Exchange.RequestBricks(p.Fetch);
+}
+
+template <typename T>
+const char* RankLoop<T>::Fault(int brick)
+{
+  if (this->Exchange.Aborted())
+  {
+    return nullptr; // the render is stopping: ask for nothing more
+  }
+  ++this->Statistics[RankStatistics::CacheMisses];
+  this->Exchange.RequestBricks({ brick });
+  this->Exchange.AwaitBricks();
+  return this->In.Store.Find(brick);
+}
+
+template <typename T>
+void RankLoop<T>::Pin(const std::vector<int>& ids)
+{
+  for (const int b : ids)
+  {
+    this->Pinned[b] = 1;
+  }
+  this->PinnedIds.insert(this->PinnedIds.end(), ids.begin(), ids.end());
+}
+
+template <typename T>
+void RankLoop<T>::UnpinAll()
+{
+  for (const int b : this->PinnedIds)
+  {
+    this->Pinned[b] = 0;
+  }
+  this->PinnedIds.clear();
+}
+
+template <typename T>
+double RankLoop<T>::MarchFetched(TaskPlan& current, TaskPlan& next, bool& requested)
+{
+  this->UnpinAll();
+  this->Pin(current.Needed);
+  this->Exchange.SetPinned(&this->Pinned);
+  if (!requested)
+  {
+    this->Request(current);
+  }
+  this->Exchange.AwaitBricks();
+  // Ask for the next task's bricks now, if both tasks' bricks fit in the cache together.
+  next = this->PlanNext();
+  requested = next.Task >= 0 && current.RemoteBytes + next.RemoteBytes <= this->Budget;
+  if (requested)
+  {
+    this->Pin(next.Needed);
+    this->Request(next);
+  }
+  // What the polls between the chunks spent serving other ranks is taken out of the march.
+  const double servingBefore = this->Statistics[RankStatistics::CpuServingSeconds];
+  double marched;
+  if (!this->OnDemand)
+  {
+    marched = this->MarchChunks(current.Task, [&](std::size_t b, std::size_t e) {
+      this->MarchPrefetched(false, b, e, this->Counters.Local());
+    });
+  }
+  else if (this->SteppedParking)
+  {
+    marched = this->MarchOnDemand(*this->SteppedParking, current);
+  }
+  else
+  {
+    marched = this->MarchOnDemand(this->ParkingMarcher, current);
+  }
+  this->Statistics[RankStatistics::CpuMarchSeconds] -=
+    this->Statistics[RankStatistics::CpuServingSeconds] - servingBefore;
+  return marched;
+}
+
+template <typename T>
+double RankLoop<T>::MarchFaulting(const TaskPlan& current, TaskPlan& next, bool& requested)
+{
+  // Marched here, fetching each brick on its first miss (nothing else is on its way: a next task is
+  // only asked for when both fit).
+  ++this->Statistics[RankStatistics::FaultedTasks];
+  this->Exchange.SetPinned(nullptr);
+  const double marched = this->Busy(RankStatistics::CpuMarchSeconds, [&] {
+    this->MarchPrefetched(
+      true, this->Job.TaskBegin(current.Task), this->Job.TaskEnd(current.Task), this->Counters.Local());
+  });
+  next = this->PlanNext();
+  requested = false;
+  return marched;
+}
+
+template <typename T>
+void RankLoop<T>::InParallel(std::size_t n, const std::function<void(std::size_t, std::size_t)>& work)
+{
+  if (this->Threads <= 1)
+  {
+    work(0, n);
+    return;
+  }
+  vtkSMPTools::For(0, static_cast<vtkIdType>(n), 16,
+    [&](vtkIdType b, vtkIdType e) { work(static_cast<std::size_t>(b), static_cast<std::size_t>(e)); });
+}
+
+template <typename T>
+double RankLoop<T>::MarchChunks(
+  std::int64_t task, const std::function<void(std::size_t, std::size_t)>& pixels)
+{
+  const std::size_t begin = this->Job.TaskBegin(task), end = this->Job.TaskEnd(task);
+  return this->Busy(RankStatistics::CpuMarchSeconds, [&] {
+    for (std::size_t first = begin; first < end && !this->Exchange.Aborted(); first += Chunk)
+    {
+      this->InParallel(std::min(end, first + Chunk) - first,
+        [&](std::size_t b, std::size_t e) { pixels(first + b, first + e); });
+      this->Exchange.Poll();
+    }
+  });
+}
+
+template <typename T>
+void RankLoop<T>::MarchPrefetched(bool faults, std::size_t first, std::size_t last, MarchCounters& mine)
+{
+  if (this->SteppedPrefetched)
+  {
+    MarchPixels(faults ? *this->SteppedFaulting : *this->SteppedPrefetched, this->Job, first, last, mine);
+  }
+  else
+  {
+    MarchPixels(faults ? this->FaultingMarcher : this->PrefetchedMarcher, this->Job, first, last, mine);
+  }
+}
+
+/**
+ * A task's march with its bricks fetched on demand: its pixels chunk by chunk, a poll between; then,
+ * round by round, the bricks that the parked rays await (as many as the cache holds at once, pinned
+ * while they are read) and the rays that awaited them, until no ray is parked. Returns the march's
+ * time (the waits for bricks left out).
+ */
+template <typename T>
+template <typename M>
+double RankLoop<T>::MarchOnDemand(const M& m, const TaskPlan& planned)
+{
+  using Rays = std::vector<ParkedRay<typename M::RayWalk>>;
+  vtkSMPThreadLocal<Rays> parkedHere;
+  Rays waiting;
+  double marched = this->MarchChunks(planned.Task, [&](std::size_t b, std::size_t e) {
+    MarchPixels(m, this->Job, b, e, this->Counters.Local(), &parkedHere.Local());
+  });
+  this->CollectParked(parkedHere, waiting);
+  std::vector<std::uint8_t> fetched(this->Bricks); // by brick: fetched for this task
+  for (const int b : planned.Fetch)
+  {
+    fetched[b] = 1;
+  }
+  while (!waiting.empty() && !this->Exchange.Aborted())
+  {
+    std::vector<int> round;
+    const std::size_t resumed = this->NextFetchRound(m, waiting, round);
+    this->FetchRound(round, fetched);
+    if (this->Exchange.Aborted())
+    {
+      break;
+    }
+    marched += this->Busy(RankStatistics::CpuMarchSeconds, [&] {
+      this->InParallel(resumed, [&](std::size_t b, std::size_t e) {
+        ResumeParkedRays(m, this->Job, waiting, b, e, this->Counters.Local(), parkedHere.Local());
+      });
+    });
+    waiting.erase(waiting.begin(), waiting.begin() + static_cast<std::ptrdiff_t>(resumed));
+    this->CollectParked(parkedHere, waiting);
+  }
+  this->KeepReads(planned.Task, fetched);
+  return marched;
+}
+
+/// Sort the parked rays by the brick they await and take this round's bricks: the first awaited
+/// ones that fit in the cache together (one at least). Returns how many rays await them (the first).
+template <typename T>
+template <typename M, typename Rays>
+std::size_t RankLoop<T>::NextFetchRound(const M&, Rays& waiting, std::vector<int>& round) const
+{
+  std::sort(waiting.begin(), waiting.end(), [](const auto& a, const auto& b) {
+    return M::AwaitedBrick(a.W) < M::AwaitedBrick(b.W);
+  });
+  std::size_t bytes = 0, rays = 0;
+  for (; rays < waiting.size(); ++rays)
+  {
+    const int b = M::AwaitedBrick(waiting[rays].W);
+    if (round.empty() || round.back() != b)
+    {
+      if (!round.empty() && bytes + this->In.Store.BrickBytes(b) > this->Budget)
+      {
+        break;
+      }
+      round.push_back(b);
+      bytes += this->In.Store.BrickBytes(b);
+    }
+  }
+  return rays;
+}
+
+/// Fetch a round's bricks (those not held), pinned, and wait for them (serving others meanwhile).
+template <typename T>
+void RankLoop<T>::FetchRound(const std::vector<int>& round, std::vector<std::uint8_t>& fetched)
+{
+  this->UnpinAll();
+  this->Pin(round);
+  this->Exchange.SetPinned(&this->Pinned);
+  std::vector<int> fetch;
+  for (const int b : round)
+  {
+    if (!this->In.Store.Find(b))
+    {
+      fetch.push_back(b);
+      fetched[b] = 1;
+    }
+  }
+  this->Statistics[RankStatistics::CacheMisses] += fetch.size();
+  ++this->Statistics[RankStatistics::FetchRounds];
+  this->Exchange.RequestBricks(fetch);
+  this->Exchange.AwaitBricks();
+}
+
+/// Move the rays the threads parked to `waiting` (and count them).
+template <typename T>
+template <typename Rays>
+void RankLoop<T>::CollectParked(vtkSMPThreadLocal<Rays>& parked, Rays& waiting)
+{
+  const std::size_t before = waiting.size();
+  for (Rays& rays : parked)
+  {
+    waiting.insert(waiting.end(), rays.begin(), rays.end());
+    rays.clear();
+  }
+  this->Statistics[RankStatistics::ParkedRays] += waiting.size() - before;
+}
+
+/// The remote bricks the task read: kept for its next march, counted as hits where the task did not
+/// fetch them, and marked used in the cache (LRU).
+template <typename T>
+void RankLoop<T>::KeepReads(std::int64_t task, const std::vector<std::uint8_t>& fetched)
+{
+  TaskReads& known = this->KnownReads[static_cast<std::size_t>(task)];
+  known.Known = true;
+  known.Bricks.clear();
+  for (int b = 0; b < this->Bricks; ++b)
+  {
+    if (!this->ReadNow[b].load(std::memory_order_relaxed))
+    {
+      continue; // (a load, not an exchange: a locked exchange a brick a task costs)
+    }
+    this->ReadNow[b].store(0, std::memory_order_relaxed);
+    if (!this->In.Store.IsLocal(b))
+    {
+      this->Statistics[RankStatistics::CacheHits] += fetched[b] ? 0 : 1;
+      this->In.Store.Find(b);
+      known.Bricks.push_back(b);
+    }
+  }
+}
+
+template <typename T>
+void RankLoop<T>::FinishTask(std::int64_t task, double marched)
+{
+  ++this->Statistics[RankStatistics::TasksDone];
+  this->MarchedTasks.push_back(task); // its pixels are this rank's to send
+  this->TaskNanoseconds[static_cast<std::size_t>(task)] =
+    std::max<std::int64_t>(1, std::llround(marched * 1e9));
+  this->Self->UpdateProgress(std::min(0.99, this->Statistics[RankStatistics::TasksDone] / this->Share));
+}
+
+template <typename T>
+std::string RankLoop<T>::End()
+{
+  // Every rank ends the same way, whatever went wrong on it, so that no rank waits for another.
+  this->Exchange.SetPinned(nullptr);
+  this->Exchange.Finish();
+  const bool leftover = this->Exchange.HasLeftoverMessage(); // collective
+  if (this->Exchange.Aborted())
+  {
+    return "The render was aborted: " + this->Exchange.GetProblem();
+  }
+  if (this->Prefetched.HadMissingBrick() || this->Parking.HadMissingBrick())
+  {
+    return "Internal error: a brick was missing during a prefetched march.";
+  }
+  if (leftover)
+  {
+    return "Internal error: a message of the shared buffer was left over after the render.";
+  }
+  RankStatistics& s = this->Statistics;
+  s[RankStatistics::CpuSeconds] = ProcessCpuSeconds() - this->CpuStart;
+  s[RankStatistics::CpuWaitingSeconds] = s[RankStatistics::CpuSeconds] -
+    s[RankStatistics::CpuPlanningSeconds] - s[RankStatistics::CpuMarchSeconds] -
+    s[RankStatistics::CpuServingSeconds];
+  const BrickStore& store = this->In.Store;
+  s[RankStatistics::Evictions] = static_cast<double>(store.GetEvictions());
+  s[RankStatistics::OwnBrickBytes] = static_cast<double>(store.GetOwnBytes());
+  s[RankStatistics::HostSharedBytes] = static_cast<double>(store.GetHostSharedBytes());
+  s[RankStatistics::PeakCacheBytes] = static_cast<double>(store.GetPeakCacheBytes());
+  s[RankStatistics::PeakBrickBytes] = s[RankStatistics::OwnBrickBytes] + s[RankStatistics::PeakCacheBytes];
+  return "";
+}
+
 template <typename T>
 std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffer& in,
   const TransferFunctionTable& table, const MinMaxOctree* octree, const int dims[3],
@@ -340,386 +943,9 @@ std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffe
   std::vector<std::int64_t>& marchedTasks, std::vector<std::int64_t>& taskNanoseconds,
   std::vector<TaskReads>& taskReads)
 {
-  marchedTasks.clear();
-  taskNanoseconds.assign(static_cast<std::size_t>(job.NumberOfTasks()), 0);
-  // Progress: this rank's share of the tasks (an abort cannot be honoured alone: ranks depend on
-  // each other's bricks until all are done).
-  const double share = std::max(1.0, double(job.NumberOfTasks()) / ranks->GetNumberOfProcesses());
-  TaskQueue queue;
-  queue.Assign(schedule, job.NumberOfTasks(), ranks->GetLocalProcessId(), ranks->GetNumberOfProcesses(),
-    direction, expectedCosts);
-  in.Store.ResetPeak();
-  BrickExchange exchange(ranks, in.Store, queue, statistics);
-  const int bricks = in.Layout.GetNumberOfBricks();
-  const std::size_t budget = in.Store.GetCacheBudget();
-  const BrickLookup lookup(in.Layout);
-  vtkNew<vtkTimerLog> timer;
-  const double cpuStart = ProcessCpuSeconds();
-  // Work on this rank's threads: its wall time is busy time (and returned), its CPU time goes to `cpu`.
-  const auto busy = [&](RankStatistics::Statistic cpu, const std::function<void()>& work) {
-    const double cpuBefore = ProcessCpuSeconds();
-    timer->StartTimer();
-    work();
-    timer->StopTimer();
-    statistics[orc::RankStatistics::BusySeconds] += timer->GetElapsedTime();
-    statistics[cpu] += ProcessCpuSeconds() - cpuBefore;
-    return timer->GetElapsedTime();
-  };
-
-  // Rays fetch their bricks on demand, parking where one is absent (FetchesOnDemand); or the
-  // bricks a task's rays may read are found from their footprints on the screen, once per frame,
-  // and fetched before the task is marched.
-  const bool onDemand = FetchesOnDemand(settings);
-  if (taskReads.size() != static_cast<std::size_t>(job.NumberOfTasks()))
-  {
-    taskReads.assign(static_cast<std::size_t>(job.NumberOfTasks()), {}); // another image's tasks
-  }
-  const bool firstFrame =
-    std::none_of(taskReads.begin(), taskReads.end(), [](const TaskReads& r) { return r.Known; });
-  std::unique_ptr<BrickFootprints> footprints; // made when first needed
-  const auto footprintOf = [&](std::int64_t task, std::vector<int>& needed) {
-    if (!footprints)
-    {
-      busy(RankStatistics::CpuPlanningSeconds,
-        [&] { footprints.reset(new BrickFootprints(in.Layout, in.BrickStates, job)); });
-    }
-    footprints->Needed(task, needed);
-  };
-  const auto plan = [&](std::int64_t task) {
-    TaskPlan p;
-    p.Task = task;
-    const TaskReads& read = taskReads[static_cast<std::size_t>(task)];
-    if (!onDemand || (!read.Known && !firstFrame))
-    {
-      footprintOf(task, p.Needed); // planned; or on demand, a task this rank did not march before
-    }
-    else
-    {
-      // On demand, what the task's rays read when this rank last marched it is asked for first (a
-      // still or slowly turning camera reads the same again); the rest is fetched as rays park.
-      for (const int b : read.Bricks)
-      {
-        if (b < bricks && in.BrickStates[b] != NodeState::Transparent)
-        {
-          p.Needed.push_back(b);
-        }
-      }
-    }
-    for (const int b : p.Needed)
-    {
-      p.RemoteBytes += in.Store.IsLocal(b) ? 0 : in.Store.BrickBytes(b);
-    }
-    if (onDemand && p.RemoteBytes > budget)
-    {
-      p = TaskPlan(); // more than the cache holds at once: all on demand
-      p.Task = task;
-    }
-    return p;
-  };
-  // Ask for the plan's remote bricks that are not held now (hits: those that are).
-  const auto request = [&](TaskPlan& p) {
-    p.Fetch.clear();
-    for (const int b : p.Needed)
-    {
-      if (!in.Store.IsLocal(b))
-      {
-        if (in.Store.Find(b))
-        {
-          statistics[orc::RankStatistics::CacheHits] += onDemand ? 0 : 1; // on demand: as read
-        }
-        else
-        {
-          p.Fetch.push_back(b);
-        }
-      }
-    }
-    statistics[orc::RankStatistics::CacheMisses] += p.Fetch.size();
-    exchange.RequestBricks(p.Fetch);
-  };
-  // The next task: this rank's own, or stolen; its plan (Task -1: no work left anywhere).
-  const auto planNext = [&]() {
-    exchange.Poll();
-    if (queue.Empty() && !(TaskQueue::Steals(schedule) && exchange.Steal()))
-    {
-      return TaskPlan();
-    }
-    return plan(queue.Take());
-  };
-
-  const std::function<const char*(int)> fault = [&](int brick) -> const char* {
-    if (exchange.Aborted())
-    {
-      return nullptr; // the render is stopping: ask for nothing more
-    }
-    ++statistics[orc::RankStatistics::CacheMisses];
-    exchange.RequestBricks({ brick });
-    exchange.AwaitBricks();
-    return in.Store.Find(brick);
-  };
-  std::vector<std::atomic<std::uint8_t>> reads(onDemand ? bricks : 0); // by brick: read in this task
-  const BrickedVolume<T> prefetched(lookup, in.Store.Table(), in.BrickStates, nullptr);
-  const BrickedVolume<T> faulting(lookup, in.Store.Table(), in.BrickStates, &fault);
-  const BrickedVolume<T> parking(lookup, in.Store.Table(), in.BrickStates, nullptr, true, reads.data());
-  const RayMarcher<T, BrickedVolume<T>> marcher(prefetched, dims, table, octree, settings);
-  const RayMarcher<T, BrickedVolume<T>> faultMarcher(faulting, dims, table, octree, settings);
-  const RayMarcher<T, BrickedVolume<T>> parkingMarcher(parking, dims, table, octree, settings);
-  // For a maximum error, each leaf at its own step (orc::NodeStepMarcher) instead.
-  std::unique_ptr<const NodeStepMarcher<T, BrickedVolume<T>>> stepped, steppedFaulting, steppedParking;
-  if (MarchesByNodeSteps(settings, octree))
-  {
-    stepped.reset(new NodeStepMarcher<T, BrickedVolume<T>>(prefetched, dims, octree, settings));
-    steppedFaulting.reset(new NodeStepMarcher<T, BrickedVolume<T>>(faulting, dims, octree, settings));
-    steppedParking.reset(new NodeStepMarcher<T, BrickedVolume<T>>(parking, dims, octree, settings));
-  }
-  const auto march = [&](bool faults, std::size_t first, std::size_t last, MarchCounters& mine) {
-    if (stepped)
-    {
-      MarchPixels(faults ? *steppedFaulting : *stepped, job, first, last, mine);
-    }
-    else
-    {
-      MarchPixels(faults ? faultMarcher : marcher, job, first, last, mine);
-    }
-  };
-  const std::size_t chunk = 64; // pixels marched between two polls
-  const int threads = vtkSMPTools::GetEstimatedNumberOfThreads();
-
-  // The bricks that must stay in the cache (by brick id), and which are set.
-  std::vector<std::uint8_t> pinned(bricks);
-  std::vector<int> pinnedIds;
-  const auto pin = [&](const std::vector<int>& ids) {
-    for (const int b : ids)
-    {
-      pinned[b] = 1;
-    }
-    pinnedIds.insert(pinnedIds.end(), ids.begin(), ids.end());
-  };
-  const auto unpinAll = [&] {
-    for (const int b : pinnedIds)
-    {
-      pinned[b] = 0;
-    }
-    pinnedIds.clear();
-  };
-  // Work over [0, n) on this rank's threads (here, with one: a parallel loop costs).
-  const auto inParallel = [&](std::size_t n, const std::function<void(std::size_t, std::size_t)>& work) {
-    if (threads <= 1)
-    {
-      work(0, n);
-      return;
-    }
-    vtkSMPTools::For(0, static_cast<vtkIdType>(n), 16,
-      [&](vtkIdType b, vtkIdType e) { work(static_cast<std::size_t>(b), static_cast<std::size_t>(e)); });
-  };
-  // A task's pixels chunk by chunk on this rank's threads (`pixels` marches [b, e) of the job's
-  // order), a poll between; the chunks and polls are timed as one (the clocks are system calls, too
-  // dear per chunk). Returns the time.
-  const auto marchChunks = [&](std::int64_t task,
-                             const std::function<void(std::size_t, std::size_t)>& pixels) {
-    const std::size_t begin = job.TaskBegin(task), end = job.TaskEnd(task);
-    return busy(RankStatistics::CpuMarchSeconds, [&] {
-      for (std::size_t first = begin; first < end && !exchange.Aborted(); first += chunk)
-      {
-        inParallel(std::min(end, first + chunk) - first,
-          [&](std::size_t b, std::size_t e) { pixels(first + b, first + e); });
-        exchange.Poll();
-      }
-    });
-  };
-  // A task's march with its bricks fetched on demand: its pixels chunk by chunk, a poll between;
-  // then, round by round, the bricks that the parked rays await (as many as the cache holds at once,
-  // pinned while they are read) and the rays that awaited them, until no ray is parked. Returns the
-  // march's time (the waits for bricks left out).
-  const auto marchOnDemand = [&](const auto& m, const TaskPlan& planned) {
-    const std::int64_t task = planned.Task;
-    using Marcher = std::decay_t<decltype(m)>;
-    using Rays = std::vector<ParkedRay<typename Marcher::RayWalk>>;
-    vtkSMPThreadLocal<Rays> parkedHere;
-    Rays waiting;
-    const auto collectParked = [&] {
-      for (Rays& rays : parkedHere)
-      {
-        waiting.insert(waiting.end(), rays.begin(), rays.end());
-        rays.clear();
-      }
-    };
-    double marched = marchChunks(task, [&](std::size_t b, std::size_t e) {
-      MarchPixels(m, job, b, e, counters.Local(), &parkedHere.Local());
-    });
-    collectParked();
-    statistics[orc::RankStatistics::ParkedRays] += waiting.size();
-    std::vector<std::uint8_t> fetched(bricks);
-    for (const int b : planned.Fetch)
-    {
-      fetched[b] = 1;
-    }
-    while (!waiting.empty() && !exchange.Aborted())
-    {
-      std::sort(waiting.begin(), waiting.end(), [](const auto& a, const auto& b) {
-        return Marcher::AwaitedBrick(a.W) < Marcher::AwaitedBrick(b.W);
-      });
-      // This round's bricks: the first awaited ones that fit in the cache together (one at least).
-      std::vector<int> round;
-      std::size_t bytes = 0, resumed = 0;
-      for (; resumed < waiting.size(); ++resumed)
-      {
-        const int b = Marcher::AwaitedBrick(waiting[resumed].W);
-        if (round.empty() || round.back() != b)
-        {
-          if (!round.empty() && bytes + in.Store.BrickBytes(b) > budget)
-          {
-            break;
-          }
-          round.push_back(b);
-          bytes += in.Store.BrickBytes(b);
-        }
-      }
-      unpinAll();
-      pin(round);
-      exchange.SetPinned(&pinned);
-      std::vector<int> fetch;
-      for (const int b : round)
-      {
-        if (!in.Store.Find(b))
-        {
-          fetch.push_back(b);
-          fetched[b] = 1;
-        }
-      }
-      statistics[orc::RankStatistics::CacheMisses] += fetch.size();
-      ++statistics[orc::RankStatistics::FetchRounds];
-      exchange.RequestBricks(fetch);
-      exchange.AwaitBricks();
-      if (exchange.Aborted())
-      {
-        break;
-      }
-      marched += busy(RankStatistics::CpuMarchSeconds, [&] {
-        inParallel(resumed, [&](std::size_t b, std::size_t e) {
-          ResumeParkedRays(m, job, waiting, b, e, counters.Local(), parkedHere.Local());
-        });
-      });
-      waiting.erase(waiting.begin(), waiting.begin() + static_cast<std::ptrdiff_t>(resumed));
-      const std::size_t before = waiting.size();
-      collectParked();
-      statistics[orc::RankStatistics::ParkedRays] += waiting.size() - before;
-    }
-    // Hits: the remote bricks the task read that it did not fetch. Each is marked used (LRU), and
-    // the next frame's march of this task asks for them first.
-    TaskReads& known = taskReads[static_cast<std::size_t>(task)];
-    known.Known = true;
-    std::vector<int>& read = known.Bricks;
-    read.clear();
-    for (int b = 0; b < bricks; ++b)
-    {
-      if (!reads[b].load(std::memory_order_relaxed))
-      {
-        continue; // (a load, not an exchange: a locked exchange a brick a task costs)
-      }
-      reads[b].store(0, std::memory_order_relaxed);
-      if (!in.Store.IsLocal(b))
-      {
-        statistics[orc::RankStatistics::CacheHits] += fetched[b] ? 0 : 1;
-        in.Store.Find(b);
-        read.push_back(b);
-      }
-    }
-    return marched;
-  };
-  const bool injectFault = TestSwitch("ORC_TEST_FAIL_RANK") == ranks->GetLocalProcessId();
-  const int malformedMessage = ranks->GetLocalProcessId() == 0 ? TestSwitch("ORC_TEST_CORRUPT_MESSAGE") : -1;
-  TaskPlan current = planNext();
-  bool requested = false; // current's bricks already asked for, while the previous task ran
-  while (current.Task >= 0 && !exchange.Aborted())
-  {
-    TaskPlan next;
-    double marched = 0; // the task's march, in seconds: its cost for the next frame's shares
-    if (onDemand || current.RemoteBytes <= budget)
-    {
-      unpinAll();
-      pin(current.Needed);
-      exchange.SetPinned(&pinned);
-      if (!requested)
-      {
-        request(current);
-      }
-      exchange.AwaitBricks();
-      // Ask for the next task's bricks now, if both tasks' bricks fit in the cache together.
-      next = planNext();
-      requested = next.Task >= 0 && current.RemoteBytes + next.RemoteBytes <= budget;
-      if (requested)
-      {
-        pin(next.Needed);
-        request(next);
-      }
-      const std::size_t end = job.TaskEnd(current.Task);
-      // The task's chunks and the polls between them are timed as one (the clocks are system calls,
-      // too dear per chunk); what the polls spent serving other ranks is taken out of the march.
-      const double servingBefore = statistics[RankStatistics::CpuServingSeconds];
-      marched = !onDemand ? marchChunks(current.Task, [&](std::size_t b, std::size_t e) {
-        march(false, b, e, counters.Local());
-      })
-        : steppedParking ? marchOnDemand(*steppedParking, current)
-                         : marchOnDemand(parkingMarcher, current);
-      statistics[RankStatistics::CpuMarchSeconds] -=
-        statistics[RankStatistics::CpuServingSeconds] - servingBefore;
-    }
-    else
-    {
-      // Too many bricks for the cache at once: march here, fetching each brick on its first miss
-      // (nothing else is on its way: a next task is only asked for when both fit).
-      ++statistics[orc::RankStatistics::FaultedTasks];
-      exchange.SetPinned(nullptr);
-      marched = busy(RankStatistics::CpuMarchSeconds, [&] {
-        march(true, job.TaskBegin(current.Task), job.TaskEnd(current.Task), counters.Local());
-      });
-      next = planNext();
-      requested = false;
-    }
-    ++statistics[orc::RankStatistics::TasksDone];
-    marchedTasks.push_back(current.Task); // its pixels are this rank's to send
-    taskNanoseconds[static_cast<std::size_t>(current.Task)] =
-      std::max<std::int64_t>(1, std::llround(marched * 1e9));
-    self->UpdateProgress(std::min(0.99, statistics[orc::RankStatistics::TasksDone] / share));
-    current = std::move(next);
-    if (malformedMessage > 0 && statistics[orc::RankStatistics::TasksDone] == 1)
-    {
-      exchange.SendMalformedMessage(malformedMessage); // the next rank is to abort the render
-    }
-    if (injectFault)
-    {
-      // As an error in the middle of a render: every other rank is told, and stops too.
-      exchange.Abort("rank " + std::to_string(ranks->GetLocalProcessId()) +
-        ": injected fault (ORC_TEST_FAIL_RANK), this rank stops after its first task.");
-      break;
-    }
-  }
-  // Every rank ends the same way, whatever went wrong on it, so that no rank waits for another.
-  exchange.SetPinned(nullptr);
-  exchange.Finish();
-  const bool leftover = exchange.HasLeftoverMessage(); // collective
-  if (exchange.Aborted())
-  {
-    return "The render was aborted: " + exchange.GetProblem();
-  }
-  if (prefetched.HadMissingBrick() || parking.HadMissingBrick())
-  {
-    return "Internal error: a brick was missing during a prefetched march.";
-  }
-  if (leftover)
-  {
-    return "Internal error: a message of the shared buffer was left over after the render.";
-  }
-  statistics[RankStatistics::CpuSeconds] = ProcessCpuSeconds() - cpuStart;
-  statistics[RankStatistics::CpuWaitingSeconds] = statistics[RankStatistics::CpuSeconds] -
-    statistics[RankStatistics::CpuPlanningSeconds] - statistics[RankStatistics::CpuMarchSeconds] -
-    statistics[RankStatistics::CpuServingSeconds];
-  statistics[orc::RankStatistics::Evictions] = static_cast<double>(in.Store.GetEvictions());
-  statistics[orc::RankStatistics::OwnBrickBytes] = static_cast<double>(in.Store.GetOwnBytes());
-  statistics[orc::RankStatistics::HostSharedBytes] = static_cast<double>(in.Store.GetHostSharedBytes());
-  statistics[orc::RankStatistics::PeakCacheBytes] = static_cast<double>(in.Store.GetPeakCacheBytes());
-  statistics[orc::RankStatistics::PeakBrickBytes] = statistics[orc::RankStatistics::OwnBrickBytes] + statistics[orc::RankStatistics::PeakCacheBytes];
-  return "";
+  RankLoop<T> loop(self, ranks, in, table, octree, dims, settings, job, counters, schedule, direction,
+    expectedCosts, statistics, marchedTasks, taskNanoseconds, taskReads);
+  return loop.Run();
 }
 
 } // namespace orc

@@ -613,6 +613,39 @@ class Bench:
         self.results["network"] = {"one_rank_two_threads": summary([t for r in references for t in r]),
                                    "one_rank_first_render_seconds": alone["render_seconds"], "rows": rows}
 
+    def network_tables(self):
+        # The paper's Tables 2-4 over the emulated cluster, where a brick's move costs real time: rank
+        # counts over 1 Gbit/s with the default cache (Tables 2 and 3), then cache sizes at 4 ranks over
+        # 100 Mbit/s (Table 4). The CT head, bone, step 1/2 voxel, one thread a rank, host sharing off.
+        script = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts",
+                              "emulated-cluster.sh")
+        volume = self.volumes["cthead"]
+        camera = front_camera(volume, self.size)
+        tf = TRANSFER_FUNCTIONS["cthead"]["bone"]
+        step = 0.5 * volume.voxel
+        def row(ranks, link, cache):
+            log(f"network tables: cthead, {ranks} rank(s) over {link}, cache {cache:.0%}")
+            extra = ["--threads", "1", "--cache-fraction", str(cache), "--host-sharing", "off"]
+            _, report = self.ours(volume, tf, camera, step, extra, ranks=ranks, repeats=3, tag="nettables",
+                                  prefix=(script, link) if ranks > 1 else ())
+            return {"ranks": ranks, "link": link, "cache": cache, "first_render_seconds": report["render_seconds"],
+                    "time": summary(report["repeat_seconds"]), "bytes_received": report["bytes_received"],
+                    "warm_bytes_received": statistics.median(report["repeat_bytes_received"])
+                    if ranks > 1 else 0.0}
+        try:
+            ranks = [row(n, "1gbit", 0.2) for n in ([1, 2] if self.quick else [1, 2, 4, 8])]
+            caches = [row(4 if not self.quick else 2, "100mbit", c)
+                      for c in ([0.1] if self.quick else [0.02, 0.05, 0.1, 0.2, 0.5])]
+        except RuntimeError as error:
+            reason = next((line.split(": ", 1)[1] for line in str(error).splitlines()
+                           if "cannot run an emulated cluster here" in line), None)
+            if reason:  # scripts/emulated-cluster.sh exits 77 with this line where it cannot run
+                self.results["network_tables"] = {"skipped": reason}
+                return
+            raise
+        self.results["network_tables"] = {"ranks": ranks, "cache": caches,
+                                          "volume_bytes": int(volume.voxels.nbytes)}
+
     def camera_path(self):
         # The distributed issue's camera path: 36 frames of 10 degrees azimuth on 4 ranks, what each
         # warm frame moves against the first (cold) one, by cache size and schedule.
@@ -740,7 +773,7 @@ class Bench:
         self.results["paraview"] = {"frames": frames, "degrees": degrees, "tf": "bone", "rows": rows}
 
     STUDIES = ("speed_against_error", "error_bound", "leaf_sizes", "ranks", "cache_fractions", "orders_and_schedules",
-               "worst_case", "shading", "network", "camera_path", "memory", "paraview")
+               "worst_case", "shading", "network", "network_tables", "camera_path", "memory", "paraview")
 
     def run(self):
         os.makedirs(os.path.join(self.args.out, "images"), exist_ok=True)

@@ -447,6 +447,32 @@ def write(results, out):
                             ["warm / (1 × 2)", "≤ 1.5 (1 Gbit/s)",
                              "MB received, first frame", "MB a warm frame", "warm / first", "≤ 0.1",
                              "warm cache hits / misses"], rows))
+    tables = results.get("network_tables")
+    if tables:
+        md.append("## 6c′. The paper's Tables 2–4 over the emulated network\n")
+        if "skipped" in tables:
+            md.append(f"Skipped: {tables['skipped']}.\n")
+        else:
+            volume_mb = tables["volume_bytes"] / 1e6
+            md.append("The CT head, bone, step 0.5 voxel, one thread a rank, host sharing off, over Open MPI's TCP "
+                      "transport on a loopback limited by `tc tbf` (`scripts/emulated-cluster.sh`; 1 rank runs "
+                      "alone, with nothing to move); 2 cores in all, so beyond 2 ranks the times also show the "
+                      "ranks sharing them, while the bytes do not depend on it. First frame: empty caches; "
+                      f"warm: the 3 frames after it, median. The volume is {volume_mb:.1f} MB.\n\n")
+            md.append("**Ranks over 1 Gbit/s, cache 20 % (Tables 2 and 3)**\n\n")
+            base = tables["ranks"][0]
+            rows = [[r["ranks"], f"{1000 * r['first_render_seconds']:.0f}", ms(r["time"]),
+                     f"{base['time']['median'] / r['time']['median']:.2f}",
+                     f"{r['bytes_received'] / 1e6:.1f}", f"{r['bytes_received'] / tables['volume_bytes']:.2f}",
+                     f"{r['warm_bytes_received'] / 1e6:.1f}"] for r in tables["ranks"]]
+            md.append(table(["ranks", "first frame ms", "warm ms", "warm speed-up", "MB received, first frame",
+                             "first frame / volume", "MB a warm frame"], rows))
+            md.append("**Cache size over 100 Mbit/s (Table 4)**\n\n")
+            rows = [[f"{r['cache']:.0%}", r["ranks"], f"{1000 * r['first_render_seconds']:.0f}", ms(r["time"]),
+                     f"{r['bytes_received'] / 1e6:.1f}", f"{r['warm_bytes_received'] / 1e6:.1f}"]
+                    for r in tables["cache"]]
+            md.append(table(["cache / volume", "ranks", "first frame ms", "warm ms", "MB received, first frame",
+                             "MB a warm frame"], rows))
     path = results.get("camera_path")
     if path:
         md.append("## 6d. A camera path on 4 ranks\n")
