@@ -140,6 +140,16 @@ def read_png(path):
     return numpy_support.vtk_to_numpy(image.GetPointData().GetScalars()).reshape(h, w, -1)[..., :3].copy()
 
 
+EMULATED_CLUSTER = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts",
+                                "emulated-cluster.sh")
+
+
+def emulated_cluster_unavailable(error):
+    """Why scripts/emulated-cluster.sh cannot run here (it exits 77 with this line), or None."""
+    return next((line.split(": ", 1)[1] for line in str(error).splitlines()
+                 if "cannot run an emulated cluster here" in line), None)
+
+
 class Bench:
     def __init__(self, args):
         self.args = args
@@ -571,8 +581,6 @@ class Bench:
         # transport on a loopback limited to 1 Gbit/s and 100 Mbit/s, beside the same over shared memory
         # and 1 rank of 2 threads, with caches of 20 % (the default) and 50 % of the volume; host sharing
         # off (bricks must move), but for one row over shared memory with it on (none moves).
-        script = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts",
-                              "emulated-cluster.sh")
         volume = self.volumes["cthead"]
         camera = front_camera(volume, self.size)
         tf = TRANSFER_FUNCTIONS["cthead"]["bone"]
@@ -588,16 +596,15 @@ class Bench:
             ("shared memory, host sharing on", 0.2)]
         for link, cache in links:
             log(f"network: cthead, 2 ranks over {link}, cache {cache:.0%}")
-            prefix = () if link.startswith("shared memory") else (script, link)
+            prefix = () if link.startswith("shared memory") else (EMULATED_CLUSTER, link)
             sharing = "on" if link.endswith("host sharing on") else "off"
             try:
                 _, report = self.ours(volume, tf, camera, step, ["--threads", "1", "--cache-fraction", str(cache),
                                                                  "--host-sharing", sharing],
                                       ranks=2, tag="net", prefix=prefix)
             except RuntimeError as error:
-                reason = next((line.split(": ", 1)[1] for line in str(error).splitlines()
-                               if "cannot run an emulated cluster here" in line), None)
-                if reason:  # scripts/emulated-cluster.sh exits 77 with this line where it cannot run
+                reason = emulated_cluster_unavailable(error)
+                if reason:
                     self.results["network"] = {"skipped": reason}
                     return
                 raise
@@ -617,8 +624,6 @@ class Bench:
         # The paper's Tables 2-4 over the emulated cluster, where a brick's move costs real time: rank
         # counts over 1 Gbit/s with the default cache (Tables 2 and 3), then cache sizes at 4 ranks over
         # 100 Mbit/s (Table 4). The CT head, bone, step 1/2 voxel, one thread a rank, host sharing off.
-        script = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts",
-                              "emulated-cluster.sh")
         volume = self.volumes["cthead"]
         camera = front_camera(volume, self.size)
         tf = TRANSFER_FUNCTIONS["cthead"]["bone"]
@@ -627,7 +632,7 @@ class Bench:
             log(f"network tables: cthead, {ranks} rank(s) over {link}, cache {cache:.0%}")
             extra = ["--threads", "1", "--cache-fraction", str(cache), "--host-sharing", "off"]
             _, report = self.ours(volume, tf, camera, step, extra, ranks=ranks, repeats=3, tag="nettables",
-                                  prefix=(script, link) if ranks > 1 else ())
+                                  prefix=(EMULATED_CLUSTER, link) if ranks > 1 else ())
             return {"ranks": ranks, "link": link, "cache": cache, "first_render_seconds": report["render_seconds"],
                     "time": summary(report["repeat_seconds"]), "bytes_received": report["bytes_received"],
                     "warm_bytes_received": statistics.median(report["repeat_bytes_received"])
@@ -637,9 +642,8 @@ class Bench:
             caches = [row(4 if not self.quick else 2, "100mbit", c)
                       for c in ([0.1] if self.quick else [0.02, 0.05, 0.1, 0.2, 0.5])]
         except RuntimeError as error:
-            reason = next((line.split(": ", 1)[1] for line in str(error).splitlines()
-                           if "cannot run an emulated cluster here" in line), None)
-            if reason:  # scripts/emulated-cluster.sh exits 77 with this line where it cannot run
+            reason = emulated_cluster_unavailable(error)
+            if reason:
                 self.results["network_tables"] = {"skipped": reason}
                 return
             raise

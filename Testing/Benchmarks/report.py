@@ -30,6 +30,14 @@ def ok(passed):
     return "**pass**" if passed else "fail"
 
 
+def skipped(md, section):
+    """Say why a section was skipped (its study could not run here); True if it was."""
+    if "skipped" in section:
+        md.append(f"Skipped: {section['skipped']}.\n")
+        return True
+    return False
+
+
 def time_to_reach(points, psnr):
     """Time our own curve needs to reach `psnr`: points (time, psnr) ordered by step, coarse first;
     linear in PSNR against log time between the two points around it; None if it never does."""
@@ -417,9 +425,7 @@ def write(results, out):
     net = results.get("network")
     if net:
         md.append("## 6c. An emulated cluster network\n")
-        if "skipped" in net:
-            md.append(f"Skipped: {net['skipped']}.\n")
-        else:
+        if not skipped(md, net):
             alone = net["one_rank_two_threads"]
             md.append("2 ranks of one thread (`--bind-to core`) on the CT head, bone, step 0.5 voxel, over Open "
                       "MPI's TCP transport on a loopback limited by `tc tbf` (`scripts/emulated-cluster.sh`), "
@@ -450,9 +456,7 @@ def write(results, out):
     tables = results.get("network_tables")
     if tables:
         md.append("## 6c′. The paper's Tables 2–4 over the emulated network\n")
-        if "skipped" in tables:
-            md.append(f"Skipped: {tables['skipped']}.\n")
-        else:
+        if not skipped(md, tables):
             volume_mb = tables["volume_bytes"] / 1e6
             md.append("The CT head, bone, step 0.5 voxel, one thread a rank, host sharing off, over Open MPI's TCP "
                       "transport on a loopback limited by `tc tbf` (`scripts/emulated-cluster.sh`; 1 rank runs "

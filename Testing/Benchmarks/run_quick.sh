@@ -10,7 +10,7 @@ rm -rf "$4"
 cd "$here"
 VTK_DEFAULT_OPENGL_WINDOW=vtkEGLRenderWindow "$python" orc_benchmark.py --quick \
   --orc-render "$1" --mpiexec "$2" --data "$3" --out "$4"
-for section in "Targets" "Same step" "Same error" "Set-up costs" "Speed against error" "Table 1" "Tables 2 and 3" "Tables 4 and 5" "Pixel order" "Worst case" "Shading"; do
+for section in "Targets" "Same step" "Same error" "Set-up costs" "Speed against error" "Table 1" "Tables 2 and 3" "Tables 4 and 5" "Pixel order" "Worst case" "Shading" "over the emulated network"; do
   grep -q "$section" "$4/README.md" || { echo "report lacks '$section'" >&2; exit 1; }
 done
 test -s "$4/speed_error.png" && test -s "$4/results.json"
