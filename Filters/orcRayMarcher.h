@@ -1079,10 +1079,10 @@ private:
    * in k, so the samples in one brick are consecutive), each piece classified in SIMD lanes straight
    * from its brick, and the pieces in transparent bricks skipped, as Sample() skips each of their
    * samples; at a brick the source does not hold (BrickRead::Absent) the ray parks, and true is
-   * returned with brick.Absent set (Step() puts the walk back). A piece goes to the classifier up to where the ray is expected to leave the
-   * brick's box, and the classifier marks the samples whose cells lie outside it (SampleRun::
-   * MarksOutside): the piece ends before the first of them, exactly where the brick's samples end,
-   * with no point found twice. `brick` carries the ray's brick from one run to the next. k ends
+   * returned with brick.Absent set (Step() puts the walk back). A piece goes to the classifier up to
+   * where the ray is expected to leave the brick's box, and the classifier marks the samples whose
+   * cells lie outside it (SampleRun::MarksOutside): the piece ends before the first of them, exactly
+   * where the brick's samples end, with no point found twice. `brick` carries the ray's brick from one run to the next. k ends
    * after the last sample composited. Where a piece ends changes no sample, only which batch takes it
    * (as where a batch ends at `expectedStop`: ClassifyAndComposite).
    */

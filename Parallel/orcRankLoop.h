@@ -64,11 +64,12 @@ struct TaskReads
  * hold parks there, and once a task's pixels are marched, the bricks its parked rays await are
  * fetched and the rays go on, round by round, until none is left (so only bricks that samples read
  * move). `taskReads` keeps, by task, the remote bricks this rank's rays read when it last marched
- * the task: those are asked for first, and for the next task while this one is marched. A task this
- * rank has not marched before (stolen) asks for the bricks its footprint may reach
- * (orc::BrickFootprints), as the rest of the frame is known; in a first frame, nothing. The
- * intensity projections and preintegration, which read single samples, instead fetch the bricks a
- * task's footprint may reach (orc::BrickFootprints) before it is marched.
+ * the task: those are asked for first, and for the next task while this one is marched. After a
+ * first frame, a task this rank did not march before (stolen, or moved by the contiguous shares)
+ * asks for the bricks its footprint may reach (orc::BrickFootprints) instead; in a first frame
+ * nothing is asked for before the march. A task whose bricks to ask for would not fit in the cache
+ * at once is all on demand. The intensity projections and preintegration, which read single
+ * samples, fetch the bricks a task's footprint may reach before it is marched, always.
  */
 template <typename T>
 std::string RunRankLoop(vtkAlgorithm* self, vtkMPIController* ranks, SharedBuffer& in,
