@@ -585,8 +585,13 @@ class Bench:
         camera = front_camera(volume, self.size)
         tf = TRANSFER_FUNCTIONS["cthead"]["bone"]
         step = 0.5 * volume.voxel
-        def one_rank_two_threads():
-            _, report = self.ours(volume, tf, camera, step, ["--threads", "2"], pin="0,1")
+        # Each row and its own 1 x 2 take turns, self.rounds rounds over (the order flipped every other
+        # round), so that both sample the same minutes of this noisy machine (a single 1 x 2 run beside
+        # each row read 42 to 74 ms from one run to the next).
+        rounds = 1 if self.quick else self.rounds
+        per_round = max(2, -(-self.repeats // rounds))
+        def one_rank_two_threads(repeats=None):
+            _, report = self.ours(volume, tf, camera, step, ["--threads", "2"], pin="0,1", repeats=repeats)
             return report
         alone = one_rank_two_threads()
         references = [alone["repeat_seconds"]]
@@ -598,25 +603,34 @@ class Bench:
             log(f"network: cthead, 2 ranks over {link}, cache {cache:.0%}")
             prefix = () if link.startswith("shared memory") else (EMULATED_CLUSTER, link)
             sharing = "on" if link.endswith("host sharing on") else "off"
-            try:
-                _, report = self.ours(volume, tf, camera, step, ["--threads", "1", "--cache-fraction", str(cache),
-                                                                 "--host-sharing", sharing],
-                                      ranks=2, tag="net", prefix=prefix)
-            except RuntimeError as error:
-                reason = emulated_cluster_unavailable(error)
-                if reason:
-                    self.results["network"] = {"skipped": reason}
-                    return
-                raise
-            # Its own 1 x 2 right after it: the ratio compares the same minutes of this noisy machine.
-            reference = one_rank_two_threads()["repeat_seconds"]
+            reports, reference = [], []
+            for round_ in range(rounds):
+                for ranks_first in ((True, False) if round_ % 2 == 0 else (False, True)):
+                    if not ranks_first:
+                        reference += one_rank_two_threads(per_round)["repeat_seconds"]
+                        continue
+                    try:
+                        _, report = self.ours(volume, tf, camera, step,
+                                              ["--threads", "1", "--cache-fraction", str(cache),
+                                               "--host-sharing", sharing],
+                                              ranks=2, tag="net", prefix=prefix, repeats=per_round)
+                    except RuntimeError as error:
+                        reason = emulated_cluster_unavailable(error)
+                        if reason:
+                            self.results["network"] = {"skipped": reason}
+                            return
+                        raise
+                    reports.append(report)
             references.append(reference)
-            rows.append({"link": link, "cache": cache, "first_render_seconds": report["render_seconds"],
-                         "time": summary(report["repeat_seconds"]), "bytes_received": report["bytes_received"],
+            every = lambda key: [x for r in reports for x in r[key]]
+            rows.append({"link": link, "cache": cache, "rounds": rounds,
+                         "first_render_seconds": statistics.median(r["render_seconds"] for r in reports),
+                         "time": summary(every("repeat_seconds")),
+                         "bytes_received": statistics.median(r["bytes_received"] for r in reports),
                          "one_rank_two_threads": summary(reference),
-                         "warm_bytes_received": statistics.median(report["repeat_bytes_received"]),
-                         "warm_cache_hits": statistics.median(report["repeat_cache_hits"]),
-                         "warm_cache_misses": statistics.median(report["repeat_cache_misses"])})
+                         "warm_bytes_received": statistics.median(every("repeat_bytes_received")),
+                         "warm_cache_hits": statistics.median(every("repeat_cache_hits")),
+                         "warm_cache_misses": statistics.median(every("repeat_cache_misses"))})
         self.results["network"] = {"one_rank_two_threads": summary([t for r in references for t in r]),
                                    "one_rank_first_render_seconds": alone["render_seconds"], "rows": rows}
 

@@ -431,7 +431,11 @@ def write(results, out):
                       "MPI's TCP transport on a loopback limited by `tc tbf` (`scripts/emulated-cluster.sh`), "
                       "beside the same over shared memory; against 1 rank of 2 threads (`taskset -c 0,1`): "
                       f"{ms(alone)} ms warm" +
-                      (", run again after each row, whose ratio is to that run (the 1 × 2 column)"
+                      ((f", run in turn with each row, {net['rows'][0]['rounds']} rounds over (the order "
+                        "flipped every other round), whose ratio is to those runs (the 1 × 2 column; the "
+                        "times are the medians of all the rounds' warm frames, the first frame's the median "
+                        "of the rounds')" if net["rows"][0].get("rounds")
+                        else ", run again after each row, whose ratio is to that run (the 1 × 2 column)")
                        if all("one_rank_two_threads" in r for r in net["rows"]) else "") +
                       ". Warm frames reuse each rank's cache of remote bricks. Host sharing "
                       "is off (bricks move by message), but in the last row, where the two ranks of this host "
