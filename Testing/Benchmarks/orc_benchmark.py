@@ -150,6 +150,14 @@ def emulated_cluster_unavailable(error):
                  if "cannot run an emulated cluster here" in line), None)
 
 
+def skipped_without_cluster(results, study, error):
+    """Record `study` as skipped if `error` says the emulated cluster cannot run here; else raise it."""
+    reason = emulated_cluster_unavailable(error)
+    if not reason:
+        raise error
+    results[study] = {"skipped": reason}
+
+
 class Bench:
     def __init__(self, args):
         self.args = args
@@ -615,11 +623,8 @@ class Bench:
                                                "--host-sharing", sharing],
                                               ranks=2, tag="net", prefix=prefix, repeats=per_round)
                     except RuntimeError as error:
-                        reason = emulated_cluster_unavailable(error)
-                        if reason:
-                            self.results["network"] = {"skipped": reason}
-                            return
-                        raise
+                        skipped_without_cluster(self.results, "network", error)
+                        return
                     reports.append(report)
             references.append(reference)
             every = lambda key: [x for r in reports for x in r[key]]
@@ -656,11 +661,8 @@ class Bench:
             caches = [row(4 if not self.quick else 2, "100mbit", c)
                       for c in ([0.1] if self.quick else [0.02, 0.05, 0.1, 0.2, 0.5])]
         except RuntimeError as error:
-            reason = emulated_cluster_unavailable(error)
-            if reason:
-                self.results["network_tables"] = {"skipped": reason}
-                return
-            raise
+            skipped_without_cluster(self.results, "network_tables", error)
+            return
         self.results["network_tables"] = {"ranks": ranks, "cache": caches,
                                           "volume_bytes": int(volume.voxels.nbytes)}
 

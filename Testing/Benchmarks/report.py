@@ -530,9 +530,7 @@ def write(results, out):
     paraview = results.get("paraview")
     if paraview:
         md.append("## 6f. ParaView's own Volume representation as a peer\n")
-        if "skipped" in paraview:
-            md.append(f"Skipped: {paraview['skipped']}.\n")
-        else:
+        if not skipped(md, paraview):
             md.append(f"pvbatch (ParaView 5.11) on 1 and 2 ranks, 2 cores in all (1 rank of 2 threads, 2 ranks of 1, "
                       f"`--bind-to core`), under Xvfb; the {paraview['tf']} transfer function, the same camera, "
                       f"{paraview['frames']} frames, each turned {paraview['degrees']:.0f}° about the view up so that "

@@ -907,9 +907,10 @@ TEST(Distributed, BricksBehindWhatStopsEveryRayAreNeverFetched)
     c->SetCacheFraction(1.0);
     c->HostSharingOff();
   };
-  const Render serial = ExpectDistributedIsSerial(volume, property, configure);
+  const Render serial = RenderWith(volume, property, true, configure);
   EXPECT_EQ(orctest::Statistic(serial.Caster, "EarlyTerminations"), orctest::Statistic(serial.Caster, "Rays"));
   const Render distributed = RenderWith(volume, property, false, configure);
+  orctest::ExpectBitIdentical(serial.RGBA, distributed.RGBA);
   if (NumberOfRanks() > 1)
   {
     int topRemote = 0;
