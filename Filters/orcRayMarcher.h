@@ -417,6 +417,8 @@ public:
     }
     this->LayOutSamples(w.C, from, to);
     w.Last = w.C.Count - 1;
+    w.FirstStretch = FirstStretchOf(w.C);
+    w.Stretch = w.FirstStretch;
     return true;
   }
 
@@ -458,6 +460,8 @@ private:
       w.K = w.C.Count;
       return true;
     }
+    w.FirstStretch = FirstStretchOf(w.C);
+    w.Stretch = w.FirstStretch;
     // Segments lie in visible leaves. Where the pixel's entry bound lies on the chord, it starts
     // the walk, and the box only ends it.
     const bool bounded = seenFrom > w.C.Enter;
@@ -566,7 +570,7 @@ private:
       w.RunStart = -1;
       ++counters.TransparentNodesSkipped;
       w.K = after;
-      w.Stretch = ShortestStretch;
+      w.Stretch = w.FirstStretch;
       return true;
     }
     if (w.RunStart < 0)
@@ -677,9 +681,13 @@ public:
    * exit if need be (those samples are marched; any in transparent cells have opacity 0). The
    * stretch doubles from ShortestStretch to LongestStretch while the walk stays in space that is not
    * transparent, and starts again at a transparent node: a thin shell (bone at a coarse step) costs
-   * few samples past it, thick translucent tissue few looks.
+   * few samples past it, thick translucent tissue few looks. At steps finer than a voxel it starts at
+   * StretchCells of the ray's length instead (FirstStretchOf), as a look costs the same and a
+   * sample less: 1.02-1.04x faster at 1/2 and 1/4 voxel on the CT head and chest (reading.md); a
+   * shorter stretch at coarse steps was 0.85-0.94x.
    */
   static constexpr std::int64_t ShortestStretch = 16, LongestStretch = 64;
+  static constexpr float StretchCells = 16.0f;
   /**
    * The samples of a segment's first run (then 64). 32 fills the classifier's four vectors in
    * lockstep, where 16 filled two: on the Zen 5 machine 0.94x the time of 16 on the CT head with
@@ -696,6 +704,7 @@ public:
     std::int64_t RunStart = -1;    // the segment's samples not yet marched: RunStart .. K - 1
     std::int64_t RunLength = ShortestRun;
     std::int64_t Stretch = ShortestStretch; // the next look's stretch, in samples
+    std::int64_t FirstStretch = ShortestStretch; // the stretch after a transparent node (FirstStretchOf)
     bool Finished = false; // stopped early (or transmittance 0)
     // Where this ray stopped early (its parameter t), or never; and where the ray marched before it
     // in this walk did (a neighbour, in the pixel order): where this one is likely to stop.
@@ -768,6 +777,23 @@ private:
   bool SamplesInside(const Chord& c) const
   {
     return PointsInside(c.Points, this->UpperPoint, this->LastCell, c.InsideFirst, c.InsideLast);
+  }
+
+  /// A walk's first stretch (see ShortestStretch): StretchCells along the chord, in its samples, at
+  /// least ShortestStretch and at most LongestStretch.
+  static std::int64_t FirstStretchOf(const Chord& c)
+  {
+    const float* d = c.Points.Stride; // cells a sample
+    const float squared = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    constexpr float coarse = (StretchCells / ShortestStretch) * (StretchCells / ShortestStretch);
+    if (squared >= coarse)
+    {
+      return ShortestStretch; // a coarse step (the common test first: no root)
+    }
+    const float cells = std::sqrt(squared);
+    return cells * static_cast<float>(LongestStretch) <= StretchCells
+      ? LongestStretch
+      : std::max(ShortestStretch, static_cast<std::int64_t>(StretchCells / cells));
   }
 
   /// Where the walk's point k is on the chord (its u, SamplePoints): sample k, or with
