@@ -681,10 +681,10 @@ public:
    * exit if need be (those samples are marched; any in transparent cells have opacity 0). The
    * stretch doubles from ShortestStretch to LongestStretch while the walk stays in space that is not
    * transparent, and starts again at a transparent node: a thin shell (bone at a coarse step) costs
-   * few samples past it, thick translucent tissue few looks. At steps finer than a voxel it starts at
-   * StretchCells of the ray's length instead (FirstStretchOf), as a look costs the same and a
-   * sample less: 1.02-1.04x faster at 1/2 and 1/4 voxel on the CT head and chest (reading.md); a
-   * shorter stretch at coarse steps was 0.85-0.94x.
+   * few samples past it, thick translucent tissue few looks. Where a step is shorter than a cell, it
+   * starts at StretchCells of the ray's length instead (FirstStretchOf), as a look costs the same
+   * and a sample less: 1.02-1.05x faster at 1/2 and 1/4 voxel on the CT head and chest
+   * (reading.md); a shorter stretch at coarse steps was 0.85-0.94x.
    */
   static constexpr std::int64_t ShortestStretch = 16, LongestStretch = 64;
   static constexpr float StretchCells = 16.0f;
@@ -788,7 +788,7 @@ private:
     constexpr float coarse = (StretchCells / ShortestStretch) * (StretchCells / ShortestStretch);
     if (squared >= coarse)
     {
-      return ShortestStretch; // a coarse step (the common test first: no root)
+      return ShortestStretch; // a step of a cell or more, found without a root
     }
     const float cells = std::sqrt(squared);
     return cells * static_cast<float>(LongestStretch) <= StretchCells
