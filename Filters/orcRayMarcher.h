@@ -790,10 +790,12 @@ private:
     {
       return ShortestStretch; // a step of a cell or more, found without a root
     }
-    const float cells = std::sqrt(squared);
-    return cells * static_cast<float>(LongestStretch) <= StretchCells
-      ? LongestStretch
-      : std::max(ShortestStretch, static_cast<std::int64_t>(StretchCells / cells));
+    constexpr float finest = (StretchCells / LongestStretch) * (StretchCells / LongestStretch);
+    if (!(squared > finest))
+    {
+      return LongestStretch; // a tiny step (and nothing below converts a NaN)
+    }
+    return std::max(ShortestStretch, static_cast<std::int64_t>(StretchCells / std::sqrt(squared)));
   }
 
   /// Where the walk's point k is on the chord (its u, SamplePoints): sample k, or with
