@@ -417,8 +417,7 @@ public:
     }
     this->LayOutSamples(w.C, from, to);
     w.Last = w.C.Count - 1;
-    w.FirstStretch = FirstStretchOf(w.C);
-    w.Stretch = w.FirstStretch;
+    StartStretches(w);
     return true;
   }
 
@@ -460,8 +459,7 @@ private:
       w.K = w.C.Count;
       return true;
     }
-    w.FirstStretch = FirstStretchOf(w.C);
-    w.Stretch = w.FirstStretch;
+    StartStretches(w);
     // Segments lie in visible leaves. Where the pixel's entry bound lies on the chord, it starts
     // the walk, and the box only ends it.
     const bool bounded = seenFrom > w.C.Enter;
@@ -777,6 +775,14 @@ private:
   bool SamplesInside(const Chord& c) const
   {
     return PointsInside(c.Points, this->UpperPoint, this->LastCell, c.InsideFirst, c.InsideLast);
+  }
+
+  /// The stretches of a walk over a chord just laid out: the first (FirstStretchOf), and the next
+  /// look's, which starts there.
+  static void StartStretches(RayWalk& w)
+  {
+    w.FirstStretch = FirstStretchOf(w.C);
+    w.Stretch = w.FirstStretch;
   }
 
   /// A walk's first stretch (see ShortestStretch): StretchCells along the chord, in its samples, at
@@ -1110,9 +1116,9 @@ private:
    * returned with brick.Absent set (Step() puts the walk back). A piece goes to the classifier up to
    * where the ray is expected to leave the brick's box, and the classifier marks the samples whose
    * cells lie outside it (SampleRun::MarksOutside): the piece ends before the first of them, exactly
-   * where the brick's samples end, with no point found twice. `brick` carries the ray's brick from one run to the next. k ends
-   * after the last sample composited. Where a piece ends changes no sample, only which batch takes it
-   * (as where a batch ends at `expectedStop`: ClassifyAndComposite).
+   * where the brick's samples end, with no point found twice. `brick` carries the ray's brick from
+   * one run to the next. k ends after the last sample composited. Where a piece ends changes no
+   * sample, only which batch takes it (as where a batch ends at `expectedStop`: ClassifyAndComposite).
    */
   bool MarchBrickedRun(const Chord& c, std::int64_t& k, std::int64_t last, Composite& s,
     BrickSpan& brick, std::int64_t expectedStop, MarchCounters& counters) const
