@@ -168,7 +168,8 @@ public:
 
   /**
    * Widen the ranges of the leaves with z index in [leafZBegin, leafZEnd) by the voxels of a box
-   * (inclusive voxel bounds `box` = x0, x1, y0, y1, z0, z1, stored x fastest from `voxels`). The
+   * (inclusive voxel bounds `box` = x0, x1, y0, y1, z0, z1, stored x fastest from `voxels`; only
+   * its voxels inside the volume are read, so a brick's slot may pass the far faces). The
    * union of boxes that cover the volume, as a rank's bricks and the other ranks' do, gives every
    * leaf its range; ranges from different ranks combine by min and max.
    */

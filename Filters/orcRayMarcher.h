@@ -336,6 +336,9 @@ public:
     else if constexpr (IsBrickedSource<Source>::value)
     {
       this->UsesClassifier = true; // bricks are small (BrickSize cubed)
+      // Lanes read each sample's brick themselves (not for lit samples, whose gradients the lanes
+      // read from one array).
+      this->LanesCrossBricks = ReadsBricksByLane<T>() && !settings.Shading.On && source.LanesCanCrossBricks();
     }
     if (settings.Preintegrated && settings.Blend == BlendMode::Composite)
     {
@@ -1109,16 +1112,21 @@ private:
   }
 
   /**
-   * Samples k..last over bricks: split where the samples change brick (a sample's cell is monotone
-   * in k, so the samples in one brick are consecutive), each piece classified in SIMD lanes straight
-   * from its brick, and the pieces in transparent bricks skipped, as Sample() skips each of their
-   * samples; at a brick the source does not hold (BrickRead::Absent) the ray parks, and true is
-   * returned with brick.Absent set (Step() puts the walk back). A piece goes to the classifier up to
-   * where the ray is expected to leave the brick's box, and the classifier marks the samples whose
-   * cells lie outside it (SampleRun::MarksOutside): the piece ends before the first of them, exactly
-   * where the brick's samples end, with no point found twice. `brick` carries the ray's brick from
-   * one run to the next. k ends after the last sample composited. Where a piece ends changes no
-   * sample, only which batch takes it (as where a batch ends at `expectedStop`: ClassifyAndComposite).
+   * Samples k..last over bricks. Where the lanes can read each sample's brick themselves
+   * (LanesCrossBricks: 8- and 16-bit voxels, unlit, bricks of a power of two), the run goes to the
+   * classifier whole, across brick faces (SampleRun::BrickSlots), and stops only at a sample whose
+   * brick the source does not hold; that brick's piece then goes as below, and the run on after it.
+   * Otherwise it is split where the samples change brick (a sample's cell is monotone in k, so the
+   * samples in one brick are consecutive), each piece classified in SIMD lanes straight from its
+   * brick (MarchBrickPiece). Pieces in transparent bricks not held are skipped, as Sample() skips
+   * each of their samples; at a brick the source does not hold (BrickRead::Absent) the ray parks,
+   * and true is returned with brick.Absent set (Step() puts the walk back). A piece goes to the
+   * classifier up to where the ray is expected to leave the brick's box, and the classifier marks
+   * the samples whose cells lie outside it (SampleRun::MarksOutside): the piece ends before the
+   * first of them, exactly where the brick's samples end, with no point found twice. `brick`
+   * carries the ray's brick from one run to the next. k ends after the last sample composited.
+   * Where a run or piece ends changes no sample, only which batch takes it (as where a batch ends
+   * at `expectedStop`: ClassifyAndComposite).
    */
   bool MarchBrickedRun(const Chord& c, std::int64_t& k, std::int64_t last, Composite& s,
     BrickSpan& brick, std::int64_t expectedStop, MarchCounters& counters) const
@@ -1128,64 +1136,95 @@ private:
     run.MarksOutside = true;
     while (k <= last)
     {
-      if (k > brick.Last)
+      if (this->LanesCrossBricks)
       {
-        this->FindBrickSpan(c, k, brick);
-      }
-      const T* voxels;
-      std::ptrdiff_t count;
-      const BrickRead read =
-        this->Voxels.ReadBrick(brick.Brick, voxels, run.RowStride, run.SliceStride, count);
-      if (read == BrickRead::Absent)
-      {
-        brick.Absent = true; // parked here: unwound as a finished run, and put back by Step()
-        return true;
-      }
-      if (read == BrickRead::Empty)
-      {
-        // Empty: every sample in the brick reads opacity 0. Skipped unclassified, so its end must
-        // be exact.
-        if (!brick.Exact)
+        // Across brick faces, each lane in its own brick, up to the first sample whose brick is not
+        // held (absent, or transparent and never fetched): that one goes by its brick.
+        this->Voxels.PrepareLaneRun(run);
+        if (this->ClassifyAndComposite(run, k, last, s, expectedStop, counters))
         {
-          brick.Last = this->LastSampleInside(c, brick.Box, k, brick.Last);
-          brick.Exact = true;
+          return true;
         }
-        k = std::min(last, brick.Last) + 1;
-        continue;
-      }
-      const std::int64_t hi = std::min(last, brick.Last);
-      const std::ptrdiff_t bytes = count * static_cast<std::ptrdiff_t>(sizeof(T));
-      if (bytes >= (std::ptrdiff_t(1) << 31)) // a huge brick: lanes index bytes in 32 bits
-      {
-        // One sample at a time, each finding its own brick: past this one's end is no harm.
-        for (; k <= hi; ++k)
+        if (k > last)
         {
-          if (this->Sample<false>(c, SampleU(k), s))
-          {
-            ++k;
-            return true;
-          }
+          break;
         }
-        continue;
+        brick.Last = -1;
+        run.BrickSlots = nullptr; // the piece reads its own brick's array
       }
-      for (int a = 0; a < 3; ++a) // a loop, not std::copy: GCC 12 calls memmove for these, per piece
-      {
-        run.CellOrigin[a] = brick.Corner[a];
-        run.BoxLo[a] = brick.Box.Lo[a];
-        run.BoxHi[a] = brick.Box.Hi[a];
-      }
-      run.Voxels = voxels;
-      run.LastWord = static_cast<std::int32_t>(bytes - 4);
-      run.LastPair = static_cast<std::int32_t>(count - 2);
-      if (this->ClassifyAndComposite(run, k, hi, s, expectedStop, counters))
+      if (this->MarchBrickPiece(c, run, k, last, s, brick, expectedStop, counters))
       {
         return true;
       }
-      if (k <= hi)
+    }
+    return false;
+  }
+
+  /**
+   * The piece of samples k..last that lies in sample k's brick (MarchBrickedRun): skipped if its
+   * samples are known empty, else classified from the brick's slot; at a brick the source does not
+   * hold, the ray parks (brick.Absent). True if the ray finished or parked; else k ends after the
+   * piece.
+   */
+  bool MarchBrickPiece(const Chord& c, SampleRun& run, std::int64_t& k, std::int64_t last, Composite& s,
+    BrickSpan& brick, std::int64_t expectedStop, MarchCounters& counters) const
+  {
+    if (k > brick.Last)
+    {
+      this->FindBrickSpan(c, k, brick);
+    }
+    const T* voxels;
+    std::ptrdiff_t count;
+    const BrickRead read = this->Voxels.ReadBrick(brick.Brick, voxels, run.RowStride, run.SliceStride, count);
+    if (read == BrickRead::Absent)
+    {
+      brick.Absent = true; // parked here: unwound as a finished run, and put back by Step()
+      return true;
+    }
+    if (read == BrickRead::Empty)
+    {
+      // Empty: every sample in the brick reads opacity 0. Skipped unclassified, so its end must
+      // be exact.
+      if (!brick.Exact)
       {
-        brick.Last = k - 1; // sample k is the first outside the brick
+        brick.Last = this->LastSampleInside(c, brick.Box, k, brick.Last);
         brick.Exact = true;
       }
+      k = std::min(last, brick.Last) + 1;
+      return false;
+    }
+    const std::int64_t hi = std::min(last, brick.Last);
+    const std::ptrdiff_t bytes = count * static_cast<std::ptrdiff_t>(sizeof(T));
+    if (bytes >= (std::ptrdiff_t(1) << 31)) // a huge brick: lanes index bytes in 32 bits
+    {
+      // One sample at a time, each finding its own brick: past this one's end is no harm.
+      for (; k <= hi; ++k)
+      {
+        if (this->Sample<false>(c, SampleU(k), s))
+        {
+          ++k;
+          return true;
+        }
+      }
+      return false;
+    }
+    for (int a = 0; a < 3; ++a) // a loop, not std::copy: GCC 12 calls memmove for these, per piece
+    {
+      run.CellOrigin[a] = brick.Corner[a];
+      run.BoxLo[a] = brick.Box.Lo[a];
+      run.BoxHi[a] = brick.Box.Hi[a];
+    }
+    run.Voxels = voxels;
+    run.LastWord = static_cast<std::int32_t>(bytes - 4);
+    run.LastPair = static_cast<std::int32_t>(count - 2);
+    if (this->ClassifyAndComposite(run, k, hi, s, expectedStop, counters))
+    {
+      return true;
+    }
+    if (k <= hi)
+    {
+      brick.Last = k - 1; // sample k is the first outside the brick
+      brick.Exact = true;
     }
     return false;
   }
@@ -1296,6 +1335,13 @@ private:
       }
       const int used = litHere ? this->CompositeLitBatch(run, k, count, batch, s)
                                : this->CompositeBatch(count, batch, s);
+      if constexpr (IsBrickedSource<Source>::value)
+      {
+        if (run.BrickSlots)
+        {
+          this->Voxels.MarkLaneReads(batch.Bricks, used < 0 ? -used : count);
+        }
+      }
       k += used < 0 ? -used : count;
       if (used < 0)
       {
@@ -1834,6 +1880,7 @@ private:
   MarchSettings Settings;
   double FinishedAtOrBelow; // a ray is finished once its transmittance is at most this
   bool UsesClassifier = false; // runs are classified in SIMD lanes (flat volumes under 2 GiB)
+  bool LanesCrossBricks = false; // over bricks: runs go on across brick faces (SampleRun::BrickSlots)
   bool Shaded = false;         // samples are lit (Shade on)
   double VolumeMin = -std::numeric_limits<double>::infinity(); // the octree's root range, if any
   double VolumeMax = std::numeric_limits<double>::infinity();

@@ -11,6 +11,7 @@
 
 #include "orcSampleClassifier.h"
 
+#include <algorithm>
 #include <cstring>
 #include <limits>
 #include <type_traits>
@@ -45,6 +46,35 @@ HWY_INLINE hn::Vec<DI> CornerIndex(DI di, const SampleRun& run, const hn::Vec<DI
       hn::Mul(local(2), hn::Set(di, static_cast<std::int32_t>(run.SliceStride)))));
 }
 
+/**
+ * Over bricks (SampleRun::BrickSlots): each lane's brick id (`brick`; for a lane past the run's end,
+ * whose cell may lie outside the volume, not a brick: such a lane reads the zero slot) and where its
+ * cell's corner voxel is in that brick's slot.
+ */
+template <class DI>
+HWY_INLINE hn::Vec<DI> BrickLaneIndex(DI di, const SampleRun& run, const hn::Vec<DI>* cell, hn::Vec<DI>& brick)
+{
+  hn::Vec<DI> local[3], of[3];
+  const auto inBrick = hn::Set(di, (1 << run.BrickShift) - 1);
+  for (int a = 0; a < 3; ++a)
+  {
+    of[a] = hn::ShiftRightSame(cell[a], run.BrickShift);
+    if (run.BrickApron == 0)
+    {
+      local[a] = hn::And(cell[a], inBrick); // the slot starts at the brick's corner
+      continue;
+    }
+    const auto first = hn::Max(
+      hn::Sub(hn::ShiftLeftSame(of[a], run.BrickShift), hn::Set(di, run.BrickApron)), hn::Zero(di));
+    local[a] = hn::Sub(cell[a], first);
+  }
+  const std::int32_t perRow = run.BrickCounts[0], perSlice = run.BrickCounts[0] * run.BrickCounts[1];
+  brick = hn::Add(of[0], hn::Add(hn::Mul(of[1], hn::Set(di, perRow)), hn::Mul(of[2], hn::Set(di, perSlice))));
+  return hn::Add(local[0],
+    hn::Add(hn::Mul(local[1], hn::Set(di, static_cast<std::int32_t>(run.RowStride))),
+      hn::Mul(local[2], hn::Set(di, static_cast<std::int32_t>(run.SliceStride)))));
+}
+
 /// Record which lanes j, j + 1, ... of `alpha` have opacity above 0, in out.Lit.
 template <class D>
 HWY_INLINE void RecordLitLanes(D d, hn::Vec<D> alpha, int j, ClassifiedSamples<hn::TFromD<D>>& out)
@@ -75,6 +105,22 @@ inline bool InRunBox(const SampleRun& run, const int cell[3])
 {
   return cell[0] >= run.BoxLo[0] && cell[0] < run.BoxHi[0] && cell[1] >= run.BoxLo[1] &&
     cell[1] < run.BoxHi[1] && cell[2] >= run.BoxLo[2] && cell[2] < run.BoxHi[2];
+}
+
+/// BrickLaneIndex for one lane: the slot of the cell's brick (null if the run cannot read it), the
+/// brick's id and the cell's corner voxel's index in the slot.
+inline const void* BrickLaneVoxels(const SampleRun& run, const int cell[3], std::int32_t& brick,
+  std::ptrdiff_t& index)
+{
+  int of[3], local[3];
+  for (int a = 0; a < 3; ++a)
+  {
+    of[a] = cell[a] >> run.BrickShift;
+    local[a] = cell[a] - std::max((of[a] << run.BrickShift) - run.BrickApron, 0);
+  }
+  brick = of[0] + run.BrickCounts[0] * (of[1] + run.BrickCounts[1] * of[2]);
+  index = local[0] + local[1] * run.RowStride + local[2] * run.SliceStride;
+  return run.BrickSlots[brick];
 }
 
 /// A run's SamplePoints (and the volume's far corner) as vectors, made once a call for all its
@@ -586,11 +632,76 @@ HWY_INLINE void ReadCornersByLane(DF df, const SampleRun& run, hn::Vec<hn::Rebin
   }
 }
 
+/**
+ * ReadCornersByLane over bricks (SampleRun::BrickSlots), for any vector: each lane's pairs from its
+ * own brick's slot (`brick`: the lanes' brick ids); a lane whose brick the run cannot read is marked
+ * in out.Outside (from bit j) and reads the zero slot instead, as do the lanes past the run's
+ * `count` samples (whose cells may lie anywhere, and a brick clipped by the volume's faces is stored
+ * only up to its last voxel).
+ */
+template <typename T, class DF>
+HWY_INLINE void ReadCornersFromBricks(DF df, const SampleRun& run, hn::Vec<hn::RebindToSigned<DF>> index,
+  hn::Vec<hn::RebindToSigned<DF>> brick, const std::int32_t rowOffsets[4], int j, int count,
+  hn::Vec<DF>* corner, ClassifiedSamples<float>& out)
+{
+  const hn::RebindToSigned<DF> di;
+  constexpr int lanes = static_cast<int>(hn::MaxLanes(DF()));
+  HWY_ALIGN std::int32_t at[lanes], ids[lanes];
+  hn::Store(hn::Min(hn::Max(index, hn::Zero(di)), hn::Set(di, run.LastPair - rowOffsets[3])), di, at);
+  hn::Store(brick, di, ids);
+  const T* const zeros = static_cast<const T*>(run.Voxels);
+  HWY_ALIGN std::int32_t words[4][lanes];
+  using Pair = std::conditional_t<sizeof(T) == 2, std::uint32_t, std::uint16_t>;
+  const auto readPairs = [&](int i, const T* v) {
+    for (int r = 0; r < 4; ++r)
+    {
+      Pair pair;
+      std::memcpy(&pair, v + rowOffsets[r], sizeof(pair));
+      words[r][i] = static_cast<std::int32_t>(pair);
+    }
+  };
+  const int used = std::max(0, std::min(lanes, count - j));
+  const std::int32_t first = hn::GetLane(brick);
+  if (used == lanes && hn::AllTrue(di, hn::Eq(brick, hn::Set(di, first))))
+  {
+    // Every lane in one brick (most vectors): one look at the table.
+    const T* slot = reinterpret_cast<const T*>(run.BrickSlots[first]);
+    out.Outside |= slot ? 0 : static_cast<std::uint32_t>((std::uint64_t(1) << lanes) - 1) << j;
+    slot = slot ? slot : zeros;
+    for (int i = 0; i < lanes; ++i)
+    {
+      readPairs(i, slot + at[i]);
+    }
+  }
+  else
+  {
+    std::uint32_t outside = 0;
+    for (int i = 0; i < used; ++i)
+    {
+      const T* slot = reinterpret_cast<const T*>(run.BrickSlots[ids[i]]);
+      outside |= static_cast<std::uint32_t>(slot == nullptr) << i;
+      readPairs(i, (slot ? slot : zeros) + at[i]);
+    }
+    for (int i = used; i < lanes; ++i)
+    {
+      readPairs(i, zeros + at[i]);
+    }
+    out.Outside |= outside << j;
+  }
+  for (int r = 0; r < 4; ++r)
+  {
+    hn::Vec<decltype(di)> a, b;
+    SplitPair<T>(di, hn::Load(di, words[r]), a, b);
+    corner[2 * r] = hn::ConvertTo(df, a);
+    corner[2 * r + 1] = hn::ConvertTo(df, b);
+  }
+}
+
 /// What one vector of single-precision samples holds between the stages of ClassifyNarrowVectors.
 template <class DF>
 struct NarrowLanes
 {
-  hn::Vec<hn::RebindToSigned<DF>> Cell[3], Index;
+  hn::Vec<hn::RebindToSigned<DF>> Cell[3], Index, Brick;
   hn::Vec<DF> Place[3], Corner[8], Value, Coordinate;
 };
 
@@ -733,7 +844,7 @@ HWY_INLINE void ClassifyNarrowEntries(
  */
 template <typename T, int N, bool Clamp, class DF>
 HWY_INLINE void ClassifyNarrowVectors(
-  DF df, const SampleRun& run, std::int64_t first, int j, ClassifiedSamples<float>& out)
+  DF df, const SampleRun& run, std::int64_t first, int j, int count, ClassifiedSamples<float>& out)
 {
   const hn::RebindToSigned<DF> di;
   const int lanes = static_cast<int>(hn::Lanes(df));
@@ -745,6 +856,15 @@ HWY_INLINE void ClassifyNarrowVectors(
   for (int n = 0; n < N; ++n)
   {
     LocateLanes<Clamp>(df, di, run, points, first + j + n * lanes, l[n].Cell, l[n].Place);
+    if constexpr (ReadsBricksByLane<T>())
+    {
+      if (run.BrickSlots)
+      {
+        l[n].Index = BrickLaneIndex(di, run, l[n].Cell, l[n].Brick);
+        hn::Store(l[n].Brick, di, out.Bricks + j + n * lanes);
+        continue;
+      }
+    }
     l[n].Index = CornerIndex(di, run, l[n].Cell);
     if (run.MarksOutside)
     {
@@ -758,6 +878,15 @@ HWY_INLINE void ClassifyNarrowVectors(
   const std::int32_t rowOffsets[4] = { 0, sy, sz, sy + sz };
   for (int n = 0; n < N; ++n)
   {
+    if constexpr (ReadsBricksByLane<T>())
+    {
+      if (run.BrickSlots)
+      {
+        ReadCornersFromBricks<T>(
+          df, run, l[n].Index, l[n].Brick, rowOffsets, j + n * lanes, count, l[n].Corner, out);
+        continue;
+      }
+    }
     if constexpr (CornersByLane<T, DF>())
     {
       ReadCornersByLane<T>(df, run, l[n].Index, rowOffsets, l[n].Corner);
@@ -808,28 +937,28 @@ void ClassifyNarrowIn(const SampleRun& run, std::int64_t first, int count, Class
   const hn::Half<decltype(df)> half;
   if (count <= static_cast<int>(hn::Lanes(half)))
   {
-    ClassifyNarrowVectors<T, 1, Clamp>(half, run, first, 0, out);
+    ClassifyNarrowVectors<T, 1, Clamp>(half, run, first, 0, count, out);
     return;
   }
   const int lanes = static_cast<int>(hn::Lanes(df));
   int j = 0;
   for (; count - j > 3 * lanes; j += 4 * lanes) // four whole vectors at a time
   {
-    ClassifyNarrowVectors<T, 4, Clamp>(df, run, first, j, out);
+    ClassifyNarrowVectors<T, 4, Clamp>(df, run, first, j, count, out);
   }
   // The rest in as many whole vectors as it needs (extra lanes are unused).
   const int rest = count - j;
   if (rest > 2 * lanes)
   {
-    ClassifyNarrowVectors<T, 3, Clamp>(df, run, first, j, out);
+    ClassifyNarrowVectors<T, 3, Clamp>(df, run, first, j, count, out);
   }
   else if (rest > lanes)
   {
-    ClassifyNarrowVectors<T, 2, Clamp>(df, run, first, j, out);
+    ClassifyNarrowVectors<T, 2, Clamp>(df, run, first, j, count, out);
   }
   else if (rest > 0)
   {
-    ClassifyNarrowVectors<T, 1, Clamp>(df, run, first, j, out);
+    ClassifyNarrowVectors<T, 1, Clamp>(df, run, first, j, count, out);
   }
 }
 #endif
@@ -851,16 +980,27 @@ void ClassifyNarrow(const SampleRun& run, std::int64_t first, int count, Classif
     int cell[3];
     double place[3];
     LocateInVolume(run.Points, SampleU(first + j), run.Upper, run.LastCell, cell, place);
-    if (run.MarksOutside && !InRunBox(run, cell))
+    // The cell's corner voxel; null where the run does not hold it (outside its box or brick).
+    const T* corner = nullptr;
+    if (run.BrickSlots)
+    {
+      std::ptrdiff_t index;
+      const T* slot = static_cast<const T*>(BrickLaneVoxels(run, cell, out.Bricks[j], index));
+      corner = slot ? slot + index : nullptr;
+    }
+    else if (!run.MarksOutside || InRunBox(run, cell))
+    {
+      corner = voxels + (cell[0] - run.CellOrigin[0]) + (cell[1] - run.CellOrigin[1]) * run.RowStride +
+        (cell[2] - run.CellOrigin[2]) * run.SliceStride;
+    }
+    if (!corner)
     {
       out.Outside |= std::uint32_t(1) << j; // its voxels are not in the run's array: read nothing
       out.Red[j] = out.Green[j] = out.Blue[j] = out.Alpha[j] = 0.0f;
       continue;
     }
-    const std::ptrdiff_t index = (cell[0] - run.CellOrigin[0]) +
-      (cell[1] - run.CellOrigin[1]) * run.RowStride + (cell[2] - run.CellOrigin[2]) * run.SliceStride;
     float rgba[4] = { 0, 0, 0, 0 };
-    if (!SampleInSinglePrecision(voxels + index, run.RowStride, run.SliceStride, place, run.Entries,
+    if (!SampleInSinglePrecision(corner, run.RowStride, run.SliceStride, place, run.Entries,
           static_cast<float>(run.Lowest), static_cast<float>(run.Scale), static_cast<float>(run.Top),
           run.TopEntry, rgba))
     {
@@ -870,7 +1010,7 @@ void ClassifyNarrow(const SampleRun& run, std::int64_t first, int count, Classif
     {
       const float at[3] = { static_cast<float>(place[0]), static_cast<float>(place[1]),
         static_cast<float>(place[2]) };
-      LightSampleColour(voxels + index, run.RowStride, run.SliceStride, *run.Lighting, cell, at, rgba);
+      LightSampleColour(corner, run.RowStride, run.SliceStride, *run.Lighting, cell, at, rgba);
     }
     out.Red[j] = rgba[0];
     out.Green[j] = rgba[1];

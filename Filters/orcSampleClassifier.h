@@ -110,7 +110,27 @@ struct SampleRun
   // Samples InsideFirst .. InsideLast lie strictly inside the volume (PointsInside), where the
   // classifier leaves out the clamps of LocateInVolume, which change nothing there.
   std::int64_t InsideFirst = 0, InsideLast = -1;
+  // Over bricks, lane by lane (ReadsBricksByLane): each lane finds its brick from its cell, so a run
+  // goes on across brick faces. The bricks are cubes of 2^BrickShift cells, BrickCounts along each
+  // axis, each stored in a slot with the run's RowStride and SliceStride whose first voxel is the
+  // cell max(0, brick corner - BrickApron) (orc::BrickLayout). BrickSlots[id] is brick id's slot, or
+  // null where the run cannot read it (absent, or left to the march): those lanes are marked in
+  // ClassifiedSamples::Outside and read from Voxels, a zero slot. Each lane's brick id goes to
+  // ClassifiedSamples::Bricks.
+  const char* const* BrickSlots = nullptr;
+  int BrickShift = 0, BrickApron = 0;
+  int BrickCounts[3] = { 0, 0, 0 };
 };
+
+/**
+ * Whether runs of T voxels can be classified over bricks lane by lane (SampleRun::BrickSlots): 8- and
+ * 16-bit integers, whose corners the lanes read as pairs, one lane at a time.
+ */
+template <typename T>
+constexpr bool ReadsBricksByLane()
+{
+  return std::is_integral<T>::value && sizeof(T) <= 2;
+}
 
 /**
  * The point at u on a chord (SamplePoints), clamped into the volume [0, upper]: its cell (clamped to
@@ -181,10 +201,12 @@ struct ClassifiedSamples
   static constexpr int MaxSamples = 32;
   std::uint32_t Lit; // bit j: sample j has opacity above 0 (the only ones that change a composite)
   std::uint32_t Outside; // bit j: sample j's cell is outside the run's box (SampleRun::MarksOutside)
+                         // or its brick not readable (SampleRun::BrickSlots)
   alignas(64) V Alpha[MaxSamples];
   alignas(64) V Red[MaxSamples];
   alignas(64) V Green[MaxSamples];
   alignas(64) V Blue[MaxSamples];
+  alignas(64) std::int32_t Bricks[MaxSamples]; // with SampleRun::BrickSlots: each sample's brick id
 };
 
 /**

@@ -15,19 +15,36 @@ void BrickLayout::Initialize(const int pointDims[3], int brickSize, int apron)
   {
     this->PointDims[k] = pointDims[k];
     this->BrickDims[k] = (pointDims[k] - 1 + brickSize - 1) / brickSize;
+    this->SlotDims[k] = std::min(brickSize + 1 + 2 * apron, pointDims[k]);
   }
 }
 
-void BrickLayout::VoxelBox(int brick, int box[6]) const
+void BrickLayout::SlotBox(int brick, int box[6]) const
 {
   const int index[3] = { brick % this->BrickDims[0], (brick / this->BrickDims[0]) % this->BrickDims[1],
     brick / (this->BrickDims[0] * this->BrickDims[1]) };
   for (int k = 0; k < 3; ++k)
   {
     box[2 * k] = std::max(0, index[k] * this->BrickSize - this->Apron);
-    box[2 * k + 1] =
-      std::min(index[k] * this->BrickSize + this->BrickSize + this->Apron, this->PointDims[k] - 1);
+    box[2 * k + 1] = box[2 * k] + this->SlotDims[k] - 1;
   }
+}
+
+void BrickLayout::VoxelBox(int brick, int box[6]) const
+{
+  this->SlotBox(brick, box);
+  for (int k = 0; k < 3; ++k)
+  {
+    box[2 * k + 1] = std::min(box[2 * k + 1], this->PointDims[k] - 1);
+  }
+}
+
+std::size_t BrickLayout::SlotVoxels(int brick) const
+{
+  int box[6];
+  this->VoxelBox(brick, box);
+  const std::size_t row = this->SlotDims[0], slice = row * this->SlotDims[1];
+  return (box[5] - box[4]) * slice + (box[3] - box[2]) * row + (box[1] - box[0] + 1);
 }
 
 std::size_t BrickLayout::VoxelCount(int brick) const

@@ -41,7 +41,27 @@ public:
   int GetApron() const { return this->Apron; }
   const int* GetBrickDims() const { return this->BrickDims; } // bricks along each axis
   int GetNumberOfBricks() const { return this->BrickDims[0] * this->BrickDims[1] * this->BrickDims[2]; }
-  /// Inclusive voxel bounds x0, x1, y0, y1, z0, z1 of a brick (apron included).
+  /**
+   * Every brick is stored with the same row and slice strides, those of a slot of S = B + 1 + 2 A
+   * voxels along each axis from the brick's first voxel (fewer on an axis along which the whole
+   * volume has fewer), x fastest: a cell's place in its brick then needs no table of strides (the
+   * march over bricks finds each lane's brick from its cell alone). A brick clipped by the volume's
+   * far faces is stored up to its last voxel (SlotVoxels), the rows it does not fill padded with
+   * zeros (never read for a sample).
+   */
+  const int* GetSlotDims() const { return this->SlotDims; }
+  std::size_t GetSlotVoxels() const
+  {
+    return static_cast<std::size_t>(this->SlotDims[0]) * this->SlotDims[1] * this->SlotDims[2];
+  }
+  /// The elements a brick is stored in: from its first voxel to its last, with the slot's strides.
+  std::size_t SlotVoxels(int brick) const;
+  /// The voxel bounds of a brick's slot, x0, x1, y0, y1, z0, z1 (inclusive; they may pass the
+  /// volume's far faces): how the brick is stored.
+  void SlotBox(int brick, int box[6]) const;
+  /// Inclusive voxel bounds x0, x1, y0, y1, z0, z1 of a brick (apron included): its slot clipped to
+  /// the volume. (At the volume's near faces, where a brick's apron is clipped, the slot holds A more
+  /// voxels of apron on the far side instead.)
   void VoxelBox(int brick, int box[6]) const;
   std::size_t VoxelCount(int brick) const;
 private:
@@ -49,6 +69,7 @@ private:
   int BrickSize = 0;
   int Apron = 0;
   int BrickDims[3] = { 0, 0, 0 };
+  int SlotDims[3] = { 0, 0, 0 };
 };
 
 class OCTREERAYCASTPARALLEL_EXPORT BrickStore
@@ -61,7 +82,8 @@ public:
   int GetNumberOfRanks() const { return this->Ranks; }
   int Owner(int brick) const { return brick % this->Ranks; }
   bool IsOwn(int brick) const { return this->Owner(brick) == this->Rank; }
-  std::size_t BrickBytes(int brick) const { return this->Layout.VoxelCount(brick) * this->ElementSize; }
+  /// A brick's bytes as it is stored and sent (BrickLayout::SlotVoxels).
+  std::size_t BrickBytes(int brick) const { return this->Layout.SlotVoxels(brick) * this->ElementSize; }
 
   /**
    * Keep one of this rank's own bricks as its brick data message: WriteBrickDataHeader, then its

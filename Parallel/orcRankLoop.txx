@@ -55,18 +55,27 @@ public:
     this->BricksX = bricks[0];
     this->BricksXY = bricks[0] * bricks[1];
     this->Size = size;
-    const int n = layout.GetNumberOfBricks();
-    this->RowSliceStrides.resize(2 * static_cast<std::size_t>(n));
-    this->Voxels.resize(n);
-    for (int b = 0; b < n; ++b)
+    this->Row = layout.GetSlotDims()[0];
+    this->Slice = this->Row * layout.GetSlotDims()[1];
+    this->SlotVoxels = static_cast<std::ptrdiff_t>(layout.GetSlotVoxels());
+    this->Voxels.resize(layout.GetNumberOfBricks());
+    for (int b = 0; b < layout.GetNumberOfBricks(); ++b)
     {
-      int box[6];
-      layout.VoxelBox(b, box);
-      this->RowSliceStrides[2 * b] = box[1] - box[0] + 1;
-      this->RowSliceStrides[2 * b + 1] = this->RowSliceStrides[2 * b] * (box[3] - box[2] + 1);
-      this->Voxels[b] = this->RowSliceStrides[2 * b + 1] * (box[5] - box[4] + 1);
+      this->Voxels[b] = static_cast<std::ptrdiff_t>(layout.SlotVoxels(b));
     }
+    this->Apron = apron;
+    this->Shift = -1;
+    for (int shift = 0; shift < 31; ++shift)
+    {
+      this->Shift = (1 << shift) == size ? shift : this->Shift;
+    }
+    std::copy(bricks, bricks + 3, this->Counts);
   }
+
+  /// log2 of the brick size, or -1 if it is not a power of two.
+  int SizeShift() const { return this->Shift; }
+  int GetApron() const { return this->Apron; }
+  const int* BrickCounts() const { return this->Counts; }
 
   int Brick(const int cell[3]) const
   {
@@ -82,11 +91,11 @@ public:
       hi[a] = lo[a] + this->Size;
     }
   }
-  /// A brick's row and slice strides.
-  void Strides(int brick, std::ptrdiff_t& row, std::ptrdiff_t& slice) const
+  /// A brick's row and slice strides (its slot's: the same for every brick).
+  void Strides(int, std::ptrdiff_t& row, std::ptrdiff_t& slice) const
   {
-    row = this->RowSliceStrides[2 * brick];
-    slice = this->RowSliceStrides[2 * brick + 1];
+    row = this->Row;
+    slice = this->Slice;
   }
   /// Offset of the cell's corner voxel in its brick, and the brick's row and slice strides.
   std::ptrdiff_t Offset(int brick, const int cell[3], std::ptrdiff_t& row, std::ptrdiff_t& slice) const
@@ -102,12 +111,16 @@ public:
       corner[a] = cell[a] - this->Local[a][cell[a]];
     }
   }
+  /// The elements a brick is stored in (BrickLayout::SlotVoxels), and those of a whole slot.
   std::ptrdiff_t NumberOfVoxels(int brick) const { return this->Voxels[brick]; }
+  std::ptrdiff_t NumberOfSlotVoxels() const { return this->SlotVoxels; }
 
 private:
   std::vector<int> BrickOf[3], Local[3];
-  std::vector<std::ptrdiff_t> RowSliceStrides, Voxels;
-  int BricksX = 0, BricksXY = 0, Size = 0;
+  std::vector<std::ptrdiff_t> Voxels;
+  std::ptrdiff_t Row = 0, Slice = 0, SlotVoxels = 0;
+  int BricksX = 0, BricksXY = 0, Size = 0, Apron = 0, Shift = -1;
+  int Counts[3] = { 0, 0, 0 };
 };
 
 /**
@@ -130,6 +143,7 @@ public:
     , Fault(fault)
     , Parks(parks)
     , Reads(reads)
+    , ZeroSlot(static_cast<std::size_t>(lookup.NumberOfSlotVoxels()), T(0))
   {
   }
 
@@ -181,6 +195,75 @@ public:
   /// Whether runs that reach a brick not held park their rays (ReadBrick gives Absent).
   bool ParksRays() const { return this->Parks; }
 
+  /**
+   * Whether the march's lanes may read each sample's brick themselves (SampleRun::BrickSlots): where
+   * bricks are a power of two of cells (the default 32) and their slots are indexed in 32 bits.
+   */
+  bool LanesCanCrossBricks() const
+  {
+    return this->Lookup.SizeShift() >= 0 &&
+      this->Lookup.NumberOfSlotVoxels() * static_cast<std::ptrdiff_t>(sizeof(T)) < (std::ptrdiff_t(1) << 31);
+  }
+
+  /**
+   * A run over bricks lane by lane: the slots held now (the store's table: a transparent brick held
+   * is read too, its samples' opacity 0 found rather than known), the bricks' geometry, and the zero
+   * slot that the lanes of bricks not held read.
+   */
+  void PrepareLaneRun(SampleRun& run) const
+  {
+    run.BrickSlots = this->Table.data();
+    run.BrickShift = this->Lookup.SizeShift();
+    run.BrickApron = this->Lookup.GetApron();
+    for (int a = 0; a < 3; ++a) // a loop, not std::copy: GCC 12 calls memmove for these
+    {
+      run.BrickCounts[a] = this->Lookup.BrickCounts()[a];
+    }
+    this->Lookup.Strides(0, run.RowStride, run.SliceStride);
+    run.Voxels = this->ZeroSlot.data();
+    const std::ptrdiff_t count = this->Lookup.NumberOfSlotVoxels(); // the zero slot's
+    run.LastWord = static_cast<std::int32_t>(count * static_cast<std::ptrdiff_t>(sizeof(T)) - 4);
+    run.LastPair = static_cast<std::int32_t>(count - 2);
+  }
+
+  /**
+   * Mark the bricks the lanes read for `count` samples (their ids, in sample order) as read. A ray
+   * leaves a brick (a convex box) once: samples i and i + 7 in one brick have every sample between
+   * them in it too, so eight at a time need one look.
+   */
+  void MarkLaneReads(const std::int32_t* bricks, int count) const
+  {
+    if (!this->Reads)
+    {
+      return;
+    }
+    int last = -1;
+    const auto mark = [&](int brick) {
+      if (brick != last)
+      {
+        last = brick;
+        this->Reads[brick].store(1, std::memory_order_relaxed);
+      }
+    };
+    int i = 0;
+    for (; i + 8 <= count; i += 8)
+    {
+      if (bricks[i] == bricks[i + 7])
+      {
+        mark(bricks[i]);
+        continue;
+      }
+      for (int n = i; n < i + 8; ++n)
+      {
+        mark(bricks[n]);
+      }
+    }
+    for (; i < count; ++i)
+    {
+      mark(bricks[i]);
+    }
+  }
+
   /// True if a sample found its brick absent (a bug in the prefetch; reported, never silent).
   bool HadMissingBrick() const { return this->Missing; }
 
@@ -215,6 +298,7 @@ private:
   const std::function<const char*(int)>* Fault;
   const bool Parks;
   std::atomic<std::uint8_t>* const Reads;
+  const std::vector<T> ZeroSlot;
   mutable std::atomic<bool> Missing{ false };
 };
 

@@ -251,14 +251,14 @@ bool StorePieceParts(const SharedBuffer& in, const std::vector<char>& message, c
     at += sizeof(header);
     const int b = header[0];
     const int* part = header + 1;
-    int box[6];
-    in.Layout.VoxelBox(b, box);
+    int slot[6];
+    in.Layout.SlotBox(b, slot);
     const std::size_t n =
       static_cast<std::size_t>(part[1] - part[0] + 1) * (part[3] - part[2] + 1) * (part[5] - part[4] + 1);
     std::vector<T> block(n);
     std::memcpy(block.data(), message.data() + at, n * sizeof(T));
     at += n * sizeof(T);
-    CopyBox(block.data(), part, own[b], box, part);
+    CopyBox(block.data(), part, own[b], slot, part);
   }
   return message.back() != 0;
 }
@@ -411,11 +411,13 @@ void BuildOwnBricks(SharedBuffer& in, vtkMPIController* ranks, const T* voxels, 
     }
     WriteBrickDataHeader(b, message);
     own[b] = reinterpret_cast<T*>(message + BrickDataHeaderBytes);
-    int box[6], part[6];
+    std::fill(own[b], own[b] + in.Layout.SlotVoxels(b), T(0)); // the rows' padding, where clipped
+    int slot[6], box[6], part[6];
+    in.Layout.SlotBox(b, slot);
     in.Layout.VoxelBox(b, box);
     if (Intersect(piece, box, part))
     {
-      CopyBox(voxels, piece, own[b], box, part);
+      CopyBox(voxels, piece, own[b], slot, part);
     }
   }
   ExchangePieceParts(in, ranks, voxels, pieces, own);
@@ -445,22 +447,30 @@ void RangeOwnBricks(SharedBuffer& in, MinMaxOctree& octree, vtkMPIController* ra
   }
   for (int b = rank; b < bricks; b += count)
   {
-    int box[6];
+    int slot[6], box[6];
+    in.Layout.SlotBox(b, slot);
     in.Layout.VoxelBox(b, box);
-    const std::size_t n = in.Layout.VoxelCount(b);
-    for (const T* v = own[b]; v != own[b] + n; ++v)
-    {
-      const double d = static_cast<double>(*v);
-      lo[b] = d < lo[b] ? d : lo[b];
-      hi[b] = d > hi[b] ? d : hi[b];
-    }
+    const std::size_t row = static_cast<std::size_t>(in.Layout.GetSlotDims()[0]);
+    const std::size_t slice = row * in.Layout.GetSlotDims()[1];
+    for (int z = box[4]; z <= box[5]; ++z)
+      for (int y = box[2]; y <= box[3]; ++y)
+      {
+        const T* v = own[b] + (z - slot[4]) * slice + (y - slot[2]) * row;
+        for (const T* end = v + (box[1] - box[0] + 1); v != end; ++v)
+        {
+          const double d = static_cast<double>(*v);
+          lo[b] = d < lo[b] ? d : lo[b];
+          hi[b] = d > hi[b] ? d : hi[b];
+        }
+      }
     if (leafSize > 0)
     {
+      // Stored over the slot: the octree reads only the voxels inside the volume.
       if (!leavesFromBlocks)
       {
-        octree.AccumulateLeaves(own[b], box, 0, octree.GetLevel(0).Dims[2]);
+        octree.AccumulateLeaves(own[b], slot, 0, octree.GetLevel(0).Dims[2]);
       }
-      octree.AccumulateOccupancy(own[b], box, 0, octree.GetOccupancy().Dims[2]);
+      octree.AccumulateOccupancy(own[b], slot, 0, octree.GetOccupancy().Dims[2]);
     }
     if (!in.Host)
     {

@@ -171,10 +171,10 @@ void AccumulateBrickSlopes(
   {
     if (buffer.Store.IsOwn(b))
     {
-      int box[6];
-      buffer.Layout.VoxelBox(b, box);
+      int slot[6]; // stored over its slot; only the voxels inside the volume are read
+      buffer.Layout.SlotBox(b, slot);
       const T* voxels = reinterpret_cast<const T*>(buffer.Store.Find(b));
-      steps.AccumulateSlopes(voxels, box, 0, octree.GetLevel(0).Dims[2]);
+      steps.AccumulateSlopes(voxels, slot, 0, octree.GetLevel(0).Dims[2]);
     }
   }
 }

@@ -375,6 +375,17 @@ struct RandomVolumeRun
   }
 };
 
+/// Sample j of two classified batches, bit for bit: opacity, colour and whether it is lit.
+template <typename Samples>
+void ExpectSameSample(const Samples& expected, const Samples& got, int j)
+{
+  ASSERT_EQ(expected.Alpha[j], got.Alpha[j]);
+  ASSERT_EQ(expected.Red[j], got.Red[j]);
+  ASSERT_EQ(expected.Green[j], got.Green[j]);
+  ASSERT_EQ(expected.Blue[j], got.Blue[j]);
+  ASSERT_EQ(((expected.Lit >> j) & 1u), ((got.Lit >> j) & 1u));
+}
+
 /**
  * Classify every sample of a ray through a volume of T voxels twice: from the whole volume, and from
  * a brick's array alone (the cells of `box` and the voxels at their far corners, a heap array of just
@@ -436,16 +447,108 @@ void ExpectOutsideMarksExact(std::mt19937& rng, const int box[6])
         marked += outside;
         if (!outside)
         {
-          ASSERT_EQ(expected.Alpha[j], got.Alpha[j]) << "sample " << first + j;
-          ASSERT_EQ(expected.Red[j], got.Red[j]) << "sample " << first + j;
-          ASSERT_EQ(expected.Green[j], got.Green[j]) << "sample " << first + j;
-          ASSERT_EQ(expected.Blue[j], got.Blue[j]) << "sample " << first + j;
-          ASSERT_EQ(((expected.Lit >> j) & 1u), ((got.Lit >> j) & 1u)) << "sample " << first + j;
+          ASSERT_NO_FATAL_FAILURE(ExpectSameSample(expected, got, j)) << "sample " << first + j;
         }
       }
     }
   }
   EXPECT_GT(marked, 0) << "the ray never left the box";
+}
+
+/**
+ * Classify every sample of a ray through a volume of T voxels twice: from the whole volume, and over
+ * bricks of `size` (a power of two) cells lane by lane (orc::SampleRun::BrickSlots), each brick in
+ * a slot of its own on the heap (strides of size + 1 + 2 apron voxels an axis, from the voxel
+ * max(0, corner - apron)), allocated only up to the brick's last voxel, and every other brick (a
+ * checkerboard) not held. Every sample names its brick, is marked exactly when that brick is not held, and is
+ * otherwise the same bit for bit. Runs start at every sample and take from 1 to 32 samples.
+ */
+template <typename T>
+void ExpectBrickLanesExact(std::mt19937& rng, int size, int apron)
+{
+  using Samples = orc::ClassifiedSamples<orc::SampleValue<T>>;
+  const double origin[3] = { -3.1, 1.7, 2.3 }, direction[3] = { 0.83, 0.41, 0.37 };
+  const RandomVolumeRun<T> random(rng, origin, direction, 0.37);
+  const orc::SampleRun& whole = random.Run;
+  const int* dims = RandomVolumeRun<T>::Dims;
+  int counts[3], slot[3], shift = 0;
+  while ((1 << shift) < size)
+  {
+    ++shift;
+  }
+  for (int a = 0; a < 3; ++a)
+  {
+    counts[a] = (dims[a] - 2) / size + 1;
+    slot[a] = std::min(size + 1 + 2 * apron, dims[a]);
+  }
+  const std::size_t slotVoxels = static_cast<std::size_t>(slot[0]) * slot[1] * slot[2];
+  std::vector<std::unique_ptr<T[]>> slots(static_cast<std::size_t>(counts[0]) * counts[1] * counts[2]);
+  std::vector<const char*> table(slots.size(), nullptr);
+  for (std::size_t b = 0; b < slots.size(); ++b)
+  {
+    const int of[3] = { static_cast<int>(b % counts[0]), static_cast<int>(b / counts[0] % counts[1]),
+      static_cast<int>(b / counts[0] / counts[1]) };
+    int first[3];
+    for (int a = 0; a < 3; ++a)
+    {
+      first[a] = std::max(0, of[a] * size - apron);
+    }
+    // Stored up to the brick's last voxel, as orc::BrickLayout::SlotVoxels says.
+    int last[3];
+    for (int a = 0; a < 3; ++a)
+    {
+      last[a] = std::min(first[a] + slot[a], dims[a]) - 1 - first[a];
+    }
+    slots[b].reset(new T[(static_cast<std::size_t>(last[2]) * slot[1] + last[1]) * slot[0] + last[0] + 1]());
+    for (int z = 0; z < slot[2] && first[2] + z < dims[2]; ++z)
+      for (int y = 0; y < slot[1] && first[1] + y < dims[1]; ++y)
+        for (int x = 0; x < slot[0] && first[0] + x < dims[0]; ++x)
+          slots[b][(static_cast<std::size_t>(z) * slot[1] + y) * slot[0] + x] = random.Volume
+            [(static_cast<std::size_t>(z + first[2]) * dims[1] + y + first[1]) * dims[0] + x + first[0]];
+    const bool held = (of[0] + of[1] + of[2]) % 2 == 0; // a checkerboard: a ray meets both kinds
+    table[b] = held ? reinterpret_cast<const char*>(slots[b].get()) : nullptr;
+  }
+  const std::unique_ptr<T[]> zeros(new T[slotVoxels]());
+  orc::SampleRun lanes = whole;
+  lanes.BrickSlots = table.data();
+  lanes.BrickShift = shift;
+  lanes.BrickApron = apron;
+  std::copy(counts, counts + 3, lanes.BrickCounts);
+  lanes.Voxels = zeros.get();
+  lanes.RowStride = slot[0];
+  lanes.SliceStride = static_cast<std::ptrdiff_t>(slot[0]) * slot[1];
+  lanes.LastWord = static_cast<std::int32_t>(slotVoxels * sizeof(T) - 4);
+  lanes.LastPair = static_cast<std::int32_t>(slotVoxels - 2);
+
+  const int samples = 60; // the ray leaves the volume after about 52
+  int marked = 0, read = 0;
+  for (int first = 0; first < samples; ++first)
+  {
+    for (int length = 1; length <= Samples::MaxSamples && first + length <= samples; length += 3)
+    {
+      Samples expected, got;
+      orc::ClassifySamples<T>(whole, first, length, expected);
+      orc::ClassifySamples<T>(lanes, first, length, got);
+      for (int j = 0; j < length; ++j)
+      {
+        int cell[3];
+        double place[3];
+        orc::LocateInVolume(whole.Points, orc::SampleU(first + j), whole.Upper, whole.LastCell, cell, place);
+        const int brick = cell[0] / size + counts[0] * (cell[1] / size + counts[1] * (cell[2] / size));
+        ASSERT_EQ(brick, got.Bricks[j]) << "sample " << first + j;
+        const bool outside = table[brick] == nullptr;
+        ASSERT_EQ(outside, ((got.Outside >> j) & 1u) != 0) << "sample " << first + j;
+        marked += outside;
+        read += !outside;
+        if (!outside)
+        {
+          ASSERT_NO_FATAL_FAILURE(ExpectSameSample(expected, got, j)) << "sample " << first + j;
+        }
+      }
+    }
+  }
+  EXPECT_GT(marked, 0) << "the ray met no brick that is not held";
+  EXPECT_GT(read, 0) << "the ray met no brick that is held";
 }
 
 /**
@@ -557,6 +660,31 @@ TEST(Classifier, MarksExactlyTheSamplesOutsideABrickOnEveryInstructionSet)
     ExpectOutsideMarksExact<float>(rng, box);
     ExpectOutsideMarksExact<int>(rng, box);
     ExpectOutsideMarksExact<double>(rng, box);
+  }
+  ASSERT_TRUE(orc::ForceClassifierTarget(""));
+}
+
+// The march over bricks classifies runs across brick faces, each lane reading its own brick's slot
+// (orc::SampleRun::BrickSlots): on every instruction set, for 8- and 16-bit voxels, bricks of 4 and
+// 8 cells, with and without the shading apron, each sample names its brick, the samples in bricks
+// not held are marked, and the others are what the whole volume gives, with nothing read outside a
+// slot (AddressSanitizer would see it: each slot is a heap array of its own size).
+TEST(Classifier, ReadsEachLanesOwnBrickAndMarksTheBricksNotHeldOnEveryInstructionSet)
+{
+  std::mt19937 rng(13);
+  for (const std::string& target : orc::AvailableClassifierTargets())
+  {
+    SCOPED_TRACE(target);
+    ASSERT_TRUE(orc::ForceClassifierTarget(target));
+    for (const int size : { 4, 8 })
+      for (const int apron : { 0, 1 })
+      {
+        SCOPED_TRACE(testing::Message() << "bricks of " << size << " apron " << apron);
+        ExpectBrickLanesExact<unsigned char>(rng, size, apron);
+        ExpectBrickLanesExact<signed char>(rng, size, apron);
+        ExpectBrickLanesExact<short>(rng, size, apron);
+        ExpectBrickLanesExact<unsigned short>(rng, size, apron);
+      }
   }
   ASSERT_TRUE(orc::ForceClassifierTarget(""));
 }

@@ -109,6 +109,8 @@ TEST(BrickLayout, AShadingApronHoldsEveryGradientStencilOfTheBricksCells)
 {
   // With an apron of 1, brick (a) holds voxels [16a - 1, 16a + 17] clipped: for each of its cells
   // i, the voxels i - 1 .. i + 2 a central-difference gradient reads (where the volume has them).
+  // At the near faces its slot of 19 voxels (or the volume's, if fewer) starts at 0 and so holds one
+  // more on the far side.
   const int dims[3] = { 37, 20, 9 };
   orc::BrickLayout layout;
   layout.Initialize(dims, 16, 1);
@@ -122,7 +124,13 @@ TEST(BrickLayout, AShadingApronHoldsEveryGradientStencilOfTheBricksCells)
     {
       const int firstCell = 16 * index[k], lastCell = std::min(16 * index[k] + 15, dims[k] - 2);
       EXPECT_EQ(box[2 * k], std::max(0, firstCell - 1)) << "brick " << b << " axis " << k;
-      EXPECT_EQ(box[2 * k + 1], std::min(lastCell + 2, dims[k] - 1)) << "brick " << b << " axis " << k;
+      const int farApron = index[k] == 0 ? 3 : 2;
+      EXPECT_EQ(box[2 * k + 1], std::min(lastCell + farApron, dims[k] - 1)) << "brick " << b << " axis " << k;
+      int slot[6];
+      layout.SlotBox(b, slot);
+      EXPECT_EQ(slot[2 * k], box[2 * k]);
+      EXPECT_EQ(slot[2 * k + 1] - slot[2 * k] + 1, layout.GetSlotDims()[k]);
+      EXPECT_EQ(layout.GetSlotDims()[k], std::min(19, dims[k]));
     }
   }
 }
