@@ -842,7 +842,7 @@ HWY_INLINE void ClassifyNarrowEntries(
  * so that the reads of one vector wait while the others' are already under way (they are independent,
  * and the latency of a vector's chain of reads is what it costs).
  */
-template <typename T, int N, bool Clamp, class DF>
+template <typename T, int N, bool Clamp, bool OverBricks, class DF>
 HWY_INLINE void ClassifyNarrowVectors(
   DF df, const SampleRun& run, std::int64_t first, int j, int count, ClassifiedSamples<float>& out)
 {
@@ -856,14 +856,11 @@ HWY_INLINE void ClassifyNarrowVectors(
   for (int n = 0; n < N; ++n)
   {
     LocateLanes<Clamp>(df, di, run, points, first + j + n * lanes, l[n].Cell, l[n].Place);
-    if constexpr (ReadsBricksByLane<T>())
+    if constexpr (OverBricks)
     {
-      if (run.BrickSlots)
-      {
-        l[n].Index = BrickLaneIndex(di, run, l[n].Cell, l[n].Brick);
-        hn::Store(l[n].Brick, di, out.Bricks + j + n * lanes);
-        continue;
-      }
+      l[n].Index = BrickLaneIndex(di, run, l[n].Cell, l[n].Brick);
+      hn::Store(l[n].Brick, di, out.Bricks + j + n * lanes);
+      continue;
     }
     l[n].Index = CornerIndex(di, run, l[n].Cell);
     if (run.MarksOutside)
@@ -878,14 +875,11 @@ HWY_INLINE void ClassifyNarrowVectors(
   const std::int32_t rowOffsets[4] = { 0, sy, sz, sy + sz };
   for (int n = 0; n < N; ++n)
   {
-    if constexpr (ReadsBricksByLane<T>())
+    if constexpr (OverBricks)
     {
-      if (run.BrickSlots)
-      {
-        ReadCornersFromBricks<T>(
-          df, run, l[n].Index, l[n].Brick, rowOffsets, j + n * lanes, count, l[n].Corner, out);
-        continue;
-      }
+      ReadCornersFromBricks<T>(
+        df, run, l[n].Index, l[n].Brick, rowOffsets, j + n * lanes, count, l[n].Corner, out);
+      continue;
     }
     if constexpr (CornersByLane<T, DF>())
     {
@@ -930,35 +924,35 @@ HWY_INLINE void ClassifyNarrowVectors(
  * pairs (AVX-512; 0.89x on AVX2, 0.84x on SSE4; orc-classifier-benchmark, reading.md). Each lane's
  * arithmetic is the same however many vectors go together. Clamp as LocateLanes.
  */
-template <typename T, bool Clamp>
+template <typename T, bool Clamp, bool OverBricks>
 void ClassifyNarrowIn(const SampleRun& run, std::int64_t first, int count, ClassifiedSamples<float>& out)
 {
   const NarrowTag df;
   const hn::Half<decltype(df)> half;
   if (count <= static_cast<int>(hn::Lanes(half)))
   {
-    ClassifyNarrowVectors<T, 1, Clamp>(half, run, first, 0, count, out);
+    ClassifyNarrowVectors<T, 1, Clamp, OverBricks>(half, run, first, 0, count, out);
     return;
   }
   const int lanes = static_cast<int>(hn::Lanes(df));
   int j = 0;
   for (; count - j > 3 * lanes; j += 4 * lanes) // four whole vectors at a time
   {
-    ClassifyNarrowVectors<T, 4, Clamp>(df, run, first, j, count, out);
+    ClassifyNarrowVectors<T, 4, Clamp, OverBricks>(df, run, first, j, count, out);
   }
   // The rest in as many whole vectors as it needs (extra lanes are unused).
   const int rest = count - j;
   if (rest > 2 * lanes)
   {
-    ClassifyNarrowVectors<T, 3, Clamp>(df, run, first, j, count, out);
+    ClassifyNarrowVectors<T, 3, Clamp, OverBricks>(df, run, first, j, count, out);
   }
   else if (rest > lanes)
   {
-    ClassifyNarrowVectors<T, 2, Clamp>(df, run, first, j, count, out);
+    ClassifyNarrowVectors<T, 2, Clamp, OverBricks>(df, run, first, j, count, out);
   }
   else if (rest > 0)
   {
-    ClassifyNarrowVectors<T, 1, Clamp>(df, run, first, j, count, out);
+    ClassifyNarrowVectors<T, 1, Clamp, OverBricks>(df, run, first, j, count, out);
   }
 }
 #endif
@@ -1019,14 +1013,19 @@ void ClassifyNarrow(const SampleRun& run, std::int64_t first, int count, Classif
     out.Lit |= rgba[3] > 0.0f ? std::uint32_t(1) << j : 0;
   }
 #else
-  if (LanesInside(run, first, first + count - 1))
+  const bool inside = LanesInside(run, first, first + count - 1);
+  if constexpr (ReadsBricksByLane<T>())
   {
-    ClassifyNarrowIn<T, false>(run, first, count, out);
+    if (run.BrickSlots)
+    {
+      // Its own instances, so that the flat runs' code is what it was without bricks.
+      inside ? ClassifyNarrowIn<T, false, true>(run, first, count, out)
+             : ClassifyNarrowIn<T, true, true>(run, first, count, out);
+      return;
+    }
   }
-  else
-  {
-    ClassifyNarrowIn<T, true>(run, first, count, out);
-  }
+  inside ? ClassifyNarrowIn<T, false, false>(run, first, count, out)
+         : ClassifyNarrowIn<T, true, false>(run, first, count, out);
 #endif
 }
 
