@@ -635,9 +635,9 @@ HWY_INLINE void ReadCornersByLane(DF df, const SampleRun& run, hn::Vec<hn::Rebin
 /**
  * ReadCornersByLane over bricks (SampleRun::BrickSlots), for any vector: each lane's pairs from its
  * own brick's slot (`brick`: the lanes' brick ids); a lane whose brick the run cannot read is marked
- * in out.Outside (from bit j) and reads the zero slot instead, as do the lanes past the run's
- * `count` samples (whose cells may lie anywhere, and a brick clipped by the volume's faces is stored
- * only up to its last voxel).
+ * in out.Outside (from bit j) and reads the zero slot instead. The lanes past the run's `count`
+ * samples, whose cells may lie anywhere (and a brick clipped by the volume's faces is stored only up
+ * to its last voxel), read from index 0: a brick's first voxels, or the zero slot's.
  */
 template <typename T, class DF>
 HWY_INLINE void ReadCornersFromBricks(DF df, const SampleRun& run, hn::Vec<hn::RebindToSigned<DF>> index,
@@ -646,8 +646,13 @@ HWY_INLINE void ReadCornersFromBricks(DF df, const SampleRun& run, hn::Vec<hn::R
 {
   const hn::RebindToSigned<DF> di;
   constexpr int lanes = static_cast<int>(hn::MaxLanes(DF()));
+  // A lane past the run's end reads from index 0 of the first lane's brick (or the zero slot).
+  const int used = std::max(0, std::min(lanes, count - j));
+  const auto usedLanes = hn::FirstN(di, static_cast<std::size_t>(used));
   HWY_ALIGN std::int32_t at[lanes], ids[lanes];
-  hn::Store(hn::Min(hn::Max(index, hn::Zero(di)), hn::Set(di, run.LastPair - rowOffsets[3])), di, at);
+  hn::Store(hn::IfThenElseZero(usedLanes,
+              hn::Min(hn::Max(index, hn::Zero(di)), hn::Set(di, run.LastPair - rowOffsets[3]))),
+    di, at);
   hn::Store(brick, di, ids);
   const T* const zeros = static_cast<const T*>(run.Voxels);
   HWY_ALIGN std::int32_t words[4][lanes];
@@ -660,17 +665,36 @@ HWY_INLINE void ReadCornersFromBricks(DF df, const SampleRun& run, hn::Vec<hn::R
       words[r][i] = static_cast<std::int32_t>(pair);
     }
   };
-  const int used = std::max(0, std::min(lanes, count - j));
   const std::int32_t first = hn::GetLane(brick);
-  if (used == lanes && hn::AllTrue(di, hn::Eq(brick, hn::Set(di, first))))
+  if (used == 0 || hn::AllTrue(di, hn::Or(hn::Not(usedLanes), hn::Eq(brick, hn::Set(di, first)))))
   {
-    // Every lane in one brick (most vectors): one look at the table.
-    const T* slot = reinterpret_cast<const T*>(run.BrickSlots[first]);
-    out.Outside |= slot ? 0 : static_cast<std::uint32_t>((std::uint64_t(1) << lanes) - 1) << j;
+    // Every used lane in one brick (most vectors, and at a coarse step the short last vector of a
+    // run): one look at the table.
+    const T* slot = used > 0 ? reinterpret_cast<const T*>(run.BrickSlots[first]) : zeros;
+    out.Outside |= slot ? 0 : static_cast<std::uint32_t>((std::uint64_t(1) << used) - 1) << j;
     slot = slot ? slot : zeros;
     for (int i = 0; i < lanes; ++i)
     {
       readPairs(i, slot + at[i]);
+    }
+  }
+  else if (const int split = static_cast<int>(hn::FindFirstTrue(
+             di, hn::AndNot(hn::Eq(brick, hn::Set(di, first)), usedLanes)));
+           hn::AllTrue(di, hn::Or(hn::Or(hn::Not(usedLanes), hn::FirstN(di, static_cast<std::size_t>(split))),
+             hn::Eq(brick, hn::Set(di, ids[split])))))
+  {
+    // The ray crosses one face inside the vector: lanes before `split` in the first lane's brick,
+    // the rest in the next (two looks at the table).
+    const T* before = reinterpret_cast<const T*>(run.BrickSlots[first]);
+    const T* after = reinterpret_cast<const T*>(run.BrickSlots[ids[split]]);
+    out.Outside |= ((before ? 0 : (std::uint32_t(1) << split) - 1) |
+                     (after ? 0 : static_cast<std::uint32_t>((std::uint64_t(1) << used) - (std::uint64_t(1) << split))))
+      << j;
+    before = before ? before : zeros;
+    after = after ? after : zeros;
+    for (int i = 0; i < lanes; ++i)
+    {
+      readPairs(i, (i < split ? before : after) + at[i]);
     }
   }
   else
@@ -684,7 +708,7 @@ HWY_INLINE void ReadCornersFromBricks(DF df, const SampleRun& run, hn::Vec<hn::R
     }
     for (int i = used; i < lanes; ++i)
     {
-      readPairs(i, zeros + at[i]);
+      readPairs(i, zeros);
     }
     out.Outside |= outside << j;
   }
