@@ -52,7 +52,8 @@ HWY_INLINE hn::Vec<DI> CornerIndex(DI di, const SampleRun& run, const hn::Vec<DI
  * cell's corner voxel is in that brick's slot.
  */
 template <class DI>
-HWY_INLINE hn::Vec<DI> BrickLaneIndex(DI di, const SampleRun& run, const hn::Vec<DI>* cell, hn::Vec<DI>& brick)
+HWY_INLINE hn::Vec<DI> BrickLaneIndex(
+  DI di, const SampleRun& run, const hn::Vec<DI>* cell, hn::Vec<DI>& brick)
 {
   hn::Vec<DI> local[3], of[3];
   const auto inBrick = hn::Set(di, (1 << run.BrickShift) - 1);
@@ -687,9 +688,9 @@ HWY_INLINE void ReadCornersFromBricks(DF df, const SampleRun& run, hn::Vec<hn::R
     // the rest in the next (two looks at the table).
     const T* before = reinterpret_cast<const T*>(run.BrickSlots[first]);
     const T* after = reinterpret_cast<const T*>(run.BrickSlots[ids[split]]);
-    out.Outside |= ((before ? 0 : (std::uint32_t(1) << split) - 1) |
-                     (after ? 0 : static_cast<std::uint32_t>((std::uint64_t(1) << used) - (std::uint64_t(1) << split))))
-      << j;
+    const std::uint32_t lanesBefore = (std::uint32_t(1) << split) - 1;
+    const std::uint32_t lanesAfter = ((std::uint32_t(1) << used) - 1) & ~lanesBefore;
+    out.Outside |= ((before ? 0 : lanesBefore) | (after ? 0 : lanesAfter)) << j;
     before = before ? before : zeros;
     after = after ? after : zeros;
     for (int i = 0; i < lanes; ++i)

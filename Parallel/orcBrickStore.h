@@ -8,7 +8,9 @@
  * [aB, (a + 1)B] along x (and so on), clipped to the volume: one voxel of apron beyond its cells, so
  * the eight corners of any cell, and so every trilinear sample, lie in one brick. With shading, an
  * apron of A = 1 more voxel on each side, [aB - A, (a + 1)B + A], holds every voxel of a sample's
- * gradient (central differences reach one voxel past the cell) in the sample's brick too. Bricks are owned
+ * gradient (central differences reach one voxel past the cell) in the sample's brick too (a first
+ * brick along an axis, whose apron the volume's face clips, holds A more voxels on its far side
+ * instead). Every brick is stored with the same strides (BrickLayout::GetSlotDims). Bricks are owned
  * round-robin (brick id modulo the number of ranks). A rank's memory is split as in the paper into a
  * local data area (its own bricks) and a cache of remote bricks, replaced least recently used, whose
  * size in bytes is a budget that is never exceeded.
