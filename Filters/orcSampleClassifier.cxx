@@ -593,6 +593,22 @@ constexpr bool CornersByLane()
 #endif
 }
 
+/// The eight corners of a vector's lanes from their four x pairs, read lane by lane into rows of
+/// words (`words[r][lane]`: row r's pair in the low bits), as floats ([2 (y + 2 z) + x]).
+template <typename T, class DF>
+HWY_INLINE void CornersFromPairWords(
+  DF df, const std::int32_t (*words)[hn::MaxLanes(DF())], hn::Vec<DF>* corner)
+{
+  const hn::RebindToSigned<DF> di;
+  for (int r = 0; r < 4; ++r)
+  {
+    hn::Vec<decltype(di)> a, b;
+    SplitPair<T>(di, hn::Load(di, words[r]), a, b);
+    corner[2 * r] = hn::ConvertTo(df, a);
+    corner[2 * r + 1] = hn::ConvertTo(df, b);
+  }
+}
+
 /**
  * The eight corners of each lane's cell (element index `index` of its corner voxel), for 8- and
  * 16-bit T, each lane's four x pairs read one at a time into rows of words and those loaded as
@@ -624,13 +640,7 @@ HWY_INLINE void ReadCornersByLane(DF df, const SampleRun& run, hn::Vec<hn::Rebin
       words[r][i] = static_cast<std::int32_t>(pair);
     }
   }
-  for (int r = 0; r < 4; ++r)
-  {
-    hn::Vec<decltype(di)> a, b;
-    SplitPair<T>(di, hn::Load(di, words[r]), a, b);
-    corner[2 * r] = hn::ConvertTo(df, a);
-    corner[2 * r + 1] = hn::ConvertTo(df, b);
-  }
+  CornersFromPairWords<T>(df, words, corner);
 }
 
 /**
@@ -713,13 +723,7 @@ HWY_INLINE void ReadCornersFromBricks(DF df, const SampleRun& run, hn::Vec<hn::R
     }
     out.Outside |= outside << j;
   }
-  for (int r = 0; r < 4; ++r)
-  {
-    hn::Vec<decltype(di)> a, b;
-    SplitPair<T>(di, hn::Load(di, words[r]), a, b);
-    corner[2 * r] = hn::ConvertTo(df, a);
-    corner[2 * r + 1] = hn::ConvertTo(df, b);
-  }
+  CornersFromPairWords<T>(df, words, corner);
 }
 
 /// What one vector of single-precision samples holds between the stages of ClassifyNarrowVectors.
